@@ -1,0 +1,87 @@
+"""Shared validators: the one place where a parameter is checked.
+
+Every public dataclass and factory calls these, so that every bad value gets
+the same kind of message: it names the parameter and repeats the value.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Sequence
+
+__all__ = ["real", "integer", "boolean", "real_sequence", "reject_unknown"]
+
+
+def real(
+    name: str,
+    value,
+    *,
+    positive: bool = False,
+    nonnegative: bool = False,
+    finite: bool = True,
+) -> float:
+    """Return ``value`` as a float after checking it.
+
+    Raises ``TypeError`` for anything that is not a real number (``bool``
+    included: ``True`` is not a gain) and ``ValueError`` for NaN, infinities
+    (unless ``finite=False``) and sign violations.
+    """
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a real number, got {value!r}")
+    v = float(value)
+    if math.isnan(v) or (finite and math.isinf(v)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    if positive and not v > 0:
+        raise ValueError(f"{name} must be > 0, got {value!r}")
+    if nonnegative and not v >= 0:
+        raise ValueError(f"{name} must be >= 0, got {value!r}")
+    return v
+
+
+def integer(name: str, value, *, minimum: int | None = None) -> int:
+    """Return ``value`` as an int; floats and bools are refused."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name} must be an integer, got {value!r}")
+    v = int(value)
+    if minimum is not None and v < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
+    return v
+
+
+def boolean(name: str, value) -> bool:
+    """Return ``value`` if it is a bool (numpy bools accepted)."""
+    if isinstance(value, bool):
+        return value
+    if type(value).__name__ == "bool_":  # numpy.bool_
+        return bool(value)
+    raise TypeError(f"{name} must be True or False, got {value!r}")
+
+
+def real_sequence(
+    name: str, value, *, positive: bool = False, min_length: int = 0
+) -> tuple[float, ...]:
+    """Return a sequence of reals as a tuple of floats, each element checked.
+
+    A string is refused even though it is a sequence.
+    """
+    if isinstance(value, (str, bytes)) or not (
+        isinstance(value, Sequence) or hasattr(value, "__array__")
+    ):
+        raise TypeError(f"{name} must be a sequence of numbers, got {value!r}")
+    items = list(value)
+    if len(items) < min_length:
+        raise ValueError(
+            f"{name} must have at least {min_length} element(s), got {len(items)}"
+        )
+    return tuple(real(f"{name}[{i}]", v, positive=positive) for i, v in enumerate(items))
+
+
+def reject_unknown(where: str, given: dict, allowed) -> None:
+    """Raise ``TypeError`` naming the first key of ``given`` not in ``allowed``."""
+    unknown = sorted(set(given) - set(allowed))
+    if unknown:
+        raise TypeError(
+            f"{where} got unknown parameter(s) {', '.join(map(repr, unknown))}; "
+            f"allowed: {', '.join(sorted(allowed))}"
+        )

@@ -1,0 +1,176 @@
+"""The NN compensator of the paper (Eqs. 24, 27, 32, 33): math and factory.
+
+::
+
+    e ──────┐
+    w_d ────┤      ┌───────────────────────────────┐
+    T_des ──┼─────▶│ u̇_hat = φ̂ (Eq. 27)            │──▶ u = u_hat
+    dT_des ─┤      │ V̇, Ẇ   = tuning law (Eq. 33)  │
+    T ──────┘      └───────────────────────────────┘
+
+State layout (``1 + 6 L + (L + 1)`` entries, ``L = hidden``):
+``[u_hat, V[0,0], V[0,1], ..., V[5,L-1], W[0], ..., W[L]]`` where ``V[i,j]``
+joins input ``i`` of ``x_nn = [1, e, w_d, T̃, T, ‖Ẑ‖_F]`` to hidden node ``j``
+and ``W[0]`` is the output bias (``σ̂ = [1, tanh(Vᵀ x_nn)]``).
+
+The right-hand side :func:`nn_derivatives` is the one implementation of the
+equations; both the block-diagram and the fused backends call it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import control as ct
+
+from ._jit import jitable
+from .params import CompensatorParams
+
+__all__ = [
+    "NN_INPUTS",
+    "nn_state_names",
+    "nn_gains",
+    "nn_initial_state",
+    "nn_derivatives",
+    "smooth_sign",
+    "nn_compensator",
+    "n_inputs_nn",
+]
+
+#: names of the compensator block's inputs, in order
+NN_INPUTS = ("e", "w_d", "T_des", "dT_des", "T")
+#: length of x_nn = [1, e, w_d, T̃, T, ‖Ẑ‖_F]
+n_inputs_nn = 6
+
+
+@jitable
+def smooth_sign(x, delta):
+    """``tanh(x / delta)``, or the exact ``sign(x)`` when ``delta == 0``."""
+    if delta > 0.0:
+        return np.tanh(x / delta)
+    return np.sign(x)
+
+
+def nn_gains(p: CompensatorParams) -> np.ndarray:
+    """Pack the gains as the float vector that :func:`nn_derivatives` reads."""
+    return np.array(
+        [p.S, p.Q, p.k, p.Kb, p.KZ1, p.KZ2, p.KZ3, p.ZM, p.delta,
+         float(p.use_nn), float(p.use_robust)],
+        dtype=float,
+    )
+
+
+@jitable
+def nn_derivatives(xc, e, w_d, T_des, dT_des, T, L, gains):
+    """Right-hand side of the compensator: ``d/dt [u_hat, V, W]``.
+
+    Parameters
+    ----------
+    xc : ndarray, shape (1 + 6 L + L + 1,)
+        Compensator state (layout in the module docstring).
+    e, w_d, T_des, dT_des, T : float
+        Tracking error, reference, desired actuator output, its filtered
+        derivative and the measured actuator output.
+    L : int
+        Number of hidden nodes.
+    gains : ndarray
+        From :func:`nn_gains`.
+    """
+    S = gains[0]
+    Q = gains[1]
+    k = gains[2]
+    Kb = gains[3]
+    KZ1 = gains[4]
+    KZ2 = gains[5]
+    KZ3 = gains[6]
+    ZM = gains[7]
+    delta = gains[8]
+    use_nn = gains[9] > 0.5
+    use_robust = gains[10] > 0.5
+
+    nV = 6 * L
+    V = np.ascontiguousarray(xc[1:1 + nV]).reshape((6, L))
+    W = xc[1 + nV:2 + nV + L]
+
+    Tt = T_des - T                                   # T̃, Eq. (17)
+    Zn = np.sqrt(np.sum(V * V) + np.sum(W * W))      # ‖Ẑ‖_F
+    xnn = np.array([1.0, e, w_d, Tt, T, Zn])         # NN input of Eq. (24)
+    h = np.tanh(np.dot(xnn, V))                      # hidden layer, L values
+    sig = np.empty(L + 1)
+    sig[0] = 1.0
+    sig[1:] = h                                       # σ̂ = [1, h]
+
+    out = np.zeros(xc.shape[0])
+    # robustifying term v2, Eq. (32), signs smoothed by tanh(·/delta)
+    v2 = 0.0
+    if use_robust:
+        s = smooth_sign(Tt, delta)
+        ae = np.abs(e)
+        Zb = Zn + ZM
+        v2 = -KZ1 * Zb * (Tt + ae * s) - KZ2 * ae * s - KZ3 * Zb * Zb * s
+    nn_out = np.dot(W, sig) if use_nn else 0.0
+    out[0] = Kb * Tt + dT_des - nn_out - v2          # φ̂, Eq. (27)
+    if use_nn:                                        # tuning law, Eq. (33)
+        aT = np.abs(Tt)
+        out[1:1 + nV] = (-Q * aT * np.outer(xnn, h) - k * Q * aT * V).ravel()
+        out[1 + nV:] = -S * sig * Tt - k * S * aT * W
+    return out
+
+
+def nn_state_names(hidden: int) -> list[str]:
+    """``['u_hat', 'V[0,0]', ..., 'V[5,L-1]', 'W[0]', ..., 'W[L]']``."""
+    names = ["u_hat"]
+    names += [f"V[{i},{j}]" for i in range(n_inputs_nn) for j in range(hidden)]
+    names += [f"W[{k}]" for k in range(hidden + 1)]
+    return names
+
+
+def nn_initial_state(p: CompensatorParams) -> np.ndarray:
+    """``u_hat = 0``, ``V ~ U[-1, 1]`` from ``default_rng(seed)``, ``W = 0``."""
+    L = p.hidden
+    V0 = np.random.default_rng(p.seed).uniform(-1.0, 1.0, size=(n_inputs_nn, L))
+    return np.concatenate(([0.0], V0.ravel(), np.zeros(L + 1)))
+
+
+def nn_compensator(params: CompensatorParams | None = None, name: str = "nn"):
+    """The adaptive NN compensator as a ``control.NonlinearIOSystem``.
+
+    Parameters
+    ----------
+    params : CompensatorParams, optional
+        Gains and options; the paper's values by default.
+    name : str
+        Block name (prefixes its states in an interconnection: ``nn_W[3]``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``e, w_d, T_des, dT_des, T``; output ``u``; states ``u_hat``,
+        ``V[i,j]``, ``W[k]``. The attribute ``x0`` holds the initial state of
+        :func:`nn_initial_state`.
+
+    Examples
+    --------
+    >>> sys = nn_compensator()
+    >>> sys.ninputs, sys.noutputs, sys.nstates
+    (5, 1, 58)
+    """
+    p = CompensatorParams() if params is None else params
+    if not isinstance(p, CompensatorParams):
+        raise TypeError(f"params must be a CompensatorParams, got {p!r}")
+    L = p.hidden
+    gains = nn_gains(p)
+
+    def updfcn(t, x, u, params):
+        return nn_derivatives(
+            np.asarray(x, dtype=float), u[0], u[1], u[2], u[3], u[4], L, gains
+        )
+
+    def outfcn(t, x, u, params):
+        return np.array([x[0]])
+
+    sys = ct.NonlinearIOSystem(
+        updfcn, outfcn, inputs=list(NN_INPUTS), outputs=["u"],
+        states=nn_state_names(L), name=name,
+    )
+    sys.x0 = nn_initial_state(p)
+    return sys

@@ -1,0 +1,163 @@
+"""Closed loops: the interconnections of the paper's Fig. 5 and its baselines.
+
+::
+
+                 e    ┌────┐ T_des                       u   ┌──────────┐ T  ┌───────┐ w
+    w_d ──▶(+)──────▶│ PI │──────┬─────────────────────▶[NN]─▶│ actuator │───▶│ plant │──┬──▶
+            ▲ -       └────┘      │  ┌──────────┐ dT_des  ▲    └──────────┘ │   └───────┘  │
+            │                     └─▶│ s/(s+100)│─────────┘ ◀── T, e, w_d ─┘              │
+            └─────────────────────────────────────────────────────────────────────────────┘
+
+Modes:
+
+``"linear"``   PI with an ideal actuator ``T = T_des`` (the paper's "without
+               nonlinearity")
+``"pwl"``      PI with the uncompensated actuator ``T = P(T_des)``
+``"inverse"``  PI plus a fixed inverse ``u = P̂⁻¹(T_des)`` of an assumed model
+``"nn"``       PI plus the NN compensator (Fig. 5)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import control as ct
+
+from .blocks import actuator, derivative_filter, inverse_actuator, pi_controller
+from .blocks import plant as plant_block
+from .blocks import signal_source
+from .compensator import nn_compensator
+from .nonlinearity import Nonlinearity
+from .params import PaperConfig
+from .references import make_reference
+
+__all__ = ["MODES", "LOOP_OUTPUTS", "closed_loop", "initial_state", "check_mode"]
+
+MODES = ("linear", "pwl", "inverse", "nn")
+#: outputs of every closed loop, in this order
+LOOP_OUTPUTS = ("w", "w_d", "e", "T_des", "u", "T")
+
+
+def check_mode(mode) -> str:
+    """Return ``mode`` if it is one of :data:`MODES`, else raise ``ValueError``."""
+    if not isinstance(mode, str) or mode not in MODES:
+        raise ValueError(f"unknown mode {mode!r}; use one of {', '.join(MODES)}")
+    return mode
+
+
+def closed_loop(
+    config: PaperConfig | None = None,
+    mode: str = "nn",
+    reference=None,
+    *,
+    inverse_model: Nonlinearity | None = None,
+    disturbance=None,
+    name: str | None = None,
+):
+    """Build one closed loop with ``control.interconnect``.
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        All parameters; the paper's by default.
+    mode : {'linear', 'pwl', 'inverse', 'nn'}
+        Which loop (see the module docstring).
+    reference : None, 'sine', 'square', Reference or callable, optional
+        ``None``: the loop's external input is ``w_d`` (and ``dw_d`` when the
+        PI feedforward is on). Otherwise a reference block inside the loop
+        drives it and the loop has no external input, so a square wave's
+        edges stay sharp.
+    inverse_model : Nonlinearity, optional
+        The assumed actuator model of mode ``"inverse"``; the true one by
+        default.
+    disturbance : callable, optional
+        ``t -> T_d``, the load disturbance of Eq. (7); zero by default.
+    name : str, optional
+        Name of the interconnected system (default ``"loop_<mode>"``).
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        Outputs :data:`LOOP_OUTPUTS`; states prefixed with their block name
+        (``plant_w``, ``pi_xi``, ``filter_z``, ``nn_u_hat``, ``nn_V[0,0]``...).
+        The attribute ``x0`` holds the initial state.
+
+    Raises
+    ------
+    ValueError
+        For an unknown mode or reference.
+    TypeError
+        For a wrong config, model or disturbance type.
+
+    Examples
+    --------
+    >>> sys = closed_loop(PaperConfig(), "pwl")
+    >>> sys.input_labels, sys.nstates
+    (['w_d'], 2)
+    """
+    cfg = PaperConfig() if config is None else config
+    if not isinstance(cfg, PaperConfig):
+        raise TypeError(f"config must be a PaperConfig, got {cfg!r}")
+    check_mode(mode)
+    if disturbance is not None and not callable(disturbance):
+        raise TypeError(f"disturbance must be callable t -> T_d, got {disturbance!r}")
+
+    # Every signal has one name across the blocks, so interconnect wires the
+    # loop implicitly by name (and connection_table() can show it).
+    ff = cfg.pi.feedforward
+    blocks = [
+        plant_block(cfg.plant),
+        pi_controller(cfg.pi, cfg.plant),
+        ct.summing_junction(inputs=["w_d", "-w"], output="e", name="error"),
+    ]
+    u_signal = "u"
+    if mode == "linear":  # ideal actuator: T = u = T_des
+        blocks.append(actuator(None, input="T_des"))
+        u_signal = "T_des"
+    elif mode == "pwl":
+        blocks.append(actuator(cfg.actuator, input="T_des"))
+        u_signal = "T_des"
+    elif mode == "inverse":
+        model = cfg.actuator if inverse_model is None else inverse_model
+        blocks += [inverse_actuator(model), actuator(cfg.actuator)]
+    else:  # nn
+        blocks += [
+            derivative_filter(cfg.filter),
+            nn_compensator(cfg.compensator),
+            actuator(cfg.actuator),
+        ]
+
+    ignore_in, ignore_out = [], []
+    if disturbance is None:
+        ignore_in.append("T_d")
+    else:
+        blocks.append(signal_source(lambda t: [disturbance(t)], ["T_d"], "disturbance"))
+
+    inputs = []
+    if reference is None:
+        inputs = ["w_d", "dw_d"] if ff else ["w_d"]
+    else:
+        blocks.insert(0, signal_source(make_reference(reference), ["w_d", "dw_d"],
+                                       "reference"))
+        if not ff:
+            ignore_out.append("dw_d")
+
+    outlist = ["w", "error.w_d", "e", "T_des", u_signal, "T"]
+    sys = ct.interconnect(
+        blocks,
+        inputs=inputs,
+        outlist=outlist,
+        outputs=list(LOOP_OUTPUTS),
+        ignore_inputs=ignore_in,
+        ignore_outputs=ignore_out,
+        name=name or f"loop_{mode}",
+    )
+    sys.x0 = np.concatenate(
+        [getattr(b, "x0", np.zeros(b.nstates)) for b in sys.syslist]
+    )
+    sys.mode = mode
+    return sys
+
+
+def initial_state(loop) -> np.ndarray:
+    """The initial state of a loop from :func:`closed_loop` (a copy)."""
+    return np.array(loop.x0, dtype=float)

@@ -1,0 +1,232 @@
+"""Parameter sets: frozen, validated dataclasses; ``PaperConfig`` holds them all.
+
+Each dataclass checks its fields in ``__post_init__``, which
+``dataclasses.replace`` runs again, so an object that exists is valid.
+Defaults are the values of the paper's Section 5; the values the paper does not
+state are listed, with the reason for each choice, in the README.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field, fields
+
+from . import _validate as _v
+from .nonlinearity import Nonlinearity, PiecewiseLinear
+
+__all__ = [
+    "Friction",
+    "PlantParams",
+    "PIParams",
+    "FilterParams",
+    "CompensatorParams",
+    "PaperConfig",
+]
+
+
+def _set(obj, name, value):
+    object.__setattr__(obj, name, value)
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Smooth Coulomb + viscous friction ``T_f = Fc tanh(w / vs) + Fv w``.
+
+    Parameters
+    ----------
+    coulomb : float
+        Coulomb level ``Fc >= 0`` (torque units).
+    viscous : float
+        Extra viscous coefficient ``Fv >= 0`` (on top of the plant's ``B``).
+    velocity_scale : float
+        ``vs > 0``: the velocity over which the Coulomb term changes sign; the
+        ``tanh`` keeps the right-hand side smooth for the ODE solver.
+    """
+
+    coulomb: float = 0.0
+    viscous: float = 0.0
+    velocity_scale: float = 0.01
+
+    def __post_init__(self):
+        _set(self, "coulomb", _v.real("Friction.coulomb", self.coulomb, nonnegative=True))
+        _set(self, "viscous", _v.real("Friction.viscous", self.viscous, nonnegative=True))
+        _set(
+            self,
+            "velocity_scale",
+            _v.real("Friction.velocity_scale", self.velocity_scale, positive=True),
+        )
+
+
+@dataclass(frozen=True)
+class PlantParams:
+    """Velocity servo ``M dw/dt + B w + T_f(w) + T_d = T`` (Eq. 7, ``w`` = θ̇)."""
+
+    M: float = 0.015
+    B: float = 0.951
+    friction: Friction | None = None
+
+    def __post_init__(self):
+        _set(self, "M", _v.real("PlantParams.M", self.M, positive=True))
+        _set(self, "B", _v.real("PlantParams.B", self.B, nonnegative=True))
+        if self.friction is not None and not isinstance(self.friction, Friction):
+            raise TypeError(
+                f"PlantParams.friction must be a Friction or None, got {self.friction!r}"
+            )
+
+
+@dataclass(frozen=True)
+class PIParams:
+    """PI tracking loop ``T_des = Kp e + Ki ∫e`` (Eq. 10 with ``K_f e`` as PI).
+
+    Parameters
+    ----------
+    Kp, Ki : float
+        Proportional and integral gains, ``>= 0``.
+    feedforward : bool
+        Add the paper's estimate ``f̂ = M ẇ_d + B w_d + T_f(w_d)`` of Eq. (9),
+        computed from the configured plant (the paper's simulation omits it).
+    robust_gain : float
+        ``f_M + τ_M >= 0`` of the robustifying term ``v_1`` of Eq. (11);
+        ``T_des`` gains ``robust_gain * sgn(e)``. Zero (off) by default.
+    delta : float
+        Width of the smooth sign ``tanh(e / delta)`` in ``v_1``; 0 is the
+        exact sign.
+    """
+
+    Kp: float = 0.3
+    Ki: float = 1.1
+    feedforward: bool = False
+    robust_gain: float = 0.0
+    delta: float = 0.01
+
+    def __post_init__(self):
+        _set(self, "Kp", _v.real("PIParams.Kp", self.Kp, nonnegative=True))
+        _set(self, "Ki", _v.real("PIParams.Ki", self.Ki, nonnegative=True))
+        _set(self, "feedforward", _v.boolean("PIParams.feedforward", self.feedforward))
+        _set(
+            self,
+            "robust_gain",
+            _v.real("PIParams.robust_gain", self.robust_gain, nonnegative=True),
+        )
+        _set(self, "delta", _v.real("PIParams.delta", self.delta, nonnegative=True))
+
+
+@dataclass(frozen=True)
+class FilterParams:
+    """The filter ``gain * s / (s + pole)`` that produces ``dT_des/dt``.
+
+    The paper writes ``s/(s+100)`` (``gain = 1``), which is the derivative
+    scaled by ``1/pole`` at low frequency; ``gain = pole`` gives a unit-slope
+    derivative. pwlcomp keeps the literal form as the default and reports both.
+    """
+
+    pole: float = 100.0
+    gain: float = 1.0
+
+    def __post_init__(self):
+        _set(self, "pole", _v.real("FilterParams.pole", self.pole, positive=True))
+        _set(self, "gain", _v.real("FilterParams.gain", self.gain, positive=True))
+
+
+@dataclass(frozen=True)
+class CompensatorParams:
+    """The NN compensator of Eqs. (24), (27), (32), (33).
+
+    Parameters
+    ----------
+    hidden : int
+        ``L``, the number of tanh hidden nodes (paper: 8).
+    S, Q : float
+        Scalar gains of ``S = S·I`` and ``Q = Q·I`` in the tuning law (33).
+    k : float
+        The e-modification gain ``k`` of Eq. (33).
+    Kb : float
+        ``K_b`` of Eq. (27).
+    KZ1, KZ2, KZ3 : float
+        Robustifying gains of Eq. (32).
+    ZM : float
+        Bound ``Z_M`` on the ideal weights (not stated in the paper).
+    delta : float
+        The sign functions of ``v_2`` are ``tanh(x / delta)``; 0 is the exact
+        sign (discontinuous: expect slow, chattering integration).
+    use_nn : bool
+        Include the network term ``Ŵᵀσ̂`` (off: the weights still evolve, but
+        do not act; an ablation).
+    use_robust : bool
+        Include ``v_2`` (off: an ablation).
+    seed : int
+        Seed of ``numpy.random.default_rng`` for the initial ``V`` ~ U[-1, 1].
+    """
+
+    hidden: int = 8
+    S: float = 8.0
+    Q: float = 9.0
+    k: float = 0.002
+    Kb: float = 0.4
+    KZ1: float = 5.2
+    KZ2: float = 3.5
+    KZ3: float = 5.8
+    ZM: float = 1.0
+    delta: float = 0.01
+    use_nn: bool = True
+    use_robust: bool = True
+    seed: int = 0
+
+    def __post_init__(self):
+        _set(self, "hidden", _v.integer("CompensatorParams.hidden", self.hidden, minimum=1))
+        for name in ("S", "Q"):
+            _set(self, name, _v.real(f"CompensatorParams.{name}", getattr(self, name), positive=True))
+        for name in ("k", "Kb", "KZ1", "KZ2", "KZ3", "ZM", "delta"):
+            _set(
+                self,
+                name,
+                _v.real(f"CompensatorParams.{name}", getattr(self, name), nonnegative=True),
+            )
+        for name in ("use_nn", "use_robust"):
+            _set(self, name, _v.boolean(f"CompensatorParams.{name}", getattr(self, name)))
+        _set(self, "seed", _v.integer("CompensatorParams.seed", self.seed, minimum=0))
+
+
+def _paper_actuator() -> PiecewiseLinear:
+    return PiecewiseLinear.from_paper()
+
+
+@dataclass(frozen=True)
+class PaperConfig:
+    """Everything a closed loop needs; the defaults are the paper's Section 5.
+
+    Examples
+    --------
+    >>> cfg = PaperConfig()
+    >>> cfg.plant.M, cfg.pi.Kp, cfg.compensator.hidden
+    (0.015, 0.3, 8)
+    >>> float(cfg.actuator(1.0))
+    1.3
+    """
+
+    plant: PlantParams = field(default_factory=PlantParams)
+    pi: PIParams = field(default_factory=PIParams)
+    filter: FilterParams = field(default_factory=FilterParams)
+    actuator: Nonlinearity = field(default_factory=_paper_actuator)
+    compensator: CompensatorParams = field(default_factory=CompensatorParams)
+
+    def __post_init__(self):
+        for f, kind in (
+            ("plant", PlantParams),
+            ("pi", PIParams),
+            ("filter", FilterParams),
+            ("actuator", Nonlinearity),
+            ("compensator", CompensatorParams),
+        ):
+            value = getattr(self, f)
+            if not isinstance(value, kind):
+                raise TypeError(
+                    f"PaperConfig.{f} must be a {kind.__name__}, got {value!r}"
+                )
+
+    def to_dict(self) -> dict:
+        """Every parameter as plain data (JSON-ready)."""
+        out = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            out[f.name] = value.to_dict() if f.name == "actuator" else asdict(value)
+        return out

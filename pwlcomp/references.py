@@ -1,0 +1,163 @@
+"""Reference signals ``w_d(t)`` (the desired velocity θ̇_d) and their derivatives.
+
+The paper does not state its references' amplitudes or periods; pwlcomp uses
+``w_d = sin t`` and a ±1 square wave of period 10 s starting at +1 (README).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _validate as _v
+from ._jit import jitable
+
+__all__ = ["Reference", "Sine", "Square", "FunctionReference", "make_reference",
+           "REFERENCE_NAMES", "reference_kernel"]
+
+SINE, SQUARE = 0, 1
+
+
+@jitable
+def reference_kernel(code, rp, t):
+    """``(w_d, dw_d)`` of a built-in reference (``code``: 0 sine, 1 square)."""
+    if code == 0:
+        return rp[0] * np.sin(rp[1] * t), rp[0] * rp[1] * np.cos(rp[1] * t)
+    phase = t - rp[1] * np.floor(t / rp[1])
+    return (rp[0] if phase < 0.5 * rp[1] else -rp[0]), 0.0
+
+
+class Reference:
+    """A reference: ``ref(t) -> (w_d, dw_d)``; ``breaks(t_end)`` lists its jumps."""
+
+    #: (code, params) for the compiled kernel, or None for a Python callable
+    kernel: tuple[int, tuple[float, ...]] | None = None
+    name = "custom"
+
+    def __call__(self, t: float) -> tuple[float, float]:
+        raise NotImplementedError
+
+    def breaks(self, t_end: float) -> list[float]:
+        """Times in ``(0, t_end)`` where the reference jumps (none by default)."""
+        return []
+
+
+@dataclass(frozen=True)
+class Sine(Reference):
+    """``w_d = amplitude · sin(frequency · t)`` (frequency in rad/s)."""
+
+    amplitude: float = 1.0
+    frequency: float = 1.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "amplitude", _v.real("Sine.amplitude", self.amplitude))
+        object.__setattr__(
+            self, "frequency", _v.real("Sine.frequency", self.frequency, positive=True)
+        )
+
+    name = "sine"
+
+    @property
+    def kernel(self):
+        return SINE, (self.amplitude, self.frequency)
+
+    def __call__(self, t):
+        v, d = reference_kernel(SINE, self.kernel[1], t)
+        return float(v), float(d)
+
+
+@dataclass(frozen=True)
+class Square(Reference):
+    """``+amplitude`` for the first half of each ``period``, ``-amplitude`` after."""
+
+    amplitude: float = 1.0
+    period: float = 10.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "amplitude", _v.real("Square.amplitude", self.amplitude))
+        object.__setattr__(
+            self, "period", _v.real("Square.period", self.period, positive=True)
+        )
+
+    name = "square"
+
+    @property
+    def kernel(self):
+        return SQUARE, (self.amplitude, self.period)
+
+    def __call__(self, t):
+        v, d = reference_kernel(SQUARE, self.kernel[1], t)
+        return float(v), float(d)
+
+    def breaks(self, t_end):
+        half = 0.5 * self.period
+        n = math.ceil(t_end / half)
+        return [k * half for k in range(1, n) if k * half < t_end]
+
+
+class FunctionReference(Reference):
+    """Wrap a callable ``t -> w_d``; ``derivative`` defaults to a central difference.
+
+    Each value is checked: a non-number or a non-finite value raises at once
+    (``TypeError`` / ``ValueError``) instead of poisoning the simulation.
+    """
+
+    def __init__(self, func: Callable[[float], float], derivative=None, name="custom"):
+        if not callable(func):
+            raise TypeError(f"reference must be 'sine', 'square' or callable, got {func!r}")
+        if derivative is not None and not callable(derivative):
+            raise TypeError(f"derivative must be callable or None, got {derivative!r}")
+        self.func, self.derivative, self.name = func, derivative, name
+        self._value(0.0)  # fail early on a callable that returns garbage
+
+    def _value(self, t, f=None):
+        f = self.func if f is None else f
+        v = f(t)
+        if isinstance(v, np.ndarray) and v.size == 1:
+            v = v.reshape(()).item()
+        if isinstance(v, bool) or not isinstance(v, numbers.Real):
+            raise TypeError(f"reference({t!r}) must return a real number, got {v!r}")
+        if not math.isfinite(v):
+            raise ValueError(f"reference({t!r}) must be finite, got {v!r}")
+        return float(v)
+
+    def __call__(self, t):
+        v = self._value(t)
+        if self.derivative is not None:
+            return v, self._value(t, self.derivative)
+        h = 1e-6 * max(1.0, abs(t))
+        return v, (self._value(t + h) - self._value(t - h)) / (2 * h)
+
+    def __repr__(self):
+        return f"FunctionReference({self.func!r})"
+
+
+REFERENCE_NAMES = ("sine", "square")
+
+
+def make_reference(spec) -> Reference:
+    """``'sine'``, ``'square'``, a :class:`Reference` or a callable -> Reference.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name (the message lists the known ones).
+    TypeError
+        For anything else that is not callable.
+    """
+    if isinstance(spec, Reference):
+        return spec
+    if isinstance(spec, str):
+        if spec == "sine":
+            return Sine()
+        if spec == "square":
+            return Square()
+        raise ValueError(
+            f"unknown reference {spec!r}; use one of {', '.join(REFERENCE_NAMES)} "
+            "or a callable t -> w_d"
+        )
+    return FunctionReference(spec)
