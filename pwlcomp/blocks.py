@@ -14,7 +14,15 @@ import numpy as np
 import control as ct
 
 from ._jit import jitable
-from .nonlinearity import Nonlinearity, PiecewiseLinear, pwl_map
+from .nonlinearity import (
+    Backlash,
+    Nonlinearity,
+    PiecewiseLinear,
+    backlash_output,
+    backlash_rate,
+    inverse_map,
+    pwl_map,
+)
 from .params import FilterParams, PIParams, PlantParams
 
 __all__ = [
@@ -242,7 +250,33 @@ def actuator(
     nl = PiecewiseLinear((), (1.0,)) if nonlinearity is None else nonlinearity
     if not isinstance(nl, Nonlinearity):
         raise TypeError(f"nonlinearity must be a Nonlinearity or None, got {nl!r}")
-    return _static_map(nl.kernel_arrays(), input, "T", name)
+    if isinstance(nl, Backlash):
+        return _backlash_block(nl, input, name)
+    knots, values, slopes = nl.kernel_arrays()
+
+    def outfcn(t, x, u, params):
+        return np.array([pwl_map(u[0], knots, values, slopes)])
+
+    sys = ct.NonlinearIOSystem(None, outfcn, inputs=[input], outputs=["T"], name=name)
+    sys.x0 = np.zeros(0)
+    return sys
+
+
+def _backlash_block(nl: Backlash, input: str, name: str):
+    """Backlash: state ``m`` (the memory), output ``T = clamp(m, band(u))``."""
+    hw, slope, tau = nl.kernel_params()
+
+    def updfcn(t, x, u, params):
+        return np.array([backlash_rate(x[0], u[0], hw, slope, tau)])
+
+    def outfcn(t, x, u, params):
+        return np.array([backlash_output(x[0], u[0], hw, slope)])
+
+    sys = ct.NonlinearIOSystem(
+        updfcn, outfcn, inputs=[input], outputs=["T"], states=["m"], name=name
+    )
+    sys.x0 = np.array([nl.initial_output])
+    return sys
 
 
 def inverse_actuator(model: Nonlinearity, name: str = "inverse"):
@@ -255,16 +289,16 @@ def inverse_actuator(model: Nonlinearity, name: str = "inverse"):
     """
     if not isinstance(model, Nonlinearity):
         raise TypeError(f"model must be a Nonlinearity, got {model!r}")
-    return _static_map(model.inverse_kernel_arrays(), "T_des", "u", name)
-
-
-def _static_map(arrays, inp: str, out: str, name: str):
-    knots, values, slopes = arrays
+    if model.nstates:
+        raise ValueError(
+            f"{type(model).__name__} has memory: its inverse is not a static map"
+        )
+    knots, values, slopes, gap_lo, gap_hi = model.inverse_kernel()
 
     def outfcn(t, x, u, params):
-        return np.array([pwl_map(u[0], knots, values, slopes)])
+        return np.array([inverse_map(u[0], knots, values, slopes, gap_lo, gap_hi)])
 
-    sys = ct.NonlinearIOSystem(None, outfcn, inputs=[inp], outputs=[out], name=name)
+    sys = ct.NonlinearIOSystem(None, outfcn, inputs=["T_des"], outputs=["u"], name=name)
     sys.x0 = np.zeros(0)
     return sys
 

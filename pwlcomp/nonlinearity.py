@@ -18,14 +18,24 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, fields
 
 import numpy as np
 
 from . import _validate as _v
 from ._jit import jitable
 
-__all__ = ["Nonlinearity", "PiecewiseLinear", "pwl_map"]
+__all__ = [
+    "Nonlinearity",
+    "PiecewiseLinear",
+    "DeadZone",
+    "Saturation",
+    "Backlash",
+    "pwl_map",
+    "inverse_map",
+    "backlash_output",
+    "backlash_rate",
+]
 
 
 class Nonlinearity:
@@ -56,6 +66,16 @@ def pwl_map(u, knots, values, slopes):
     return values[a] + slopes[j] * (u - knots[a])
 
 
+@jitable
+def inverse_map(T, knots, values, slopes, gap_lo, gap_hi):
+    """A (right-)inverse: ``pwl_map`` plus a jump ``gap_lo``/``gap_hi`` across 0.
+
+    ``gap_lo = gap_hi = 0`` for a continuous inverse; a dead-zone's right
+    inverse jumps from ``left`` to ``right`` as ``T`` crosses zero.
+    """
+    return pwl_map(T, knots, values, slopes) + gap_hi * (T > 0) + gap_lo * (T < 0)
+
+
 def _integral_from_zero(x: float, breakpoints, slopes) -> float:
     """``int_0^x slope(s) ds`` for a piecewise-constant slope function."""
     edges = (-math.inf, *breakpoints, math.inf)
@@ -68,8 +88,86 @@ def _integral_from_zero(x: float, breakpoints, slopes) -> float:
     return total if x >= 0 else -total
 
 
+class _PiecewiseMap(Nonlinearity):
+    """Shared machinery of the static piecewise-linear actuator models.
+
+    Subclasses call :meth:`_build` from ``__post_init__`` with their
+    breakpoints and slopes; evaluation, inverse and slope live here once.
+    """
+
+    def _build(self, breakpoints, slopes, *, allow_zero_slope=False, prefix=""):
+        b = _v.real_sequence(f"{prefix}breakpoints", breakpoints)
+        s = _v.real_sequence(f"{prefix}slopes", slopes, min_length=1)
+        for i, m in enumerate(s):
+            if allow_zero_slope:
+                if m < 0:
+                    raise ValueError(f"{prefix}slopes[{i}] must be >= 0, got {m!r}")
+            elif not m > 0:
+                raise ValueError(f"{prefix}slopes[{i}] must be > 0, got {m!r}")
+        if len(s) != len(b) + 1:
+            raise ValueError(
+                f"{prefix}slopes must have len(breakpoints) + 1 = {len(b) + 1} "
+                f"element(s), got {len(s)}"
+            )
+        for i in range(1, len(b)):
+            if not b[i] > b[i - 1]:
+                raise ValueError(
+                    f"{prefix}breakpoints must be strictly increasing, got "
+                    f"breakpoints[{i - 1}] = {b[i - 1]!r} >= "
+                    f"breakpoints[{i}] = {b[i]!r}"
+                )
+        values = np.array([_integral_from_zero(x, b, s) for x in b], dtype=float)
+        object.__setattr__(self, "_b", b)
+        object.__setattr__(self, "_s", s)
+        object.__setattr__(self, "_values", values)
+
+    # -- kernel data (shared with the fused backend) ----------------------
+    def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(knots, values, slopes)`` as float arrays, for :func:`pwl_map`."""
+        return (
+            np.array(self._b, dtype=float),
+            self._values.copy(),
+            np.array(self._s, dtype=float),
+        )
+
+    def inverse_kernel(self):
+        """``(knots, values, slopes, gap_lo, gap_hi)`` for :func:`inverse_map`."""
+        knots, values, slopes = self.kernel_arrays()
+        return values, knots, 1.0 / slopes, 0.0, 0.0
+
+    # -- evaluation --------------------------------------------------------
+    def __call__(self, u):
+        """``T = P(u)``: a float for a scalar, an array for an array."""
+        return _evaluate(u, *self.kernel_arrays())
+
+    def inverse(self, T):
+        """The exact inverse ``u = P^{-1}(T)`` (a right-inverse for subclasses)."""
+        arr = np.asarray(T, dtype=float)
+        out = inverse_map(arr, *self.inverse_kernel())
+        return float(out) if arr.ndim == 0 else np.asarray(out, dtype=float)
+
+    def slope(self, u):
+        """``dP/du``; at a breakpoint the slope of the segment to its right."""
+        u_arr = np.asarray(u, dtype=float)
+        j = np.searchsorted(np.array(self._b, dtype=float), u_arr, side="right")
+        out = np.array(self._s, dtype=float)[j]
+        return float(out) if out.ndim == 0 else out
+
+    @property
+    def segments(self) -> list[tuple[float, float, float]]:
+        """``[(u_low, u_high, slope), ...]`` left to right (outer ends infinite)."""
+        edges = (-math.inf, *self._b, math.inf)
+        return [(edges[j], edges[j + 1], m) for j, m in enumerate(self._s)]
+
+    def to_dict(self) -> dict:
+        """Plain-data form (for JSON reports and TOML round trips)."""
+        out = {"kind": type(self).__name__}
+        out.update({f.name: getattr(self, f.name) for f in fields(self)})
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in out.items()}
+
+
 @dataclass(frozen=True)
-class PiecewiseLinear(Nonlinearity):
+class PiecewiseLinear(_PiecewiseMap):
     """Continuous, strictly increasing multi-segment piecewise-linear map.
 
     ``P(0) = 0``; between ``breakpoints[i-1]`` and ``breakpoints[i]`` the
@@ -102,38 +200,12 @@ class PiecewiseLinear(Nonlinearity):
 
     breakpoints: tuple[float, ...]
     slopes: tuple[float, ...]
-    _values: np.ndarray = field(init=False, repr=False, compare=False)
-
-    #: slopes may be zero for subclasses that allow flat segments
-    _allow_zero_slope = False
 
     def __post_init__(self):
-        b = _v.real_sequence("breakpoints", self.breakpoints)
-        s = _v.real_sequence("slopes", self.slopes, min_length=1)
-        for i, m in enumerate(s):
-            if self._allow_zero_slope:
-                if m < 0:
-                    raise ValueError(f"slopes[{i}] must be >= 0, got {m!r}")
-            elif not m > 0:
-                raise ValueError(f"slopes[{i}] must be > 0, got {m!r}")
-        if len(s) != len(b) + 1:
-            raise ValueError(
-                f"slopes must have len(breakpoints) + 1 = {len(b) + 1} "
-                f"element(s), got {len(s)}"
-            )
-        for i in range(1, len(b)):
-            if not b[i] > b[i - 1]:
-                raise ValueError(
-                    f"breakpoints must be strictly increasing, got "
-                    f"breakpoints[{i - 1}] = {b[i - 1]!r} >= "
-                    f"breakpoints[{i}] = {b[i]!r}"
-                )
-        object.__setattr__(self, "breakpoints", b)
-        object.__setattr__(self, "slopes", s)
-        values = np.array([_integral_from_zero(x, b, s) for x in b], dtype=float)
-        object.__setattr__(self, "_values", values)
+        self._build(self.breakpoints, self.slopes)
+        object.__setattr__(self, "breakpoints", self._b)
+        object.__setattr__(self, "slopes", self._s)
 
-    # -- construction -----------------------------------------------------
     @classmethod
     def from_paper(
         cls,
@@ -159,51 +231,165 @@ class PiecewiseLinear(Nonlinearity):
             raise ValueError(f"ul must be < 0, got {ul!r}")
         return cls((ul, 0.0, ur), (ml2, ml1, mr1, mr2))
 
-    # -- kernel data (shared with the fused backend) ----------------------
-    def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(knots, values, slopes)`` as float arrays, for :func:`pwl_map`."""
-        return (
-            np.array(self.breakpoints, dtype=float),
-            self._values.copy(),
-            np.array(self.slopes, dtype=float),
-        )
 
-    def inverse_kernel_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The same for the inverse map (knots and values swap, slopes invert)."""
-        knots, values, slopes = self.kernel_arrays()
-        if np.any(slopes == 0):
-            raise ValueError(f"{type(self).__name__} has a flat segment: no inverse")
-        return values, knots, 1.0 / slopes
+@dataclass(frozen=True)
+class DeadZone(_PiecewiseMap):
+    """Dead-zone: ``T = 0`` for ``left <= u <= right``, linear outside.
 
-    # -- evaluation --------------------------------------------------------
+    The piecewise-linear map with slopes ``(slope_left, 0, slope_right)``.
+    Its inverse is the standard right-inverse ``u = right + T/slope_right``
+    for ``T > 0``, ``left + T/slope_left`` for ``T < 0`` and 0 at ``T = 0``.
+
+    Examples
+    --------
+    >>> dz = DeadZone(-0.15, 0.2)
+    >>> float(dz(0.1)), float(dz(0.5)), float(dz(-0.25))
+    (0.0, 0.3, -0.1)
+    """
+
+    left: float
+    right: float
+    slope_left: float = 1.0
+    slope_right: float = 1.0
+
+    def __post_init__(self):
+        left = _v.real("DeadZone.left", self.left)
+        right = _v.real("DeadZone.right", self.right)
+        if not left < 0:
+            raise ValueError(f"DeadZone.left must be < 0, got {self.left!r}")
+        if not right > 0:
+            raise ValueError(f"DeadZone.right must be > 0, got {self.right!r}")
+        sl = _v.real("DeadZone.slope_left", self.slope_left, positive=True)
+        sr = _v.real("DeadZone.slope_right", self.slope_right, positive=True)
+        for name, v in (("left", left), ("right", right), ("slope_left", sl),
+                        ("slope_right", sr)):
+            object.__setattr__(self, name, v)
+        self._build((left, right), (sl, 0.0, sr), allow_zero_slope=True,
+                    prefix="DeadZone.")
+
+    def inverse_kernel(self):
+        zero = np.zeros(1)
+        return zero, zero, np.array([1.0 / self.slope_left, 1.0 / self.slope_right]), \
+            self.left, self.right
+
+
+@dataclass(frozen=True)
+class Saturation(_PiecewiseMap):
+    """Saturation: ``T = clip(u, lower, upper)``.
+
+    It has no inverse beyond its limits: :meth:`inverse` (and mode
+    ``"inverse"``) clips the demand to ``[lower, upper]`` and passes it on,
+    which is the identity inside the limits.
+
+    Examples
+    --------
+    >>> float(Saturation(-0.5, 0.5)(2.0))
+    0.5
+    """
+
+    lower: float
+    upper: float
+
+    def __post_init__(self):
+        lo = _v.real("Saturation.lower", self.lower)
+        hi = _v.real("Saturation.upper", self.upper)
+        if not lo < 0:
+            raise ValueError(f"Saturation.lower must be < 0, got {self.lower!r}")
+        if not hi > 0:
+            raise ValueError(f"Saturation.upper must be > 0, got {self.upper!r}")
+        object.__setattr__(self, "lower", lo)
+        object.__setattr__(self, "upper", hi)
+        self._build((lo, hi), (0.0, 1.0, 0.0), allow_zero_slope=True,
+                    prefix="Saturation.")
+
+    def inverse_kernel(self):
+        return self.kernel_arrays() + (0.0, 0.0)
+
+
+@jitable
+def backlash_output(m, u, half_width, slope):
+    """Backlash (play) output: the memory ``m`` clamped into the contact band.
+
+    The band is ``[slope (u - half_width), slope (u + half_width)]``: inside
+    it the gears are out of contact and ``T`` holds; at its edges ``T``
+    follows ``u`` with ``slope``.
+    """
+    lo = slope * (u - half_width)
+    hi = slope * (u + half_width)
+    return min(max(m, lo), hi)
+
+
+@jitable
+def backlash_rate(m, u, half_width, slope, tau):
+    """``dm/dt``: the memory relaxes onto the output with time constant ``tau``."""
+    return (backlash_output(m, u, half_width, slope) - m) / tau
+
+
+@dataclass(frozen=True)
+class Backlash(Nonlinearity):
+    """Backlash of total ``width`` (in ``u``) and ``slope``, memory as an ODE state.
+
+    The output is ``T = clamp(m, slope (u - width/2), slope (u + width/2))``
+    and the memory ``m`` (the block's state) obeys
+    ``dm/dt = (T - m) / time_constant``. The output is exact whenever
+    ``m`` is inside the band; when ``u`` drives the band past ``m``, ``m``
+    follows within ``time_constant``, so a reversal is seen at most
+    ``time_constant`` late. No Python-side memory: trial steps of the solver
+    cannot corrupt it.
+
+    Examples
+    --------
+    >>> bl = Backlash(0.1)
+    >>> bl.output(0.0, 0.5), bl.output(0.45, 0.4)   # pushing up, then inside the play
+    (0.45, 0.45)
+    """
+
+    width: float
+    slope: float = 1.0
+    initial_output: float = 0.0
+    time_constant: float = 1e-3
+
+    nstates = 1
+
+    def __post_init__(self):
+        w = _v.real("Backlash.width", self.width, positive=True)
+        m = _v.real("Backlash.slope", self.slope, positive=True)
+        y0 = _v.real("Backlash.initial_output", self.initial_output)
+        tau = _v.real("Backlash.time_constant", self.time_constant, positive=True)
+        if abs(y0) > m * w / 2:
+            raise ValueError(
+                f"Backlash.initial_output must lie in the play at u = 0, "
+                f"|initial_output| <= slope*width/2 = {m * w / 2!r}, got {self.initial_output!r}"
+            )
+        for name, v in (("width", w), ("slope", m), ("initial_output", y0),
+                        ("time_constant", tau)):
+            object.__setattr__(self, name, v)
+
+    def output(self, memory, u):
+        """``T`` for memory ``m`` and input ``u``."""
+        return float(backlash_output(float(memory), float(u), self.width / 2, self.slope))
+
+    def rate(self, memory, u):
+        """``dm/dt``."""
+        return float(backlash_rate(float(memory), float(u), self.width / 2, self.slope,
+                                   self.time_constant))
+
+    def kernel_params(self) -> tuple[float, float, float]:
+        """``(half_width, slope, time_constant)``."""
+        return self.width / 2, self.slope, self.time_constant
+
     def __call__(self, u):
-        """``T = P(u)``: a float for a scalar, an array for an array."""
-        return _evaluate(u, *self.kernel_arrays())
+        """The static part: ``slope * u`` at the centre of the play (no memory)."""
+        raise TypeError("Backlash has memory: use output(memory, u) or a simulation")
 
     def inverse(self, T):
-        """The exact inverse ``u = P^{-1}(T)``."""
-        return _evaluate(T, *self.inverse_kernel_arrays())
-
-    def slope(self, u):
-        """``dP/du``; at a breakpoint the slope of the segment to its right."""
-        u_arr = np.asarray(u, dtype=float)
-        j = np.searchsorted(np.array(self.breakpoints, dtype=float), u_arr, side="right")
-        out = np.array(self.slopes, dtype=float)[j]
-        return float(out) if out.ndim == 0 else out
-
-    @property
-    def segments(self) -> list[tuple[float, float, float]]:
-        """``[(u_low, u_high, slope), ...]`` left to right (outer ends infinite)."""
-        edges = (-math.inf, *self.breakpoints, math.inf)
-        return [(edges[j], edges[j + 1], m) for j, m in enumerate(self.slopes)]
+        raise TypeError("Backlash's inverse needs the direction of motion; "
+                        "use mode 'inverse' in a closed loop")
 
     def to_dict(self) -> dict:
-        """Plain-data form (for JSON reports and TOML round trips)."""
-        return {
-            "kind": type(self).__name__,
-            "breakpoints": list(self.breakpoints),
-            "slopes": list(self.slopes),
-        }
+        out = {"kind": "Backlash"}
+        out.update({f.name: getattr(self, f.name) for f in fields(self)})
+        return out
 
 
 def _evaluate(x, knots, values, slopes):
