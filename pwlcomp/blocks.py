@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-import numpy as np
 import control as ct
+import numpy as np
 
 from ._jit import jitable
 from .nonlinearity import (

@@ -19,8 +19,8 @@ equations; both the block-diagram and the fused backends call it.
 
 from __future__ import annotations
 
-import numpy as np
 import control as ct
+import numpy as np
 
 from ._jit import jitable
 from .params import CompensatorParams

@@ -19,12 +19,11 @@ Modes:
 
 from __future__ import annotations
 
-import numpy as np
 import control as ct
+import numpy as np
 
-from .blocks import actuator, derivative_filter, inverse_actuator, pi_controller
+from .blocks import actuator, derivative_filter, inverse_actuator, pi_controller, signal_source
 from .blocks import plant as plant_block
-from .blocks import signal_source
 from .compensator import nn_compensator
 from .nonlinearity import Nonlinearity
 from .params import PaperConfig

@@ -174,7 +174,8 @@ class CompensatorParams:
     def __post_init__(self):
         _set(self, "hidden", _v.integer("CompensatorParams.hidden", self.hidden, minimum=1))
         for name in ("S", "Q"):
-            _set(self, name, _v.real(f"CompensatorParams.{name}", getattr(self, name), positive=True))
+            value = _v.real(f"CompensatorParams.{name}", getattr(self, name), positive=True)
+            _set(self, name, value)
         for name in ("k", "Kb", "KZ1", "KZ2", "KZ3", "ZM", "delta"):
             _set(
                 self,

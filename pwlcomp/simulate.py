@@ -14,11 +14,11 @@ from __future__ import annotations
 import math
 import warnings
 
-import numpy as np
 import control as ct
+import numpy as np
 
 from . import _validate as _v
-from .loop import LOOP_OUTPUTS, check_mode, closed_loop
+from .loop import check_mode, closed_loop
 from .params import PaperConfig
 from .references import make_reference
 
