@@ -18,6 +18,7 @@ from .nonlinearity import (
     Backlash,
     Nonlinearity,
     PiecewiseLinear,
+    backlash_inverse,
     backlash_output,
     backlash_rate,
     inverse_map,
@@ -279,16 +280,40 @@ def _backlash_block(nl: Backlash, input: str, name: str):
     return sys
 
 
-def inverse_actuator(model: Nonlinearity, name: str = "inverse"):
+#: width of the smooth sign of the backlash inverse, in units of dT_des/dt
+BACKLASH_INVERSE_DELTA = 1e-3
+
+
+def inverse_actuator(
+    model: Nonlinearity, name: str = "inverse", filter: FilterParams | None = None
+):
     """A fixed inverse ``u = P̂⁻¹(T_des)`` of an assumed actuator model.
+
+    For a static model this is its (right-)inverse map. For ``Backlash`` it is
+    the standard right-inverse ``u = T_des/m + (width/2) sgn(dT_des/dt)``: the
+    block then also takes ``dT_des`` from the derivative filter, whose
+    ``FilterParams`` (``filter``) rescale it to a unit-slope derivative.
 
     Returns
     -------
     control.NonlinearIOSystem
-        Input ``T_des``; output ``u``.
+        Input ``T_des`` (and ``dT_des`` for backlash); output ``u``.
     """
     if not isinstance(model, Nonlinearity):
         raise TypeError(f"model must be a Nonlinearity, got {model!r}")
+    if isinstance(model, Backlash):
+        fp = _check(filter, FilterParams, "filter")
+        hw, slope, _ = model.kernel_params()
+        scale = fp.pole / fp.gain  # dT_des * pole/gain ≈ dT_des/dt
+        delta = BACKLASH_INVERSE_DELTA
+
+        def bl_out(t, x, u, params):
+            return np.array([backlash_inverse(u[0], scale * u[1], hw, slope, delta)])
+
+        sys = ct.NonlinearIOSystem(None, bl_out, inputs=["T_des", "dT_des"], outputs=["u"],
+                                   name=name)
+        sys.x0 = np.zeros(0)
+        return sys
     if model.nstates:
         raise ValueError(
             f"{type(model).__name__} has memory: its inverse is not a static map"

@@ -50,11 +50,17 @@ def smooth_sign(x, delta):
     return np.sign(x)
 
 
-def nn_gains(p: CompensatorParams) -> np.ndarray:
-    """Pack the gains as the float vector that :func:`nn_derivatives` reads."""
+def nn_gains(p: CompensatorParams, T_range=None) -> np.ndarray:
+    """Pack the gains as the float vector that :func:`nn_derivatives` reads.
+
+    ``T_range = (T_lo, T_hi)`` is the actuator's achievable output range
+    (``Nonlinearity.output_range``); with ``p.anti_windup`` the compensator
+    asks for ``clip(T_des, T_lo, T_hi)`` instead of an unreachable ``T_des``.
+    """
+    lo, hi = (-np.inf, np.inf) if T_range is None or not p.anti_windup else T_range
     return np.array(
         [p.S, p.Q, p.k, p.Kb, p.KZ1, p.KZ2, p.KZ3, p.ZM, p.delta,
-         float(p.use_nn), float(p.use_robust)],
+         float(p.use_nn), float(p.use_robust), float(lo), float(hi)],
         dtype=float,
     )
 
@@ -86,12 +92,15 @@ def nn_derivatives(xc, e, w_d, T_des, dT_des, T, L, gains):
     delta = gains[8]
     use_nn = gains[9] > 0.5
     use_robust = gains[10] > 0.5
+    T_lo = gains[11]
+    T_hi = gains[12]
 
     nV = 6 * L
     V = np.ascontiguousarray(xc[1:1 + nV]).reshape((6, L))
     W = xc[1 + nV:2 + nV + L]
 
-    Tt = T_des - T                                   # T̃, Eq. (17)
+    # T̃, Eq. (17); anti-windup: only demand what the actuator can deliver
+    Tt = min(max(T_des, T_lo), T_hi) - T
     Zn = np.sqrt(np.sum(V * V) + np.sum(W * W))      # ‖Ẑ‖_F
     xnn = np.array([1.0, e, w_d, Tt, T, Zn])         # NN input of Eq. (24)
     h = np.tanh(np.dot(xnn, V))                      # hidden layer, L values
@@ -131,7 +140,9 @@ def nn_initial_state(p: CompensatorParams) -> np.ndarray:
     return np.concatenate(([0.0], V0.ravel(), np.zeros(L + 1)))
 
 
-def nn_compensator(params: CompensatorParams | None = None, name: str = "nn"):
+def nn_compensator(
+    params: CompensatorParams | None = None, name: str = "nn", T_range=None
+):
     """The adaptive NN compensator as a ``control.NonlinearIOSystem``.
 
     Parameters
@@ -140,6 +151,9 @@ def nn_compensator(params: CompensatorParams | None = None, name: str = "nn"):
         Gains and options; the paper's values by default.
     name : str
         Block name (prefixes its states in an interconnection: ``nn_W[3]``).
+    T_range : (float, float), optional
+        The actuator's achievable output range, for the anti-windup of
+        :func:`nn_gains`; unbounded by default.
 
     Returns
     -------
@@ -158,7 +172,7 @@ def nn_compensator(params: CompensatorParams | None = None, name: str = "nn"):
     if not isinstance(p, CompensatorParams):
         raise TypeError(f"params must be a CompensatorParams, got {p!r}")
     L = p.hidden
-    gains = nn_gains(p)
+    gains = nn_gains(p, T_range)
 
     def updfcn(t, x, u, params):
         return nn_derivatives(

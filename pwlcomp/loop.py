@@ -117,11 +117,13 @@ def closed_loop(
         u_signal = "T_des"
     elif mode == "inverse":
         model = cfg.actuator if inverse_model is None else inverse_model
-        blocks += [inverse_actuator(model), actuator(cfg.actuator)]
+        blocks += [inverse_actuator(model, filter=cfg.filter), actuator(cfg.actuator)]
+        if model.nstates:  # backlash's inverse needs the direction of T_des
+            blocks.append(derivative_filter(cfg.filter))
     else:  # nn
         blocks += [
             derivative_filter(cfg.filter),
-            nn_compensator(cfg.compensator),
+            nn_compensator(cfg.compensator, T_range=cfg.actuator.output_range),
             actuator(cfg.actuator),
         ]
 

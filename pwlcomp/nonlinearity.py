@@ -35,6 +35,7 @@ __all__ = [
     "inverse_map",
     "backlash_output",
     "backlash_rate",
+    "backlash_inverse",
 ]
 
 
@@ -47,6 +48,8 @@ class Nonlinearity:
     """
 
     nstates = 0
+    #: the outputs the actuator can deliver (``Saturation`` is bounded)
+    output_range = (-math.inf, math.inf)
 
 
 @jitable
@@ -290,6 +293,10 @@ class Saturation(_PiecewiseMap):
     lower: float
     upper: float
 
+    @property
+    def output_range(self):
+        return (self.lower, self.upper)
+
     def __post_init__(self):
         lo = _v.real("Saturation.lower", self.lower)
         hi = _v.real("Saturation.upper", self.upper)
@@ -323,6 +330,21 @@ def backlash_output(m, u, half_width, slope):
 def backlash_rate(m, u, half_width, slope, tau):
     """``dm/dt``: the memory relaxes onto the output with time constant ``tau``."""
     return (backlash_output(m, u, half_width, slope) - m) / tau
+
+
+@jitable
+def backlash_inverse(T_des, rate, half_width, slope, delta):
+    """Right-inverse of backlash: ``u = T_des/slope + half_width sgn(dT_des/dt)``.
+
+    The sign of the demand's rate says which side of the play must be in
+    contact; ``tanh(rate / delta)`` smooths it (``delta`` in units of the
+    rate; 0 is the exact sign).
+    """
+    if delta > 0.0:
+        s = np.tanh(rate / delta)
+    else:
+        s = np.sign(rate)
+    return T_des / slope + half_width * s
 
 
 @dataclass(frozen=True)
@@ -382,9 +404,10 @@ class Backlash(Nonlinearity):
         """The static part: ``slope * u`` at the centre of the play (no memory)."""
         raise TypeError("Backlash has memory: use output(memory, u) or a simulation")
 
-    def inverse(self, T):
-        raise TypeError("Backlash's inverse needs the direction of motion; "
-                        "use mode 'inverse' in a closed loop")
+    def inverse(self, T, rate=0.0, delta=0.0):
+        """Right-inverse ``T/slope + (width/2) sgn(rate)`` (needs the direction)."""
+        return float(backlash_inverse(float(T), float(rate), self.width / 2, self.slope,
+                                      float(delta)))
 
     def to_dict(self) -> dict:
         out = {"kind": "Backlash"}

@@ -149,12 +149,17 @@ class CompensatorParams:
         The sign functions of ``v_2`` are ``tanh(x / delta)``; 0 is the exact
         sign (discontinuous: expect slow, chattering integration).
     use_nn : bool
-        Include the network term ``Ŵᵀσ̂`` (off: the weights still evolve, but
-        do not act; an ablation).
+        Include the network term ``Ŵᵀσ̂`` (off: the weights are frozen at
+        their initial values and do not act; an ablation).
     use_robust : bool
         Include ``v_2`` (off: an ablation).
     seed : int
         Seed of ``numpy.random.default_rng`` for the initial ``V`` ~ U[-1, 1].
+    anti_windup : bool
+        Demand only what the actuator can deliver: ``T̃ = clip(T_des, T_lo,
+        T_hi) - T`` with the actuator's ``output_range``. No effect for
+        actuators with an unbounded range (the paper's); it keeps ``u_hat``
+        and the weights bounded under saturation (README, "Beyond the paper").
     """
 
     hidden: int = 8
@@ -170,6 +175,7 @@ class CompensatorParams:
     use_nn: bool = True
     use_robust: bool = True
     seed: int = 0
+    anti_windup: bool = True
 
     def __post_init__(self):
         _set(self, "hidden", _v.integer("CompensatorParams.hidden", self.hidden, minimum=1))
@@ -182,7 +188,7 @@ class CompensatorParams:
                 name,
                 _v.real(f"CompensatorParams.{name}", getattr(self, name), nonnegative=True),
             )
-        for name in ("use_nn", "use_robust"):
+        for name in ("use_nn", "use_robust", "anti_windup"):
             _set(self, name, _v.boolean(f"CompensatorParams.{name}", getattr(self, name)))
         _set(self, "seed", _v.integer("CompensatorParams.seed", self.seed, minimum=0))
 

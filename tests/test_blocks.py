@@ -89,8 +89,11 @@ def test_backlash_block_state():
     # band at u = 0.5 is [0.4, 0.6]: memory 0.05 is pushed up to 0.4
     assert sys.output(0, [0.05], [0.5])[0] == pytest.approx(0.4)
     assert sys.dynamics(0, [0.05], [0.5])[0] == pytest.approx((0.4 - 0.05) / 1e-3)
-    with pytest.raises(ValueError, match="memory"):
-        pc.inverse_actuator(Backlash(0.2))
+    inv = pc.inverse_actuator(Backlash(0.2, slope=2.0), filter=pc.FilterParams(pole=100.0))
+    assert inv.input_labels == ["T_des", "dT_des"]
+    # rising demand: contact on the upper side of the play, u = T/m + width/2
+    assert inv.output(0, [], [0.5, 1.0])[0] == pytest.approx(0.25 + 0.1)
+    assert inv.output(0, [], [0.5, -1.0])[0] == pytest.approx(0.25 - 0.1)
 
 
 def test_signal_source():

@@ -101,3 +101,20 @@ def test_closed_loop_wiring_feeds_the_equations():
     assert dx[0] == pytest.approx((T - cfg.plant.B * w) / cfg.plant.M)
     assert dx[1] == pytest.approx(e)
     assert dx[2] == pytest.approx(Tdes - cfg.filter.pole * z)
+
+
+def test_anti_windup_demands_only_the_reachable_output():
+    """With an output range, T̃ = clip(T_des, lo, hi) - T everywhere in the equations."""
+    p = pc.CompensatorParams()
+    sys = pc.nn_compensator(p, T_range=(-0.5, 0.5))
+    rng = np.random.default_rng(5)
+    x = rng.normal(size=sys.nstates)
+    for Tdes, T in ((0.9, 0.5), (-2.0, -0.3), (0.2, 0.1)):
+        got = sys.dynamics(0.0, x, [0.1, 0.3, Tdes, 0.01, T])
+        clipped = min(max(Tdes, -0.5), 0.5)
+        np.testing.assert_allclose(got, equations(x, 0.1, 0.3, clipped, 0.01, T, p),
+                                   rtol=1e-12, atol=1e-12)
+    # switched off, the unreachable demand is used as the paper writes it
+    off = pc.nn_compensator(dataclasses.replace(p, anti_windup=False), T_range=(-0.5, 0.5))
+    np.testing.assert_allclose(off.dynamics(0.0, x, [0.1, 0.3, 0.9, 0.01, 0.5]),
+                               equations(x, 0.1, 0.3, 0.9, 0.01, 0.5, p), rtol=1e-12)
