@@ -1,0 +1,339 @@
+"""TOML configuration files: read (and write) a :class:`~pwlcomp.PaperConfig`.
+
+A configuration file has up to five tables, each key named as the field of
+the dataclass it sets; every table and key is optional and a missing one keeps
+the paper's value::
+
+    [plant]                 # PlantParams
+    M = 0.015
+    B = 0.951
+    # [plant.friction]      # Friction (absent: no friction)
+    # coulomb = 0.0
+    # viscous = 0.0
+    # velocity_scale = 0.01
+
+    [pi]                    # PIParams
+    Kp = 0.3
+    Ki = 1.1
+
+    [filter]                # FilterParams: gain * s / (s + pole)
+    pole = 100.0
+    gain = 1.0
+
+    [actuator]              # the actuator model; kind defaults to "PiecewiseLinear"
+    kind = "PiecewiseLinear"
+    breakpoints = [-0.6, 0.0, 0.7]
+    slopes = [0.5, 0.7, 1.0, 2.0]
+    # kind = "DeadZone": left, right, slope_left, slope_right
+    # kind = "Saturation": lower, upper
+    # kind = "Backlash": width, slope, initial_output, time_constant
+
+An ``[actuator]`` table replaces the paper's actuator as a whole, so it must
+give every field of its kind that has no default (``breakpoints`` and
+``slopes`` for a PiecewiseLinear).
+
+    [compensator]           # CompensatorParams
+    Kb = 0.4
+
+Unknown tables or keys, wrong types and bad values raise :class:`ConfigError`
+whose message names the file and the key (``pi.Kp``); the values are checked
+by the dataclasses themselves, so a file accepts exactly what the Python API
+accepts (an integer where a float is expected is fine, ``true`` is not a gain,
+``nan``/``inf`` are refused).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import re
+import tomllib
+
+from .params import (
+    CompensatorParams,
+    FilterParams,
+    Friction,
+    PaperConfig,
+    PIParams,
+    PlantParams,
+)
+
+__all__ = ["ConfigError", "load_config", "loads_config", "dumps_config"]
+
+_TABLES = {
+    "plant": PlantParams,
+    "pi": PIParams,
+    "filter": FilterParams,
+    "compensator": CompensatorParams,
+}
+
+
+class ConfigError(ValueError):
+    """A configuration file cannot be used.
+
+    Attributes
+    ----------
+    path : str
+        The file (``"<string>"`` for :func:`loads_config`).
+    key : str or None
+        The dotted key at fault (``"pi.Kp"``, ``"actuator.slopes[2]"``), or
+        ``None`` when the file as a whole is unreadable or malformed.
+    """
+
+    def __init__(self, path: str, key: str | None, problem: str):
+        self.path, self.key, self.problem = path, key, problem
+        where = f"{path}: {key}: " if key else f"{path}: "
+        super().__init__(where + problem)
+
+
+def load_config(path) -> PaperConfig:
+    """Read a TOML file into a :class:`~pwlcomp.PaperConfig`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to read.
+
+    Returns
+    -------
+    PaperConfig
+        The paper's configuration with the file's values put in.
+
+    Raises
+    ------
+    ConfigError
+        If the file is missing, unreadable or not valid TOML, or a table, key
+        or value is wrong (the message names the file and the key).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "c.toml"
+    >>> _ = p.write_text("[pi]\\nKp = 0.6\\n")
+    >>> load_config(p).pi.Kp
+    0.6
+    """
+    name = os.fspath(path)
+    try:
+        with open(name, "rb") as fh:
+            raw = fh.read()
+    except OSError as exc:
+        raise ConfigError(name, None, f"cannot read config file: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(name, None, f"not UTF-8 text: {exc.reason} at byte {exc.start}") from None
+    return loads_config(text, source=name)
+
+
+def loads_config(text: str, source: str = "<string>") -> PaperConfig:
+    """Parse TOML text into a :class:`~pwlcomp.PaperConfig` (see :func:`load_config`).
+
+    Parameters
+    ----------
+    text : str
+        The TOML document.
+    source : str
+        Name used in error messages.
+
+    Returns
+    -------
+    PaperConfig
+
+    Raises
+    ------
+    ConfigError
+        For malformed TOML or a wrong table, key or value.
+
+    Examples
+    --------
+    >>> loads_config("[compensator]\\nKb = 4\\n").compensator.Kb
+    4.0
+    >>> loads_config("[pi]\\nKq = 1\\n")
+    Traceback (most recent call last):
+    ...
+    pwlcomp.config.ConfigError: <string>: pi.Kq: unknown key; allowed: Ki, Kp, delta, \
+feedforward, robust_gain
+    """
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(source, None, f"malformed TOML: {exc}") from None
+    allowed = (*_TABLES, "actuator")
+    parts = {}
+    for table, body in doc.items():
+        if table not in allowed:
+            kind = "table" if isinstance(body, dict) else "top-level key"
+            raise ConfigError(
+                source, table, f"unknown {kind}; allowed tables: {', '.join(sorted(allowed))}"
+            )
+        if not isinstance(body, dict):
+            raise ConfigError(source, table, f"must be a table [{table}], got {body!r}")
+        if table == "actuator":
+            parts[table] = _actuator(source, body)
+        else:
+            parts[table] = _dataclass(source, table, _TABLES[table], body)
+    return PaperConfig(**parts)
+
+
+# ---------------------------------------------------------------------------
+# building blocks
+# ---------------------------------------------------------------------------
+def _dataclass(source: str, prefix: str, cls, body: dict):
+    """Build ``cls`` from a TOML table, naming ``prefix.key`` in any error."""
+    names = {f.name for f in dataclasses.fields(cls)}
+    values = {}
+    for key, value in body.items():
+        dotted = f"{prefix}.{key}"
+        if key not in names:
+            raise ConfigError(
+                source, dotted, f"unknown key; allowed: {', '.join(sorted(names))}"
+            )
+        if cls is PlantParams and key == "friction":
+            if not isinstance(value, dict):
+                raise ConfigError(source, dotted, f"must be a table [{dotted}], got {value!r}")
+            value = _dataclass(source, dotted, Friction, value)
+        elif isinstance(value, dict):
+            raise ConfigError(source, dotted, f"must be a value, got a table {value!r}")
+        else:
+            # check the key on its own first, so the message names it exactly
+            _construct(source, dotted, cls, {key: value}, key)
+        values[key] = value
+    return _construct(source, prefix, cls, values, None)
+
+
+def _construct(source, dotted, cls, kwargs, key):
+    try:
+        return cls(**kwargs)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(source, dotted, _problem(str(exc), cls, key)) from None
+
+
+def _problem(message: str, cls, key) -> str:
+    """Strip the ``Class.key `` prefix that the validators put in front."""
+    if key is not None:
+        for prefix in (f"{cls.__name__}.{key} ", f"{key} "):
+            if message.startswith(prefix):
+                return message[len(prefix):]
+    return message
+
+
+def _actuator_classes() -> dict:
+    """``kind -> class`` for every concrete actuator model of :mod:`pwlcomp.nonlinearity`."""
+    from . import nonlinearity
+
+    out = {}
+    for name in nonlinearity.__all__:
+        obj = getattr(nonlinearity, name)
+        if (isinstance(obj, type) and issubclass(obj, nonlinearity.Nonlinearity)
+                and obj is not nonlinearity.Nonlinearity and dataclasses.is_dataclass(obj)):
+            out[name] = obj
+    return out
+
+
+def _actuator(source: str, body: dict):
+    classes = _actuator_classes()
+    kind = body.get("kind", "PiecewiseLinear")
+    if kind not in classes:
+        raise ConfigError(
+            source, "actuator.kind",
+            f"unknown actuator kind {kind!r}; known: {', '.join(classes)}",
+        )
+    cls = classes[kind]
+    params = [f for f in dataclasses.fields(cls) if f.init]
+    names = [f.name for f in params]
+    for key in body:
+        if key != "kind" and key not in names:
+            raise ConfigError(
+                source, f"actuator.{key}",
+                f"unknown key for kind {kind!r}; allowed: kind, {', '.join(names)}",
+            )
+    for f in params:
+        required = (f.default is dataclasses.MISSING
+                    and f.default_factory is dataclasses.MISSING)
+        if required and f.name not in body:
+            raise ConfigError(source, f"actuator.{f.name}",
+                              f"missing; an [actuator] of kind {kind!r} needs it")
+    kwargs = {}
+    for key, value in body.items():
+        if key == "kind":
+            continue
+        if isinstance(value, dict):
+            raise ConfigError(source, f"actuator.{key}",
+                              f"must be a value, got a table {value!r}")
+        kwargs[key] = tuple(value) if isinstance(value, list) else value
+    try:
+        return cls(**kwargs)
+    except (TypeError, ValueError) as exc:
+        msg = str(exc)
+        # the models' messages start with the field, maybe after the class:
+        # "slopes[2] must be > 0", "DeadZone.left must be < 0"
+        field_re = "|".join(re.escape(n) for n in names)
+        m = re.match(rf"(?:{re.escape(cls.__name__)}\.)?({field_re})(\[\d+\])?\s+(.*)", msg)
+        if m:
+            raise ConfigError(source, f"actuator.{m[1]}{m[2] or ''}", m[3]) from None
+        raise ConfigError(source, "actuator", msg) from None
+
+
+# ---------------------------------------------------------------------------
+# writing
+# ---------------------------------------------------------------------------
+def dumps_config(config: PaperConfig) -> str:
+    """Render a configuration as TOML text that :func:`loads_config` reads back.
+
+    Parameters
+    ----------
+    config : PaperConfig
+        Any configuration whose actuator is one of the models of
+        :mod:`pwlcomp.nonlinearity`.
+
+    Returns
+    -------
+    str
+        Every parameter, one table per part.
+
+    Raises
+    ------
+    TypeError
+        If ``config`` is not a PaperConfig or its actuator cannot be written.
+
+    Examples
+    --------
+    >>> cfg = PaperConfig()
+    >>> loads_config(dumps_config(cfg)) == cfg
+    True
+    """
+    if not isinstance(config, PaperConfig):
+        raise TypeError(f"config must be a PaperConfig, got {config!r}")
+    if type(config.actuator).__name__ not in _actuator_classes():
+        raise TypeError(f"cannot write the actuator {config.actuator!r} to TOML")
+    data = config.to_dict()
+    lines: list[str] = []
+    for table in ("plant", "pi", "filter", "actuator", "compensator"):
+        body = dict(data[table])
+        sub = body.pop("friction", None) if table == "plant" else None
+        lines.append(f"[{table}]")
+        lines += [f"{k} = {_toml_value(v)}" for k, v in body.items()]
+        lines.append("")
+        if sub is not None:
+            lines.append("[plant.friction]")
+            lines += [f"{k} = {_toml_value(v)}" for k, v in sub.items()]
+            lines.append("")
+    return "\n".join(lines)
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if not math.isfinite(v):  # pragma: no cover - the dataclasses refuse these
+            raise ValueError(f"cannot write a non-finite value {v!r}")
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} to TOML")
