@@ -1,0 +1,447 @@
+"""The linearised PI-only loop, segment by segment, and the Theorem 2 numbers.
+
+Linear analysis
+---------------
+The actuator ``P`` is piecewise linear, so a single linearisation at the
+origin is not the whole story: ``control.linearize`` takes a one-sided finite
+difference and, at the kink ``u = 0``, silently returns the slope on one side.
+:func:`segment_loops` therefore builds, for every segment slope ``m``, the
+loop ``PI -> T = m·T_des -> plant`` from the same python-control blocks the
+simulations use (:func:`pwlcomp.pi_controller`, :func:`pwlcomp.actuator`
+with ``PiecewiseLinear((), (m,))``, :func:`pwlcomp.plant`) and linearises it
+with ``control.linearize``. Poles, damping, margins, bandwidth and step
+figures then come from python-control's own ``poles``, ``damp``,
+``stability_margins``, ``bandwidth`` and ``step_info``.
+
+Only the PI law ``Kp e + Ki ∫e`` is linearised: the optional feedforward
+``f̂`` and the robustifying ``v1`` of :class:`~pwlcomp.PIParams` are left out
+(the first is an exogenous input, the second a sign function). Without
+friction the closed-loop characteristic polynomial is
+``M s² + (B + Kp m) s + Ki m``; with friction the plant is linearised at
+``w = 0``, where the smooth Coulomb term adds ``Fc / velocity_scale`` to ``B``.
+
+Theorem 2
+---------
+:func:`theorem2` checks the gain conditions ``K_Z1 > √L``, ``K_Z2 > 1``,
+``K_Z3 > c1 √L`` and evaluates the ultimate bounds of Eqs. (49) and (50)::
+
+    a       = (Z_M k + C1) / (2 k)
+    |T̃|    <= (k a² + C0) / K_b                  (49)
+    ‖Z̃‖_F  <= a + sqrt(a² + C0 / k)             (50)
+    C0 = ε_N + 2 Z_M √L,   C1 = √L (c0 + Θ_d)
+
+The paper leaves ``ε_N``, ``c0``, ``c1`` and ``Z_M`` open. Here they are
+fixed as follows (and every value is returned, so a reader can redo them):
+
+* ``c0, c1`` from Eq. (31) and the NN input ``x_nn = [1, e, w_d, T̃, T, ‖Ẑ‖_F]``:
+  ``‖x_nn‖ <= 1 + |e| + |w_d| + |T̃| + |T| + ‖Ẑ‖_F`` and ``‖Ẑ‖_F <= Z_M + ‖Z̃‖_F``
+  give ``c1 = 1`` and ``c0 = 1 + T_M + Z_M``, where ``T_M`` bounds ``|T|``.
+* ``T_M`` (assumed): the worst-case ``|T_des|`` of the *ideal* loop (slope 1)
+  for ``|w_d| <= Θ_d``, i.e. ``Θ_d`` times the L1 norm of its ``w_d -> T_des``
+  impulse response. That is exact for the ideal loop; for the compensated loop
+  it assumes ``T ≈ T_des``.
+* ``ε_N`` (assumed): 0, the value most favourable to the paper (any ``ε_N > 0``
+  only raises both bounds).
+* ``Z_M`` (assumed): :attr:`CompensatorParams.ZM`, the value the robustifying
+  term ``v2`` uses (the paper does not state one).
+* ``Θ_d``: the reference amplitude, 1 for the built-in references.
+"""
+
+from __future__ import annotations
+
+import math
+
+import control as ct
+import numpy as np
+
+from . import _validate as _v
+from .blocks import actuator as actuator_block
+from .blocks import pi_controller
+from .blocks import plant as plant_block
+from .nonlinearity import PiecewiseLinear
+from .params import PaperConfig, PIParams
+
+__all__ = [
+    "segment_loops",
+    "analyze_segment",
+    "analyze",
+    "theorem2",
+    "eq49_bound",
+    "eq50_bound",
+    "theorem2_warnings",
+    "ideal_torque_bound",
+]
+
+
+def _config(config) -> PaperConfig:
+    cfg = PaperConfig() if config is None else config
+    if not isinstance(cfg, PaperConfig):
+        raise TypeError(f"config must be a PaperConfig, got {cfg!r}")
+    return cfg
+
+
+def _segments(cfg: PaperConfig):
+    """``[(u_low, u_high, slope), ...]`` of the actuator.
+
+    A backlash in contact acts as its slope on the whole axis, so it gives one
+    segment.
+    """
+    act = cfg.actuator
+    segs = getattr(act, "segments", None)
+    if segs is not None:
+        return list(segs)
+    if type(act).__name__ == "Backlash":
+        return [(-math.inf, math.inf, float(act.slope))]
+    raise TypeError(f"the actuator {act!r} has no linear segments to analyse")
+
+
+def segment_loops(config: PaperConfig | None, slope: float):
+    """The PI-only loop with actuator gain ``slope``, linearised by python-control.
+
+    Parameters
+    ----------
+    config : PaperConfig or None
+        Plant and PI gains (the paper's by default).
+    slope : float
+        Actuator slope ``m >= 0`` of one segment (0: a flat segment, e.g. a
+        dead zone, where the loop is open).
+
+    Returns
+    -------
+    open_loop : control.StateSpace
+        ``e -> w`` (the loop transfer function ``L = m C P``).
+    closed_loop : control.StateSpace
+        ``w_d -> [w, T_des]`` with ``e = w_d - w``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a wrong config or a non-positive slope.
+
+    Examples
+    --------
+    >>> ol, cl = segment_loops(None, 1.0)
+    >>> sorted(np.round(np.real(cl.poles()), 3))
+    [np.float64(-82.511), np.float64(-0.889)]
+    """
+    cfg = _config(config)
+    m = _v.real("slope", slope, nonnegative=True)
+    pi = pi_controller(PIParams(Kp=cfg.pi.Kp, Ki=cfg.pi.Ki), name="pi")
+    if m > 0:
+        act = actuator_block(PiecewiseLinear((), (m,)), input="T_des", name="actuator")
+    else:  # a flat segment: T = 0 (PiecewiseLinear needs slopes > 0)
+        act = ct.nlsys(None, lambda t, x, u, params: np.zeros(1), inputs=["T_des"],
+                       outputs=["T"], name="actuator")
+    pl = plant_block(cfg.plant, name="plant")
+    err = ct.summing_junction(inputs=["w_d", "-w"], output="e", name="error")
+    tag = f"m{m:g}".replace(".", "p").replace("-", "_").replace("+", "")  # no '.' in names
+    ol = ct.interconnect(
+        [pi, act, pl], inputs=["e"], outputs=["w"], ignore_inputs=["T_d"],
+        name=f"open_loop_{tag}",
+    )
+    cl = ct.interconnect(
+        [err, pi, act, pl], inputs=["w_d"], outputs=["w", "T_des"],
+        ignore_inputs=["T_d"], name=f"closed_loop_{tag}",
+    )
+    ol_lin = ct.linearize(ol, np.zeros(ol.nstates), [0.0], copy_names=True,
+                          name=ol.name)
+    cl_lin = ct.linearize(cl, np.zeros(cl.nstates), [0.0], copy_names=True,
+                          name=cl.name)
+    return ol_lin, cl_lin
+
+
+def _num(x):
+    """A plain float (inf and nan kept; the JSON writer maps them to null)."""
+    return float(x)
+
+
+def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
+    """Linear figures of the PI loop with actuator gain ``slope``.
+
+    Parameters
+    ----------
+    config : PaperConfig or None
+        The configuration (paper's by default).
+    slope : float
+        The segment slope ``m``.
+
+    Returns
+    -------
+    dict
+        ``slope``; ``poles`` as ``[[re, im], ...]`` (closed loop ``w_d -> w``);
+        ``natural_frequency`` (rad/s) and ``damping`` per pole (``ct.damp``);
+        ``stable``; ``gain_margin`` (absolute; ``inf`` when the phase never
+        crosses -180°), ``phase_margin_deg``, ``phase_crossover`` and
+        ``gain_crossover`` (rad/s; ``nan`` when there is none); ``bandwidth``
+        (rad/s, -3 dB of the closed loop); ``step`` (``ct.step_info`` of
+        ``w_d -> w``: rise/settling times in s, overshoot in %, ...).
+
+    Examples
+    --------
+    >>> d = analyze_segment(None, 2.0)
+    >>> d["stable"], round(d["phase_margin_deg"], 1)
+    (True, 126.4)
+    """
+    m = _v.real("slope", slope, nonnegative=True)
+    ol, cl = segment_loops(config, m)
+    cl_w = cl[0, 0]
+    if m == 0:
+        poles = ct.poles(cl_w)
+        nan = float("nan")
+        return {
+            "slope": m,
+            "poles": [[float(p.real), float(p.imag)] for p in np.sort_complex(poles)],
+            "natural_frequency": [], "damping": [],
+            "stable": bool(np.all(np.real(poles) < 0)),
+            "gain_margin": nan, "phase_margin_deg": nan, "phase_crossover": nan,
+            "gain_crossover": nan, "bandwidth": nan, "step": {},
+            "note": "flat segment: the actuator passes nothing, the loop is open",
+        }
+    poles = ct.poles(cl_w)
+    poles = poles[np.lexsort((np.imag(poles), np.real(poles)))]
+    wn, zeta, pd = ct.damp(cl_w, doprint=False)
+    order = np.lexsort((np.imag(pd), np.real(pd)))
+    gm, pm, _sm, wpc, wgc, _wms = ct.stability_margins(ol)
+    info = ct.step_info(cl_w)
+    return {
+        "slope": m,
+        "poles": [[float(p.real), float(p.imag)] for p in poles],
+        "natural_frequency": [float(wn[i]) for i in order],
+        "damping": [float(zeta[i]) for i in order],
+        "stable": bool(np.all(np.real(poles) < 0)),
+        "gain_margin": _num(gm),
+        "phase_margin_deg": _num(pm),
+        "phase_crossover": _num(wpc),
+        "gain_crossover": _num(wgc),
+        "bandwidth": _num(ct.bandwidth(cl_w)),
+        "step": {k: float(v) for k, v in info.items()},
+    }
+
+
+def ideal_torque_bound(config: PaperConfig | None = None, theta_d: float = 1.0) -> float:
+    """Worst-case ``|T_des|`` of the ideal loop (slope 1) for ``|w_d| <= theta_d``.
+
+    The L∞-induced gain of the linear ``w_d -> T_des`` system: its direct
+    feedthrough plus the integral of the absolute impulse response
+    (``control.impulse_response`` over 30 slowest time constants).
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The configuration (paper's by default).
+    theta_d : float
+        Bound on the reference, ``> 0``.
+
+    Returns
+    -------
+    float
+        The bound ``T_M``.
+
+    Examples
+    --------
+    >>> round(ideal_torque_bound(), 3)
+    1.037
+    """
+    theta_d = _v.real("theta_d", theta_d, positive=True)
+    _, cl = segment_loops(config, 1.0)
+    sys = cl[1, 0]
+    D = float(sys.D[0, 0])
+    sp = ct.ss(sys.A, sys.B, sys.C, 0.0)
+    p = np.abs(np.real(ct.poles(sp)))
+    t = np.linspace(0.0, 30.0 / p.min(), int(min(2e5, 300 * p.max() / p.min())) + 1)
+    h = np.asarray(ct.impulse_response(sp, t).outputs, dtype=float).ravel()
+    return theta_d * (abs(D) + float(np.trapezoid(np.abs(h), t)))
+
+
+def eq49_bound(Kb: float, *, k: float, ZM: float, C0: float, C1: float) -> float:
+    """Eq. (49): ``|T̃| <= (k a² + C0) / K_b`` with ``a = (Z_M k + C1) / (2k)``.
+
+    Parameters
+    ----------
+    Kb, k : float
+        ``K_b > 0`` and the e-modification gain ``k > 0``.
+    ZM, C0, C1 : float
+        The constants of the proof (see the module docstring).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> eq49_bound(2.0, k=1.0, ZM=1.0, C0=0.0, C1=1.0)
+    0.5
+    """
+    Kb = _v.real("Kb", Kb, positive=True)
+    k = _v.real("k", k, positive=True)
+    a = (ZM * k + C1) / (2.0 * k)
+    return (k * a * a + C0) / Kb
+
+
+def eq50_bound(*, k: float, ZM: float, C0: float, C1: float) -> float:
+    """Eq. (50): ``‖Z̃‖_F <= a + sqrt(a² + C0 / k)``.
+
+    Examples
+    --------
+    >>> eq50_bound(k=1.0, ZM=1.0, C0=0.0, C1=1.0)
+    2.0
+    """
+    k = _v.real("k", k, positive=True)
+    a = (ZM * k + C1) / (2.0 * k)
+    return a + math.sqrt(a * a + C0 / k)
+
+
+def theorem2(
+    config: PaperConfig | None = None,
+    *,
+    theta_d: float = 1.0,
+    eps_N: float = 0.0,
+    T_max: float | None = None,
+) -> dict:
+    """Theorem 2's gain conditions and the bounds of Eqs. (49), (50).
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The configuration (paper's by default).
+    theta_d : float
+        ``Θ_d``, bound on ``|w_d|``.
+    eps_N : float
+        Assumed NN approximation error bound ``ε_N >= 0``.
+    T_max : float, optional
+        Bound ``T_M`` on ``|T|``; :func:`ideal_torque_bound` by default.
+
+    Returns
+    -------
+    dict
+        ``conditions``: a list of ``{"condition", "gain", "value",
+        "threshold", "holds"}``; ``constants``: every number that went into
+        the bounds (``L, k, Kb, Z_M, eps_N, Theta_d, T_M, c0, c1, C0, C1``);
+        ``bound_T_tilde`` (Eq. 49), ``bound_Z_tilde`` (Eq. 50); and
+        ``assumptions``, a list of sentences saying which values are assumed.
+
+    Raises
+    ------
+    ValueError
+        If ``k`` or ``K_b`` is zero (the bounds are then infinite).
+
+    Examples
+    --------
+    >>> r = theorem2()
+    >>> [c["holds"] for c in r["conditions"]]
+    [True, True, True]
+    """
+    cfg = _config(config)
+    p = cfg.compensator
+    theta_d = _v.real("theta_d", theta_d, positive=True)
+    eps_N = _v.real("eps_N", eps_N, nonnegative=True)
+    if p.k <= 0 or p.Kb <= 0:
+        raise ValueError(
+            f"Theorem 2 needs k > 0 and Kb > 0, got k = {p.k!r}, Kb = {p.Kb!r}"
+        )
+    T_M = (ideal_torque_bound(cfg, theta_d) if T_max is None
+           else _v.real("T_max", T_max, positive=True))
+    L = p.hidden
+    sL = math.sqrt(L)
+    c1 = 1.0
+    c0 = 1.0 + T_M + p.ZM
+    C0 = eps_N + 2.0 * p.ZM * sL
+    C1 = sL * (c0 + theta_d)
+    conditions = [
+        {"condition": "K_Z1 > sqrt(L)", "gain": "KZ1", "value": p.KZ1, "threshold": sL},
+        {"condition": "K_Z2 > 1", "gain": "KZ2", "value": p.KZ2, "threshold": 1.0},
+        {"condition": "K_Z3 > c1 sqrt(L)", "gain": "KZ3", "value": p.KZ3,
+         "threshold": c1 * sL},
+    ]
+    for c in conditions:
+        c["holds"] = bool(c["value"] > c["threshold"])
+    consts = dict(k=p.k, ZM=p.ZM, C0=C0, C1=C1)
+    return {
+        "conditions": conditions,
+        "constants": {
+            "L": L, "k": p.k, "Kb": p.Kb, "Z_M": p.ZM, "eps_N": eps_N,
+            "Theta_d": theta_d, "T_M": T_M, "c0": c0, "c1": c1, "C0": C0, "C1": C1,
+        },
+        "bound_T_tilde": eq49_bound(p.Kb, **consts),
+        "bound_Z_tilde": eq50_bound(**consts),
+        "assumptions": [
+            "c1 = 1 and c0 = 1 + T_M + Z_M follow from x_nn = [1, e, w_d, T~, T, |Z^|_F] "
+            "and |Z^|_F <= Z_M + |Z~|_F (Eq. 31)",
+            "T_M (a bound on |T|) is assumed to be the worst-case |T_des| of the ideal "
+            "linear loop for |w_d| <= Theta_d",
+            "eps_N = {:g} is assumed (the paper gives no value; larger only raises the "
+            "bounds)".format(eps_N),
+            "Z_M = CompensatorParams.ZM = {:g} is assumed (not stated in the paper)".format(
+                p.ZM),
+            "Theta_d = {:g} is the reference amplitude".format(theta_d),
+        ],
+        "use_robust": p.use_robust,
+    }
+
+
+def theorem2_warnings(result: dict) -> list[str]:
+    """One sentence per violated gain condition of a :func:`theorem2` result.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> cfg = PaperConfig()
+    >>> cfg = replace(cfg, compensator=replace(cfg.compensator, KZ2=0.5))
+    >>> theorem2_warnings(theorem2(cfg))
+    ['Theorem 2 condition K_Z2 > 1 is violated: KZ2 = 0.5 <= 1']
+    """
+    out = [
+        f"Theorem 2 condition {c['condition']} is violated: "
+        f"{c['gain']} = {c['value']:g} <= {c['threshold']:.4g}"
+        for c in result["conditions"] if not c["holds"]
+    ]
+    if not result.get("use_robust", True):
+        out.append("Theorem 2 assumes the robustifying term v2; use_robust is False")
+    return out
+
+
+def analyze(config: PaperConfig | None = None, *, theta_d: float = 1.0,
+            eps_N: float = 0.0) -> dict:
+    """Everything ``pwlcomp analyze`` reports.
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The configuration (paper's by default).
+    theta_d, eps_N : float
+        Passed to :func:`theorem2`.
+
+    Returns
+    -------
+    dict
+        ``segments``: one :func:`analyze_segment` dict per actuator segment,
+        left to right, each with its ``u_low``/``u_high`` (``±inf`` at the
+        ends); ``origin_linearization``: the slope ``control.linearize``
+        reports for the true actuator at ``u = 0`` (``None`` for an actuator
+        with memory); ``theorem2``: see
+        :func:`theorem2`. Values may be ``inf``/``nan`` (written as JSON
+        ``null``).
+
+    Examples
+    --------
+    >>> [s["slope"] for s in analyze()["segments"]]
+    [0.5, 0.7, 1.0, 2.0]
+    """
+    cfg = _config(config)
+    segments = []
+    for i, (lo, hi, m) in enumerate(_segments(cfg)):
+        d = {"index": i, "u_low": float(lo), "u_high": float(hi)}
+        d.update(analyze_segment(cfg, m))
+        segments.append(d)
+    origin = None
+    if cfg.actuator.nstates == 0:  # a static map: what one linearisation at 0 sees
+        lin = ct.linearize(actuator_block(cfg.actuator, name="actuator"), [], [0.0])
+        origin = {
+            "slope": float(lin.D[0, 0]),
+            "note": "control.linearize at u = 0 returns one side's slope only",
+        }
+    return {
+        "segments": segments,
+        "origin_linearization": origin,
+        "theorem2": theorem2(cfg, theta_d=theta_d, eps_N=eps_N),
+    }
