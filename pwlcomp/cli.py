@@ -1,22 +1,330 @@
-"""Command-line front end (placeholder until the reproduce/simulate/analyze CLI lands)."""
+"""The ``pwlcomp`` command: ``reproduce``, ``simulate`` and ``analyze``.
+
+``python -m pwlcomp`` is the same command. Every subcommand has ``--help``.
+
+Exit status: 0 on success; 2 for bad input (a usage error, a bad config
+file, an output path that cannot be written), always with one line on
+stderr that names the argument, file or key; 1 when a simulation fails; 130
+on Ctrl-C. No traceback is shown for any of these.
+"""
 
 from __future__ import annotations
 
+import argparse
+import math
+import os
 import sys
+import time
+from pathlib import Path
 
-from .loop import MODES
-from .simulate import metrics, simulate
+__all__ = ["main", "build_parser"]
+
+PROG = "pwlcomp"
+
+_EPILOG = (
+    "exit status: 0 ok; 2 bad input (usage, config file, output path), with one line "
+    "on stderr; 1 a simulation failed"
+)
+
+
+class UsageError(Exception):
+    """A bad argument found after parsing (exit 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: ``pwlcomp simulate: error: argument ...``."""
+
+    def error(self, message):  # noqa: D401 - argparse API
+        message = " ".join(str(message).split())
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+# ---------------------------------------------------------------------------
+# argument types (their messages follow "argument --x: ")
+# ---------------------------------------------------------------------------
+def _duration(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be a number of seconds, got {text!r}") from None
+    if not math.isfinite(v) or v <= 0:
+        raise argparse.ArgumentTypeError(
+            f"must be a positive, finite number of seconds, got {text!r}")
+    return v
+
+
+def _figure_path(text: str) -> Path:
+    p = Path(text)
+    fmt = p.suffix.lstrip(".").lower()
+    from matplotlib.figure import Figure
+
+    known = Figure().canvas.get_supported_filetypes()
+    if not fmt:
+        raise argparse.ArgumentTypeError(
+            f"needs a file extension such as .png, got {text!r}")
+    if fmt not in known:
+        raise argparse.ArgumentTypeError(
+            f"unsupported figure type {p.suffix!r}; use one of "
+            f"{', '.join('.' + k for k in sorted(known))}")
+    return p
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``pwlcomp`` command (with its subcommands).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
+    from . import __version__
+    from .loop import MODES
+    from .references import REFERENCE_NAMES
+
+    parser = _Parser(
+        prog=PROG,
+        description="Neural-network compensation of piecewise-linear actuators "
+                    "(Jang): reproduce the paper, simulate one loop, analyse the PI loop.",
+        epilog=_EPILOG,
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    def common(p, backend=True):
+        p.add_argument("--config", metavar="FILE.toml",
+                       help="TOML file with [plant] [pi] [filter] [actuator] [compensator] "
+                            "tables (default: the paper's values)")
+        if backend:
+            p.add_argument("--backend", choices=("auto", "blocks", "fused"), default="auto",
+                           help="simulation backend: 'fused' (compiled, fast) when it is "
+                                "available, else 'blocks' (python-control interconnection); "
+                                "default: %(default)s")
+
+    p = sub.add_parser(
+        "reproduce", help="the paper's figures, metrics.json and a claims report",
+        description="Simulate the paper's Section 5 (linear, pwl, inverse and nn loops on a "
+                    "sine and a square reference), check its claims (K_b sweep, PI gain "
+                    "search, ablation) and write fig6a/b, fig7a/b, fig8a/b (.png), "
+                    "metrics.json and report.md into DIR.",
+        epilog=_EPILOG)
+    p.add_argument("--out", metavar="DIR", type=Path, default=Path("results"),
+                   help="output folder, created if needed (default: %(default)s)")
+    p.add_argument("--duration", metavar="S", type=_duration, default=20.0,
+                   help="length of every run in seconds (default: %(default)s)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    common(p)
+
+    p = sub.add_parser(
+        "simulate", help="one closed-loop run and its metrics",
+        description="Simulate one loop; metrics are against the linear loop (ideal actuator) "
+                    "with the same configuration and reference.",
+        epilog=_EPILOG)
+    p.add_argument("--mode", choices=MODES, default="nn",
+                   help="loop: linear (ideal actuator), pwl (PI only), inverse (fixed "
+                        "inverse), nn (NN compensator); default: %(default)s")
+    p.add_argument("--reference", choices=REFERENCE_NAMES, default="sine",
+                   help="w_d: sine = sin t, square = ±1 with period 10 s; "
+                        "default: %(default)s")
+    p.add_argument("--duration", metavar="S", type=_duration, default=20.0,
+                   help="simulated time in seconds (default: %(default)s)")
+    p.add_argument("--plot", metavar="FILE.png", type=_figure_path,
+                   help="write a figure of w, e and T")
+    p.add_argument("--json", action="store_true",
+                   help='print {"mode", "reference", "duration", "metrics"} as JSON')
+    common(p)
+
+    p = sub.add_parser(
+        "analyze", help="linearised PI loop per actuator segment; Theorem 2 gains",
+        description="For every segment slope m of the actuator, linearise the PI-only loop "
+                    "(python-control linearize) and report its closed-loop poles, damping, "
+                    "gain and phase margins, bandwidth and step response; check Theorem 2's "
+                    "gain conditions (a warning on stderr for each one violated) and "
+                    "evaluate the bounds of Eqs. (49) and (50). In --json output null means "
+                    "infinite or undefined (e.g. an infinite gain margin: the phase never "
+                    "crosses -180 degrees).",
+        epilog=_EPILOG)
+    p.add_argument("--json", action="store_true", help="print the analysis as JSON")
+    p.add_argument("--plot", metavar="FILE.png", type=_figure_path,
+                   help="write the Bode plots and step responses")
+    common(p, backend=False)
+    return parser
+
+
+# ---------------------------------------------------------------------------
+# the commands
+# ---------------------------------------------------------------------------
+def _load(args):
+    from .config import load_config
+    from .params import PaperConfig
+
+    return PaperConfig() if args.config is None else load_config(args.config)
+
+
+def _prepare_folder(path: Path, what: str) -> None:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"argument {what}: cannot create folder {str(path)!r}: "
+                         f"{exc.strerror or exc}") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise UsageError(f"argument {what}: folder {str(path)!r} is not writable")
+
+
+def _write(func, path, what):
+    try:
+        return func()
+    except OSError as exc:
+        raise UsageError(f"argument {what}: cannot write {str(path)!r}: "
+                         f"{exc.strerror or exc}") from None
+
+
+def _cmd_reproduce(args) -> int:
+    from .report import reproduce, resolve_backend, summary_table, write_reproduction
+
+    cfg = _load(args)
+    backend = resolve_backend(args.backend)
+    _prepare_folder(args.out, "--out")  # fail before minutes of simulation, not after
+
+    def progress(line):
+        print(f"{PROG} reproduce: {line}", file=sys.stderr, flush=True)
+
+    if not args.quiet:
+        progress(f"backend {backend}, {args.duration:g} s per run, writing into {args.out}")
+    rep = reproduce(cfg, duration=args.duration, backend=backend,
+                    progress=None if args.quiet else progress)
+    paths = _write(lambda: write_reproduction(rep, args.out), args.out, "--out")
+    print(summary_table(rep))
+    print(f"\n{rep.simulations} simulations in {rep.seconds:.1f} s (backend {rep.backend})")
+    print("wrote:")
+    for p in paths:
+        print(f"  {p}")
+    return 0
+
+
+def _cmd_simulate(args) -> int:
+    from .report import json_text, resolve_backend, run_figure, save_figure
+    from .simulate import metrics, simulate
+
+    cfg = _load(args)
+    backend = resolve_backend(args.backend)
+    if args.plot is not None:
+        _prepare_folder(args.plot.parent, "--plot")
+    t0 = time.perf_counter()
+    resp = simulate(cfg, args.mode, args.reference, args.duration, backend=backend)
+    base = resp if args.mode == "linear" else simulate(
+        cfg, "linear", args.reference, args.duration, backend=backend)
+    m = metrics(resp, base)
+    if args.plot is not None:
+        fig = run_figure(resp, base)
+        _write(lambda: save_figure(fig, args.plot), args.plot, "--plot")
+    if args.json:
+        sys.stdout.write(json_text({"mode": args.mode, "reference": args.reference,
+                                    "duration": args.duration, "metrics": m}))
+    else:
+        print(f"mode {args.mode}, reference {args.reference}, {args.duration:g} s "
+              f"(backend {backend}, {time.perf_counter() - t0:.1f} s); "
+              "deviations are from the linear loop")
+        for k, v in m.items():
+            print(f"  {k:24s} {v:.6g}")
+        if args.plot is not None:
+            print(f"wrote: {args.plot}")
+    return 0
+
+
+def _fmt(x, spec=".4g"):
+    return "inf" if x == math.inf else ("-" if x != x else format(x, spec))
+
+
+def _cmd_analyze(args) -> int:
+    from .analysis import analyze, theorem2_warnings
+    from .report import analysis_figure, json_text, save_figure
+
+    cfg = _load(args)
+    if args.plot is not None:
+        _prepare_folder(args.plot.parent, "--plot")
+    res = analyze(cfg)
+    for w in theorem2_warnings(res["theorem2"]):
+        print(f"{PROG} analyze: warning: {w}", file=sys.stderr)
+    if args.plot is not None:
+        fig = analysis_figure(cfg)
+        _write(lambda: save_figure(fig, args.plot), args.plot, "--plot")
+    if args.json:
+        sys.stdout.write(json_text(res))
+        return 0
+    print("Linearised PI-only loop per actuator segment "
+          f"(Kp = {cfg.pi.Kp:g}, Ki = {cfg.pi.Ki:g}, M = {cfg.plant.M:g}, B = {cfg.plant.B:g})")
+    print(f"{'u range':>17s} {'slope':>6s} {'closed-loop poles (1/s)':>26s} {'GM':>5s} "
+          f"{'PM(deg)':>8s} {'BW(rad/s)':>10s} {'t_rise(s)':>9s} {'t_set(s)':>9s}")
+    for s in res["segments"]:
+        rng = f"[{_fmt(s['u_low'], '.3g')}, {_fmt(s['u_high'], '.3g')}]"
+        poles = ", ".join(f"{re:.4g}" + (f"{im:+.3g}j" if im else "") for re, im in s["poles"])
+        step = s["step"]
+        print(f"{rng:>17s} {s['slope']:6.3g} {poles:>26s} {_fmt(s['gain_margin']):>5s} "
+              f"{_fmt(s['phase_margin_deg'], '.1f'):>8s} {_fmt(s['bandwidth']):>10s} "
+              f"{_fmt(step.get('RiseTime', math.nan)):>9s} "
+              f"{_fmt(step.get('SettlingTime', math.nan)):>9s}")
+        if "note" in s:
+            print(f"{'':17s} note: {s['note']}")
+    th = res["theorem2"]
+    print("\nTheorem 2 gain conditions:")
+    for c in th["conditions"]:
+        print(f"  {c['condition']:18s} {c['gain']} = {c['value']:g} vs {c['threshold']:.4g}: "
+              f"{'ok' if c['holds'] else 'VIOLATED'}")
+    print(f"Eq. (49) bound |T~| <= {th['bound_T_tilde']:.4g} N·m;  "
+          f"Eq. (50) bound |Z~|_F <= {th['bound_Z_tilde']:.4g}")
+    print("  assumed: " + "; ".join(th["assumptions"][1:]))
+    if args.plot is not None:
+        print(f"wrote: {args.plot}")
+    return 0
+
+
+_COMMANDS = {"reproduce": _cmd_reproduce, "simulate": _cmd_simulate, "analyze": _cmd_analyze}
 
 
 def main(argv=None) -> int:
-    """Simulate the paper's four modes on both references and print their metrics."""
-    print(f"{'reference':9s} {'mode':8s} {'rms_error':>10s} {'rms_dev':>10s}")
-    for ref in ("sine", "square"):
-        base = simulate(mode="linear", reference=ref)
-        for mode in MODES:
-            m = metrics(simulate(mode=mode, reference=ref), base)
-            print(f"{ref:9s} {mode:8s} {m['rms_error']:10.5f} {m['rms_deviation']:10.2e}")
-    return 0
+    """Run the ``pwlcomp`` command.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status (see the module docstring). Usage errors found by
+        argparse exit through ``SystemExit(2)``.
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    where = f"{PROG} {args.command}"
+    from .config import ConfigError
+    from .simulate import SimulationError
+
+    try:
+        return _COMMANDS[args.command](args)
+    except ConfigError as exc:
+        return _fail(where, f"argument --config: {exc}", 2)
+    except UsageError as exc:
+        return _fail(where, str(exc), 2)
+    except SimulationError as exc:
+        return _fail(where, str(exc), 1)
+    except (ValueError, TypeError) as exc:  # the library refused a value
+        return _fail(where, str(exc), 2)
+    except KeyboardInterrupt:
+        return _fail(where, "interrupted", 130)
+    except BrokenPipeError:  # e.g. `pwlcomp analyze --json | head`
+        try:
+            sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the final flush
+        except OSError:
+            pass
+        return 1
+
+
+def _fail(where: str, message: str, status: int) -> int:
+    message = " ".join(message.split())  # one line, whatever the library wrote
+    print(f"{where}: error: {message}", file=sys.stderr)
+    return status
 
 
 if __name__ == "__main__":  # pragma: no cover

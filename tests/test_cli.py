@@ -1,0 +1,271 @@
+"""The ``pwlcomp`` command: each subcommand, each bad-input path, the JSON schemas."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pwlcomp as pc
+from pwlcomp.cli import main
+from pwlcomp.report import to_jsonable
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "examples" / "paper.toml"
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def _run(capsys, *argv):
+    """``(status, stdout, stderr)`` of the command run in-process."""
+    try:
+        status = main(list(argv))
+    except SystemExit as exc:  # argparse's usage errors and --help
+        status = exc.code
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def _strict_json(text):
+    def bad(token):
+        raise ValueError(f"non-standard JSON token {token}")
+
+    return json.loads(text, parse_constant=bad)
+
+
+def _one_error_line(err, *needles):
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err and "error:" in lines[0]
+    for n in needles:
+        assert n in lines[0], lines[0]
+    return lines[0]
+
+
+# ---------------------------------------------------------------------------
+# help
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("sub", [[], ["reproduce"], ["simulate"], ["analyze"]])
+def test_help_everywhere(capsys, sub):
+    status, out, err = _run(capsys, *sub, "--help")
+    assert status == 0 and err == ""
+    assert out.startswith(f"usage: pwlcomp{' ' + sub[0] if sub else ''}")
+    assert "exit status" in out
+
+
+def test_python_m_pwlcomp_is_the_same_command():
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.run([sys.executable, "-m", "pwlcomp", "simulate", "--help"], cwd=ROOT,
+                          env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and "--mode {linear,pwl,inverse,nn}" in proc.stdout
+    proc = subprocess.run([sys.executable, "-m", "pwlcomp", "simulate", "--duration", "-1"],
+                          cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    _one_error_line(proc.stderr, "argument --duration")
+
+
+def test_version(capsys):
+    status, out, _ = _run(capsys, "--version")
+    assert status == 0 and out.strip() == f"pwlcomp {pc.__version__}"
+
+
+# ---------------------------------------------------------------------------
+# usage errors: exit 2, one line naming the argument
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("argv", "needles"),
+    [
+        ([], ["required", "COMMAND"]),
+        (["fly"], ["argument COMMAND", "invalid choice: 'fly'"]),
+        (["simulate", "--duration", "-1"], ["argument --duration", "positive, finite"]),
+        (["simulate", "--duration", "0"], ["argument --duration", "got '0'"]),
+        (["simulate", "--duration", "nan"], ["argument --duration", "got 'nan'"]),
+        (["simulate", "--duration", "inf"], ["argument --duration", "got 'inf'"]),
+        (["simulate", "--duration", "ten"], ["argument --duration", "number of seconds"]),
+        (["reproduce", "--duration", "-5"], ["argument --duration"]),
+        (["simulate", "--mode", "pid"], ["argument --mode", "invalid choice: 'pid'"]),
+        (["simulate", "--reference", "ramp"], ["argument --reference", "'ramp'"]),
+        (["simulate", "--backend", "gpu"], ["argument --backend", "'gpu'"]),
+        (["simulate", "--plot", "out.xyz"], ["argument --plot", "unsupported figure type"]),
+        (["analyze", "--plot", "out"], ["argument --plot", "needs a file extension"]),
+        (["simulate", "--bogus"], ["unrecognized arguments: --bogus"]),
+        (["analyze", "--mode", "nn"], ["unrecognized arguments: --mode nn"]),
+    ],
+)
+def test_usage_errors(capsys, argv, needles):
+    status, out, err = _run(capsys, *argv)
+    assert status == 2 and out == ""
+    _one_error_line(err, *needles)
+
+
+@pytest.mark.parametrize(
+    ("text", "key"),
+    [("[pi]\nKp = -1\n", "pi.Kp"), ("[plant]\nmass = 1\n", "plant.mass"),
+     ("[actuator]\nbreakpoints = [0]\nslopes = [1, 0]\n", "actuator.slopes[1]"),
+     ("[extra]\n", "extra")],
+)
+@pytest.mark.parametrize("sub", ["simulate", "analyze", "reproduce"])
+def test_config_errors_name_file_and_key(capsys, tmp_path, text, key, sub):
+    path = tmp_path / "cfg.toml"
+    path.write_text(text, encoding="utf-8")
+    extra = ["--out", str(tmp_path / "o")] if sub == "reproduce" else ["--json"]
+    status, out, err = _run(capsys, sub, "--config", str(path), *extra)
+    assert status == 2 and out == ""
+    _one_error_line(err, f"pwlcomp {sub}: error: argument --config: {path}: {key}:")
+    assert not (tmp_path / "o").exists()  # nothing is written for a bad config
+
+
+@pytest.mark.parametrize(("name", "content", "needle"),
+                         [("missing.toml", None, "No such file"),
+                          ("broken.toml", "[pi\n", "malformed TOML")])
+def test_unreadable_config(capsys, tmp_path, name, content, needle):
+    path = tmp_path / name
+    if content is not None:
+        path.write_text(content, encoding="utf-8")
+    status, _, err = _run(capsys, "analyze", "--config", str(path))
+    assert status == 2
+    _one_error_line(err, str(path), needle)
+
+
+def test_output_folder_that_cannot_be_created(capsys, tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x", encoding="utf-8")
+    status, out, err = _run(capsys, "reproduce", "--duration", "1", "--out",
+                            str(blocker / "results"))
+    assert status == 2 and out == ""
+    _one_error_line(err, "argument --out: cannot create folder", str(blocker / "results"))
+    status, _, err = _run(capsys, "simulate", "--duration", "1", "--plot",
+                          str(blocker / "fig.png"))
+    assert status == 2
+    _one_error_line(err, "argument --plot: cannot create folder")
+
+
+def test_library_value_error_becomes_one_line(capsys):
+    # a run shorter than the 0.01 s output grid is refused by pwlcomp.time_grid
+    status, out, err = _run(capsys, "simulate", "--duration", "0.001")
+    assert status == 2 and out == ""
+    _one_error_line(err, "pwlcomp simulate: error:", "dt must be <= duration")
+
+
+def test_simulation_failure_exits_1(capsys, monkeypatch):
+    def fail(*args, **kwargs):
+        raise pc.SimulationError("nn", 1.25, "step size became too small")
+
+    monkeypatch.setattr(sys.modules["pwlcomp.simulate"], "simulate", fail)
+    status, out, err = _run(capsys, "simulate", "--duration", "2")
+    assert status == 1 and out == ""
+    _one_error_line(err, "simulation of mode 'nn' failed at t = 1.25 s",
+                    "step size became too small")
+
+
+# ---------------------------------------------------------------------------
+# simulate
+# ---------------------------------------------------------------------------
+def test_simulate_json_schema(capsys):
+    status, out, err = _run(capsys, "simulate", "--mode", "pwl", "--reference", "square",
+                            "--duration", "3", "--json")
+    assert status == 0 and err == ""
+    doc = _strict_json(out)
+    assert set(doc) == {"mode", "reference", "duration", "metrics"}
+    assert (doc["mode"], doc["reference"], doc["duration"]) == ("pwl", "square", 3.0)
+    assert set(doc["metrics"]) == {"rms_error", "max_error", "rms_deviation",
+                                   "max_deviation", "rms_actuator_deviation"}
+    # "against mode linear": the same numbers as metrics() with the linear baseline
+    cfg = pc.PaperConfig()
+    want = pc.metrics(pc.simulate(cfg, "pwl", "square", 3.0),
+                      pc.simulate(cfg, "linear", "square", 3.0))
+    assert doc["metrics"] == pytest.approx(want, rel=1e-6, abs=1e-9)
+    assert doc["metrics"]["rms_deviation"] > 0  # the square wave reaches the outer segments
+
+
+def test_simulate_linear_deviates_from_itself_by_nothing(capsys):
+    status, out, _ = _run(capsys, "simulate", "--mode", "linear", "--duration", "1", "--json")
+    m = _strict_json(out)["metrics"]
+    assert status == 0
+    assert m["rms_deviation"] == m["max_deviation"] == m["rms_actuator_deviation"] == 0.0
+
+
+def test_simulate_text_and_plot(capsys, tmp_path):
+    plot = tmp_path / "figs" / "run.png"
+    status, out, err = _run(capsys, "simulate", "--mode", "nn", "--duration", "2",
+                            "--config", str(EXAMPLE), "--plot", str(plot))
+    assert status == 0 and err == ""
+    assert "mode nn, reference sine, 2 s" in out and "rms_deviation" in out
+    assert f"wrote: {plot}" in out
+    assert plot.read_bytes()[:8] == PNG
+
+
+# ---------------------------------------------------------------------------
+# analyze
+# ---------------------------------------------------------------------------
+def test_analyze_json_poles_are_the_characteristic_roots(capsys):
+    status, out, err = _run(capsys, "analyze", "--config", str(EXAMPLE), "--json")
+    assert status == 0 and err == ""
+    doc = _strict_json(out)
+    assert {"segments", "theorem2"} <= set(doc)
+    M, B, Kp, Ki = 0.015, 0.951, 0.3, 1.1  # the example file's values
+    assert [s["slope"] for s in doc["segments"]] == [0.5, 0.7, 1.0, 2.0]
+    for seg in doc["segments"]:
+        assert {"slope", "poles", "gain_margin", "phase_margin_deg", "bandwidth", "damping",
+                "step"} <= set(seg)
+        m = seg["slope"]
+        want = np.sort_complex(np.roots([M, B + Kp * m, Ki * m]))
+        got = np.sort_complex(np.array([complex(re, im) for re, im in seg["poles"]]))
+        np.testing.assert_allclose(got, want, rtol=1e-6)
+        assert seg["gain_margin"] is None  # infinite: the phase never reaches -180°
+        assert 90 < seg["phase_margin_deg"] < 180
+        assert seg["bandwidth"] > 0
+    assert [s["u_low"] for s in doc["segments"]] == [None, -0.6, 0.0, 0.7]  # -inf -> null
+    th = doc["theorem2"]
+    assert [c["holds"] for c in th["conditions"]] == [True, True, True]
+    assert th["bound_T_tilde"] > 0 and th["bound_Z_tilde"] > 0
+
+
+def test_analyze_text_plot_and_warnings(capsys, tmp_path):
+    cfg = tmp_path / "weak.toml"
+    cfg.write_text("[compensator]\nKZ1 = 1.0\nKZ2 = 0.5\n", encoding="utf-8")
+    plot = tmp_path / "bode.png"
+    status, out, err = _run(capsys, "analyze", "--config", str(cfg), "--plot", str(plot))
+    assert status == 0
+    lines = err.splitlines()
+    assert len(lines) == 2 and all(ln.startswith("pwlcomp analyze: warning:") for ln in lines)
+    assert "K_Z1 > sqrt(L)" in lines[0] and "K_Z2 > 1" in lines[1]
+    assert "VIOLATED" in out and "-0.8888" in out  # slope 1: the slow pole
+    assert plot.read_bytes()[:8] == PNG
+
+
+# ---------------------------------------------------------------------------
+# reproduce
+# ---------------------------------------------------------------------------
+def test_reproduce_writes_everything(capsys, tmp_path):
+    out_dir = tmp_path / "deep" / "results"
+    status, out, err = _run(capsys, "reproduce", "--duration", "4", "--out", str(out_dir))
+    assert status == 0
+    files = sorted(p.name for p in out_dir.iterdir())
+    assert files == sorted([f"fig{n}{p}.png" for n in (6, 7, 8) for p in "ab"]
+                           + ["metrics.json", "report.md"])
+    for name in files:
+        assert f"  {out_dir / name}" in out  # the paths written
+    assert "reference mode" in out and "claim 6:" in out
+    progress = err.splitlines()
+    assert len(progress) > 10 and all(ln.startswith("pwlcomp reproduce: ") for ln in progress)
+    doc = _strict_json((out_dir / "metrics.json").read_text(encoding="utf-8"))
+    assert doc["config"] == to_jsonable(pc.PaperConfig().to_dict())
+    for run in doc["runs"]:
+        assert {"reference", "mode", "rms_error", "max_error", "rms_deviation",
+                "max_deviation", "rms_actuator_deviation"} <= set(run)
+    for claim in doc["claims"]:
+        assert isinstance(claim["claim"], str) and claim["measured"]
+        assert claim["holds"] in (True, False)
+    report = (out_dir / "report.md").read_text(encoding="utf-8")
+    assert report.startswith("# pwlcomp reproduction report")
+
+
+def test_reproduce_quiet(capsys, tmp_path):
+    status, _, err = _run(capsys, "reproduce", "--duration", "0.5", "--quiet",
+                          "--out", str(tmp_path))
+    assert status == 0 and err == ""
