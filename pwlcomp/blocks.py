@@ -8,6 +8,7 @@ same kernels. Every block carries its initial state as the attribute ``x0``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 
 import control as ct
@@ -220,6 +221,7 @@ def actuator(
     nonlinearity: Nonlinearity | None = None,
     name: str = "actuator",
     input: str = "u",
+    change=None,
 ):
     """The actuator ``T = P(u)`` as a static block.
 
@@ -236,6 +238,8 @@ def actuator(
     input : str
         Name of the input signal (``"T_des"`` wires the actuator straight to
         the PI output in an implicit interconnection).
+    change : pwlcomp.faults.ActuatorChange, optional
+        From ``change.time`` on, the actuator is ``change.actuator``.
 
     Returns
     -------
@@ -251,26 +255,41 @@ def actuator(
     nl = PiecewiseLinear((), (1.0,)) if nonlinearity is None else nonlinearity
     if not isinstance(nl, Nonlinearity):
         raise TypeError(f"nonlinearity must be a Nonlinearity or None, got {nl!r}")
+    if change is not None:
+        change.check_compatible(nl)
     if isinstance(nl, Backlash):
-        return _backlash_block(nl, input, name)
+        return _backlash_block(nl, input, name, change)
     knots, values, slopes = nl.kernel_arrays()
+    if change is None:
 
-    def outfcn(t, x, u, params):
-        return np.array([pwl_map(u[0], knots, values, slopes)])
+        def outfcn(t, x, u, params):
+            return np.array([pwl_map(u[0], knots, values, slopes)])
+    else:
+        t_f = change.time
+        k2, v2, s2 = change.actuator.kernel_arrays()
+
+        def outfcn(t, x, u, params):
+            if t >= t_f:
+                return np.array([pwl_map(u[0], k2, v2, s2)])
+            return np.array([pwl_map(u[0], knots, values, slopes)])
 
     sys = ct.NonlinearIOSystem(None, outfcn, inputs=[input], outputs=["T"], name=name)
     sys.x0 = np.zeros(0)
     return sys
 
 
-def _backlash_block(nl: Backlash, input: str, name: str):
+def _backlash_block(nl: Backlash, input: str, name: str, change=None):
     """Backlash: state ``m`` (the memory), output ``T = clamp(m, band(u))``."""
-    hw, slope, tau = nl.kernel_params()
+    before = nl.kernel_params()
+    after = before if change is None else change.actuator.kernel_params()
+    t_f = math.inf if change is None else change.time
 
     def updfcn(t, x, u, params):
+        hw, slope, tau = after if t >= t_f else before
         return np.array([backlash_rate(x[0], u[0], hw, slope, tau)])
 
     def outfcn(t, x, u, params):
+        hw, slope, _ = after if t >= t_f else before
         return np.array([backlash_output(x[0], u[0], hw, slope)])
 
     sys = ct.NonlinearIOSystem(

@@ -25,6 +25,7 @@ import numpy as np
 from .blocks import actuator, derivative_filter, inverse_actuator, pi_controller, signal_source
 from .blocks import plant as plant_block
 from .compensator import nn_compensator
+from .faults import ActuatorChange, MeasurementNoise
 from .nonlinearity import Nonlinearity
 from .params import PaperConfig
 from .references import make_reference
@@ -50,6 +51,8 @@ def closed_loop(
     *,
     inverse_model: Nonlinearity | None = None,
     disturbance=None,
+    noise=None,
+    actuator_change=None,
     name: str | None = None,
 ):
     """Build one closed loop with ``control.interconnect``.
@@ -69,7 +72,16 @@ def closed_loop(
         The assumed actuator model of mode ``"inverse"``; the true one by
         default.
     disturbance : callable, optional
-        ``t -> T_d``, the load disturbance of Eq. (7); zero by default.
+        ``t -> T_d``, the load disturbance of Eq. (7) (e.g.
+        :class:`pwlcomp.faults.StepDisturbance`); zero by default.
+    noise : pwlcomp.faults.MeasurementNoise, optional
+        Sensor noise: the error junction sees ``w_m = w + n_w`` and the
+        compensator ``T_m = T + n_T``. The loop's outputs stay the true
+        ``w`` and ``T``; its ``e`` is the measured error ``w_d - w_m``.
+    actuator_change : pwlcomp.faults.ActuatorChange, optional
+        The actuator changes at ``actuator_change.time`` (wear); the
+        compensator's anti-windup range and the fixed inverse keep the
+        original model.
     name : str, optional
         Name of the interconnected system (default ``"loop_<mode>"``).
 
@@ -99,6 +111,11 @@ def closed_loop(
     check_mode(mode)
     if disturbance is not None and not callable(disturbance):
         raise TypeError(f"disturbance must be callable t -> T_d, got {disturbance!r}")
+    if noise is not None and not isinstance(noise, MeasurementNoise):
+        raise TypeError(f"noise must be a MeasurementNoise, got {noise!r}")
+    if actuator_change is not None and not isinstance(actuator_change, ActuatorChange):
+        raise TypeError(f"actuator_change must be an ActuatorChange, got {actuator_change!r}")
+    chg = actuator_change
 
     # Every signal has one name across the blocks, so interconnect wires the
     # loop implicitly by name (and connection_table() can show it).
@@ -106,32 +123,42 @@ def closed_loop(
     blocks = [
         plant_block(cfg.plant),
         pi_controller(cfg.pi, cfg.plant),
-        ct.summing_junction(inputs=["w_d", "-w"], output="e", name="error"),
+        ct.summing_junction(inputs=["w_d", "-w_m" if noise else "-w"], output="e",
+                            name="error"),
     ]
     u_signal = "u"
     if mode == "linear":  # ideal actuator: T = u = T_des
         blocks.append(actuator(None, input="T_des"))
         u_signal = "T_des"
     elif mode == "pwl":
-        blocks.append(actuator(cfg.actuator, input="T_des"))
+        blocks.append(actuator(cfg.actuator, input="T_des", change=chg))
         u_signal = "T_des"
     elif mode == "inverse":
         model = cfg.actuator if inverse_model is None else inverse_model
-        blocks += [inverse_actuator(model, filter=cfg.filter), actuator(cfg.actuator)]
+        blocks += [inverse_actuator(model, filter=cfg.filter),
+                   actuator(cfg.actuator, change=chg)]
         if model.nstates:  # backlash's inverse needs the direction of T_des
             blocks.append(derivative_filter(cfg.filter))
     else:  # nn
-        blocks += [
-            derivative_filter(cfg.filter),
-            nn_compensator(cfg.compensator, T_range=cfg.actuator.output_range),
-            actuator(cfg.actuator),
-        ]
+        nn = nn_compensator(cfg.compensator, T_range=cfg.actuator.output_range)
+        if noise:  # the compensator measures T + n_T
+            nn.update_names(inputs=["e", "w_d", "T_des", "dT_des", "T_m"])
+        blocks += [derivative_filter(cfg.filter), nn, actuator(cfg.actuator, change=chg)]
 
     ignore_in, ignore_out = [], []
     if disturbance is None:
         ignore_in.append("T_d")
     else:
         blocks.append(signal_source(lambda t: [disturbance(t)], ["T_d"], "disturbance"))
+
+    if noise:
+        blocks.append(signal_source(noise, ["n_w", "n_T"], "noise"))
+        blocks.append(ct.summing_junction(inputs=["w", "n_w"], output="w_m", name="sensor_w"))
+        if mode == "nn":
+            blocks.append(ct.summing_junction(inputs=["T", "n_T"], output="T_m",
+                                              name="sensor_T"))
+        else:
+            ignore_out.append("n_T")
 
     inputs = []
     if reference is None:

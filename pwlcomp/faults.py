@@ -1,0 +1,137 @@
+"""Fault scenarios for :func:`pwlcomp.simulate`: disturbances, sensor noise, actuator wear.
+
+Each is a frozen, validated dataclass and every signal it produces is a pure
+function of time, so the ODE solver may evaluate it at any trial time, in any
+order, as often as it likes:
+
+* :class:`StepDisturbance` — a load torque ``T_d`` switched on at ``time``.
+* :class:`MeasurementNoise` — seeded Gaussian noise on the measured velocity
+  (the PI loop and the compensator see ``w + n_w``) and on the measured actuator
+  output (the compensator sees ``T + n_T``). Samples are drawn every
+  ``sample_time`` seconds and joined linearly (band-limited noise: white noise
+  has no meaning inside an ODE right-hand side). Chunks of samples come from
+  ``default_rng([seed, chunk])``, so the value at ``t`` never depends on which
+  times were asked for before.
+* :class:`ActuatorChange` — at ``time`` the actuator becomes another one (for
+  example its slopes scaled, as wear would do). The compensator and a fixed
+  inverse keep their original model.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _validate as _v
+from .nonlinearity import Backlash, Nonlinearity, PiecewiseLinear
+
+__all__ = ["StepDisturbance", "MeasurementNoise", "ActuatorChange"]
+
+_CHUNK = 1024
+
+
+@dataclass(frozen=True)
+class StepDisturbance:
+    """``T_d(t) = magnitude`` for ``t >= time``, else 0 (a callable ``t -> T_d``)."""
+
+    time: float = 0.0
+    magnitude: float = 0.1
+
+    def __post_init__(self):
+        object.__setattr__(self, "time",
+                           _v.real("StepDisturbance.time", self.time, nonnegative=True))
+        object.__setattr__(self, "magnitude",
+                           _v.real("StepDisturbance.magnitude", self.magnitude))
+
+    def __call__(self, t: float) -> float:
+        return self.magnitude if t >= self.time else 0.0
+
+    def breaks(self, t_end: float) -> list[float]:
+        return [self.time] if 0.0 < self.time < t_end else []
+
+
+@dataclass(frozen=True)
+class MeasurementNoise:
+    """Seeded noise of standard deviations ``w_std`` and ``T_std`` on the measurements."""
+
+    w_std: float = 0.0
+    T_std: float = 0.0
+    seed: int = 0
+    sample_time: float = 0.01
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "w_std",
+                           _v.real("MeasurementNoise.w_std", self.w_std, nonnegative=True))
+        object.__setattr__(self, "T_std",
+                           _v.real("MeasurementNoise.T_std", self.T_std, nonnegative=True))
+        object.__setattr__(self, "seed",
+                           _v.integer("MeasurementNoise.seed", self.seed, minimum=0))
+        object.__setattr__(self, "sample_time", _v.real(
+            "MeasurementNoise.sample_time", self.sample_time, positive=True))
+
+    def _chunk(self, c: int) -> np.ndarray:
+        # a memo of a pure function: chunk c is always the same samples
+        got = self._cache.get(c)
+        if got is None:
+            got = np.random.default_rng([self.seed, c]).standard_normal((2, _CHUNK + 1))
+            if c > 0:  # join chunks: the last sample of c-1 is the first of c
+                got[:, 0] = self._chunk(c - 1)[:, _CHUNK]
+            self._cache[c] = got
+        return got
+
+    def __call__(self, t: float) -> tuple[float, float]:
+        """``(n_w, n_T)`` at time ``t >= 0``."""
+        s = max(t, 0.0) / self.sample_time
+        k = int(math.floor(s))
+        c, i = divmod(k, _CHUNK)
+        a = self._chunk(c)
+        frac = s - k
+        z = a[:, i] * (1.0 - frac) + a[:, i + 1] * frac
+        return float(self.w_std * z[0]), float(self.T_std * z[1])
+
+
+@dataclass(frozen=True)
+class ActuatorChange:
+    """At ``time`` the actuator becomes ``actuator`` (same kind: static or backlash)."""
+
+    time: float
+    actuator: Nonlinearity
+
+    def __post_init__(self):
+        object.__setattr__(self, "time",
+                           _v.real("ActuatorChange.time", self.time, nonnegative=True))
+        if not isinstance(self.actuator, Nonlinearity):
+            raise TypeError(
+                f"ActuatorChange.actuator must be a Nonlinearity, got {self.actuator!r}")
+
+    @classmethod
+    def scaled(cls, actuator: Nonlinearity, time: float, scale: float) -> "ActuatorChange":
+        """Every slope multiplied by ``scale`` (> 0) from ``time`` on: worn gearing.
+
+        Supported for ``PiecewiseLinear`` and ``Backlash``.
+        """
+        scale = _v.real("scale", scale, positive=True)
+        if isinstance(actuator, PiecewiseLinear):
+            new = PiecewiseLinear(actuator.breakpoints, [m * scale for m in actuator.slopes])
+        elif isinstance(actuator, Backlash):
+            new = Backlash(actuator.width, actuator.slope * scale, actuator.initial_output,
+                           actuator.time_constant)
+        else:
+            raise TypeError(
+                f"ActuatorChange.scaled supports PiecewiseLinear and Backlash, got "
+                f"{type(actuator).__name__}; give the changed actuator explicitly")
+        return cls(time, new)
+
+    def check_compatible(self, actuator: Nonlinearity) -> None:
+        """Static with static, backlash with backlash (the state layout must not change)."""
+        if isinstance(actuator, Backlash) != isinstance(self.actuator, Backlash):
+            raise ValueError(
+                "ActuatorChange.actuator must be of the same kind as the config's actuator "
+                f"(static or backlash), got {type(self.actuator).__name__} after "
+                f"{type(actuator).__name__}")
+
+    def breaks(self, t_end: float) -> list[float]:
+        return [self.time] if 0.0 < self.time < t_end else []
