@@ -279,7 +279,18 @@ def eq49_bound(Kb: float, *, k: float, ZM: float, C0: float, C1: float) -> float
 
 
 def eq50_bound(*, k: float, ZM: float, C0: float, C1: float) -> float:
-    """Eq. (50): ``‖Z̃‖_F <= a + sqrt(a² + C0 / k)``.
+    """Eq. (50): ``‖Z̃‖_F <= a + sqrt(a² + C0 / k)``, ``a = (Z_M k + C1) / (2k)``.
+
+    Parameters
+    ----------
+    k : float
+        The e-modification gain, ``> 0``.
+    ZM, C0, C1 : float
+        The constants of the proof (see the module docstring).
+
+    Returns
+    -------
+    float
 
     Examples
     --------
@@ -381,6 +392,16 @@ def theorem2(
 
 def theorem2_warnings(result: dict) -> list[str]:
     """One sentence per violated gain condition of a :func:`theorem2` result.
+
+    Parameters
+    ----------
+    result : dict
+        From :func:`theorem2`.
+
+    Returns
+    -------
+    list of str
+        Empty when every condition holds (and ``v2`` is on).
 
     Examples
     --------

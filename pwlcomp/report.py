@@ -527,7 +527,19 @@ def atomic_write_bytes(path, data: bytes) -> Path:
 
 
 def atomic_write_text(path, text: str) -> Path:
-    """:func:`atomic_write_bytes` for UTF-8 text."""
+    """:func:`atomic_write_bytes` for UTF-8 text.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Target file; its folder must exist.
+    text : str
+        The content.
+
+    Returns
+    -------
+    pathlib.Path
+    """
     return atomic_write_bytes(path, text.encode("utf-8"))
 
 
@@ -559,7 +571,23 @@ def to_jsonable(obj):
 
 
 def json_text(obj) -> str:
-    """Strict JSON text (no ``NaN``/``Infinity`` tokens) of :func:`to_jsonable` data."""
+    """Strict JSON text (no ``NaN``/``Infinity`` tokens) of :func:`to_jsonable` data.
+
+    Parameters
+    ----------
+    obj : dict, list or scalar
+        Plain data, possibly with numpy scalars and non-finite floats.
+
+    Returns
+    -------
+    str
+        Indented JSON with a final newline.
+
+    Examples
+    --------
+    >>> json_text({"gain_margin": float("inf")})
+    '{\\n  "gain_margin": null\\n}\\n'
+    """
     return json.dumps(to_jsonable(obj), indent=2, allow_nan=False) + "\n"
 
 
@@ -782,10 +810,17 @@ def write_reproduction(rep: Reproduction, out) -> list[Path]:
 def metrics_document(rep: Reproduction) -> dict:
     """The content of ``metrics.json`` (before :func:`to_jsonable`).
 
-    Keys: ``config`` (:meth:`PaperConfig.to_dict`), ``run_settings``,
-    ``runs``, ``kb_sweep``, ``gain_scale``, ``ablation``, ``theorem2``,
-    ``claims`` (each ``{"id", "claim", "paper", "criterion", "measured",
-    "holds"}``).
+    Parameters
+    ----------
+    rep : Reproduction
+
+    Returns
+    -------
+    dict
+        Keys: ``config`` (:meth:`PaperConfig.to_dict`), ``run_settings``,
+        ``runs``, ``kb_sweep``, ``gain_scale``, ``ablation``, ``theorem2``,
+        ``claims`` (each ``{"id", "claim", "paper", "criterion", "measured",
+        "holds"}``).
     """
     from . import __version__
 
@@ -813,7 +848,16 @@ def _g(x, digits=4) -> str:
 
 
 def summary_table(rep: Reproduction) -> str:
-    """The short terminal table: runs, then one line per claim."""
+    """The short terminal table: runs, then one line per claim.
+
+    Parameters
+    ----------
+    rep : Reproduction
+
+    Returns
+    -------
+    str
+    """
     lines = [f"{'reference':9s} {'mode':8s} {'rms_error':>10s} {'rms_dev':>10s} "
              f"{'rms_T_dev':>10s}"]
     for r in rep.runs:
@@ -826,7 +870,17 @@ def summary_table(rep: Reproduction) -> str:
 
 
 def report_markdown(rep: Reproduction) -> str:
-    """``report.md``: setup, runs table, claim by claim, K_b sweep, ablation."""
+    """``report.md``: setup, runs table, claim by claim, K_b sweep, ablation.
+
+    Parameters
+    ----------
+    rep : Reproduction
+
+    Returns
+    -------
+    str
+        Markdown text.
+    """
     from . import __version__
 
     cfg = rep.config
