@@ -1,0 +1,517 @@
+"""The ``"fused"`` backend: the whole closed loop as one compiled right-hand side.
+
+The block diagram of :func:`pwlcomp.closed_loop` costs python-control a
+Python call per block and per signal at every evaluation, and LSODA evaluates
+the 61-state nn loop some 25 000 times per 20 s (nine in ten of them for its
+finite-difference Jacobian). Here the same loop is one numba function that
+*composes the very kernels the blocks call* (:func:`~pwlcomp.nonlinearity.pwl_map`,
+:func:`~pwlcomp.nonlinearity.inverse_map`, the backlash kernels,
+:func:`~pwlcomp.blocks.plant_accel`, :func:`~pwlcomp.blocks.pi_output`,
+:func:`~pwlcomp.blocks.filter_output`, :func:`~pwlcomp.compensator.nn_derivatives`,
+:func:`~pwlcomp.references.reference_kernel`): this module only wires them, so
+there is no second copy of an equation. Two small equations live inline in the
+block factories rather than in kernels; they are obtained from kernels here:
+the filter's ``ż = T_des - pole z`` is ``filter_output`` with unit gain, and
+the feedforward ``f̂`` is the inverse dynamics of ``plant_accel``.
+
+::
+
+    ext = [w_d, dw_d, T_d, n_w, n_T] ──┐   (Python: callables, disturbance, noise)
+    x ──▶ _signals ──▶ (w, w_d, dw_d, e, T_des, dT_des, u, T)
+              │                      │
+              └──▶ _rhs = dx/dt ◀────┘ ──▶ _jac (finite differences, compiled)
+
+* One compiled function serves every mode and actuator: integer flags select
+  the wiring, so there is one compilation (10 to 20 s on a shared 2-core
+  machine, once: ``cache=True`` stores it on disk and later processes load it
+  in about 0.3 s). numba's cache only watches this file, so a hash of the
+  kernel modules is kept next to it and a change there drops the cache
+  (:func:`_check_cache`): an edited kernel can never run stale here.
+* The built-in references are evaluated inside the compiled code; a Python
+  callable reference, a disturbance or sensor noise is evaluated by a thin
+  Python wrapper that passes ``ext`` in.
+* The run is integrated piecewise between the ``breaks()`` of the reference,
+  the disturbance and an actuator change, each signal held at its left value
+  up to an edge, so a square wave's edges are exact instead of being found by
+  step rejection.
+* The implicit solvers (LSODA, BDF, Radau) get a Jacobian computed by finite
+  differences inside the compiled code: one call instead of the 61 Python calls
+  LSODA makes for its own finite-difference columns (half the run time). It
+  needs no second, hand-derived version of the equations.
+* The state layout, labels, initial state and argument checks come from the
+  block diagram itself (``closed_loop`` builds in about 1 ms), and the
+  divergence stop and the final checks are :mod:`pwlcomp.simulate`'s, so the
+  two backends cannot disagree on them.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import math
+import warnings
+from pathlib import Path
+from typing import NamedTuple
+
+import control as ct
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from . import _jit, blocks, compensator, nonlinearity, references
+from ._jit import HAVE_NUMBA
+from .blocks import (
+    BACKLASH_INVERSE_DELTA,
+    _friction_args,
+    filter_output,
+    pi_output,
+    plant_accel,
+)
+from .compensator import nn_derivatives, nn_gains
+from .loop import closed_loop
+from .nonlinearity import (
+    Backlash,
+    PiecewiseLinear,
+    backlash_inverse,
+    backlash_output,
+    backlash_rate,
+    inverse_map,
+    pwl_map,
+)
+from .references import reference_kernel
+
+if HAVE_NUMBA:
+    from numba import njit
+else:  # pragma: no cover - numba is a dependency; without it this runs as numpy
+
+    def njit(**_options):
+        return lambda func: func
+
+
+__all__ = ["simulate_fused", "pack", "FusedLoop", "warm_up", "IMPLICIT_METHODS"]
+
+#: solve_ivp methods that use a Jacobian (the compiled one is passed to them)
+IMPLICIT_METHODS = ("LSODA", "BDF", "Radau")
+
+LINEAR, PWL, INVERSE, NN = 0, 1, 2, 3
+_MODE_CODE = {"linear": LINEAR, "pwl": PWL, "inverse": INVERSE, "nn": NN}
+STATIC, BACKLASH = 0, 1
+#: reference code meaning "w_d, dw_d are passed in by the Python wrapper"
+EXTERNAL = -1
+#: the Python-evaluated signals ``ext = [w_d, dw_d, T_d, n_w, n_T]``
+N_EXT = 5
+
+# positions in FusedLoop.ip (int64) and FusedLoop.fp (float64)
+(_I_MODE, _I_REF, _I_ACT, _I_INV, _I_L, _I_FF, _I_W, _I_XI, _I_Z, _I_NN,
+ _I_M) = range(11)
+(_F_M, _F_B, _F_FC, _F_FV, _F_VS, _F_MH, _F_BH, _F_FCH, _F_FVH, _F_VSH, _F_KP, _F_KI,
+ _F_RG, _F_DL, _F_POLE, _F_GAIN, _F_HW, _F_SLOPE, _F_TAU, _F_GLO, _F_GHI, _F_TCHG,
+ _F_HW2, _F_SLOPE2, _F_TAU2, _F_IHW, _F_ISLOPE, _F_ISCALE, _F_IDELTA) = range(29)
+
+_SQRT_EPS = math.sqrt(np.finfo(float).eps)
+
+
+class FusedLoop(NamedTuple):
+    """Everything the compiled loop reads, as typed arrays (see :func:`pack`)."""
+
+    ip: np.ndarray          #: int64 flags and state indices
+    fp: np.ndarray          #: float64 scalar parameters
+    rp: np.ndarray          #: reference parameters (reference_kernel's ``rp``)
+    act_knots: np.ndarray   #: actuator map (pwl_map), identity for mode linear
+    act_values: np.ndarray
+    act_slopes: np.ndarray
+    act2_knots: np.ndarray  #: the actuator after an ActuatorChange (else the same)
+    act2_values: np.ndarray
+    act2_slopes: np.ndarray
+    inv_knots: np.ndarray   #: static inverse map (inverse_map), mode inverse only
+    inv_values: np.ndarray
+    inv_slopes: np.ndarray
+    gains: np.ndarray       #: nn_gains()
+
+
+# --------------------------------------------------------------------------
+# compiled wiring (numba); every equation is a kernel from another module
+# --------------------------------------------------------------------------
+@njit(cache=True)
+def _signals(t_sig, x, ext, p):
+    """``(w, w_d, dw_d, e, T_des, dT_des, u, T)``: the connections of closed_loop.
+
+    ``t_sig`` is the time at which the piecewise signals (reference, actuator
+    change) are read; ``ext`` the Python-evaluated ones.
+    """
+    ip, fp = p.ip, p.fp
+    mode = ip[_I_MODE]
+    w = x[ip[_I_W]]
+    if ip[_I_REF] == EXTERNAL:
+        w_d, dw_d = ext[0], ext[1]
+    else:
+        w_d, dw_d = reference_kernel(ip[_I_REF], p.rp, t_sig)
+    e = w_d - (w + ext[3])                     # error junction on w_m = w + n_w
+    T_des = pi_output(x[ip[_I_XI]], e, fp[_F_KP], fp[_F_KI], fp[_F_RG], fp[_F_DL])
+    if ip[_I_FF] == 1:
+        T_des += _feedforward(w_d, dw_d, fp)
+    dT_des = 0.0
+    if ip[_I_Z] >= 0:                          # the derivative filter is in the loop
+        dT_des = filter_output(x[ip[_I_Z]], T_des, fp[_F_POLE], fp[_F_GAIN])
+    if mode == NN:
+        u = x[ip[_I_NN]]                       # u = u_hat
+    elif mode == INVERSE:
+        if ip[_I_INV] == BACKLASH:
+            u = backlash_inverse(T_des, fp[_F_ISCALE] * dT_des, fp[_F_IHW],
+                                 fp[_F_ISLOPE], fp[_F_IDELTA])
+        else:
+            u = inverse_map(T_des, p.inv_knots, p.inv_values, p.inv_slopes,
+                            fp[_F_GLO], fp[_F_GHI])
+    else:                                      # the actuator is fed by T_des
+        u = T_des
+    changed = t_sig >= fp[_F_TCHG]
+    if ip[_I_ACT] == BACKLASH:
+        hw = fp[_F_HW2] if changed else fp[_F_HW]
+        slope = fp[_F_SLOPE2] if changed else fp[_F_SLOPE]
+        T = backlash_output(x[ip[_I_M]], u, hw, slope)
+    elif changed:
+        T = pwl_map(u, p.act2_knots, p.act2_values, p.act2_slopes)
+    else:
+        T = pwl_map(u, p.act_knots, p.act_values, p.act_slopes)
+    return w, w_d, dw_d, e, T_des, dT_des, u, T
+
+
+@njit(cache=True)
+def _feedforward(w_d, dw_d, fp):
+    """``f̂ = M ẇ_d + B w_d + T_f(w_d)``: the model torque for which ``plant_accel``
+    returns ``dw_d`` at ``w = w_d`` (inverse dynamics of the same kernel)."""
+    Mh = fp[_F_MH]
+    return -Mh * plant_accel(w_d, 0.0, Mh * dw_d, Mh, fp[_F_BH], fp[_F_FCH], fp[_F_FVH],
+                             fp[_F_VSH])
+
+
+@njit(cache=True)
+def _rhs(t, x, ext, t_hi, p):
+    """``dx/dt``; piecewise signals are read at ``min(t, t_hi)`` (left value at an edge)."""
+    ip, fp = p.ip, p.fp
+    t_sig = min(t, t_hi)
+    w, w_d, dw_d, e, T_des, dT_des, u, T = _signals(t_sig, x, ext, p)
+    dx = np.zeros_like(x)
+    dx[ip[_I_W]] = plant_accel(w, T, ext[2], fp[_F_M], fp[_F_B], fp[_F_FC], fp[_F_FV],
+                               fp[_F_VS])
+    dx[ip[_I_XI]] = e                          # PI integrator: xi' = e
+    iz = ip[_I_Z]
+    if iz >= 0:                                # z' = T_des - pole z: unit-gain filter_output
+        dx[iz] = filter_output(x[iz], T_des, fp[_F_POLE], 1.0)
+    if ip[_I_MODE] == NN:
+        L = ip[_I_L]
+        a = ip[_I_NN]
+        b = a + 7 * L + 2
+        dx[a:b] = nn_derivatives(x[a:b], e, w_d, T_des, dT_des, T + ext[4], L, p.gains)
+    if ip[_I_ACT] == BACKLASH:
+        im = ip[_I_M]
+        changed = t_sig >= fp[_F_TCHG]
+        hw = fp[_F_HW2] if changed else fp[_F_HW]
+        slope = fp[_F_SLOPE2] if changed else fp[_F_SLOPE]
+        tau = fp[_F_TAU2] if changed else fp[_F_TAU]
+        dx[im] = backlash_rate(x[im], u, hw, slope, tau)
+    return dx
+
+
+@njit(cache=True)
+def _jac(t, x, ext, t_hi, p):
+    """Forward-difference Jacobian of :func:`_rhs`, all columns in compiled code."""
+    n = x.shape[0]
+    f0 = _rhs(t, x, ext, t_hi, p)
+    J = np.empty((n, n))
+    xp = x.copy()
+    for j in range(n):
+        xj = x[j]
+        xp[j] = xj + _SQRT_EPS * max(abs(xj), 1.0)
+        h = xp[j] - xj                         # the increment actually represented
+        J[:, j] = (_rhs(t, xp, ext, t_hi, p) - f0) / h
+        xp[j] = xj
+    return J
+
+
+@njit(cache=True)
+def _outputs(ts, XT, EXTT, p):
+    """The loop outputs ``(w, w_d, e, T_des, u, T)`` at each time, shape (6, N).
+
+    ``XT`` and ``EXTT`` hold one time per row, so that each row is contiguous
+    like the state :func:`_rhs` sees (one compiled form of :func:`_signals`).
+    """
+    Y = np.empty((6, ts.shape[0]))
+    for k in range(ts.shape[0]):
+        w, w_d, dw_d, e, T_des, dT_des, u, T = _signals(ts[k], XT[k], EXTT[k], p)
+        Y[0, k] = w
+        Y[1, k] = w_d
+        Y[2, k] = e
+        Y[3, k] = T_des
+        Y[4, k] = u
+        Y[5, k] = T
+    return Y
+
+
+# --------------------------------------------------------------------------
+# the compiled cache must follow the kernels
+# --------------------------------------------------------------------------
+_COMPILED = (_signals, _feedforward, _rhs, _jac, _outputs)
+_cache_checked = False
+
+
+def _kernel_digest() -> str:
+    """A hash of every module whose kernels are compiled into this one."""
+    h = hashlib.sha256()
+    for mod in (_jit, nonlinearity, blocks, compensator, references):
+        h.update(Path(mod.__file__).read_bytes())
+    if HAVE_NUMBA:
+        import numba  # noqa: PLC0415
+
+        h.update(numba.__version__.encode())
+    return h.hexdigest()
+
+
+def _check_cache() -> None:
+    """Drop numba's on-disk cache of this module if a kernel module changed.
+
+    numba keys its cache on the source file of the compiled function only; a
+    kernel edited in ``compensator.py`` would otherwise keep running in its old
+    compiled form here while the blocks backend runs the new one.
+    """
+    global _cache_checked
+    if _cache_checked or not HAVE_NUMBA:
+        return
+    _cache_checked = True
+    caches = [getattr(f, "_cache", None) for f in _COMPILED]
+    caches = [c for c in caches if c is not None and hasattr(c, "cache_path")]
+    if not caches:  # pragma: no cover - caching disabled
+        return
+    stamp = Path(caches[0].cache_path) / "pwlcomp_fused_kernels.sha256"
+    digest = _kernel_digest()
+    try:
+        if stamp.exists() and stamp.read_text().strip() == digest:
+            return
+        for c in caches:
+            c.flush()
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        stamp.write_text(digest + "\n")
+    except OSError:  # pragma: no cover - read-only cache: numba recompiles anyway
+        pass
+
+
+_check_cache()  # before anything can load a compiled function from the cache
+
+
+# --------------------------------------------------------------------------
+# Python side
+# --------------------------------------------------------------------------
+def _farray(a) -> np.ndarray:
+    return np.ascontiguousarray(np.asarray(a, dtype=float).reshape(-1))
+
+
+def _actuator_data(nl):
+    """``(kind, (knots, values, slopes), (half_width, slope, tau))`` of an actuator."""
+    if isinstance(nl, Backlash):
+        return BACKLASH, (np.zeros(0), np.zeros(0), np.ones(1)), nl.kernel_params()
+    return STATIC, nl.kernel_arrays(), (1.0, 1.0, 1.0)
+
+
+def pack(cfg, mode: str, ref, state_labels, actuator_change=None) -> FusedLoop:
+    """The typed arrays the compiled loop reads, for ``cfg`` in ``mode``.
+
+    ``state_labels`` are those of ``closed_loop(cfg, mode)``: the state indices
+    are looked up by name, so the layout is the block diagram's. Every
+    parameter is bound here exactly as ``closed_loop`` binds it.
+    """
+    labels = list(state_labels)
+
+    def index(name):
+        return labels.index(name) if name in labels else -1
+
+    nl = cfg.actuator
+    if mode == "linear":                       # closed_loop: actuator(None), T = T_des
+        nl, actuator_change = PiecewiseLinear((), (1.0,)), None
+    act_kind, act, bl = _actuator_data(nl)
+    t_change, act2, bl2 = math.inf, act, bl
+    if actuator_change is not None:
+        t_change = float(actuator_change.time)
+        _, act2, bl2 = _actuator_data(actuator_change.actuator)
+    inv_kind, inv = STATIC, (np.zeros(0), np.zeros(0), np.ones(1), 0.0, 0.0)
+    inv_hw = inv_slope = inv_scale = 1.0
+    if mode == "inverse":                      # blocks.inverse_actuator(cfg.actuator)
+        if isinstance(nl, Backlash):
+            inv_kind = BACKLASH
+            inv_hw, inv_slope, _ = nl.kernel_params()
+            inv_scale = cfg.filter.pole / cfg.filter.gain
+        else:
+            inv = nl.inverse_kernel()
+    kernel = getattr(ref, "kernel", None)
+    ref_code, rp = (EXTERNAL, (0.0, 0.0)) if kernel is None else kernel
+    L = cfg.compensator.hidden
+    ip = np.array(
+        [_MODE_CODE[mode], ref_code, act_kind, inv_kind, L, int(cfg.pi.feedforward),
+         index("plant_w"), index("pi_xi"), index("filter_z"), index("nn_u_hat"),
+         index("actuator_m")],
+        dtype=np.int64,
+    )
+    fc, fv, vs = _friction_args(cfg.plant)
+    pl, pi, fl = cfg.plant, cfg.pi, cfg.filter
+    fp = np.array(
+        [pl.M, pl.B, fc, fv, vs, pl.M, pl.B, fc, fv, vs,  # plant, then f̂'s model of it
+         pi.Kp, pi.Ki, pi.robust_gain, pi.delta, fl.pole, fl.gain, *bl,
+         float(inv[3]), float(inv[4]), t_change, *bl2, inv_hw, inv_slope, inv_scale,
+         BACKLASH_INVERSE_DELTA],
+        dtype=float,
+    )
+    gains = nn_gains(cfg.compensator, T_range=cfg.actuator.output_range)
+    return FusedLoop(
+        ip, fp, _farray(rp), *(_farray(a) for a in act), *(_farray(a) for a in act2),
+        *(_farray(a) for a in inv[:3]), _farray(gains),
+    )
+
+
+def _external(ref, disturbance, noise):
+    """``ext(t) -> [w_d, dw_d, T_d, n_w, n_T]`` evaluated in Python, or None if unneeded."""
+    ref_py = getattr(ref, "kernel", None) is None
+    if not ref_py and disturbance is None and noise is None:
+        return None
+
+    def ext(t):
+        out = np.zeros(N_EXT)
+        if ref_py:  # as blocks.signal_source does
+            out[0:2] = np.asarray(ref(t), dtype=float).reshape(2)
+        if disturbance is not None:
+            out[2] = np.asarray(disturbance(t), dtype=float).reshape(1)[0]
+        if noise is not None:
+            out[3:5] = np.asarray(noise(t), dtype=float).reshape(2)
+        return out
+
+    return ext
+
+
+def _segments(t, *signals):
+    """Edges ``[0, b1, ..., t_end]`` (every signal's ``breaks``) and the grid
+    indices each segment owns (a grid time on an edge belongs to the later one)."""
+    t_end = float(t[-1])
+    cuts = set()
+    for sig in signals:
+        breaks = getattr(sig, "breaks", None)
+        if sig is not None and callable(breaks):
+            cuts.update(float(b) for b in breaks(t_end) if t[0] < b < t_end)
+    edges = [float(t[0]), *sorted(cuts), t_end]
+    owned = []
+    for k in range(len(edges) - 1):
+        lo = np.searchsorted(t, edges[k], side="left")
+        hi = len(t) if k == len(edges) - 2 else np.searchsorted(t, edges[k + 1], side="left")
+        owned.append(np.arange(lo, hi))
+    return edges, owned
+
+
+def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np.inf,
+                   disturbance=None, noise=None, actuator_change=None):
+    """Simulate ``closed_loop(cfg, mode, ref)`` through the compiled loop.
+
+    Called by :func:`pwlcomp.simulate` with ``backend="fused"`` (arguments
+    already checked there). Returns a ``control.TimeResponseData`` with the
+    same outputs, states, labels and time grid as the ``"blocks"`` backend.
+
+    Raises
+    ------
+    SimulationError
+        If the solver fails, a state becomes non-finite, or a Python reference
+        or disturbance raises ``ValueError``/``TypeError``.
+    """
+    # simulate imports this module lazily; the package's ``simulate`` is the function
+    _sim = importlib.import_module(".simulate", __package__)
+    SimulationError, check_response = _sim.SimulationError, _sim.check_response
+    # the blocks backend's divergence stop, when it has one (same event, same verdict)
+    divergence_event = getattr(_sim, "divergence_event", None)
+
+    faults = {k: v for k, v in (("noise", noise), ("actuator_change", actuator_change))
+              if v is not None}
+    # the block diagram validates the arguments and fixes labels, layout and x0
+    loop = closed_loop(cfg, mode, ref, disturbance=disturbance, **faults)
+    p = pack(cfg, mode, ref, loop.state_labels, actuator_change)
+    t = np.asarray(t, dtype=float)
+    ext_fn = _external(ref, disturbance, noise)
+    zeros = np.zeros(N_EXT)
+    use_jac = HAVE_NUMBA and isinstance(method, str) and method in IMPLICIT_METHODS
+    edges, owned = _segments(t, ref, disturbance,
+                             actuator_change if mode != "linear" else None)
+
+    X = np.empty((loop.nstates, len(t)))
+    x = np.array(loop.x0, dtype=float)
+    reached, success, message = 0, True, None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            for k, idx in enumerate(owned):
+                a, b = edges[k], edges[k + 1]
+                last = k == len(owned) - 1
+                # piecewise signals keep their left value up to the edge b
+                t_hi = b if last else float(np.nextafter(b, a))
+                if ext_fn is None:
+                    def fun(s, y, t_hi=t_hi):
+                        return _rhs(s, y, zeros, t_hi, p)
+
+                    def jac(s, y, t_hi=t_hi):
+                        return _jac(s, y, zeros, t_hi, p)
+                else:
+                    def fun(s, y, t_hi=t_hi):
+                        return _rhs(s, y, ext_fn(min(s, t_hi)), t_hi, p)
+
+                    def jac(s, y, t_hi=t_hi):
+                        return _jac(s, y, ext_fn(min(s, t_hi)), t_hi, p)
+
+                t_eval = t[idx] if last else np.append(t[idx], b)
+                kwargs = {"jac": jac} if use_jac else {}
+                if divergence_event is not None:
+                    kwargs["events"] = divergence_event
+                sol = solve_ivp(fun, (a, b), x, method=method, t_eval=t_eval, rtol=rtol,
+                                atol=atol, max_step=max_step, **kwargs)
+                n_got = min(len(sol.t), len(idx))
+                X[:, reached:reached + n_got] = sol.y[:, :n_got]
+                reached += n_got
+                if not sol.success:
+                    success, message = False, "solve_ivp failed: " + sol.message
+                    break
+                if sol.status == 1:  # a terminal event stopped it (as in blocks: success)
+                    break
+                x = np.ascontiguousarray(sol.y[:, -1])
+    except (ValueError, TypeError) as exc:   # raised by a Python reference/disturbance
+        raise SimulationError(mode, float("nan"), str(exc)) from exc
+
+    ts, X = t[:reached], X[:, :reached]
+    if ext_fn is None:
+        EXTT = np.zeros((reached, N_EXT))
+    else:   # the outputs see the signals at the grid time, as the blocks do
+        try:
+            EXTT = np.array([ext_fn(s) for s in ts]).reshape(reached, N_EXT)
+        except (ValueError, TypeError) as exc:
+            raise SimulationError(mode, float("nan"), str(exc)) from exc
+    Y = _outputs(ts, np.ascontiguousarray(X.T), EXTT, p)
+    resp = ct.TimeResponseData(
+        ts, Y, X, np.zeros((0, reached)), params=None, issiso=loop.issiso(),
+        output_labels=loop.output_labels, input_labels=loop.input_labels,
+        state_labels=loop.state_labels, sysname=loop.name,
+        title="Input/output response for " + loop.name,
+        transpose=False, return_x=False, squeeze=None, success=success, message=message,
+    )
+    check_response(resp, mode, t)
+    return resp
+
+
+def warm_up() -> float:
+    """Compile (or load from the cache) every compiled function; the seconds it took.
+
+    Worth calling in a worker's initializer, so that no timed run pays for it.
+    """
+    import time  # noqa: PLC0415
+
+    from .params import PaperConfig  # noqa: PLC0415
+    from .references import Sine  # noqa: PLC0415
+
+    t0 = time.perf_counter()
+    cfg, ref = PaperConfig(), Sine()
+    loop = closed_loop(cfg, "nn", ref)
+    p = pack(cfg, "nn", ref, loop.state_labels)
+    x, ext = np.array(loop.x0, dtype=float), np.zeros(N_EXT)
+    _rhs(0.0, x, ext, math.inf, p)
+    _jac(0.0, x, ext, math.inf, p)
+    _outputs(np.zeros(1), x.reshape(1, -1).copy(), ext.reshape(1, -1).copy(), p)
+    return time.perf_counter() - t0

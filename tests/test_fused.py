@@ -1,0 +1,202 @@
+"""The fused backend against the block diagram it compiles.
+
+Both backends integrate the same equations with LSODA at simulate's default
+tolerances (rtol 1e-6): their difference is integration error, measured at
+about 1e-6 in w. The issue's criterion, max |Δw| <= 1e-3, is asserted as such.
+Horizons are short where the claim allows: 6.5 s of the sine covers more than a
+period (2π s), 5.5 s of the square includes its first edge (at 5 s).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+
+import numpy as np
+import pytest
+
+import pwlcomp as pc
+from pwlcomp import fused
+from pwlcomp.nonlinearity import Backlash, DeadZone, Saturation
+
+_SIM = importlib.import_module("pwlcomp.simulate")  # pc.simulate is the function
+TOL_W = 1e-3  # the issue's agreement criterion
+DURATION = {"sine": 6.5, "square": 5.5}
+
+
+def _both(cfg, mode, reference, duration, **kwargs):
+    blocks = pc.simulate(cfg, mode, reference, duration, backend="blocks", **kwargs)
+    fast = pc.simulate(cfg, mode, reference, duration, backend="fused", **kwargs)
+    return blocks, fast
+
+
+def _max_diff(a, b, name):
+    return float(np.max(np.abs(a.outputs[name] - b.outputs[name])))
+
+
+@pytest.mark.parametrize("reference", ["sine", "square"])
+@pytest.mark.parametrize("mode", pc.MODES)
+def test_agrees_with_blocks_paper_config(mode, reference):
+    blocks, fast = _both(pc.PaperConfig(), mode, reference, DURATION[reference])
+    assert _max_diff(blocks, fast, "w") <= TOL_W
+    # every output and state, not only w (measured: all below 3e-6)
+    for name in pc.LOOP_OUTPUTS:
+        assert _max_diff(blocks, fast, name) <= TOL_W, name
+    assert np.max(np.abs(blocks.states - fast.states)) <= TOL_W
+
+
+def test_response_looks_like_blocks():
+    blocks, fast = _both(pc.PaperConfig(), "nn", "square", 0.5)
+    np.testing.assert_array_equal(fast.time, blocks.time)
+    for attr in ("output_labels", "state_labels", "input_labels", "ninputs", "noutputs",
+                 "nstates", "sysname", "title", "issiso", "success", "message", "mode",
+                 "reference", "squeeze", "transpose", "return_x", "params"):
+        assert getattr(fast, attr) == getattr(blocks, attr), attr
+    assert fast.inputs.shape == blocks.inputs.shape == (0, 51)
+    assert fast.states.shape == blocks.states.shape == (61, 51)
+    np.testing.assert_array_equal(fast.states[:, 0], blocks.states[:, 0])  # same x0
+
+
+_FRICTION = pc.PlantParams(friction=pc.Friction(coulomb=0.05, viscous=0.02))
+_CASES = {
+    "backlash": (dataclasses.replace(pc.PaperConfig(), actuator=Backlash(0.1)),
+                 ("pwl", "inverse", "nn")),
+    "deadzone": (dataclasses.replace(pc.PaperConfig(), actuator=DeadZone(-0.15, 0.2)),
+                 ("pwl", "inverse", "nn")),
+    "saturation": (dataclasses.replace(pc.PaperConfig(), actuator=Saturation(-0.5, 0.5)),
+                   ("pwl", "inverse", "nn")),
+    "friction+feedforward+robust": (
+        dataclasses.replace(pc.PaperConfig(), plant=_FRICTION,
+                            pi=pc.PIParams(feedforward=True, robust_gain=0.05)),
+        pc.MODES,
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(_CASES))
+def test_agrees_with_blocks_other_configs(case):
+    cfg, modes = _CASES[case]
+    for mode in modes:
+        blocks, fast = _both(cfg, mode, "square", 5.2)
+        assert fast.state_labels == blocks.state_labels
+        assert _max_diff(blocks, fast, "w") <= TOL_W, mode
+        assert _max_diff(blocks, fast, "T") <= TOL_W, mode
+
+
+def _ramp_then_hold(t):
+    return min(t, 1.0) * 0.5
+
+
+def test_agrees_with_blocks_callable_reference_and_disturbance():
+    def disturbance(t):
+        return 0.1 if t >= 1.0 else 0.0
+
+    for mode in ("pwl", "nn"):
+        blocks, fast = _both(pc.PaperConfig(), mode, _ramp_then_hold, 3.0,
+                             disturbance=disturbance)
+        assert _max_diff(blocks, fast, "w") <= TOL_W
+        np.testing.assert_allclose(fast.outputs["w_d"], blocks.outputs["w_d"], atol=1e-12)
+
+
+def test_other_methods():
+    """The Jacobian goes to the implicit methods only; RK45 and BDF both work."""
+    ref = pc.simulate(mode="pwl", reference="sine", duration=2.0, backend="fused")
+    for method in ("RK45", "BDF"):
+        r = pc.simulate(mode="pwl", reference="sine", duration=2.0, backend="fused",
+                        method=method)
+        assert _max_diff(ref, r, "w") <= 1e-4, method
+
+
+def test_square_edges_are_segment_edges():
+    t = pc.time_grid(20.0)
+    edges, owned = fused._segments(t, pc.Square(), None)
+    assert edges == [0.0, 5.0, 10.0, 15.0, 20.0]
+    np.testing.assert_array_equal(np.concatenate(owned), np.arange(len(t)))
+    assert t[owned[1][0]] == 5.0  # a grid time on an edge starts the next segment
+
+
+def test_reference_takes_left_value_up_to_the_edge():
+    cfg = pc.PaperConfig()
+    loop = pc.closed_loop(cfg, "pwl", pc.Square())
+    p = fused.pack(cfg, "pwl", pc.Square(), loop.state_labels)
+    x, ext = np.zeros(2), np.zeros(fused.N_EXT)
+    at_edge_left = fused._rhs(5.0, x, ext, np.nextafter(5.0, 0.0), p)
+    at_edge_right = fused._rhs(5.0, x, ext, np.inf, p)
+    assert at_edge_left[1] == 1.0 and at_edge_right[1] == -1.0  # xi' = e = w_d here
+
+
+def test_compiled_jacobian_matches_finite_differences():
+    cfg = pc.PaperConfig()
+    loop = pc.closed_loop(cfg, "nn", pc.Sine())
+    p = fused.pack(cfg, "nn", pc.Sine(), loop.state_labels)
+    rng = np.random.default_rng(1)
+    x = np.array(loop.x0) + 0.1 * rng.standard_normal(loop.nstates)
+    ext = np.zeros(fused.N_EXT)
+    J = fused._jac(0.3, x, ext, np.inf, p)
+    h = 1e-6
+    for j in (0, 1, 2, 3, 10, loop.nstates - 1):
+        dx = np.zeros_like(x)
+        dx[j] = h
+        col = (fused._rhs(0.3, x + dx, ext, np.inf, p)
+               - fused._rhs(0.3, x - dx, ext, np.inf, p)) / (2 * h)
+        np.testing.assert_allclose(J[:, j], col, rtol=1e-4, atol=1e-4 * np.max(np.abs(col)))
+
+
+def test_cache_stamp_follows_the_kernels():
+    if not fused.HAVE_NUMBA:  # pragma: no cover
+        pytest.skip("numba is not installed")
+    pc.simulate(mode="linear", duration=0.1, backend="fused")
+    cache = fused._rhs._cache
+    stamp = fused.Path(cache.cache_path) / "pwlcomp_fused_kernels.sha256"
+    if stamp.exists():  # absent only if the cache directory is not writable
+        assert stamp.read_text().strip() == fused._kernel_digest()
+
+
+@pytest.mark.parametrize("backend", ["blocks", "fused"])
+def test_errors_become_simulation_errors(backend):
+    def bad_disturbance(t):
+        return [0.0, 1.0]  # two values for one signal
+
+    with pytest.raises(pc.SimulationError, match="mode 'pwl' failed"):
+        pc.simulate(mode="pwl", duration=1.0, backend=backend, disturbance=bad_disturbance)
+
+    def lost(t):
+        if t > 0.5:
+            raise ValueError("sensor lost")
+        return 0.0
+
+    with pytest.raises(pc.SimulationError, match="sensor lost"):
+        pc.simulate(mode="nn", reference=lost, duration=1.0, backend=backend)
+
+
+def test_bad_disturbance_type_is_refused_like_blocks():
+    with pytest.raises(TypeError, match="disturbance must be callable"):
+        pc.simulate(mode="pwl", duration=1.0, backend="fused", disturbance=3.0)
+
+
+@pytest.mark.skipif(not hasattr(_SIM, "divergence_event"),
+                    reason="simulate has no divergence stop")
+def test_divergence_stops_both_backends_alike():
+    def runaway(t):
+        return 1e7 * t * t
+
+    messages = []
+    for backend in ("blocks", "fused"):
+        with pytest.raises(pc.SimulationError, match="diverged") as info:
+            pc.simulate(mode="linear", reference=runaway, duration=2.0, backend=backend)
+        messages.append(str(info.value))
+    assert messages[0] == messages[1]
+
+
+def test_agrees_with_blocks_under_faults():
+    faults = importlib.import_module("pwlcomp.faults")
+    cfg = pc.PaperConfig()
+    wear = faults.ActuatorChange.scaled(cfg.actuator, 1.0, 0.7)
+    step = faults.StepDisturbance(time=1.5, magnitude=0.1)
+    for mode in ("pwl", "inverse", "nn"):
+        blocks, fast = _both(cfg, mode, "sine", 3.0, actuator_change=wear, disturbance=step)
+        assert _max_diff(blocks, fast, "w") <= TOL_W, mode
+    noise = faults.MeasurementNoise(w_std=0.01, T_std=0.01, seed=3)
+    blocks, fast = _both(cfg, "pwl", "sine", 1.0, noise=noise)  # blocks: slow under noise
+    assert _max_diff(blocks, fast, "w") <= TOL_W
+    assert _max_diff(blocks, fast, "e") <= TOL_W  # the measured error, w_d - (w + n_w)
