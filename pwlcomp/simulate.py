@@ -80,7 +80,7 @@ def simulate(
     method: str = "LSODA",
     dt: float = DEFAULT_DT,
     max_step: float = DEFAULT_MAX_STEP,
-    backend: str = "blocks",
+    backend: str = "fused",
     disturbance=None,
 ):
     """Simulate one closed loop.
@@ -103,7 +103,10 @@ def simulate(
         Output grid spacing (s).
     max_step : float
         Largest solver step (s).
-    backend : {'blocks', 'fused'}
+    backend : {'fused', 'blocks'}
+        ``'fused'`` (default): the same loop as one numba-compiled right-hand
+        side (:mod:`pwlcomp.fused`), about 50 times faster on the nn loop; the
+        first call ever compiles it (seconds, then cached on disk).
         ``'blocks'``: the python-control interconnection, integrated by
         ``control.input_output_response``.
     disturbance : callable, optional
