@@ -1,0 +1,365 @@
+"""Many runs at once: parameter sweeps and Monte Carlo robustness checks.
+
+Each config is simulated in the requested mode and in mode ``"linear"`` (its
+own ideal-actuator loop), and :func:`pwlcomp.metrics` compares the two. The
+runs go to any :class:`concurrent.futures.Executor`: a
+``ProcessPoolExecutor`` locally, ``dask.distributed.Client(...).get_executor()``
+on a cluster, or none (in this process). A run is deterministic (the NN's
+initial weights come from the config's seed), so the results are the same
+whatever the executor, and they come back in the order of the configs.
+
+The worker is the top-level function :func:`run_config` and every argument is
+plain data (frozen dataclasses, strings, floats), so it pickles.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from concurrent.futures import Executor, as_completed
+from dataclasses import replace
+
+import numpy as np
+
+from . import _validate as _v
+from .loop import check_mode
+from .nonlinearity import Backlash, DeadZone, PiecewiseLinear, Saturation
+from .params import PaperConfig
+from .simulate import SimulationError, metrics, simulate
+
+__all__ = ["sweep", "run_config", "monte_carlo", "draw_configs", "summarize"]
+
+_METRIC_KEYS = ("rms_error", "max_error", "rms_deviation", "max_deviation",
+                "rms_actuator_deviation")
+
+
+def run_config(config: PaperConfig, modes: Sequence[str], reference, duration: float,
+               simulate_kwargs: dict, t_min: float | None = None,
+               errors: str = "raise") -> dict[str, dict]:
+    """Simulate ``config`` in mode linear and in each of ``modes``; the metrics.
+
+    Returns ``{mode: metrics(run, linear_run)}``. With ``errors="record"`` a
+    run that fails with :class:`~pwlcomp.SimulationError` gives NaN metrics
+    and its message under ``"error"`` instead of raising. This is the worker
+    of :func:`sweep` (a top-level function, so that it pickles).
+    """
+    def failed(exc):
+        if errors != "record":
+            raise exc
+        return dict.fromkeys(_METRIC_KEYS, math.nan) | {"error": str(exc)}
+
+    try:
+        base = simulate(config, "linear", reference, duration, **simulate_kwargs)
+    except SimulationError as exc:   # no baseline: every mode of this config fails
+        return {mode: failed(exc) for mode in modes}
+    out = {}
+    for mode in modes:
+        try:
+            run = simulate(config, mode, reference, duration, **simulate_kwargs)
+        except SimulationError as exc:
+            out[mode] = failed(exc)
+            continue
+        out[mode] = metrics(run, base, t_min=t_min)
+    return out
+
+
+def _progress_bar(total: int, enabled: bool, desc: str):
+    """A tqdm bar, or None when progress is off or tqdm is not installed."""
+    if not enabled:
+        return None
+    try:
+        from tqdm.auto import tqdm  # noqa: PLC0415 - optional (the 'test' extra)
+    except ImportError:
+        return None
+    return tqdm(total=total, desc=desc, unit="run")
+
+
+def _map(configs, modes, reference, duration, simulate_kwargs, t_min, errors, executor,
+         progress, desc):
+    """``run_config`` over the configs, in order, serially or on ``executor``."""
+    configs = list(configs)
+    for i, c in enumerate(configs):
+        if not isinstance(c, PaperConfig):
+            raise TypeError(f"configs[{i}] must be a PaperConfig, got {c!r}")
+    if executor is not None and not isinstance(executor, Executor):
+        # dask's ClientExecutor is an Executor; anything else with submit() is refused
+        raise TypeError(
+            f"executor must be a concurrent.futures.Executor or None, got {executor!r}"
+        )
+    args = (tuple(modes), reference, duration, dict(simulate_kwargs), t_min, errors)
+    results = [None] * len(configs)
+    bar = _progress_bar(len(configs), progress, desc)
+    try:
+        if executor is None:
+            for i, c in enumerate(configs):
+                results[i] = run_config(c, *args)
+                if bar is not None:
+                    bar.update(1)
+        else:
+            futures = {executor.submit(run_config, c, *args): i
+                       for i, c in enumerate(configs)}
+            try:
+                for fut in as_completed(futures):
+                    results[futures[fut]] = fut.result()
+                    if bar is not None:
+                        bar.update(1)
+            except BaseException:
+                for fut in futures:
+                    fut.cancel()
+                raise
+    finally:
+        if bar is not None:
+            bar.close()
+    return results
+
+
+def sweep(
+    configs: Iterable[PaperConfig],
+    *,
+    mode: str = "nn",
+    reference="sine",
+    duration: float = 20.0,
+    executor: Executor | None = None,
+    progress: bool = True,
+    t_min: float | None = None,
+    errors: str = "raise",
+    **simulate_kwargs,
+) -> list[dict]:
+    """Simulate every config in ``mode``; one metrics dict per config, in order.
+
+    Parameters
+    ----------
+    configs : iterable of PaperConfig
+        The configurations (e.g. ``dataclasses.replace`` of one over a grid).
+    mode : {'linear', 'pwl', 'inverse', 'nn'}
+        The loop to run; each config is compared with its own mode-linear run.
+    reference : 'sine', 'square' or Reference
+        As in :func:`pwlcomp.simulate` (on a process pool it must pickle: a
+        lambda does not, a module-level function does).
+    duration : float
+        Simulated seconds per run.
+    executor : concurrent.futures.Executor, optional
+        Where the runs go: ``ProcessPoolExecutor(n)``, or
+        ``dask.distributed.Client(...).get_executor()``. ``None``: this process.
+    progress : bool
+        Show a tqdm progress bar (silently none if tqdm is not installed).
+    t_min : float, optional
+        Passed to :func:`pwlcomp.metrics` (only samples with ``t >= t_min``).
+    errors : {'raise', 'record'}
+        ``'record'``: a failed run gives NaN metrics and an ``"error"`` message
+        instead of stopping the sweep.
+    **simulate_kwargs
+        Any keyword of :func:`pwlcomp.simulate` (``backend``, ``rtol``, ...).
+
+    Returns
+    -------
+    list of dict
+        ``metrics(run, linear_run)`` per config: ``rms_error``, ``max_error``,
+        ``rms_deviation``, ``max_deviation``, ``rms_actuator_deviation``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a bad argument of the sweep (checked before any run starts); a bad
+        ``simulate`` keyword raises from the first run.
+    SimulationError
+        If a run fails and ``errors == 'raise'``.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> cfg = PaperConfig()
+    >>> grid = [replace(cfg, pi=replace(cfg.pi, Kp=kp)) for kp in (0.3, 0.6)]
+    >>> out = sweep(grid, mode="nn", duration=2.0, progress=False)
+    >>> len(out), sorted(out[0])[:2]
+    (2, ['max_deviation', 'max_error'])
+    """
+    check_mode(mode)
+    _check_common(duration, errors, simulate_kwargs)
+    per_config = _map(configs, (mode,), reference, duration, simulate_kwargs, t_min,
+                      errors, executor, progress, f"sweep {mode}")
+    return [r[mode] for r in per_config]
+
+
+def _check_common(duration, errors, simulate_kwargs):
+    _v.real("duration", duration, positive=True)
+    if errors not in ("raise", "record"):
+        raise ValueError(f"errors must be 'raise' or 'record', got {errors!r}")
+    for key in ("config", "mode", "reference", "duration"):
+        if key in simulate_kwargs:
+            raise TypeError(f"{key!r} is set per run by the sweep, not in **simulate_kwargs")
+
+
+# --------------------------------------------------------------------------
+# Monte Carlo
+# --------------------------------------------------------------------------
+def _spread(name, value) -> float:
+    s = _v.real(name, value, nonnegative=True)
+    if not s < 1:
+        raise ValueError(f"{name} must be < 1 (a relative spread), got {value!r}")
+    return s
+
+
+def _factors(rng, spread, size):
+    """Relative factors ``1 + spread * U[-1, 1]`` (all > 0 as spread < 1)."""
+    return 1.0 + spread * rng.uniform(-1.0, 1.0, size=size)
+
+
+def _increasing(b) -> bool:
+    return all(b[i] > b[i - 1] for i in range(1, len(b)))
+
+
+def _draw_actuator(nl, rng, s_slopes, s_bps, max_tries=1000):
+    """One actuator drawn around ``nl``: each slope and breakpoint scaled by its
+    own factor in ``1 ± spread``. Signs are kept (a breakpoint at 0 stays at 0)
+    and a draw whose breakpoints would change order is drawn again."""
+    if isinstance(nl, PiecewiseLinear):
+        for _ in range(max_tries):
+            b = tuple(np.asarray(nl.breakpoints) * _factors(rng, s_bps, len(nl.breakpoints)))
+            s = tuple(np.asarray(nl.slopes) * _factors(rng, s_slopes, len(nl.slopes)))
+            if _increasing(b):
+                return PiecewiseLinear(tuple(map(float, b)), tuple(map(float, s)))
+        raise ValueError(
+            f"spread_breakpoints = {s_bps!r} is too wide to keep the breakpoints "
+            f"{nl.breakpoints!r} in order; use a smaller spread"
+        )
+    if isinstance(nl, DeadZone):
+        fb, fs = _factors(rng, s_bps, 2), _factors(rng, s_slopes, 2)
+        return replace(nl, left=float(nl.left * fb[0]), right=float(nl.right * fb[1]),
+                       slope_left=float(nl.slope_left * fs[0]),
+                       slope_right=float(nl.slope_right * fs[1]))
+    if isinstance(nl, Saturation):  # no slope to draw: unit slope between the limits
+        fb = _factors(rng, s_bps, 2)
+        return replace(nl, lower=float(nl.lower * fb[0]), upper=float(nl.upper * fb[1]))
+    if isinstance(nl, Backlash):    # the width plays the part of the breakpoints
+        fb, fs = _factors(rng, s_bps, 1), _factors(rng, s_slopes, 1)
+        width, slope = float(nl.width * fb[0]), float(nl.slope * fs[0])
+        y0 = min(max(nl.initial_output, -slope * width / 2), slope * width / 2)
+        return replace(nl, width=width, slope=slope, initial_output=float(y0))
+    raise TypeError(f"cannot draw around an actuator of type {type(nl).__name__}")
+
+
+def draw_configs(config: PaperConfig | None = None, n: int = 100, *, spread_M=0.2,
+                 spread_B=0.2, spread_slopes=0.2, spread_breakpoints=0.2,
+                 seed: int = 0) -> list[PaperConfig]:
+    """``n`` configs around ``config``: plant ``M, B`` and the actuator drawn.
+
+    Each of ``M``, ``B``, every slope and every breakpoint is multiplied by its
+    own factor ``1 + spread * U[-1, 1]`` (spreads in ``[0, 1)``), from
+    ``numpy.random.default_rng(seed)``; the PI, filter and compensator are
+    kept. Same seed, same draws.
+    """
+    cfg = PaperConfig() if config is None else config
+    if not isinstance(cfg, PaperConfig):
+        raise TypeError(f"config must be a PaperConfig, got {cfg!r}")
+    n = _v.integer("n", n, minimum=1)
+    sM, sB = _spread("spread_M", spread_M), _spread("spread_B", spread_B)
+    sS = _spread("spread_slopes", spread_slopes)
+    sb = _spread("spread_breakpoints", spread_breakpoints)
+    seed = _v.integer("seed", seed, minimum=0)
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        fM, fB = _factors(rng, sM, 1)[0], _factors(rng, sB, 1)[0]
+        plant = replace(cfg.plant, M=float(cfg.plant.M * fM), B=float(cfg.plant.B * fB))
+        act = _draw_actuator(cfg.actuator, rng, sS, sb)
+        out.append(replace(cfg, plant=plant, actuator=act))
+    return out
+
+
+def monte_carlo(
+    config: PaperConfig | None = None,
+    n: int = 100,
+    *,
+    spread_M: float = 0.2,
+    spread_B: float = 0.2,
+    spread_slopes: float = 0.2,
+    spread_breakpoints: float = 0.2,
+    seed: int = 0,
+    reference="sine",
+    duration: float = 20.0,
+    bound: float = 1.0,
+    executor: Executor | None = None,
+    progress: bool = True,
+    t_min: float | None = None,
+    **simulate_kwargs,
+) -> tuple[list[dict], dict]:
+    """Robustness of the compensation over plant and actuator uncertainty.
+
+    Draws ``n`` configs with :func:`draw_configs`, runs each in modes linear,
+    pwl and nn (on ``executor``, see :func:`sweep`) and compares nn with pwl.
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The nominal configuration; the paper's by default.
+    n : int
+        Number of draws.
+    spread_M, spread_B, spread_slopes, spread_breakpoints : float
+        Relative half-widths in ``[0, 1)`` of the uniform factors.
+    seed : int
+        Seed of the draws.
+    reference, duration, executor, progress, t_min, **simulate_kwargs
+        As in :func:`sweep`.
+    bound : float
+        A draw is *bounded* when its nn run finishes and ``max |w - w_linear|``
+        stays ``<= bound`` (default 1.0, the amplitude of the default
+        references: a deviation that large means the tracking is lost).
+
+    Returns
+    -------
+    table : list of dict
+        One row per draw: ``index``, ``M``, ``B``, ``actuator`` (its
+        ``to_dict()``), ``pwl_*`` and ``nn_*`` metrics, ``ratio`` (nn over pwl
+        rms deviation), ``bounded`` and ``error`` (None or the failure).
+    summary : dict
+        ``n``, ``n_bounded``, ``fraction_bounded``, and ``median_ratio`` and
+        ``p95_ratio`` over the bounded draws (NaN if there are none).
+
+    Examples
+    --------
+    >>> table, summary = monte_carlo(n=2, duration=2.0, progress=False)
+    >>> len(table), sorted(summary)[:3]
+    (2, ['fraction_bounded', 'median_ratio', 'n'])
+    """
+    bound = _v.real("bound", bound, positive=True)
+    _check_common(duration, "record", simulate_kwargs)
+    configs = draw_configs(config, n, spread_M=spread_M, spread_B=spread_B,
+                           spread_slopes=spread_slopes,
+                           spread_breakpoints=spread_breakpoints, seed=seed)
+    runs = _map(configs, ("pwl", "nn"), reference, duration, simulate_kwargs, t_min,
+                "record", executor, progress, "monte carlo")
+    table = []
+    for i, (c, r) in enumerate(zip(configs, runs, strict=True)):
+        pwl, nn = r["pwl"], r["nn"]
+        error = nn.get("error") or pwl.get("error")
+        bounded = error is None and nn["max_deviation"] <= bound
+        row = {"index": i, "M": c.plant.M, "B": c.plant.B, "actuator": c.actuator.to_dict()}
+        row |= {f"pwl_{k}": pwl[k] for k in _METRIC_KEYS}
+        row |= {f"nn_{k}": nn[k] for k in _METRIC_KEYS}
+        row["ratio"] = _ratio(nn["rms_deviation"], pwl["rms_deviation"])
+        row["bounded"] = bool(bounded)
+        row["error"] = error
+        table.append(row)
+    return table, summarize(table)
+
+
+def _ratio(a, b) -> float:
+    if not (math.isfinite(a) and math.isfinite(b)):
+        return math.nan
+    return a / b if b > 0 else (0.0 if a == 0 else math.inf)
+
+
+def summarize(table: Sequence[dict]) -> dict:
+    """Median and 95th percentile of ``ratio`` over bounded rows; fraction bounded."""
+    n = len(table)
+    ratios = np.array([r["ratio"] for r in table if r["bounded"]], dtype=float)
+    ratios = ratios[np.isfinite(ratios)]
+    n_bounded = sum(1 for r in table if r["bounded"])
+    return {
+        "n": n,
+        "n_bounded": n_bounded,
+        "fraction_bounded": n_bounded / n if n else math.nan,
+        "median_ratio": float(np.median(ratios)) if ratios.size else math.nan,
+        "p95_ratio": float(np.percentile(ratios, 95)) if ratios.size else math.nan,
+    }
