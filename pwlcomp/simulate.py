@@ -32,6 +32,9 @@ __all__ = [
     "DEFAULT_DT",
     "DEFAULT_MAX_STEP",
     "BACKENDS",
+    "DIVERGENCE_LIMIT",
+    "divergence_event",
+    "check_response",
 ]
 
 #: default relative tolerance: tight enough that the integration error in w
@@ -44,6 +47,16 @@ DEFAULT_DT = 0.01
 #: largest solver step (s): no reference feature can be stepped over
 DEFAULT_MAX_STEP = 0.05
 BACKENDS = ("blocks", "fused")
+#: a run whose state leaves [-DIVERGENCE_LIMIT, DIVERGENCE_LIMIT] is stopped as diverged
+DIVERGENCE_LIMIT = 1e6
+
+
+def divergence_event(t, x):
+    """Terminal ``solve_ivp`` event: crosses zero when ``max|x|`` reaches the limit."""
+    return DIVERGENCE_LIMIT - np.max(np.abs(x))
+
+
+divergence_event.terminal = True
 
 
 class SimulationError(RuntimeError):
@@ -82,6 +95,8 @@ def simulate(
     max_step: float = DEFAULT_MAX_STEP,
     backend: str = "fused",
     disturbance=None,
+    noise=None,
+    actuator_change=None,
 ):
     """Simulate one closed loop.
 
@@ -110,7 +125,11 @@ def simulate(
         ``'blocks'``: the python-control interconnection, integrated by
         ``control.input_output_response``.
     disturbance : callable, optional
-        Load disturbance ``t -> T_d``.
+        Load disturbance ``t -> T_d`` (e.g. :class:`pwlcomp.StepDisturbance`).
+    noise : MeasurementNoise, optional
+        Seeded sensor noise on ``w`` and ``T``.
+    actuator_change : ActuatorChange, optional
+        The actuator changes mid-run (wear).
 
     Returns
     -------
@@ -149,18 +168,22 @@ def simulate(
         from .fused import simulate_fused  # noqa: PLC0415 - optional, heavier import
 
         resp = simulate_fused(cfg, mode, ref, t, rtol=rtol, atol=atol, method=method,
-                              max_step=max_step, disturbance=disturbance)
+                              max_step=max_step, disturbance=disturbance, noise=noise,
+                              actuator_change=actuator_change)
     else:
         resp = _simulate_blocks(cfg, mode, ref, t, rtol, atol, method, max_step,
-                                disturbance)
+                                disturbance, noise, actuator_change)
     resp.mode = mode
     resp.reference = ref.name
     return resp
 
 
-def _simulate_blocks(cfg, mode, ref, t, rtol, atol, method, max_step, disturbance):
-    sys = closed_loop(cfg, mode, ref, disturbance=disturbance)
-    kwargs = {"rtol": rtol, "atol": atol, "max_step": max_step}
+def _simulate_blocks(cfg, mode, ref, t, rtol, atol, method, max_step, disturbance,
+                     noise=None, actuator_change=None):
+    sys = closed_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
+                      actuator_change=actuator_change)
+    kwargs = {"rtol": rtol, "atol": atol, "max_step": max_step,
+              "events": divergence_event}
     try:
         with warnings.catch_warnings():
             # solve_ivp warns (and keeps going) on some failures; we check below
@@ -178,6 +201,9 @@ def _simulate_blocks(cfg, mode, ref, t, rtol, atol, method, max_step, disturbanc
 def check_response(resp, mode, t) -> None:
     """Raise :class:`SimulationError` for a failed or non-finite run."""
     reached = float(resp.time[-1]) if len(resp.time) else 0.0
+    states = np.asarray(resp.states)
+    if len(resp.time) and states.size and np.max(np.abs(states[..., -1])) >= 0.5 * DIVERGENCE_LIMIT:
+        raise SimulationError(mode, reached, f"diverged: a state reached ±{DIVERGENCE_LIMIT:g}")
     if not resp.success or len(resp.time) != len(t):
         raise SimulationError(mode, reached, resp.message or "solver stopped early")
     bad = ~np.isfinite(resp.states).all(axis=0) | ~np.isfinite(resp.outputs).all(axis=0)
