@@ -4,6 +4,7 @@ An implementation of Jun Oh Jang, "Neural Networks Compensation of Systems
 with Multi-segment Piecewise Linear Nonlinearities", on python-control.
 """
 
+from .analysis import analyze, theorem2
 from .blocks import (
     actuator,
     derivative_filter,
@@ -13,8 +14,10 @@ from .blocks import (
     signal_source,
 )
 from .compensator import nn_compensator, nn_initial_state, nn_state_names
+from .config import ConfigError, dumps_config, load_config, loads_config
+from .faults import ActuatorChange, MeasurementNoise, StepDisturbance
 from .loop import LOOP_OUTPUTS, MODES, closed_loop
-from .nonlinearity import Nonlinearity, PiecewiseLinear
+from .nonlinearity import Backlash, DeadZone, Nonlinearity, PiecewiseLinear, Saturation
 from .params import (
     CompensatorParams,
     FilterParams,
@@ -25,11 +28,15 @@ from .params import (
 )
 from .references import FunctionReference, Reference, Sine, Square
 from .simulate import SimulationError, metrics, simulate, time_grid
+from .sweep import monte_carlo, sweep
 
 __version__ = "0.1.0"
 
 __all__ = [
     "PiecewiseLinear",
+    "DeadZone",
+    "Saturation",
+    "Backlash",
     "Nonlinearity",
     "Friction",
     "PlantParams",
@@ -57,4 +64,15 @@ __all__ = [
     "metrics",
     "time_grid",
     "SimulationError",
+    "StepDisturbance",
+    "MeasurementNoise",
+    "ActuatorChange",
+    "sweep",
+    "monte_carlo",
+    "analyze",
+    "theorem2",
+    "ConfigError",
+    "load_config",
+    "loads_config",
+    "dumps_config",
 ]

@@ -38,6 +38,8 @@ __all__ = [
     "friction_torque",
     "pi_output",
     "filter_output",
+    "filter_rate",
+    "feedforward_torque",
 ]
 
 
@@ -76,6 +78,18 @@ def pi_output(xi, e, Kp, Ki, robust_gain, delta):
 def filter_output(z, T_des, pole, gain):
     """Output of ``gain s/(s+pole)`` realised as ``ż = T_des - pole z``."""
     return gain * (T_des - pole * z)
+
+
+@jitable
+def filter_rate(z, T_des, pole):
+    """State equation of the derivative filter: ``ż = T_des - pole z``."""
+    return T_des - pole * z
+
+
+@jitable
+def feedforward_torque(w_d, dw_d, M, B, coulomb, viscous, vs):
+    """``f̂ = M ẇ_d + B w_d + T_f(w_d)`` of Eq. (9), from a plant model."""
+    return M * dw_d + B * w_d + friction_torque(w_d, coulomb, viscous, vs)
 
 
 def _friction_args(p: PlantParams) -> tuple[float, float, float]:
@@ -168,7 +182,7 @@ def pi_controller(
         inputs += ["w_d", "dw_d"]
 
         def outfcn(t, x, u, params):
-            fhat = Mh * u[2] + Bh * u[1] + friction_torque(u[1], fc, fv, vs)
+            fhat = feedforward_torque(u[1], u[2], Mh, Bh, fc, fv, vs)
             return np.array([pi_output(x[0], u[0], Kp, Ki, rg, dl) + fhat])
     else:
 
@@ -205,7 +219,7 @@ def derivative_filter(params: FilterParams | None = None, name: str = "filter"):
     pole, gain = p.pole, p.gain
 
     def updfcn(t, x, u, params):
-        return np.array([u[0] - pole * x[0]])
+        return np.array([filter_rate(x[0], u[0], pole)])
 
     def outfcn(t, x, u, params):
         return np.array([filter_output(x[0], u[0], pole, gain)])

@@ -8,11 +8,9 @@ finite-difference Jacobian). Here the same loop is one numba function that
 :func:`~pwlcomp.nonlinearity.inverse_map`, the backlash kernels,
 :func:`~pwlcomp.blocks.plant_accel`, :func:`~pwlcomp.blocks.pi_output`,
 :func:`~pwlcomp.blocks.filter_output`, :func:`~pwlcomp.compensator.nn_derivatives`,
+:func:`~pwlcomp.blocks.filter_rate`, :func:`~pwlcomp.blocks.feedforward_torque`,
 :func:`~pwlcomp.references.reference_kernel`): this module only wires them, so
-there is no second copy of an equation. Two small equations live inline in the
-block factories rather than in kernels; they are obtained from kernels here:
-the filter's ``ż = T_des - pole z`` is ``filter_output`` with unit gain, and
-the feedforward ``f̂`` is the inverse dynamics of ``plant_accel``.
+there is no second copy of an equation.
 
 ::
 
@@ -62,7 +60,9 @@ from ._jit import HAVE_NUMBA
 from .blocks import (
     BACKLASH_INVERSE_DELTA,
     _friction_args,
+    feedforward_torque,
     filter_output,
+    filter_rate,
     pi_output,
     plant_accel,
 )
@@ -177,11 +177,9 @@ def _signals(t_sig, x, ext, p):
 
 @njit(cache=True)
 def _feedforward(w_d, dw_d, fp):
-    """``f̂ = M ẇ_d + B w_d + T_f(w_d)``: the model torque for which ``plant_accel``
-    returns ``dw_d`` at ``w = w_d`` (inverse dynamics of the same kernel)."""
-    Mh = fp[_F_MH]
-    return -Mh * plant_accel(w_d, 0.0, Mh * dw_d, Mh, fp[_F_BH], fp[_F_FCH], fp[_F_FVH],
-                             fp[_F_VSH])
+    """``f̂`` of Eq. (9) from the plant model packed in ``fp``."""
+    return feedforward_torque(w_d, dw_d, fp[_F_MH], fp[_F_BH], fp[_F_FCH], fp[_F_FVH],
+                              fp[_F_VSH])
 
 
 @njit(cache=True)
@@ -195,8 +193,8 @@ def _rhs(t, x, ext, t_hi, p):
                                fp[_F_VS])
     dx[ip[_I_XI]] = e                          # PI integrator: xi' = e
     iz = ip[_I_Z]
-    if iz >= 0:                                # z' = T_des - pole z: unit-gain filter_output
-        dx[iz] = filter_output(x[iz], T_des, fp[_F_POLE], 1.0)
+    if iz >= 0:                                # derivative filter state
+        dx[iz] = filter_rate(x[iz], T_des, fp[_F_POLE])
     if ip[_I_MODE] == NN:
         L = ip[_I_L]
         a = ip[_I_NN]
