@@ -1,0 +1,150 @@
+"""Beyond the paper: dead-zone, saturation and backlash actuators under the same compensator.
+
+The paper's conclusion says the scheme "can be further applied to backlash,
+hysteresis, and another actuator nonlinear compensation". :func:`study` puts each
+of these actuators in the paper's loop (same plant, PI and compensator gains) and
+measures, against the linear loop with an ideal actuator, the uncompensated
+(``pwl``), fixed-inverse (``inverse``) and NN-compensated (``nn``) deviations.
+For saturation, which no compensator can undo, it measures instead what the
+anti-windup buys: the compensator command ``u`` with and without it.
+
+The numbers are plain data; :func:`figure` draws them (matplotlib is imported
+only there).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from .nonlinearity import Backlash, DeadZone, Saturation
+from .params import PaperConfig
+from .simulate import SimulationError, metrics, simulate
+
+__all__ = ["CASES", "study", "figure"]
+
+#: (label, reference, actuator) — the saturation limits are ones the loop actually
+#: reaches: |T_des| peaks near 0.65 on the sine and near 1 on the square wave
+CASES = (
+    ("dead zone [-0.15, 0.2]", "sine", DeadZone(-0.15, 0.2)),
+    ("dead zone [-0.15, 0.2]", "square", DeadZone(-0.15, 0.2)),
+    ("backlash, width 0.1", "sine", Backlash(0.1)),
+    ("backlash, width 0.1", "square", Backlash(0.1)),
+    ("saturation ±0.5", "sine", Saturation(-0.5, 0.5)),
+    ("saturation ±0.8", "square", Saturation(-0.8, 0.8)),
+)
+
+
+def _max_abs(resp, name):
+    return float(np.max(np.abs(np.asarray(resp.outputs[name]))))
+
+
+def study(config: PaperConfig | None = None, duration: float = 20.0, *,
+          backend: str = "fused", run=None) -> dict:
+    """Simulate every case of :data:`CASES` in every mode.
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The loop around the actuators (the paper's by default); its actuator
+        is replaced case by case.
+    duration : float
+        Length of each run (s).
+    backend : str
+        Simulation backend.
+    run : callable, optional
+        ``run(config, mode, reference) -> TimeResponseData`` to use instead of
+        :func:`pwlcomp.simulate` (the reproduce job passes its cached runner).
+
+    Returns
+    -------
+    dict
+        ``rows``: one dict per case with ``actuator``, ``kind``, ``reference``,
+        ``rms_deviation`` per mode (``pwl``, ``inverse``, ``nn``), ``ratio_nn_pwl``,
+        ``max_abs_u_nn``, ``max_abs_T_nn``; saturation cases also have
+        ``max_abs_u_no_anti_windup`` (``None`` with ``diverged_no_anti_windup``
+        set when that run was stopped as divergent). ``responses``: the runs,
+        keyed ``(case index, mode)``, for :func:`figure`.
+    """
+    cfg = PaperConfig() if config is None else config
+    if run is None:
+        def run(c, mode, ref):
+            return simulate(c, mode, ref, duration, backend=backend)
+    rows, responses = [], {}
+    for i, (label, ref, act) in enumerate(CASES):
+        c = replace(cfg, actuator=act)
+        lin = run(c, "linear", ref)
+        responses[i, "linear"] = lin
+        row = {"actuator": label, "kind": type(act).__name__, "reference": ref,
+               "rms_deviation": {}}
+        for mode in ("pwl", "inverse", "nn"):
+            r = run(c, mode, ref)
+            responses[i, mode] = r
+            row["rms_deviation"][mode] = metrics(r, lin)["rms_deviation"]
+        nn = responses[i, "nn"]
+        row["ratio_nn_pwl"] = row["rms_deviation"]["nn"] / row["rms_deviation"]["pwl"]
+        row["max_abs_u_nn"] = _max_abs(nn, "u")
+        row["max_abs_T_nn"] = _max_abs(nn, "T")
+        if isinstance(act, Saturation):
+            no_aw = replace(c, compensator=replace(c.compensator, anti_windup=False))
+            try:
+                row["max_abs_u_no_anti_windup"] = _max_abs(run(no_aw, "nn", ref), "u")
+                row["diverged_no_anti_windup"] = None
+            except SimulationError as exc:  # stopped at the divergence limit
+                row["max_abs_u_no_anti_windup"] = None
+                row["diverged_no_anti_windup"] = str(exc)
+            row["limits"] = [act.lower, act.upper]
+        rows.append(row)
+    return {"rows": rows, "responses": responses}
+
+
+def figure(result: dict, reference: str = "sine"):
+    """Deviation of ``w`` from the linear loop, one panel per actuator kind.
+
+    Parameters
+    ----------
+    result : dict
+        From :func:`study`.
+    reference : str
+        Which reference's cases to draw.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.figure import Figure  # noqa: PLC0415 - only the figure needs it
+
+    idx = [i for i, row in enumerate(result["rows"]) if row["reference"] == reference]
+    fig = Figure(figsize=(9.0, 2.3 * len(idx) + 0.8), layout="constrained")
+    axes = fig.subplots(len(idx), 1, sharex=True, squeeze=False)[:, 0]
+    styles = {"pwl": dict(color="tab:red", lw=1.1, label="PI only"),
+              "inverse": dict(color="tab:purple", lw=1.0, ls=":", label="fixed inverse"),
+              "nn": dict(color="tab:green", lw=1.2, ls="--", label="PI + NN compensator")}
+    for ax, i in zip(axes, idx, strict=True):
+        row = result["rows"][i]
+        base = result["responses"][i, "linear"]
+        t = np.asarray(base.time)
+        for mode, st in styles.items():
+            dw = np.asarray(result["responses"][i, mode].outputs["w"]) - np.asarray(
+                base.outputs["w"])
+            ax.plot(t, dw, **st)
+        ax.axhline(0.0, color="black", lw=0.6)
+        if "limits" in row:
+            no_aw = row["max_abs_u_no_anti_windup"]
+            no_aw = "stopped as divergent" if no_aw is None else f"max |u| = {no_aw:.3g}"
+            ax.text(0.01, 0.04, "no compensator can exceed the limits: the curves coincide.\n"
+                    f"anti-windup keeps max |u| = {row['max_abs_u_nn']:.3g}; "
+                    f"without it {no_aw}", transform=ax.transAxes, fontsize=7.5,
+                    color="0.3", va="bottom")
+        ax.set_ylabel("w − w_linear\n(rad/s)")
+        ax.set_title(f"{row['actuator']}: rms deviation PI only "
+                     f"{row['rms_deviation']['pwl']:.3g}, with NN {row['rms_deviation']['nn']:.3g}"
+                     f" rad/s", fontsize=9.5)
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("time t (s)")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=3, frameon=False,
+               fontsize=8.5)
+    fig.suptitle(f"Beyond the paper: other actuator nonlinearities, {reference} reference")
+    return fig
