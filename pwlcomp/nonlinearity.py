@@ -235,6 +235,17 @@ class PiecewiseLinear(_PiecewiseMap):
         return cls((ul, 0.0, ur), (ml2, ml1, mr1, mr2))
 
 
+def _around_zero(cls: str, lo_name: str, lo, hi_name: str, hi) -> tuple[float, float]:
+    """Check ``lo < 0 < hi`` (both finite reals) for the edges of a zone around zero."""
+    lo_v = _v.real(f"{cls}.{lo_name}", lo)
+    hi_v = _v.real(f"{cls}.{hi_name}", hi)
+    if not lo_v < 0:
+        raise ValueError(f"{cls}.{lo_name} must be < 0, got {lo!r}")
+    if not hi_v > 0:
+        raise ValueError(f"{cls}.{hi_name} must be > 0, got {hi!r}")
+    return lo_v, hi_v
+
+
 @dataclass(frozen=True)
 class DeadZone(_PiecewiseMap):
     """Dead-zone: ``T = 0`` for ``left <= u <= right``, linear outside.
@@ -256,12 +267,7 @@ class DeadZone(_PiecewiseMap):
     slope_right: float = 1.0
 
     def __post_init__(self):
-        left = _v.real("DeadZone.left", self.left)
-        right = _v.real("DeadZone.right", self.right)
-        if not left < 0:
-            raise ValueError(f"DeadZone.left must be < 0, got {self.left!r}")
-        if not right > 0:
-            raise ValueError(f"DeadZone.right must be > 0, got {self.right!r}")
+        left, right = _around_zero("DeadZone", "left", self.left, "right", self.right)
         sl = _v.real("DeadZone.slope_left", self.slope_left, positive=True)
         sr = _v.real("DeadZone.slope_right", self.slope_right, positive=True)
         for name, v in (("left", left), ("right", right), ("slope_left", sl),
@@ -298,12 +304,7 @@ class Saturation(_PiecewiseMap):
         return (self.lower, self.upper)
 
     def __post_init__(self):
-        lo = _v.real("Saturation.lower", self.lower)
-        hi = _v.real("Saturation.upper", self.upper)
-        if not lo < 0:
-            raise ValueError(f"Saturation.lower must be < 0, got {self.lower!r}")
-        if not hi > 0:
-            raise ValueError(f"Saturation.upper must be > 0, got {self.upper!r}")
+        lo, hi = _around_zero("Saturation", "lower", self.lower, "upper", self.upper)
         object.__setattr__(self, "lower", lo)
         object.__setattr__(self, "upper", hi)
         self._build((lo, hi), (0.0, 1.0, 0.0), allow_zero_slope=True,
