@@ -463,7 +463,8 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np
                 sol = solve_ivp(fun, (a, b), x, method=method, t_eval=t_eval, rtol=rtol,
                                 atol=atol, max_step=max_step, **kwargs)
                 n_got = min(len(sol.t), len(idx))
-                X[:, reached:reached + n_got] = sol.y[:, :n_got]
+                if n_got:  # a solver that fails before the first t_eval returns y = []
+                    X[:, reached:reached + n_got] = sol.y[:, :n_got]
                 reached += n_got
                 if not sol.success:
                     success, message = False, "solve_ivp failed: " + sol.message
