@@ -9,9 +9,9 @@ order, as often as it likes:
   (the PI loop and the compensator see ``w + n_w``) and on the measured actuator
   output (the compensator sees ``T + n_T``). Samples are drawn every
   ``sample_time`` seconds and joined linearly (band-limited noise: white noise
-  has no meaning inside an ODE right-hand side). Chunks of samples come from
-  ``default_rng([seed, chunk])``, so the value at ``t`` never depends on which
-  times were asked for before.
+  has no meaning inside an ODE right-hand side). Chunks of 1024 samples come
+  from ``default_rng([seed, chunk])``, so the value at ``t`` never depends on
+  which times were asked for before, and costs the same at any ``t``.
 * :class:`ActuatorChange` — at ``time`` the actuator becomes another one (for
   example its slopes scaled, as wear would do). The compensator and a fixed
   inverse keep their original model.
@@ -30,6 +30,7 @@ from .nonlinearity import Backlash, Nonlinearity, PiecewiseLinear
 __all__ = ["StepDisturbance", "MeasurementNoise", "ActuatorChange"]
 
 _CHUNK = 1024
+_KEEP = 8  # chunks kept in memory per MeasurementNoise
 
 
 @dataclass(frozen=True)
@@ -73,23 +74,30 @@ class MeasurementNoise:
             "MeasurementNoise.sample_time", self.sample_time, positive=True))
 
     def _chunk(self, c: int) -> np.ndarray:
-        # a memo of a pure function: chunk c is always the same samples
+        """Samples ``c * _CHUNK ... (c + 1) * _CHUNK - 1``: a pure function of ``c``.
+
+        Each chunk has its own generator, so a sample at any time costs one
+        chunk whatever was asked before (no chain back to t = 0), and only the
+        last few chunks are kept (memory stays bounded on long runs).
+        """
         got = self._cache.get(c)
         if got is None:
-            got = np.random.default_rng([self.seed, c]).standard_normal((2, _CHUNK + 1))
-            if c > 0:  # join chunks: the last sample of c-1 is the first of c
-                got[:, 0] = self._chunk(c - 1)[:, _CHUNK]
+            got = np.random.default_rng([self.seed, c]).standard_normal((2, _CHUNK))
+            if len(self._cache) >= _KEEP:
+                self._cache.pop(next(iter(self._cache)), None)  # the oldest
             self._cache[c] = got
         return got
+
+    def _sample(self, k: int) -> np.ndarray:
+        c, i = divmod(k, _CHUNK)
+        return self._chunk(c)[:, i]
 
     def __call__(self, t: float) -> tuple[float, float]:
         """``(n_w, n_T)`` at time ``t >= 0``."""
         s = max(t, 0.0) / self.sample_time
         k = int(math.floor(s))
-        c, i = divmod(k, _CHUNK)
-        a = self._chunk(c)
         frac = s - k
-        z = a[:, i] * (1.0 - frac) + a[:, i + 1] * frac
+        z = self._sample(k) * (1.0 - frac) + self._sample(k + 1) * frac
         return float(self.w_std * z[0]), float(self.T_std * z[1])
 
 
