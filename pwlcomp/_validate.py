@@ -39,13 +39,16 @@ def real(
     return v
 
 
-def integer(name: str, value, *, minimum: int | None = None) -> int:
+def integer(name: str, value, *, minimum: int | None = None,
+            maximum: int | None = None) -> int:
     """Return ``value`` as an int; floats and bools are refused."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise TypeError(f"{name} must be an integer, got {value!r}")
     v = int(value)
     if minimum is not None and v < minimum:
         raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
+    if maximum is not None and v > maximum:
+        raise ValueError(f"{name} must be <= {maximum}, got {value!r}")
     return v
 
 
@@ -69,7 +72,10 @@ def real_sequence(
         isinstance(value, Sequence) or hasattr(value, "__array__")
     ):
         raise TypeError(f"{name} must be a sequence of numbers, got {value!r}")
-    items = list(value)
+    try:
+        items = list(value)
+    except TypeError:  # a 0-d array has __array__ but no elements to iterate
+        raise TypeError(f"{name} must be a sequence of numbers, got {value!r}") from None
     if len(items) < min_length:
         raise ValueError(
             f"{name} must have at least {min_length} element(s), got {len(items)}"

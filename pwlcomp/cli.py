@@ -4,8 +4,12 @@
 
 Exit status: 0 on success; 2 for bad input (a usage error, a bad config
 file, an output path that cannot be written), always with one line on
-stderr that names the argument, file or key; 1 when a simulation fails; 130
-on Ctrl-C. No traceback is shown for any of these.
+stderr that names the argument, file or key; 1 when a simulation fails (or
+memory runs out); 3 for an unexpected internal error (a bug: one line that
+says so; ``PWLCOMP_TRACEBACK=1`` shows the traceback); 130 on Ctrl-C. No
+traceback is shown for any of these. Warnings (pwlcomp's, such as an
+unbounded run, :class:`pwlcomp.simulate.UnboundedRunWarning`, and the solver's)
+are one line each on stderr too.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ import math
 import os
 import sys
 import time
+import warnings
 from pathlib import Path
 
 __all__ = ["main", "build_parser"]
@@ -23,7 +28,7 @@ PROG = "pwlcomp"
 
 _EPILOG = (
     "exit status: 0 ok; 2 bad input (usage, config file, output path), with one line "
-    "on stderr; 1 a simulation failed"
+    "on stderr; 1 a simulation failed; 3 an internal error"
 )
 
 
@@ -299,10 +304,18 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     where = f"{PROG} {args.command}"
     from .config import ConfigError
-    from .simulate import SimulationError
+    from .simulate import PwlcompWarning, SimulationError
+
+    def one_line_warning(message, category, filename, lineno, file=None, line=None):
+        text = " ".join(str(message).split())
+        if not issubclass(category, PwlcompWarning):  # e.g. scipy's lsoda complaints
+            text = f"{category.__name__}: {text}"
+        print(f"{where}: warning: {text}", file=sys.stderr if file is None else file)
 
     try:
-        return _COMMANDS[args.command](args)
+        with warnings.catch_warnings():
+            warnings.showwarning = one_line_warning
+            return _COMMANDS[args.command](args)
     except ConfigError as exc:
         return _fail(where, f"argument --config: {exc}", 2)
     except UsageError as exc:
@@ -319,6 +332,13 @@ def main(argv=None) -> int:
         except OSError:
             pass
         return 1
+    except MemoryError:
+        return _fail(where, "out of memory (a shorter --duration may help)", 1)
+    except Exception as exc:  # noqa: BLE001 - a bug: still one line, never a traceback
+        if os.environ.get("PWLCOMP_TRACEBACK"):
+            raise
+        return _fail(where, f"internal error (please report it): {type(exc).__name__}: "
+                            f"{exc} (PWLCOMP_TRACEBACK=1 shows the traceback)", 3)
 
 
 def _fail(where: str, message: str, status: int) -> int:

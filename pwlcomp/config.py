@@ -235,7 +235,7 @@ def _actuator_classes() -> dict:
 def _actuator(source: str, body: dict):
     classes = _actuator_classes()
     kind = body.get("kind", "PiecewiseLinear")
-    if kind not in classes:
+    if not isinstance(kind, str) or kind not in classes:  # a list is not even hashable
         raise ConfigError(
             source, "actuator.kind",
             f"unknown actuator kind {kind!r}; known: {', '.join(classes)}",

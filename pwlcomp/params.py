@@ -23,6 +23,11 @@ __all__ = [
 ]
 
 
+#: most hidden nodes: the loop then has 7 L + 5 states and the implicit solvers'
+#: dense Jacobian (7 L)^2 entries (256 nodes: 1 800 states, 26 MB per Jacobian)
+MAX_HIDDEN = 256
+
+
 def _set(obj, name, value):
     object.__setattr__(obj, name, value)
 
@@ -134,7 +139,8 @@ class CompensatorParams:
     Parameters
     ----------
     hidden : int
-        ``L``, the number of tanh hidden nodes (paper: 8).
+        ``L``, the number of tanh hidden nodes (paper: 8), at most
+        :data:`MAX_HIDDEN`.
     S, Q : float
         Scalar gains of ``S = S·I`` and ``Q = Q·I`` in the tuning law (33).
     k : float
@@ -178,7 +184,8 @@ class CompensatorParams:
     anti_windup: bool = True
 
     def __post_init__(self):
-        _set(self, "hidden", _v.integer("CompensatorParams.hidden", self.hidden, minimum=1))
+        _set(self, "hidden", _v.integer("CompensatorParams.hidden", self.hidden, minimum=1,
+                                        maximum=MAX_HIDDEN))
         for name in ("S", "Q"):
             value = _v.real(f"CompensatorParams.{name}", getattr(self, name), positive=True)
             _set(self, name, value)

@@ -103,7 +103,10 @@ class FunctionReference(Reference):
     """Wrap a callable ``t -> w_d``; ``derivative`` defaults to a central difference.
 
     Each value is checked: a non-number or a non-finite value raises at once
-    (``TypeError`` / ``ValueError``) instead of poisoning the simulation.
+    (``TypeError`` / ``ValueError``) instead of poisoning the simulation, and
+    so does a ``TypeError``/``ValueError`` raised by the callable (named as
+    such). It is tried at ``t = 0`` on construction. Inside
+    :func:`pwlcomp.simulate` any failure mid-run is a ``SimulationError``.
     """
 
     def __init__(self, func: Callable[[float], float], derivative=None, name="custom"):
@@ -111,18 +114,29 @@ class FunctionReference(Reference):
             raise TypeError(f"reference must be 'sine', 'square' or callable, got {func!r}")
         if derivative is not None and not callable(derivative):
             raise TypeError(f"derivative must be callable or None, got {derivative!r}")
+        if not isinstance(name, str):
+            raise TypeError(f"name must be a str, got {name!r}")
         self.func, self.derivative, self.name = func, derivative, name
-        self._value(0.0)  # fail early on a callable that returns garbage
+        try:  # fail early on a callable that returns garbage or raises
+            self(0.0)
+        except (TypeError, ValueError):
+            raise
+        except Exception as exc:  # noqa: BLE001 - a bad input, whatever the user code raised
+            raise ValueError(f"reference(0.0) raised {type(exc).__name__}: {exc}") from exc
 
     def _value(self, t, f=None):
+        which = "reference" if f is None or f is self.func else "derivative"
         f = self.func if f is None else f
-        v = f(t)
+        try:
+            v = f(t)
+        except (TypeError, ValueError) as exc:  # e.g. a callable that takes no argument
+            raise type(exc)(f"{which}({t!r}) raised {type(exc).__name__}: {exc}") from exc
         if isinstance(v, np.ndarray) and v.size == 1:
             v = v.reshape(()).item()
         if isinstance(v, bool) or not isinstance(v, numbers.Real):
-            raise TypeError(f"reference({t!r}) must return a real number, got {v!r}")
+            raise TypeError(f"{which}({t!r}) must return a real number, got {v!r}")
         if not math.isfinite(v):
-            raise ValueError(f"reference({t!r}) must be finite, got {v!r}")
+            raise ValueError(f"{which}({t!r}) must be finite, got {v!r}")
         return float(v)
 
     def __call__(self, t):

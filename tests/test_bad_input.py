@@ -1,0 +1,512 @@
+"""The catalogue of bad inputs, API and command line: each one a clear error.
+
+This file fills the gaps left by the bad-input tables of test_params,
+test_nonlinearity, test_simulate, test_config, test_cli, test_faults and
+test_sweep (none is repeated here). The rule for every row: a ``TypeError``
+or ``ValueError`` (a ``ConfigError`` is a ``ValueError``) whose message names
+the parameter and repeats the value; on the command line a non-zero exit and
+one line on stderr that names the argument (or the file and the key), no
+traceback.
+
+Callables inside a run are in test_reliability.py: a failure *during* the
+integration is a ``SimulationError`` (mode, time, cause), not bad input.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import sys
+
+import numpy as np
+import pytest
+
+import pwlcomp as pc
+from pwlcomp.cli import main
+from pwlcomp.config import ConfigError, loads_config
+from pwlcomp.faults import ActuatorChange, MeasurementNoise, StepDisturbance
+from pwlcomp.nonlinearity import Backlash, DeadZone, Saturation
+from pwlcomp.params import MAX_HIDDEN
+from pwlcomp.references import FunctionReference, Reference, Sine, Square
+from pwlcomp.simulate import MAX_BREAKS, MAX_SAMPLES, SIGNAL_LIMIT, time_grid
+
+PAPER = pc.PiecewiseLinear.from_paper()
+NAN, INF = math.nan, math.inf
+
+
+class _NaNReference(Reference):
+    """A user's Reference subclass (Python-evaluated) that returns garbage."""
+
+    def __call__(self, t):
+        return NAN, 0.0
+
+
+class _ScalarReference(Reference):
+    def __call__(self, t):
+        return 1.0  # should be (w_d, dw_d)
+
+
+def _boom(t):
+    return 1.0 / 0.0
+
+
+def _sim(**kwargs):
+    args = {"mode": "pwl", "reference": "sine", "duration": 0.5}
+    args.update(kwargs)
+    return pc.simulate(**args)
+
+
+# (factory, exception, message) -- the message always names the parameter
+API = {
+    # --- PlantParams / Friction (test_params covers M, B signs, nan, str) --
+    "Friction.viscous nan": (lambda: pc.Friction(viscous=NAN), ValueError,
+                             r"Friction\.viscous must be finite, got nan"),
+    "Friction.viscous str": (lambda: pc.Friction(viscous="x"), TypeError,
+                             r"Friction\.viscous must be a real number, got 'x'"),
+    "Friction.viscous < 0": (lambda: pc.Friction(viscous=-0.1), ValueError,
+                             r"Friction\.viscous must be >= 0, got -0\.1"),
+    "Friction.coulomb bool": (lambda: pc.Friction(coulomb=True), TypeError,
+                              r"Friction\.coulomb must be a real number, got True"),
+    "Friction.velocity_scale inf": (lambda: pc.Friction(velocity_scale=INF), ValueError,
+                                    r"Friction\.velocity_scale must be finite, got inf"),
+    "PlantParams.B bool": (lambda: pc.PlantParams(B=False), TypeError,
+                           r"PlantParams\.B must be a real number, got False"),
+    "PlantParams.friction dict": (lambda: pc.PlantParams(friction={"coulomb": 0.1}), TypeError,
+                                  r"PlantParams\.friction must be a Friction or None"),
+    # --- PIParams -----------------------------------------------------------
+    "PIParams.delta < 0": (lambda: pc.PIParams(delta=-1.0), ValueError,
+                           r"PIParams\.delta must be >= 0, got -1\.0"),
+    "PIParams.delta nan": (lambda: pc.PIParams(delta=NAN), ValueError,
+                           r"PIParams\.delta must be finite"),
+    "PIParams.robust_gain inf": (lambda: pc.PIParams(robust_gain=INF), ValueError,
+                                 r"PIParams\.robust_gain must be finite, got inf"),
+    "PIParams.Ki str": (lambda: pc.PIParams(Ki="1.1"), TypeError,
+                        r"PIParams\.Ki must be a real number, got '1\.1'"),
+    "PIParams.feedforward None": (lambda: pc.PIParams(feedforward=None), TypeError,
+                                  r"PIParams\.feedforward must be True or False, got None"),
+    # --- FilterParams -------------------------------------------------------
+    "FilterParams.pole nan": (lambda: pc.FilterParams(pole=NAN), ValueError,
+                              r"FilterParams\.pole must be finite, got nan"),
+    "FilterParams.pole inf": (lambda: pc.FilterParams(pole=INF), ValueError,
+                              r"FilterParams\.pole must be finite, got inf"),
+    "FilterParams.pole str": (lambda: pc.FilterParams(pole="100"), TypeError,
+                              r"FilterParams\.pole must be a real number, got '100'"),
+    "FilterParams.gain inf": (lambda: pc.FilterParams(gain=INF), ValueError,
+                              r"FilterParams\.gain must be finite"),
+    "FilterParams.gain 0": (lambda: pc.FilterParams(gain=0.0), ValueError,
+                            r"FilterParams\.gain must be > 0, got 0\.0"),
+    # --- CompensatorParams (test_params covers hidden 0/float, S, Q, k, ...) --
+    "CompensatorParams.hidden too many": (
+        lambda: pc.CompensatorParams(hidden=MAX_HIDDEN + 1), ValueError,
+        rf"CompensatorParams\.hidden must be <= {MAX_HIDDEN}, got {MAX_HIDDEN + 1}"),
+    "CompensatorParams.hidden bool": (lambda: pc.CompensatorParams(hidden=True), TypeError,
+                                      r"CompensatorParams\.hidden must be an integer, got True"),
+    "CompensatorParams.KZ2 < 0": (lambda: pc.CompensatorParams(KZ2=-3.5), ValueError,
+                                  r"CompensatorParams\.KZ2 must be >= 0, got -3\.5"),
+    "CompensatorParams.KZ3 nan": (lambda: pc.CompensatorParams(KZ3=NAN), ValueError,
+                                  r"CompensatorParams\.KZ3 must be finite, got nan"),
+    "CompensatorParams.S inf": (lambda: pc.CompensatorParams(S=INF), ValueError,
+                                r"CompensatorParams\.S must be finite, got inf"),
+    "CompensatorParams.Q str": (lambda: pc.CompensatorParams(Q="9"), TypeError,
+                                r"CompensatorParams\.Q must be a real number, got '9'"),
+    "CompensatorParams.k nan": (lambda: pc.CompensatorParams(k=NAN), ValueError,
+                                r"CompensatorParams\.k must be finite"),
+    "CompensatorParams.use_robust None": (
+        lambda: pc.CompensatorParams(use_robust=None), TypeError,
+        r"CompensatorParams\.use_robust must be True or False, got None"),
+    "CompensatorParams.anti_windup 0": (
+        lambda: pc.CompensatorParams(anti_windup=0), TypeError,
+        r"CompensatorParams\.anti_windup must be True or False, got 0"),
+    "CompensatorParams.seed bool": (lambda: pc.CompensatorParams(seed=True), TypeError,
+                                    r"CompensatorParams\.seed must be an integer, got True"),
+    # --- PaperConfig --------------------------------------------------------
+    "PaperConfig.filter wrong": (lambda: pc.PaperConfig(filter=pc.PIParams()), TypeError,
+                                 r"PaperConfig\.filter must be a FilterParams, got PIParams"),
+    "PaperConfig.pi number": (lambda: pc.PaperConfig(pi=1), TypeError,
+                              r"PaperConfig\.pi must be a PIParams, got 1"),
+    # --- PiecewiseLinear (test_nonlinearity covers order, signs, nan, str) --
+    "PiecewiseLinear 0-d array": (lambda: pc.PiecewiseLinear(np.array(0.5), (1, 1)), TypeError,
+                                  r"breakpoints must be a sequence of numbers, got array\(0\.5\)"),
+    "PiecewiseLinear set": (lambda: pc.PiecewiseLinear({0.5}, (1, 1)), TypeError,
+                            r"breakpoints must be a sequence of numbers, got \{0\.5\}"),
+    "PiecewiseLinear None": (lambda: pc.PiecewiseLinear(None, (1,)), TypeError,
+                             r"breakpoints must be a sequence of numbers, got None"),
+    "PiecewiseLinear generator": (lambda: pc.PiecewiseLinear((x for x in [0.5]), (1, 1)),
+                                  TypeError, r"breakpoints must be a sequence of numbers"),
+    "PiecewiseLinear nested": (lambda: pc.PiecewiseLinear([[0.5]], (1, 1)), TypeError,
+                               r"breakpoints\[0\] must be a real number, got \[0\.5\]"),
+    "PiecewiseLinear complex slope": (lambda: pc.PiecewiseLinear((0.5,), (1, 1j)), TypeError,
+                                      r"slopes\[1\] must be a real number, got 1j"),
+    "PiecewiseLinear slopes dict": (lambda: pc.PiecewiseLinear((0.5,), {0: 1, 1: 1}),
+                                    TypeError, r"slopes must be a sequence of numbers"),
+    # --- DeadZone, Saturation, Backlash --------------------------------------
+    "DeadZone.left str": (lambda: DeadZone("a", 0.2), TypeError,
+                          r"DeadZone\.left must be a real number, got 'a'"),
+    "DeadZone.right nan": (lambda: DeadZone(-0.1, NAN), ValueError,
+                           r"DeadZone\.right must be finite, got nan"),
+    "DeadZone.slope_right < 0": (lambda: DeadZone(-0.1, 0.2, slope_right=-1.0), ValueError,
+                                 r"DeadZone\.slope_right must be > 0, got -1\.0"),
+    "DeadZone.left bool": (lambda: DeadZone(True, 0.2), TypeError,
+                           r"DeadZone\.left must be a real number, got True"),
+    "Saturation.lower nan": (lambda: Saturation(NAN, 1.0), ValueError,
+                             r"Saturation\.lower must be finite, got nan"),
+    "Saturation.upper inf": (lambda: Saturation(-1.0, INF), ValueError,
+                             r"Saturation\.upper must be finite, got inf"),
+    "Saturation.upper str": (lambda: Saturation(-1.0, "1"), TypeError,
+                             r"Saturation\.upper must be a real number, got '1'"),
+    "Backlash.width str": (lambda: Backlash("0.1"), TypeError,
+                           r"Backlash\.width must be a real number, got '0\.1'"),
+    "Backlash.slope 0": (lambda: Backlash(0.1, slope=0.0), ValueError,
+                         r"Backlash\.slope must be > 0, got 0\.0"),
+    "Backlash.initial_output nan": (lambda: Backlash(0.1, initial_output=NAN), ValueError,
+                                    r"Backlash\.initial_output must be finite, got nan"),
+    "Backlash.time_constant inf": (lambda: Backlash(0.1, time_constant=INF), ValueError,
+                                   r"Backlash\.time_constant must be finite, got inf"),
+    # --- references -----------------------------------------------------------
+    "Sine.amplitude nan": (lambda: Sine(NAN), ValueError,
+                           r"Sine\.amplitude must be finite, got nan"),
+    "Sine.amplitude str": (lambda: Sine("1"), TypeError,
+                           r"Sine\.amplitude must be a real number, got '1'"),
+    "Sine.frequency 0": (lambda: Sine(1.0, 0.0), ValueError,
+                         r"Sine\.frequency must be > 0, got 0\.0"),
+    "Sine.frequency < 0": (lambda: Sine(1.0, -1.0), ValueError,
+                           r"Sine\.frequency must be > 0, got -1\.0"),
+    "Square.period 0": (lambda: Square(1.0, 0.0), ValueError,
+                        r"Square\.period must be > 0, got 0\.0"),
+    "Square.period inf": (lambda: Square(1.0, INF), ValueError,
+                          r"Square\.period must be finite, got inf"),
+    "Square.amplitude nan": (lambda: Square(NAN), ValueError,
+                             r"Square\.amplitude must be finite, got nan"),
+    "FunctionReference derivative": (lambda: FunctionReference(math.sin, derivative=3.0),
+                                     TypeError, r"derivative must be callable or None, got 3\.0"),
+    "FunctionReference name": (lambda: FunctionReference(math.sin, name=7), TypeError,
+                               r"name must be a str, got 7"),
+    "FunctionReference no argument": (lambda: FunctionReference(lambda: 0.0), TypeError,
+                                      r"reference\(0\.0\) raised TypeError: .*positional"),
+    "FunctionReference raises at 0": (lambda: FunctionReference(_boom), ValueError,
+                                      r"reference\(0\.0\) raised ZeroDivisionError"),
+    "FunctionReference derivative nan": (
+        lambda: FunctionReference(math.sin, derivative=lambda t: NAN), ValueError,
+        r"derivative\(0\.0\) must be finite, got nan"),
+    "FunctionReference derivative str": (
+        lambda: FunctionReference(math.sin, derivative=lambda t: "x"), TypeError,
+        r"derivative\(0\.0\) must return a real number, got 'x'"),
+    # --- fault scenarios (test_faults covers time < 0, magnitude nan, ...) --
+    "StepDisturbance.time str": (lambda: StepDisturbance("1"), TypeError,
+                                 r"StepDisturbance\.time must be a real number, got '1'"),
+    "StepDisturbance.time nan": (lambda: StepDisturbance(NAN), ValueError,
+                                 r"StepDisturbance\.time must be finite, got nan"),
+    "StepDisturbance.magnitude inf": (lambda: StepDisturbance(1.0, INF), ValueError,
+                                      r"StepDisturbance\.magnitude must be finite, got inf"),
+    "StepDisturbance.magnitude bool": (lambda: StepDisturbance(1.0, True), TypeError,
+                                       r"StepDisturbance\.magnitude must be a real number"),
+    "MeasurementNoise.T_std nan": (lambda: MeasurementNoise(T_std=NAN), ValueError,
+                                   r"MeasurementNoise\.T_std must be finite, got nan"),
+    "MeasurementNoise.w_std inf": (lambda: MeasurementNoise(w_std=INF), ValueError,
+                                   r"MeasurementNoise\.w_std must be finite, got inf"),
+    "MeasurementNoise.seed bool": (lambda: MeasurementNoise(seed=True), TypeError,
+                                   r"MeasurementNoise\.seed must be an integer, got True"),
+    "MeasurementNoise.seed < 0": (lambda: MeasurementNoise(seed=-1), ValueError,
+                                  r"MeasurementNoise\.seed must be >= 0, got -1"),
+    "MeasurementNoise.sample_time inf": (lambda: MeasurementNoise(sample_time=INF), ValueError,
+                                         r"MeasurementNoise\.sample_time must be finite"),
+    "MeasurementNoise.sample_time < 0": (lambda: MeasurementNoise(sample_time=-0.01),
+                                         ValueError,
+                                         r"MeasurementNoise\.sample_time must be > 0, got -0\.01"),
+    "ActuatorChange.time nan": (lambda: ActuatorChange(NAN, PAPER), ValueError,
+                                r"ActuatorChange\.time must be finite, got nan"),
+    "ActuatorChange.time < 0": (lambda: ActuatorChange(-1.0, PAPER), ValueError,
+                                r"ActuatorChange\.time must be >= 0, got -1\.0"),
+    "ActuatorChange.actuator None": (lambda: ActuatorChange(1.0, None), TypeError,
+                                     r"ActuatorChange\.actuator must be a Nonlinearity, got None"),
+    "ActuatorChange.scaled scale nan": (lambda: ActuatorChange.scaled(PAPER, 1.0, NAN),
+                                        ValueError, r"scale must be finite, got nan"),
+    "ActuatorChange.scaled scale < 0": (lambda: ActuatorChange.scaled(PAPER, 1.0, -0.5),
+                                        ValueError, r"scale must be > 0, got -0\.5"),
+    "ActuatorChange.scaled None": (lambda: ActuatorChange.scaled(None, 1.0, 0.5), TypeError,
+                                   r"supports PiecewiseLinear and Backlash, got NoneType"),
+    "ActuatorChange.scaled time nan": (lambda: ActuatorChange.scaled(PAPER, NAN, 0.5),
+                                       ValueError, r"ActuatorChange\.time must be finite"),
+    # --- simulate (test_simulate covers duration, mode, rtol 0, dt, ...) ----
+    "simulate method unknown": (lambda: _sim(method="Euler"), ValueError,
+                                r"unknown method 'Euler'; use one of RK45, .*LSODA"),
+    "simulate rtol >= 1": (lambda: _sim(rtol=1.0), ValueError, r"rtol must be < 1, got 1\.0"),
+    "simulate rtol nan": (lambda: _sim(rtol=NAN), ValueError, r"rtol must be finite"),
+    "simulate atol str": (lambda: _sim(atol="1e-8"), TypeError,
+                          r"atol must be a real number, got '1e-8'"),
+    "simulate max_step 0": (lambda: _sim(max_step=0.0), ValueError,
+                            r"max_step must be > 0, got 0\.0"),
+    "simulate max_step inf": (lambda: _sim(max_step=INF), ValueError,
+                              r"max_step must be finite, got inf"),
+    "simulate duration inf": (lambda: _sim(duration=INF), ValueError,
+                              r"duration must be finite, got inf"),
+    "simulate duration bool": (lambda: _sim(duration=True), TypeError,
+                               r"duration must be a real number, got True"),
+    "simulate dt nan": (lambda: _sim(dt=NAN), ValueError, r"dt must be finite, got nan"),
+    "simulate too many samples": (lambda: _sim(duration=1e9), ValueError,
+                                  rf"asks for 100000000001 output samples; at most {MAX_SAMPLES}"),
+    "simulate backend None": (lambda: _sim(backend=None), ValueError,
+                              r"unknown backend None"),
+    "simulate backend list": (lambda: _sim(backend=["fused"]), ValueError,
+                              r"unknown backend \['fused'\]"),
+    "simulate on_unbounded": (lambda: _sim(on_unbounded="maybe"), ValueError,
+                              r"on_unbounded must be one of warn, raise, ignore, got 'maybe'"),
+    "simulate max_steps 0": (lambda: _sim(max_steps=0), ValueError,
+                             r"max_steps must be >= 1, got 0"),
+    "simulate max_steps float": (lambda: _sim(max_steps=1e5), TypeError,
+                                 r"max_steps must be an integer, got 100000\.0"),
+    "simulate mode None": (lambda: _sim(mode=None), ValueError, r"unknown mode None"),
+    "simulate Sine too large": (lambda: _sim(reference=Sine(10 * SIGNAL_LIMIT)), ValueError,
+                                r"Sine\.amplitude must be within ±1e\+12 for a simulation"),
+    "simulate reference too large": (lambda: _sim(reference=lambda t: 1e200), ValueError,
+                                     r"reference\(0\.0\) w_d must be within ±1e\+12, got 1e\+200"),
+    "simulate reference tuple": (lambda: _sim(reference=lambda t: (1.0, 0.0)), TypeError,
+                                 r"reference\(0\.0\) must return a real number, got \(1\.0, "),
+    "simulate reference complex": (lambda: _sim(reference=lambda t: 1j), TypeError,
+                                   r"reference\(0\.0\) must return a real number, got 1j"),
+    "simulate Reference subclass nan": (lambda: _sim(reference=_NaNReference()), ValueError,
+                                        r"reference\(0\.0\) w_d must be finite, got nan"),
+    "simulate Reference subclass scalar": (
+        lambda: _sim(reference=_ScalarReference()), TypeError,
+        r"reference\(0\.0\) must return \(w_d, dw_d\), got 1\.0"),
+    "simulate square wave too fast": (lambda: _sim(reference=Square(1.0, 1e-6)), ValueError,
+                                      rf"jump 999999 times in 0\.5 s; at most {MAX_BREAKS}"),
+    "simulate noise class": (lambda: _sim(noise=MeasurementNoise), TypeError,
+                             r"noise must be a MeasurementNoise, got <class"),
+    "simulate noise number": (lambda: _sim(noise=0.01), TypeError,
+                              r"noise must be a MeasurementNoise, got 0\.01"),
+    "simulate actuator_change number": (lambda: _sim(actuator_change=0.5), TypeError,
+                                        r"actuator_change must be an ActuatorChange, got 0\.5"),
+    "simulate actuator_change kind": (
+        lambda: _sim(actuator_change=ActuatorChange(0.2, Backlash(0.1))), ValueError,
+        r"ActuatorChange\.actuator must be of the same kind"),
+    "simulate disturbance class": (lambda: _sim(disturbance=3), TypeError,
+                                   r"disturbance must be callable t -> T_d, got 3"),
+    # --- time_grid, metrics, closed_loop ---------------------------------------
+    "time_grid too many": (lambda: time_grid(100.0, 1e-5), ValueError,
+                           r"asks for 10000001 output samples"),
+    "metrics resp None": (lambda: pc.metrics(None), TypeError,
+                          r"resp must be a TimeResponseData from pwlcomp\.simulate, got None"),
+    "metrics baseline str": (lambda: pc.metrics(_sim(mode="linear"), "linear"), TypeError,
+                             r"baseline must be a TimeResponseData .*, got 'linear'"),
+    "metrics t_min nan": (lambda: pc.metrics(_sim(mode="linear"), t_min=NAN), ValueError,
+                          r"t_min must be finite, got nan"),
+    "metrics t_min str": (lambda: pc.metrics(_sim(mode="linear"), t_min="1"), TypeError,
+                          r"t_min must be a real number, got '1'"),
+    "closed_loop unknown keyword": (lambda: pc.closed_loop(pc.PaperConfig(), "nn", gain=2),
+                                    TypeError, r"unexpected keyword argument 'gain'"),
+    "closed_loop noise": (lambda: pc.closed_loop(pc.PaperConfig(), "pwl", noise="loud"),
+                          TypeError, r"noise must be a MeasurementNoise, got 'loud'"),
+    # --- sweep and monte_carlo (test_sweep covers mode, duration, errors, ...) --
+    "sweep duration nan": (lambda: pc.sweep([pc.PaperConfig()], duration=NAN, progress=False),
+                           ValueError, r"duration must be finite, got nan"),
+    "sweep unknown simulate keyword": (
+        lambda: pc.sweep([pc.PaperConfig()], duration=0.5, progress=False, spam=1),
+        TypeError, r"unexpected keyword argument 'spam'"),
+    "sweep bad simulate value": (
+        lambda: pc.sweep([pc.PaperConfig()], mode="pwl", duration=0.5, progress=False,
+                         method="Euler"), ValueError, r"unknown method 'Euler'"),
+    "sweep reference unknown": (
+        lambda: pc.sweep([pc.PaperConfig()], duration=0.5, progress=False, reference="ramp"),
+        ValueError, r"unknown reference 'ramp'"),
+    "monte_carlo n float": (lambda: pc.monte_carlo(n=1.5, progress=False), TypeError,
+                            r"n must be an integer, got 1\.5"),
+    "monte_carlo bound nan": (lambda: pc.monte_carlo(n=1, bound=NAN, progress=False),
+                              ValueError, r"bound must be finite, got nan"),
+    "monte_carlo seed < 0": (lambda: pc.monte_carlo(n=1, seed=-1, progress=False), ValueError,
+                             r"seed must be >= 0, got -1"),
+    "monte_carlo spread_B nan": (lambda: pc.monte_carlo(n=1, spread_B=NAN, progress=False),
+                                 ValueError, r"spread_B must be finite, got nan"),
+    "monte_carlo config": (lambda: pc.monte_carlo("paper", n=1, progress=False), TypeError,
+                           r"config must be a PaperConfig, got 'paper'"),
+    "monte_carlo duration 0": (lambda: pc.monte_carlo(n=1, duration=0.0, progress=False),
+                               ValueError, r"duration must be > 0, got 0\.0"),
+}
+
+
+@pytest.mark.parametrize("case", list(API), ids=list(API))
+def test_api_bad_input(case):
+    factory, exc, match = API[case]
+    with pytest.raises(exc, match=match):
+        factory()
+
+
+# every dataclass refuses an unknown keyword (test_params does the parameter sets)
+UNKNOWN = [
+    (pc.Friction, {}), (pc.PiecewiseLinear, {"breakpoints": (), "slopes": (1.0,)}),
+    (DeadZone, {"left": -0.1, "right": 0.1}), (Saturation, {"lower": -1.0, "upper": 1.0}),
+    (Backlash, {"width": 0.1}), (Sine, {}), (Square, {}), (StepDisturbance, {}),
+    (MeasurementNoise, {}), (ActuatorChange, {"time": 1.0, "actuator": PAPER}),
+]
+
+
+@pytest.mark.parametrize("cls, required", UNKNOWN, ids=[c.__name__ for c, _ in UNKNOWN])
+def test_unknown_keyword(cls, required):
+    cls(**required)  # the required arguments alone are fine
+    with pytest.raises(TypeError, match="unexpected keyword argument 'gian'"):
+        cls(**required, gian=1.0)
+
+
+REPLACE = [
+    (Sine(), {"frequency": -1.0}, ValueError, r"Sine\.frequency must be > 0"),
+    (StepDisturbance(), {"magnitude": NAN}, ValueError, r"StepDisturbance\.magnitude must be"),
+    (MeasurementNoise(), {"seed": 2.0}, TypeError, r"MeasurementNoise\.seed must be an int"),
+    (Backlash(0.1), {"width": -0.1}, ValueError, r"Backlash\.width must be > 0"),
+    (PAPER, {"slopes": (1.0, 1.0, 0.0, 1.0)}, ValueError, r"slopes\[2\] must be > 0"),
+]
+
+
+@pytest.mark.parametrize("obj, change, exc, match", REPLACE,
+                         ids=[type(o).__name__ for o, *_ in REPLACE])
+def test_replace_revalidates(obj, change, exc, match):
+    with pytest.raises(exc, match=match):
+        dataclasses.replace(obj, **change)
+
+
+# ---------------------------------------------------------------------------
+# config files: gaps of test_config (an unhashable kind, the hidden-node cap)
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize(("text", "key", "match"), [
+    ("[actuator]\nkind = [1]\n", "actuator.kind", r"unknown actuator kind \[1\]"),
+    ("[actuator]\nkind = 3\n", "actuator.kind", "unknown actuator kind 3"),
+    ("[compensator]\nhidden = 100000\n", "compensator.hidden", "must be <= 256, got 100000"),
+    ("[compensator]\nuse_robust = \"no\"\n", "compensator.use_robust", "must be True or False"),
+    ("[pi]\nKp = 1979-05-27\n", "pi.Kp", "must be a real number, got datetime"),
+    ("[plant]\nM = 1e400\n", "plant.M", "must be finite, got inf"),
+    ("[plant]\nfriction = {coulomb = \"a\"}\n", "plant.friction.coulomb", "must be a real"),
+    ("[filter]\ngain = -100\n", "filter.gain", "must be > 0, got -100"),
+    ("[actuator]\nbreakpoints = [0, [1]]\nslopes = [1, 2, 3]\n", "actuator.breakpoints[1]",
+     "must be a real number"),
+    ("[actuator]\nkind = \"Backlash\"\nwidth = 0.1\ninitial_output = 1\n",
+     "actuator.initial_output", "must lie in the play"),
+    ("[actuator]\nkind = \"Saturation\"\nlower = -1\n", "actuator.upper", "missing"),
+])
+def test_config_gaps(text, key, match):
+    with pytest.raises(ConfigError, match=match) as info:
+        loads_config(text, source="f.toml")
+    assert info.value.key == key and str(info.value).startswith(f"f.toml: {key}: ")
+
+
+# ---------------------------------------------------------------------------
+# the command line: non-zero exit, one line, no traceback
+# ---------------------------------------------------------------------------
+def _run(capsys, *argv):
+    try:
+        status = main(list(argv))
+    except SystemExit as exc:
+        status = exc.code
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def _one_line(err, *needles):
+    lines = err.splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    for n in needles:
+        assert n in lines[0], lines[0]
+
+
+@pytest.mark.parametrize(("argv", "status", "needles"), [
+    (["simulate", "--duration", "1e9"], 2, ["asks for 100000000001 output samples"]),
+    (["simulate", "--duration", "1e400"], 2, ["argument --duration", "got '1e400'"]),
+    (["simulate", "--duration", ""], 2, ["argument --duration", "number of seconds"]),
+    (["simulate", "--mode"], 2, ["argument --mode", "expected one argument"]),
+    (["simulate", "--json", "extra"], 2, ["unrecognized arguments: extra"]),
+    (["reproduce", "--quiet", "--quiet", "--duration", "x"], 2, ["argument --duration"]),
+    (["analyze", "--plot", ".png"], 2, ["argument --plot", "needs a file extension"]),
+])
+def test_cli_bad_arguments(capsys, argv, status, needles):
+    got, out, err = _run(capsys, *argv)
+    assert got == status and out == ""
+    _one_line(err, *needles)
+
+
+def test_cli_out_is_an_existing_file(capsys, tmp_path):
+    target = tmp_path / "results"
+    target.write_text("not a folder", encoding="utf-8")
+    status, out, err = _run(capsys, "reproduce", "--duration", "0.5", "--out", str(target))
+    assert status == 2 and out == ""
+    _one_line(err, "argument --out: cannot create folder", str(target))
+    assert target.read_text(encoding="utf-8") == "not a folder"
+
+
+def test_cli_config_through_a_file(capsys, tmp_path):
+    """Unreadable for root too: a path that goes through a regular file."""
+    blocker = tmp_path / "f.toml"
+    blocker.write_text("", encoding="utf-8")
+    path = blocker / "cfg.toml"
+    status, _, err = _run(capsys, "simulate", "--config", str(path))
+    assert status == 2
+    _one_line(err, f"argument --config: {path}: cannot read config file: Not a directory")
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0,
+                    reason="root reads a file whatever its mode")
+def test_cli_config_without_read_permission(capsys, tmp_path):
+    path = tmp_path / "secret.toml"
+    path.write_text("[pi]\nKp = 1\n", encoding="utf-8")
+    path.chmod(0)
+    try:
+        status, _, err = _run(capsys, "analyze", "--config", str(path))
+    finally:
+        path.chmod(0o600)
+    assert status == 2
+    _one_line(err, f"{path}: cannot read config file: Permission denied")
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0,
+                    reason="root writes into a folder whatever its mode")
+def test_cli_out_folder_not_writable(capsys, tmp_path):
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    folder.chmod(0o500)
+    try:
+        status, _, err = _run(capsys, "reproduce", "--duration", "0.5", "--out", str(folder))
+    finally:
+        folder.chmod(0o700)
+    assert status == 2
+    _one_line(err, "argument --out", "is not writable")
+
+
+def test_cli_config_key_with_bad_kind(capsys, tmp_path):
+    path = tmp_path / "c.toml"
+    path.write_text("[actuator]\nkind = [1]\n", encoding="utf-8")
+    status, out, err = _run(capsys, "analyze", "--config", str(path))
+    assert status == 2 and out == ""
+    _one_line(err, f"argument --config: {path}: actuator.kind: unknown actuator kind [1]")
+
+
+def test_cli_a_real_solver_failure_exits_1(capsys, tmp_path):
+    """An absurd gain makes LSODA give up at once: exit 1, mode and time named."""
+    path = tmp_path / "c.toml"
+    path.write_text("[pi]\nKp = 1e200\n", encoding="utf-8")
+    status, out, err = _run(capsys, "simulate", "--mode", "nn", "--duration", "1",
+                            "--config", str(path))
+    assert status == 1 and out == ""
+    _one_line(err, "pwlcomp simulate: error: simulation of mode 'nn' failed at t = 0 s",
+              "LSODA")
+
+
+def test_cli_internal_error_is_one_line(capsys, monkeypatch):
+    def bug(*args, **kwargs):
+        raise AttributeError("'NoneType' object has no attribute 'time'")
+
+    monkeypatch.setattr(sys.modules["pwlcomp.simulate"], "simulate", bug)
+    status, out, err = _run(capsys, "simulate", "--duration", "1")
+    assert status == 3 and out == ""
+    _one_line(err, "pwlcomp simulate: error: internal error (please report it): "
+              "AttributeError", "PWLCOMP_TRACEBACK=1")
+    monkeypatch.setenv("PWLCOMP_TRACEBACK", "1")
+    with pytest.raises(AttributeError, match="no attribute 'time'"):
+        main(["simulate", "--duration", "1"])
+
+
+def test_cli_out_of_memory_is_one_line(capsys, monkeypatch):
+    def hungry(*args, **kwargs):
+        raise MemoryError
+
+    monkeypatch.setattr(sys.modules["pwlcomp.simulate"], "simulate", hungry)
+    status, _, err = _run(capsys, "simulate", "--duration", "1")
+    assert status == 1
+    _one_line(err, "pwlcomp simulate: error: out of memory")

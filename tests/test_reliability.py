@@ -1,0 +1,335 @@
+"""Reliability: the simulator never returns garbage silently, faults stay bounded,
+random actuators on random plants are compensated, and the weak spot is caught.
+
+* Failures *during* a run (a Python callable that raises or returns garbage,
+  a state that goes non-finite, a solver that gives up, a run that exhausts its
+  step budget) are :class:`pwlcomp.SimulationError` naming the mode, the time
+  and the cause, on both backends.
+* ``linear_bound`` / ``l1_norm`` against closed forms and adaptive quadrature,
+  and the bounded-ness check of every run against the runaway of the weak spot.
+* Faults (20 s, fused backend): bounded, and the compensator removes at least
+  80 % of PI-alone's deviation from the same-fault linear loop.
+* 20 seeded random actuators on random plants (the issue's acceptance test).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import math
+import warnings
+from pathlib import Path
+
+import control as ct
+import numpy as np
+import pytest
+from scipy.integrate import quad
+from scipy.linalg import expm
+
+import pwlcomp as pc
+from pwlcomp.config import load_config
+from pwlcomp.faults import MeasurementNoise
+from pwlcomp.nonlinearity import Nonlinearity
+from pwlcomp.report import fault_scenarios
+
+_SIM = importlib.import_module("pwlcomp.simulate")
+SimulationError, UnboundedRunWarning = _SIM.SimulationError, _SIM.UnboundedRunWarning
+BACKENDS = ("fused", "blocks")
+USER_LOOP = Path(__file__).resolve().parents[1] / "examples" / "six_segments.toml"
+
+
+# ---------------------------------------------------------------------------
+# failures inside a run: SimulationError with mode, time and cause
+# ---------------------------------------------------------------------------
+def _late(value):
+    """A reference that is 0 until t = 0.5 s, then ``value`` (or raises it)."""
+    def ref(t):
+        if t <= 0.5:
+            return 0.0
+        if isinstance(value, Exception):
+            raise value
+        return value
+    return ref
+
+
+MID_RUN = [
+    ("reference nan", {"reference": _late(math.nan)}, r"reference\(0\.5\d*\) must be finite"),
+    ("reference str", {"reference": _late("x")},
+     r"reference\(0\.5\d*\) must return a real number, got 'x'"),
+    ("reference huge", {"reference": _late(1e15)}, r"reference\(0\.5\d*\) w_d must be within"),
+    ("reference ZeroDivisionError", {"reference": _late(ZeroDivisionError("division by zero"))},
+     r"reference\(0\.5\d*\) raised ZeroDivisionError: division by zero"),
+    ("reference KeyError", {"reference": _late(KeyError("sensor"))},
+     r"reference\(0\.5\d*\) raised KeyError: 'sensor'"),
+    ("disturbance nan", {"disturbance": _late(math.nan)},
+     r"disturbance\(0\.5\d*\) must be finite, got nan"),
+    ("disturbance list", {"disturbance": _late([0.1, 0.2])},
+     r"disturbance\(0\.5\d*\) must be a real number, got \[0\.1, 0\.2\]"),
+    ("disturbance raises", {"disturbance": _late(RuntimeError("load cell"))},
+     r"disturbance\(0\.5\d*\) raised RuntimeError: load cell"),
+]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("name, kwargs, match", MID_RUN, ids=[c[0] for c in MID_RUN])
+def test_callable_failing_mid_run(backend, name, kwargs, match):
+    args = {"mode": "pwl", "reference": "sine", "duration": 1.0, "backend": backend}
+    args.update(kwargs)
+    with pytest.raises(SimulationError, match=match) as info:
+        pc.simulate(**args)
+    err = info.value
+    assert err.mode == "pwl"
+    # the time is that of the first bad evaluation: after 0.5 s, before the next grid
+    # step the solver could have taken (max_step 0.05 s)
+    assert 0.5 < err.t <= 0.55
+    assert str(err).startswith(f"simulation of mode 'pwl' failed at t = {err.t:.6g} s: ")
+
+
+def test_callable_failing_mid_run_in_the_nn_loop():
+    """The same through the 61-state compensated loop (fused only: blocks is slow)."""
+    with pytest.raises(SimulationError, match=r"mode 'nn' failed at t = 0\.5.*raised") as info:
+        pc.simulate(mode="nn", reference=_late(ArithmeticError("overflow")), duration=1.0)
+    assert 0.5 < info.value.t <= 0.55
+
+
+class _Broken(Nonlinearity):
+    """A user's actuator whose map is NaN beyond u = 0.5 (not a validated model)."""
+
+    def kernel_arrays(self):
+        return np.array([0.5]), np.array([0.5]), np.array([1.0, math.nan])
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_state_going_non_finite(backend):
+    cfg = dataclasses.replace(pc.PaperConfig(), actuator=_Broken())
+    with pytest.raises(SimulationError, match="non-finite|not finite") as info:
+        pc.simulate(cfg, "pwl", "sine", 2.0, backend=backend)
+    # T_des = Kp e + Ki ∫e first exceeds 0.5 a little after 1 s for w_d = sin t
+    assert 1.0 < info.value.t < 1.3
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_solver_giving_up(backend):
+    cfg = dataclasses.replace(pc.PaperConfig(), pi=pc.PIParams(Kp=1e200))
+    with pytest.raises(SimulationError, match="mode 'pwl' failed at t = 0 s"):
+        pc.simulate(cfg, "pwl", "sine", 1.0, backend=backend)
+
+
+def test_solver_failure_before_the_first_step_names_lsoda():
+    """fused used to crash on solve_ivp's empty ``y`` (a TypeError about list indices)."""
+    cfg = dataclasses.replace(pc.PaperConfig(), pi=pc.PIParams(Kp=1e200))
+    with pytest.raises(SimulationError, match=r"LSODA") as info:
+        pc.simulate(cfg, "nn", "sine", 1.0)
+    assert "list indices" not in str(info.value)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_step_budget(backend):
+    """An exact sign (delta = 0) makes v2 chatter: without a budget this runs for hours."""
+    comp = dataclasses.replace(pc.CompensatorParams(), delta=0.0)
+    cfg = dataclasses.replace(pc.PaperConfig(), compensator=comp)
+    with pytest.raises(SimulationError, match="gave up after 300 solver steps") as info:
+        pc.simulate(cfg, "nn", "square", 2.0, backend=backend, max_steps=300)
+    assert 0 < info.value.t < 2.0
+    # the budget belongs to the run: the next one is not affected
+    assert pc.simulate(mode="pwl", duration=1.0, backend=backend).bounded
+
+
+def test_default_step_budget_is_ample():
+    """The paper's nn loop needs ~70 steps per second: 20 000/s leaves a wide margin."""
+    assert _SIM.STEPS_PER_SECOND >= 100 * 70
+    resp = pc.simulate(mode="nn", reference="square", duration=2.0, max_steps=1000)
+    assert resp.outputs["w"].shape == (201,)
+
+
+# ---------------------------------------------------------------------------
+# the linear bound
+# ---------------------------------------------------------------------------
+def _l1_by_quadrature(num, den):
+    """∫|C e^{At} B| dt by adaptive quadrature on the state-space realisation."""
+    ss = ct.ss(ct.tf(list(num), list(den)))
+    A, B, C = (np.asarray(m, dtype=float) for m in (ss.A, ss.B, ss.C))
+    poles = np.linalg.eigvals(A)
+    horizon = 40.0 / min(abs(p.real) for p in poles)   # e^-40: nothing left after it
+    om = max(abs(p.imag) for p in poles)
+    step = horizon if om == 0 else 0.5 * np.pi / om    # quarter periods when it rings
+    edges = np.append(np.arange(0.0, horizon, step), horizon)
+    return sum(quad(lambda t: abs((C @ expm(A * t) @ B).item()), a, b, limit=200)[0]
+               for a, b in zip(edges[:-1], edges[1:], strict=True))
+
+
+@pytest.mark.parametrize("num, den", [
+    ((0.3, 1.1), (0.015, 1.251, 1.1)),     # the paper's loop w_d -> w (real poles)
+    ((1.0, 0.0), (0.015, 1.251, 1.1)),     # torque -> w: h changes sign once
+    ((1.0, 1.0), (1.0, 0.2, 4.0)),         # lightly damped: zeta = 0.05
+    ((-2.0, 3.0), (1.0, 1.5, 9.0)),        # complex poles, a zero in the right half
+    ((1.0, 2.0), (1.0, 2.0000001, 1.0)),   # nearly a double pole
+])
+def test_l1_norm_against_quadrature(num, den):
+    # quad's error estimate is below 1e-9 here; 1e-6 covers the double-pole branch
+    assert _SIM.l1_norm(num, den) == pytest.approx(_l1_by_quadrature(num, den), rel=1e-6)
+
+
+@pytest.mark.parametrize("num, den, want", [
+    ((0.0, 1.0), (1.0, 2.0, 1.0), 1.0),          # 1/(s+1)^2 >= 0: the DC gain
+    ((2.0, 0.0), (1.0, 3.0, 0.0), 2.0 / 3.0),    # 2/(s+3), after cancelling s
+    ((1.0, 1.0), (1.0, 1.0, 0.0), math.inf),     # an integrator
+    ((1.0, 0.0), (1.0, 0.0, 4.0), math.inf),     # undamped
+    ((1.0, 1.0), (1.0, -1.0, 2.0), math.inf),    # unstable
+])
+def test_l1_norm_closed_forms(num, den, want):
+    assert _SIM.l1_norm(num, den) == pytest.approx(want, rel=1e-12)
+
+
+def test_l1_norm_bad_denominator():
+    with pytest.raises(ValueError, match=r"den\[0\] must be > 0, got 0\.0"):
+        _SIM.l1_norm((1.0, 1.0), (0.0, 1.0, 1.0))
+
+
+@pytest.mark.parametrize("reference", ["sine", "square"])
+def test_linear_loop_never_exceeds_its_bound(paper_run, reference):
+    """Young's inequality: |w| <= ‖h‖₁ max|w_d| for the LTI loop, at every t (the
+    integration error, ~1e-5, is the only slack)."""
+    lin = paper_run("linear", reference)
+    bound = _SIM.linear_bound(pc.PaperConfig(), 1.0, ideal_only=True)
+    assert np.max(np.abs(lin.outputs["w"])) <= bound + 1e-4
+    assert lin.w_bound == pytest.approx(bound) and lin.bounded
+
+
+@pytest.mark.parametrize("mode", pc.MODES)
+@pytest.mark.parametrize("reference", ["sine", "square"])
+def test_paper_runs_are_bounded(paper_run, mode, reference):
+    resp = paper_run(mode, reference)
+    assert resp.bounded and resp.max_abs_w <= resp.w_limit
+
+
+def test_bound_grows_with_the_inputs():
+    cfg = pc.PaperConfig()
+    base = _SIM.linear_bound(cfg, 1.0)
+    assert _SIM.linear_bound(cfg, 2.0) == pytest.approx(2 * base)
+    assert _SIM.linear_bound(cfg, 1.0, torque_max=0.3) > base
+    # a dead-zone slope of 0 leaves the plant open: 1/B per unit torque
+    dz = dataclasses.replace(cfg, actuator=pc.DeadZone(-0.1, 0.1))
+    assert _SIM.linear_bound(dz, 0.0, torque_max=1.0) >= 1.0 / cfg.plant.B - 1e-12
+    no_damping = dataclasses.replace(dz, plant=pc.PlantParams(B=0.0))
+    assert _SIM.linear_bound(no_damping, 1.0, torque_max=1.0) == math.inf
+
+
+# ---------------------------------------------------------------------------
+# the weak spot: the compensator without v2
+# ---------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def runaway_config():
+    """Tutorial 03's loop without v2 at the paper's K_b = 0.4 (benchmarks/weak_spot_map.py)."""
+    cfg = load_config(USER_LOOP)
+    return dataclasses.replace(cfg, compensator=dataclasses.replace(cfg.compensator,
+                                                                    use_robust=False))
+
+
+def test_runaway_is_flagged(runaway_config):
+    with pytest.warns(UnboundedRunWarning, match=r"mode 'nn': unbounded run: max \|w\| = .*"
+                      r"\(use_robust=False, K_b = 0\.4\) is known to run away"):
+        resp = pc.simulate(runaway_config, "nn", "sine", 20.0)
+    # the issue's observation: far beyond the linear loop, far below the 1e6 stop
+    assert not resp.bounded and 30.0 < resp.max_abs_w < 1e4
+    assert np.max(np.abs(resp.states)) < 0.5 * _SIM.DIVERGENCE_LIMIT
+
+
+def test_runaway_refused_or_ignored(runaway_config):
+    with pytest.raises(SimulationError, match="mode 'nn' failed at .* unbounded run"):
+        pc.simulate(runaway_config, "nn", "sine", 10.0, on_unbounded="raise")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UnboundedRunWarning)
+        resp = pc.simulate(runaway_config, "nn", "sine", 10.0, on_unbounded="ignore")
+    assert not resp.bounded and resp.max_abs_w > resp.w_limit
+
+
+def test_runaway_flagged_by_the_blocks_backend_too(runaway_config):
+    """8 s is enough to cross 3 x the bound (about 3.9 rad/s against 3.0)."""
+    with pytest.warns(UnboundedRunWarning, match="unbounded run"):
+        resp = pc.simulate(runaway_config, "nn", "sine", 8.0, backend="blocks")
+    assert not resp.bounded
+
+
+def test_the_full_design_on_the_same_loop_is_bounded():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UnboundedRunWarning)
+        resp = pc.simulate(load_config(USER_LOOP), "nn", "sine", 20.0)
+    assert resp.bounded and resp.max_abs_w <= 1.0 * resp.w_bound
+
+
+# ---------------------------------------------------------------------------
+# faults: bounded, and the compensator still does its job
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("reference", ["sine", "square"])
+def test_faults_bounded_and_recovered(reference):
+    """Deviation from the linear loop under the same fault, after the fault starts:
+    the compensated one is at most 20 % of PI-alone's (the report's criterion)."""
+    cfg = pc.PaperConfig()
+    for sc in fault_scenarios(cfg, 20.0):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", UnboundedRunWarning)
+            runs = {m: pc.simulate(cfg, m, reference, 20.0, **sc["kwargs"])
+                    for m in ("linear", "pwl", "nn")}
+        t = runs["linear"].time
+        after = t >= sc["t_fault"]
+        dev = {m: np.sqrt(np.mean((runs[m].outputs["w"] - runs["linear"].outputs["w"])[after]
+                                  ** 2)) for m in ("pwl", "nn")}
+        assert runs["nn"].bounded, sc["fault"]
+        assert np.max(np.abs(runs["nn"].states)) < 10.0, sc["fault"]  # weights stay O(1)
+        assert dev["pwl"] > 0.01, sc["fault"]  # the fault leaves PI alone visibly off
+        assert dev["nn"] <= 0.2 * dev["pwl"], (sc["fault"], dev)
+
+
+def test_noise_late_first_query_and_bounded_memory():
+    """A first sample at a late time used to recurse once per chunk (RecursionError)."""
+    n = MeasurementNoise(w_std=1.0, T_std=1.0, seed=3, sample_time=1e-5)
+    late = n(50.0)  # sample 5e6, chunk ~4900
+    fresh = MeasurementNoise(w_std=1.0, T_std=1.0, seed=3, sample_time=1e-5)
+    for s in np.linspace(0.0, 50.0, 200):
+        fresh(s)
+    assert fresh(50.0) == late and len(fresh._cache) <= 8
+
+
+# ---------------------------------------------------------------------------
+# the acceptance test: 20 seeded random actuators on random plants
+# ---------------------------------------------------------------------------
+def _random_loop(rng):
+    """Plant M in [0.005, 0.05] (the paper's 0.015 / 3 to x 3.3), B in [0.3, 2] (tutorial
+    03's lightly damped 0.4 to twice the paper's 0.951); 2 to 6 breakpoints uniform in
+    ±1.2 B, at least 0.04 B apart (the sine's demand T_des is about ±B, so they all lie
+    where the loop operates); slopes uniform in [0.3, 3]."""
+    M, B = float(rng.uniform(0.005, 0.05)), float(rng.uniform(0.3, 2.0))
+    k = int(rng.integers(2, 7))
+    while True:
+        b = np.sort(rng.uniform(-1.2 * B, 1.2 * B, k))
+        if np.all(np.diff(b) >= 0.04 * B):
+            break
+    slopes = rng.uniform(0.3, 3.0, k + 1)
+    act = pc.PiecewiseLinear(tuple(map(float, b)), tuple(map(float, slopes)))
+    return dataclasses.replace(pc.PaperConfig(), plant=pc.PlantParams(M=M, B=B), actuator=act)
+
+
+def test_random_actuators_on_random_plants():
+    """All bounded; at least 95 % cut the deviation from the linear loop by 80 % or more.
+
+    Bounded: the run finishes, passes simulate's check and max |w_nn - w_linear| <= 1
+    (the reference amplitude: monte_carlo's criterion). Both references per loop.
+    """
+    rng = np.random.default_rng(20240607)
+    ratios, failures = [], []
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UnboundedRunWarning)  # a flagged run fails the test
+        for i in range(20):
+            cfg = _random_loop(rng)
+            for ref in ("sine", "square"):
+                lin = pc.simulate(cfg, "linear", ref, 20.0)
+                pwl = pc.metrics(pc.simulate(cfg, "pwl", ref, 20.0), lin)
+                run = pc.simulate(cfg, "nn", ref, 20.0)
+                nn = pc.metrics(run, lin)
+                if not (run.bounded and nn["max_deviation"] <= 1.0):
+                    failures.append((i, ref, nn["max_deviation"]))
+                ratios.append(nn["rms_deviation"] / pwl["rms_deviation"])
+    assert failures == []
+    ratios = np.array(ratios)
+    assert np.mean(ratios <= 0.2) >= 0.95, np.sort(ratios)[-5:]
