@@ -17,10 +17,24 @@ move a state, so one grid sample right at the edge shows a deviation of
 ``Kp·Δw_d`` that lasts far less than a sample; it would dominate an rms over
 the grid without saying anything about convergence. Both numbers are kept.
 
+Faults (:func:`fault_scenarios`): a load-torque step, seeded sensor noise on
+``w`` and ``T``, and actuator wear (every slope × 0.6 mid-run). Each loop is
+compared with the *ideal-actuator loop under the same fault*: the compensator's
+job is to undo the actuator's nonlinearity, not the disturbance (which the PI
+loop rejects, for the ideal actuator too), so that comparison isolates it. The
+"recovery" is ``1 - dev_nn / dev_pwl``, the share of PI-alone's deviation
+that the compensator removes, after the fault starts. ``fig_faults.png``
+shows it.
+
+The weak spot (the compensator without ``v2``) is read off runs already made:
+the K_b sweep without ``v2`` (sine) and the ablation's ``use_robust=False``
+variant (both references), each with :func:`pwlcomp.simulate`'s bounded-ness
+check (``benchmarks/weak_spot_map.py`` maps it further).
+
 Simulation count (paper's configuration): 8 main runs (2 references × 4
 modes), 6 NN runs for the K_b sweeps (full design and without ``v2``), 5 NN
-runs for the ablation, and at most 2 × 9 cheap pwl runs for the gain-scale
-bisection.
+runs for the ablation, at most 2 × 9 cheap pwl runs for the gain-scale
+bisection, and 18 fault runs (3 faults × 2 references × linear, pwl, nn).
 """
 
 from __future__ import annotations
@@ -40,10 +54,12 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .analysis import eq49_bound, theorem2
+from .faults import ActuatorChange, MeasurementNoise, StepDisturbance
 from .loop import MODES
+from .nonlinearity import Backlash, PiecewiseLinear
 from .params import PaperConfig
 from .references import make_reference
-from .simulate import metrics, simulate
+from .simulate import BOUND_FACTOR, metrics, simulate
 
 __all__ = [
     "Reproduction",
@@ -59,8 +75,13 @@ __all__ = [
     "atomic_write_text",
     "to_jsonable",
     "json_text",
+    "fault_figure",
+    "fault_scenarios",
+    "figure_bytes",
     "REFERENCES",
     "EDGE_SKIP",
+    "FAULT_TIME",
+    "RECOVERY_TARGET",
     "RATIO_TARGET",
     "MUCH_HIGHER",
 ]
@@ -78,6 +99,22 @@ MUCH_HIGHER = 2.0
 KB_FACTORS = (1.0, 10.0, 100.0, 1000.0)
 #: claim (5): the largest K_b must at least halve the steady |T~|
 KB_SHRINK = 0.5
+#: a step or wear fault starts at this fraction of the run (8 s of 20 s: mid
+#: half-period of the square wave, whose edges are at 5, 10, 15 s)
+FAULT_TIME = 0.4
+#: the load-torque step (N·m): about a quarter of the peak T of the sine runs
+FAULT_STEP = 0.3
+#: actuator wear: every slope multiplied by this
+FAULT_WEAR = 0.6
+#: sensor noise: 1 % of the reference amplitude on w, 0.01 N·m on T, band-limited
+#: (samples every 0.05 s; finer samples cost the solver a step per sample)
+FAULT_NOISE = {"w_std": 0.01, "T_std": 0.01, "seed": 0, "sample_time": 0.05}
+#: faults: the compensator must stay bounded and remove at least this share of
+#: PI-alone's deviation (the robustness criterion of the reliability issue)
+RECOVERY_TARGET = 0.8
+#: a no-v2 run is "growing" when the peak |w - w_linear| of its last quarter
+#: exceeds this many times that of its second quarter
+GROWTH = 1.5
 #: gain-scale search range and bisection steps (log-scale; 8 steps over a
 #: factor 16 give the scale to about 1 %)
 SCALE_RANGE = (1.0, 16.0)
@@ -176,6 +213,14 @@ class Reproduction:
         :func:`pwlcomp.analysis.theorem2` of the configuration.
     claims : list of dict
         ``{"id", "claim", "paper", "criterion", "measured", "holds"}``.
+    faults : list of dict
+        Per fault and reference (see :func:`fault_scenarios`): bounded-ness,
+        deviations from the same-fault linear loop, recovery.
+    weak_spot : list of dict
+        The compensator without ``v2``: per K_b and reference, the ratio to
+        PI alone and the bounded-ness verdict.
+    fault_responses : dict
+        ``(fault, reference, mode) -> TimeResponseData`` of the fault runs.
     simulations : int
         Number of simulations run.
     seconds : float
@@ -194,6 +239,9 @@ class Reproduction:
     claims: list
     simulations: int
     seconds: float
+    faults: list = field(default_factory=list)
+    weak_spot: list = field(default_factory=list)
+    fault_responses: dict = field(default_factory=dict, repr=False)
 
 
 class _Runner:
@@ -205,11 +253,13 @@ class _Runner:
         self.count = 0
         self.t0 = time.perf_counter()
 
-    def __call__(self, cfg, mode, ref, what):
-        key = (cfg, mode, ref)
+    def __call__(self, cfg, mode, ref, what, **faults):
+        key = (cfg, mode, ref, tuple(sorted(faults.items())))
         if key not in self.cache:
             t1 = time.perf_counter()
-            self.cache[key] = simulate(cfg, mode, ref, self.duration, backend=self.backend)
+            # the bounded-ness verdict is recorded (resp.bounded) and reported
+            self.cache[key] = simulate(cfg, mode, ref, self.duration, backend=self.backend,
+                                       on_unbounded="ignore", **faults)
             self.count += 1
             if self.progress is not None:
                 self.progress(
@@ -322,6 +372,8 @@ def reproduce(
                 "rms_deviation": row["rms_deviation"],
                 "eq49_bound": (eq49_bound(Kb, k=c["k"], ZM=c["Z_M"], C0=c["C0"], C1=c["C1"])
                                if c["k"] > 0 else float("inf")),
+                **_boundedness(resp, responses["sine", "linear"]),
+                "ratio_to_pwl": _ratio(row["rms_deviation"], by["sine", "pwl"]["rms_deviation"]),
             })
 
     # -- the ablation ----------------------------------------------------------
@@ -341,7 +393,21 @@ def reproduce(
             row["variant"] = name
             row["deviation_ratio_to_pwl"] = _ratio(row["rms_deviation"],
                                                    by[ref, "pwl"]["rms_deviation"])
+            row.update(_boundedness(resp, responses[ref, "linear"]))
             ablation.append(row)
+
+    # -- the weak spot: the compensator without v2, from the runs above ------
+    weak_spot = [{"Kb": r["Kb"], "reference": "sine", "ratio_to_pwl": r["ratio_to_pwl"],
+                  **{k: r[k] for k in ("bounded", "bound_ratio", "growing")}}
+                 for r in kb_sweep if r["design"] == "without v2"]
+    weak_spot += [{"Kb": cfg.compensator.Kb, "reference": r["reference"],
+                   "ratio_to_pwl": r["deviation_ratio_to_pwl"],
+                   **{k: r[k] for k in ("bounded", "bound_ratio", "growing")}}
+                  for r in ablation if "use_robust=False" in r["variant"]
+                  and r["reference"] != "sine"]
+
+    # -- faults ----------------------------------------------------------------
+    faults, fault_responses = _faults(cfg, float(duration), by, responses, run)
 
     # -- the PI gain the uncompensated loop needs ---------------------------
     gain_scale = [_gain_scale(cfg, ref, by[ref, "nn"]["rms_error"], by[ref, "pwl"]["rms_error"],
@@ -352,8 +418,95 @@ def reproduce(
         config=cfg, duration=float(duration), backend=backend, responses=responses,
         runs=runs, kb_sweep=kb_sweep, gain_scale=gain_scale, ablation=ablation,
         theorem2=th2, claims=claims, simulations=run.count,
-        seconds=time.perf_counter() - t_start,
+        seconds=time.perf_counter() - t_start, faults=faults, weak_spot=weak_spot,
+        fault_responses=fault_responses,
     )
+
+
+def _boundedness(resp, base) -> dict:
+    """simulate's verdict (``bounded``, ``max|w|`` over the linear bound) and growth."""
+    t = np.asarray(resp.time, dtype=float)
+    dev = np.abs(_out(resp, "w") - _out(base, "w"))
+    q2 = dev[(t >= 0.25 * t[-1]) & (t < 0.5 * t[-1])]
+    q4 = dev[t >= 0.75 * t[-1]]
+    growing = bool(q2.size and q4.size and q4.max() > GROWTH * max(q2.max(), 1e-12))
+    return {"bounded": bool(resp.bounded), "growing": growing,
+            "bound_ratio": _ratio(resp.max_abs_w, resp.w_bound)}
+
+
+def fault_scenarios(config: PaperConfig, duration: float) -> list[dict]:
+    """The report's faults: name, description, start time and ``simulate`` keywords.
+
+    A step of :data:`FAULT_STEP` N·m and actuator wear (slopes × :data:`FAULT_WEAR`)
+    start at ``FAULT_TIME * duration``; sensor noise (:data:`FAULT_NOISE`) runs
+    throughout. Wear is left out for actuators that :meth:`ActuatorChange.scaled`
+    cannot scale (dead zone, saturation).
+
+    Parameters
+    ----------
+    config : PaperConfig
+    duration : float
+        Length of the runs (s).
+
+    Returns
+    -------
+    list of dict
+        ``{"fault", "description", "t_fault", "kwargs"}``.
+
+    Examples
+    --------
+    >>> [f["fault"] for f in fault_scenarios(PaperConfig(), 20.0)]
+    ['step disturbance', 'sensor noise', 'actuator wear']
+    """
+    t_f = FAULT_TIME * float(duration)
+    n = FAULT_NOISE
+    out = [
+        {"fault": "step disturbance", "t_fault": t_f,
+         "description": f"load torque T_d = {FAULT_STEP:g} N·m from t = {t_f:g} s",
+         "kwargs": {"disturbance": StepDisturbance(t_f, FAULT_STEP)}},
+        {"fault": "sensor noise", "t_fault": 0.0,
+         "description": f"Gaussian noise σ = {n['w_std']:g} rad/s on w and {n['T_std']:g} N·m "
+                        f"on T, sampled every {n['sample_time']:g} s (seed {n['seed']})",
+         "kwargs": {"noise": MeasurementNoise(**n)}},
+    ]
+    if isinstance(config.actuator, (PiecewiseLinear, Backlash)):
+        out.append({"fault": "actuator wear", "t_fault": t_f,
+                    "description": f"every actuator slope × {FAULT_WEAR:g} from t = {t_f:g} s",
+                    "kwargs": {"actuator_change": ActuatorChange.scaled(config.actuator, t_f,
+                                                                        FAULT_WEAR)}})
+    return out
+
+
+def _faults(cfg, duration, by, responses, run):
+    """Per fault and reference: linear, pwl and nn under the fault, compared."""
+    rows, resps = [], {}
+    for sc in fault_scenarios(cfg, duration):
+        for ref in REFERENCES:
+            r = {m: run(cfg, m, ref, f"({sc['fault']})", **sc["kwargs"])
+                 for m in ("linear", "pwl", "nn")}
+            for m, x in r.items():
+                resps[sc["fault"], ref, m] = x
+            lin = r["linear"]
+            t = np.asarray(lin.time, dtype=float)
+            after = t >= sc["t_fault"]
+            dev = {m: _rms((_out(r[m], "w") - _out(lin, "w"))[after]) for m in ("pwl", "nn")}
+            effect = _rms((_out(lin, "w") - _out(responses[ref, "linear"], "w"))[after])
+            nn = r["nn"]
+            row = {
+                "fault": sc["fault"], "description": sc["description"], "reference": ref,
+                "t_fault": sc["t_fault"],
+                "rms_deviation_pwl": dev["pwl"], "rms_deviation_nn": dev["nn"],
+                "recovery": 1.0 - _ratio(dev["nn"], dev["pwl"]),
+                "fault_effect_on_linear": effect,
+                "nominal_recovery": 1.0 - _ratio(by[ref, "nn"]["rms_deviation"],
+                                                 by[ref, "pwl"]["rms_deviation"]),
+                "bounded_nn": bool(nn.bounded), "bounded_pwl": bool(r["pwl"].bounded),
+                "bound_ratio_nn": _ratio(nn.max_abs_w, nn.w_bound),
+                "max_abs_state_nn": float(np.max(np.abs(np.asarray(nn.states)))),
+            }
+            row["holds"] = row["bounded_nn"] and row["recovery"] >= RECOVERY_TARGET
+            rows.append(row)
+    return rows, resps
 
 
 def _ratio(a, b) -> float:
@@ -602,10 +755,20 @@ def save_figure(fig: Figure, path, dpi: int = 110) -> Path:
         If the file cannot be written.
     """
     path = Path(path)
-    fmt = path.suffix.lstrip(".").lower()
+    return atomic_write_bytes(path, figure_bytes(fig, path.suffix.lstrip(".").lower(), dpi))
+
+
+def figure_bytes(fig: Figure, fmt: str = "png", dpi: int = 110) -> bytes:
+    """``fig`` rendered in memory (nothing is written).
+
+    Raises
+    ------
+    ValueError
+        If matplotlib does not know ``fmt``.
+    """
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, dpi=dpi)
-    return atomic_write_bytes(path, buf.getvalue())
+    return buf.getvalue()
 
 
 # ---------------------------------------------------------------------------
@@ -728,12 +891,12 @@ def analysis_figure(config: PaperConfig | None = None) -> Figure:
     """
     import control as ct
 
-    from .analysis import segment_loops
+    from .analysis import _segments, segment_loops
 
     cfg = PaperConfig() if config is None else config
     fig = Figure(figsize=(9.0, 8.0), layout="constrained")
     axes = fig.subplots(3, 1, squeeze=False)
-    slopes = [m for _, _, m in cfg.actuator.segments]
+    slopes = [m for _, _, m in _segments(cfg)]
     colors = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown"]
     for i, m in enumerate(slopes):
         ol, cl = segment_loops(cfg, m)
@@ -778,6 +941,11 @@ def write_reproduction(rep: Reproduction, out) -> list[Path]:
     out : str or os.PathLike
         Folder (created if needed).
 
+    Every file is rendered in memory first and only then written, each to a
+    temporary name that is renamed into place: a failure while rendering
+    writes nothing, and a failure while writing leaves every file either
+    complete or as it was (never half written, no temporary file left).
+
     Returns
     -------
     list of pathlib.Path
@@ -789,8 +957,7 @@ def write_reproduction(rep: Reproduction, out) -> list[Path]:
         If the folder cannot be created or a file cannot be written.
     """
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
+    files = []  # (name, bytes), all rendered before anything is written
     figs = (
         ("fig6", ("linear", "pwl"), "w",
          "output with and without the piecewise-linear nonlinearity"),
@@ -801,10 +968,69 @@ def write_reproduction(rep: Reproduction, out) -> list[Path]:
         for panel, ref in zip("ab", REFERENCES, strict=True):
             label = f"Fig. {stem[3:]}({panel}): {title}"
             fig = comparison_figure(rep.responses, ref, modes, signal, label)
-            written.append(save_figure(fig, out / f"{stem}{panel}.png"))
-    written.append(atomic_write_text(out / "metrics.json", json_text(metrics_document(rep))))
-    written.append(atomic_write_text(out / "report.md", report_markdown(rep)))
-    return written
+            files.append((f"{stem}{panel}.png", figure_bytes(fig)))
+    if rep.faults:
+        files.append((FAULT_FIGURE, figure_bytes(fault_figure(rep))))
+    files.append(("metrics.json", json_text(metrics_document(rep)).encode("utf-8")))
+    files.append(("report.md", report_markdown(rep).encode("utf-8")))
+    out.mkdir(parents=True, exist_ok=True)
+    return [atomic_write_bytes(out / name, data) for name, data in files]
+
+
+#: file name of the fault figure
+FAULT_FIGURE = "fig_faults.png"
+
+
+def fault_figure(rep: Reproduction) -> Figure:
+    """One panel per fault and reference: ``|w - w_linear|`` under the fault, PI
+    alone against PI + NN, on a log scale (the two differ by orders of magnitude).
+
+    Parameters
+    ----------
+    rep : Reproduction
+        With its fault runs (``rep.faults``, ``rep.fault_responses``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    names = list(dict.fromkeys(r["fault"] for r in rep.faults))
+    fig = Figure(figsize=(10.0, 2.5 * len(names) + 1.2), layout="constrained")
+    axes = fig.subplots(len(names), len(REFERENCES), squeeze=False, sharex=True)
+    rows = {(r["fault"], r["reference"]): r for r in rep.faults}
+    floor = 1e-6
+    for i, name in enumerate(names):
+        for j, ref in enumerate(REFERENCES):
+            ax = axes[i, j]
+            resp = {m: rep.fault_responses[name, ref, m] for m in ("linear", "pwl", "nn")}
+            t = np.asarray(resp["linear"].time, dtype=float)
+            lin = _out(resp["linear"], "w")
+            effect = np.abs(lin - _out(rep.responses[ref, "linear"], "w"))
+            ax.semilogy(t, np.maximum(effect, floor), color="0.55", lw=0.9, ls=":",
+                        label="the fault's effect on the linear loop |w_lin,fault − w_lin|")
+            for m in ("pwl", "nn"):
+                ax.semilogy(t, np.maximum(np.abs(_out(resp[m], "w") - lin), floor),
+                            label=f"{_MODE_LABEL[m]}: |w − w_lin,fault|", **_MODE_STYLE[m])
+            r = rows[name, ref]
+            if r["t_fault"] > 0:
+                ax.axvline(r["t_fault"], color="black", lw=0.7, ls="--")
+            verdict = "bounded" if r["bounded_nn"] else "NOT bounded"
+            ax.set_title(f"{name}, {ref}: NN removes {100 * r['recovery']:.1f} % of PI-alone's "
+                         f"deviation, {verdict}", fontsize=8)
+            if not np.any(effect > floor):
+                ax.text(0.01, 0.03, "the ideal actuator does not wear: the linear loop is "
+                        "unchanged", transform=ax.transAxes, fontsize=7, color="0.35")
+            ax.set_ylim(floor, None)
+            ax.grid(True, which="both", alpha=0.25)
+            if j == 0:
+                ax.set_ylabel("|Δw| (rad/s)")
+        axes[-1, 0].set_xlabel("time t (s)")
+        axes[-1, -1].set_xlabel("time t (s)")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=3, fontsize=8, frameon=False)
+    fig.suptitle("Faults: deviation of w from the ideal-actuator loop under the same fault "
+                 "(dashed line: fault starts)", fontsize=10)
+    return fig
 
 
 def metrics_document(rep: Reproduction) -> dict:
@@ -820,7 +1046,8 @@ def metrics_document(rep: Reproduction) -> dict:
         Keys: ``config`` (:meth:`PaperConfig.to_dict`), ``run_settings``,
         ``runs``, ``kb_sweep``, ``gain_scale``, ``ablation``, ``theorem2``,
         ``claims`` (each ``{"id", "claim", "paper", "criterion", "measured",
-        "holds"}``).
+        "holds"}``), ``faults`` (per fault and reference) and ``weak_spot``
+        (the compensator without v2).
     """
     from . import __version__
 
@@ -836,7 +1063,18 @@ def metrics_document(rep: Reproduction) -> dict:
         "ablation": rep.ablation,
         "theorem2": rep.theorem2,
         "claims": rep.claims,
+        "faults": {"criterion": _FAULT_CRITERION,
+                   "holds": all(r["holds"] for r in rep.faults),
+                   "rows": rep.faults},
+        "weak_spot": {"bound_factor": BOUND_FACTOR, "rows": rep.weak_spot},
     }
+
+
+_FAULT_CRITERION = (
+    "under each fault and reference, the NN-compensated run is bounded (simulate's check: "
+    f"max |w| <= {BOUND_FACTOR:g} x the linear loop's bound) and its rms |w - w_linear| "
+    "after the fault starts (linear loop under the same fault) is at most "
+    f"{1 - RECOVERY_TARGET:.0%} of PI-alone's, i.e. recovery >= {RECOVERY_TARGET:.0%}")
 
 
 def _g(x, digits=4) -> str:
@@ -866,6 +1104,10 @@ def summary_table(rep: Reproduction) -> str:
     lines.append("")
     for c in rep.claims:
         lines.append(f"claim {c['id']}: {'HOLDS' if c['holds'] else 'FAILS':5s}  {c['claim']}")
+    for r in rep.faults:
+        lines.append(f"fault {r['fault']:16s} {r['reference']:6s} "
+                     f"{'bounded' if r['bounded_nn'] else 'UNBOUNDED':9s} recovery "
+                     f"{100 * r['recovery']:5.1f} %")
     return "\n".join(lines)
 
 
@@ -893,7 +1135,7 @@ def report_markdown(rep: Reproduction) -> str:
       f"{rep.seconds:.1f} s wall time. Every parameter is in `metrics.json` (`config`).\n")
     w(f"Plant M = {cfg.plant.M:g}, B = {cfg.plant.B:g}; PI Kp = {cfg.pi.Kp:g}, "
       f"Ki = {cfg.pi.Ki:g}; filter {cfg.filter.gain:g}·s/(s + {cfg.filter.pole:g}); actuator "
-      f"breakpoints {list(cfg.actuator.breakpoints)}, slopes {list(cfg.actuator.slopes)}; "
+      f"{_actuator_text(cfg.actuator)}; "
       f"NN L = {cfg.compensator.hidden}, S = {cfg.compensator.S:g}, Q = {cfg.compensator.Q:g}, "
       f"k = {cfg.compensator.k:g}, K_b = {cfg.compensator.Kb:g}, K_Z = "
       f"({cfg.compensator.KZ1:g}, {cfg.compensator.KZ2:g}, {cfg.compensator.KZ3:g}), "
@@ -942,13 +1184,100 @@ def report_markdown(rep: Reproduction) -> str:
           f"{_g(r['rms_actuator_deviation_ss'], 3)} | {_g(r['max_T_tilde_ss'], 3)} |")
     w("")
     w(_ablation_text(rep))
+    if rep.faults:
+        w("")
+        w(_faults_markdown(rep))
+    if rep.weak_spot:
+        w("")
+        w(_weak_spot_markdown(rep))
     w("\n## Figures\n")
     for stem, what in (("fig6", "output with/without the nonlinearity"),
                        ("fig7", "output without/with NN compensation"),
                        ("fig8", "control input T")):
         w(f"- {what}: [{stem}a.png]({stem}a.png) (sine), [{stem}b.png]({stem}b.png) (square)")
+    if rep.faults:
+        w(f"- faults: [{FAULT_FIGURE}]({FAULT_FIGURE})")
     w("")
     return "\n".join(L)
+
+
+def _faults_markdown(rep: Reproduction) -> str:
+    L = ["## Faults\n"]
+    w = L.append
+    holds = all(r["holds"] for r in rep.faults)
+    w("Does the compensator stay bounded, and still do its job, when the world is not the "
+      "paper's? Each loop runs under the fault and is compared with the **ideal-actuator "
+      "(linear) loop under the same fault**: the compensator's job is to undo the actuator's "
+      "nonlinearity, not the fault itself (the PI loop rejects a disturbance for the ideal "
+      "actuator too), so that comparison isolates it. *Recovery* = 1 − dev(PI + NN) / "
+      "dev(PI alone): the share of PI-alone's deviation that the compensator removes, with "
+      "dev = rms |w − w_lin,fault| from the start of the fault on (the whole run for the "
+      "noise). The last column is the fault's size: what it does to the linear loop.\n")
+    for sc in dict.fromkeys((r["fault"], r["description"]) for r in rep.faults):
+        w(f"- *{sc[0]}*: {sc[1]}")
+    w("")
+    w("| fault | reference | PI + NN bounded (max abs(w) / linear bound) | max abs(state), "
+      "PI + NN | rms dev. PI alone (rad/s) | rms dev. PI + NN (rad/s) | recovery | "
+      "recovery without the fault | the fault's effect on the linear loop (rad/s) |")
+    w("|---|---|---|---|---|---|---|---|---|")
+    for r in rep.faults:
+        w(f"| {r['fault']} | {r['reference']} | {'yes' if r['bounded_nn'] else '**no**'} "
+          f"({_g(r['bound_ratio_nn'], 3)}) | {_g(r['max_abs_state_nn'], 3)} | "
+          f"{_g(r['rms_deviation_pwl'], 3)} | {_g(r['rms_deviation_nn'], 3)} | "
+          f"{100 * r['recovery']:.1f} % | {100 * r['nominal_recovery']:.1f} % | "
+          f"{_g(r['fault_effect_on_linear'], 3)} |")
+    w("")
+    w(f"*Criterion:* {_FAULT_CRITERION}. **{'Holds' if holds else 'Does not hold'}** for "
+      f"{sum(r['holds'] for r in rep.faults)} of {len(rep.faults)} fault runs. Figure: "
+      f"[{FAULT_FIGURE}]({FAULT_FIGURE}).")
+    return "\n".join(L)
+
+
+def _weak_spot_markdown(rep: Reproduction) -> str:
+    L = ["## Weak spot: the compensator without v2\n"]
+    w = L.append
+    w("Without its robustifying term (`CompensatorParams(use_robust=False)`) the only "
+      "restoring action on T~ is K_b times the actuator's slope, and at small K_b the "
+      "velocity can run away slowly, for tens of seconds, without reaching the 1e6 "
+      "divergence stop. `pwlcomp.simulate` checks every run against the most the linear PI "
+      "loop could produce for the same inputs (`linear_bound`: the L1 norm of its impulse "
+      "response, for the ideal actuator and each segment slope) and flags a run whose "
+      f"max |w| exceeds {BOUND_FACTOR:g} times it (`UnboundedRunWarning`, or a "
+      "`SimulationError` with `on_unbounded='raise'`). The runs of this report without v2:\n")
+    w("| K_b | reference | rms dev. / PI alone's | max abs(w) / linear bound | verdict |")
+    w("|---|---|---|---|---|")
+    for r in rep.weak_spot:
+        if not r["bounded"]:
+            verdict = "**runaway** (flagged by simulate)"
+        elif r["growing"]:
+            verdict = "deviation still growing at the end"
+        elif r["ratio_to_pwl"] > 1:
+            verdict = "bounded, but worse than PI alone"
+        else:
+            verdict = "bounded"
+        w(f"| {r['Kb']:g} | {r['reference']} | {_g(r['ratio_to_pwl'], 3)} | "
+          f"{_g(r['bound_ratio'], 3)} | {verdict} |")
+    w("")
+    full = [r for r in (*rep.kb_sweep, *rep.ablation)
+            if r.get("design", "") != "without v2" and "use_robust=False" not in
+            r.get("variant", "")]
+    worst = max((r["bound_ratio"] for r in full), default=math.nan)
+    n_out = sum(not r["bounded"] for r in full)
+    w(f"With v2, {len(full) - n_out} of the {len(full)} K_b-sweep and ablation runs of this "
+      f"report are bounded (largest max abs(w) / linear bound: {_g(worst, 3)}). "
+      "The map over K_b, the actuator's slope range and the filter gain, on this loop and "
+      "on tutorial 03's, is `python benchmarks/weak_spot_map.py` (README, \"Reliability\").")
+    return "\n".join(L)
+
+
+def _actuator_text(act) -> str:
+    """``breakpoints [...], slopes [...]`` for the paper's kind, else ``Kind(field = v, ...)``."""
+    d = act.to_dict() if hasattr(act, "to_dict") else {"kind": type(act).__name__}
+    kind = d.pop("kind", type(act).__name__)
+    if kind == "PiecewiseLinear":
+        return f"breakpoints {d['breakpoints']}, slopes {d['slopes']}"
+    return f"{kind}(" + ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
+                                  for k, v in d.items()) + ")"
 
 
 def _claim_text(c) -> str:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -156,7 +157,7 @@ def test_write_reproduction(rep, tmp_path):
     paths = write_reproduction(rep, out)
     names = sorted(p.name for p in paths)
     assert names == sorted([f"fig{n}{p}.png" for n in (6, 7, 8) for p in "ab"]
-                           + ["metrics.json", "report.md"])
+                           + ["fig_faults.png", "metrics.json", "report.md"])
     for p in paths:
         if p.suffix == ".png":
             assert p.read_bytes()[:8] == PNG
@@ -276,3 +277,142 @@ def test_save_figure_unknown_type(tmp_path):
     with pytest.raises(ValueError, match="Format 'xyz' is not supported"):
         save_figure(Figure(), tmp_path / "a.xyz")
     assert list(tmp_path.iterdir()) == []
+
+
+# ---------------------------------------------------------------------------
+# faults and the weak spot
+# ---------------------------------------------------------------------------
+FAULT_KEYS = {"fault", "description", "reference", "t_fault", "rms_deviation_pwl",
+              "rms_deviation_nn", "recovery", "fault_effect_on_linear", "bounded_nn",
+              "bounded_pwl", "bound_ratio_nn", "max_abs_state_nn", "holds"}
+
+
+def test_fault_rows_recomputed_from_their_runs(rep):
+    assert [(r["fault"], r["reference"]) for r in rep.faults] == [
+        (f, ref) for f in ("step disturbance", "sensor noise", "actuator wear")
+        for ref in ("sine", "square")]
+    for r in rep.faults:
+        assert FAULT_KEYS <= set(r)
+        runs = {m: rep.fault_responses[r["fault"], r["reference"], m]
+                for m in ("linear", "pwl", "nn")}
+        after = runs["linear"].time >= r["t_fault"]
+        dev = {m: float(np.sqrt(np.mean((runs[m].outputs["w"] - runs["linear"].outputs["w"])
+                                        [after] ** 2))) for m in ("pwl", "nn")}
+        assert r["rms_deviation_pwl"] == pytest.approx(dev["pwl"])
+        assert r["recovery"] == pytest.approx(1 - dev["nn"] / dev["pwl"])
+        assert r["bounded_nn"] == runs["nn"].bounded
+        assert r["holds"] == (r["bounded_nn"] and r["recovery"] >= report.RECOVERY_TARGET)
+    # a step and wear start at FAULT_TIME of the run; the noise from the start
+    assert {r["fault"]: r["t_fault"] for r in rep.faults} == {
+        "step disturbance": report.FAULT_TIME * DURATION, "sensor noise": 0.0,
+        "actuator wear": report.FAULT_TIME * DURATION}
+    # the ideal actuator does not wear: the linear loop is untouched by that fault
+    assert all(r["fault_effect_on_linear"] == 0.0 for r in rep.faults
+               if r["fault"] == "actuator wear")
+
+
+def test_weak_spot_rows(rep):
+    rows = rep.weak_spot
+    assert [(r["Kb"], r["reference"]) for r in rows] == [
+        (0.4, "sine"), (4.0, "sine"), (40.0, "sine"), (400.0, "sine"), (0.4, "square")]
+    no_v2 = [r for r in rep.kb_sweep if r["design"] == "without v2"]
+    for row, sweep in zip(rows, no_v2, strict=False):
+        assert row["ratio_to_pwl"] == pytest.approx(sweep["ratio_to_pwl"])
+    for r in rows:
+        assert isinstance(r["bounded"], bool) and isinstance(r["growing"], bool)
+        assert r["bound_ratio"] > 0
+
+
+def test_faults_and_weak_spot_in_the_files(rep, tmp_path):
+    write_reproduction(rep, tmp_path)
+    doc = _strict_json((tmp_path / "metrics.json").read_text(encoding="utf-8"))
+    assert len(doc["faults"]["rows"]) == 6 and "recovery >= 80%" in doc["faults"]["criterion"]
+    assert doc["faults"]["holds"] == all(r["holds"] for r in rep.faults)
+    assert doc["weak_spot"]["bound_factor"] == report.BOUND_FACTOR
+    md = (tmp_path / "report.md").read_text(encoding="utf-8")
+    assert "## Faults" in md and "## Weak spot: the compensator without v2" in md
+    assert "same fault" in md and "[fig_faults.png](fig_faults.png)" in md
+    for r in rep.faults:
+        assert f"| {r['fault']} | {r['reference']} |" in md
+    assert (tmp_path / "fig_faults.png").read_bytes()[:8] == PNG
+
+
+def test_fault_figure_is_labelled(rep):
+    fig = report.fault_figure(rep)
+    axes = fig.get_axes()
+    assert len(axes) == 6
+    assert all(ax.get_yscale() == "log" for ax in axes)
+    titles = [ax.get_title() for ax in axes]
+    assert all("removes" in t and "%" in t for t in titles)
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert len(labels) == 3 and any("fault's effect" in x for x in labels)
+
+
+@pytest.mark.parametrize("actuator", [pc.DeadZone(-0.15, 0.2), pc.Backlash(0.1)])
+def test_reproduce_other_actuator_kinds(actuator, tmp_path):
+    """report.md and the analysis figure used to assume breakpoints/segments."""
+    cfg = dataclasses.replace(pc.PaperConfig(), actuator=actuator)
+    r = reproduce(cfg, duration=0.5)
+    write_reproduction(r, tmp_path)
+    md = (tmp_path / "report.md").read_text(encoding="utf-8")
+    assert f"actuator {type(actuator).__name__}(" in md
+    faults = {row["fault"] for row in r.faults}
+    assert ("actuator wear" in faults) == isinstance(actuator, pc.Backlash)  # no dead-zone wear
+    assert isinstance(analysis_figure(cfg), Figure)
+
+
+# ---------------------------------------------------------------------------
+# output files are never half written
+# ---------------------------------------------------------------------------
+def test_a_rendering_failure_writes_nothing(rep, tmp_path, monkeypatch):
+    def broken(_rep):
+        raise RuntimeError("report template broke")
+
+    monkeypatch.setattr(report, "report_markdown", broken)
+    out = tmp_path / "results"
+    with pytest.raises(RuntimeError, match="report template broke"):
+        write_reproduction(rep, out)
+    assert not out.exists()  # everything is rendered before the folder is touched
+
+
+def test_a_write_failure_leaves_whole_files_only(rep, tmp_path, monkeypatch):
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "metrics.json").write_text("old", encoding="utf-8")
+    real_replace, calls = os.replace, []
+
+    def replace_then_fail(src, dst):
+        calls.append(dst)
+        if len(calls) == 3:
+            raise OSError(28, "No space left on device")
+        real_replace(src, dst)
+
+    monkeypatch.setattr(report.os, "replace", replace_then_fail)
+    with pytest.raises(OSError, match="No space left"):
+        write_reproduction(rep, out)
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["fig6a.png", "fig6b.png", "metrics.json"]  # no temporary file left
+    for name in ("fig6a.png", "fig6b.png"):
+        data = (out / name).read_bytes()
+        assert data[:8] == PNG and data[-8:] == b"IEND\xaeB`\x82"  # complete PNGs
+    assert (out / "metrics.json").read_text(encoding="utf-8") == "old"  # untouched
+
+
+def test_cli_failure_mid_reproduce_leaves_no_file(tmp_path, monkeypatch, capsys):
+    from pwlcomp.cli import main
+
+    calls = []
+
+    def fails_on_the_fifth(*args, **kwargs):
+        calls.append(args)
+        if len(calls) == 5:
+            raise pc.SimulationError("nn", 0.7, "step size became too small")
+        return pc.simulate(*args, **kwargs)
+
+    monkeypatch.setattr(report, "simulate", fails_on_the_fifth)
+    out = tmp_path / "results"
+    status = main(["reproduce", "--duration", "0.5", "--quiet", "--out", str(out)])
+    _, err = capsys.readouterr()
+    assert status == 1 and len(err.splitlines()) == 1 and "Traceback" not in err
+    assert "simulation of mode 'nn' failed at t = 0.7 s" in err
+    assert list(out.iterdir()) == []  # created up front, but nothing half written in it
