@@ -1263,8 +1263,10 @@ def _weak_spot_markdown(rep: Reproduction) -> str:
             r.get("variant", "")]
     worst = max((r["bound_ratio"] for r in full), default=math.nan)
     n_out = sum(not r["bounded"] for r in full)
-    w(f"With v2, {len(full) - n_out} of the {len(full)} K_b-sweep and ablation runs of this "
-      f"report are bounded (largest max abs(w) / linear bound: {_g(worst, 3)}). "
+    design = ("With v2" if rep.config.compensator.use_robust else
+              "This configuration has no v2 itself (use_robust=False): with its own design")
+    w(f"{design}, {len(full) - n_out} of the {len(full)} other K_b-sweep and ablation runs "
+      f"of this report are bounded (largest max abs(w) / linear bound: {_g(worst, 3)}). "
       "The map over K_b, the actuator's slope range and the filter gain, on this loop and "
       "on tutorial 03's, is `python benchmarks/weak_spot_map.py` (README, \"Reliability\").")
     return "\n".join(L)
