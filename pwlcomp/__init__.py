@@ -27,7 +27,15 @@ from .params import (
     PlantParams,
 )
 from .references import FunctionReference, Reference, Sine, Square
-from .simulate import SimulationError, metrics, simulate, time_grid
+from .simulate import (
+    PwlcompWarning,
+    SimulationError,
+    UnboundedRunWarning,
+    linear_bound,
+    metrics,
+    simulate,
+    time_grid,
+)
 from .sweep import monte_carlo, sweep
 
 __version__ = "0.1.0"
@@ -64,6 +72,9 @@ __all__ = [
     "metrics",
     "time_grid",
     "SimulationError",
+    "PwlcompWarning",
+    "UnboundedRunWarning",
+    "linear_bound",
     "StepDisturbance",
     "MeasurementNoise",
     "ActuatorChange",

@@ -41,7 +41,7 @@ def _max_abs(resp, name):
 
 
 def study(config: PaperConfig | None = None, duration: float = 20.0, *,
-          backend: str = "fused", run=None) -> dict:
+          backend: str = "fused", run=None, references=("sine", "square")) -> dict:
     """Simulate every case of :data:`CASES` in every mode.
 
     Parameters
@@ -56,6 +56,8 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
     run : callable, optional
         ``run(config, mode, reference) -> TimeResponseData`` to use instead of
         :func:`pwlcomp.simulate` (the reproduce job passes its cached runner).
+    references : sequence of str
+        Only the cases with these references are run.
 
     Returns
     -------
@@ -65,15 +67,18 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
         ``max_abs_u_nn``, ``max_abs_T_nn``; saturation cases also have
         ``max_abs_u_no_anti_windup`` (``None`` with ``diverged_no_anti_windup``
         set when that run was stopped as divergent). ``responses``: the runs,
-        keyed ``(case index, mode)``, for :func:`figure`.
+        keyed ``(row index, mode)``, for :func:`figure`.
     """
     cfg = PaperConfig() if config is None else config
     if run is None:
         def run(c, mode, ref):
             return simulate(c, mode, ref, duration, backend=backend)
     rows, responses = [], {}
-    for i, (label, ref, act) in enumerate(CASES):
+    for label, ref, act in CASES:
+        if ref not in references:
+            continue
         c = replace(cfg, actuator=act)
+        i = len(rows)  # responses are keyed by row index
         lin = run(c, "linear", ref)
         responses[i, "linear"] = lin
         row = {"actuator": label, "kind": type(act).__name__, "reference": ref,
@@ -130,17 +135,16 @@ def figure(result: dict, reference: str = "sine"):
                 base.outputs["w"])
             ax.plot(t, dw, **st)
         ax.axhline(0.0, color="black", lw=0.6)
-        if "limits" in row:
+        ax.set_ylabel("w − w_linear\n(rad/s)")
+        title = (f"{row['actuator']}: rms deviation PI only "
+                 f"{row['rms_deviation']['pwl']:.3g}, with NN "
+                 f"{row['rms_deviation']['nn']:.3g} rad/s")
+        if "limits" in row:  # nothing can exceed the limits: say what anti-windup buys
             no_aw = row["max_abs_u_no_anti_windup"]
             no_aw = "stopped as divergent" if no_aw is None else f"max |u| = {no_aw:.3g}"
-            ax.text(0.01, 0.04, "no compensator can exceed the limits: the curves coincide.\n"
-                    f"anti-windup keeps max |u| = {row['max_abs_u_nn']:.3g}; "
-                    f"without it {no_aw}", transform=ax.transAxes, fontsize=7.5,
-                    color="0.3", va="bottom")
-        ax.set_ylabel("w − w_linear\n(rad/s)")
-        ax.set_title(f"{row['actuator']}: rms deviation PI only "
-                     f"{row['rms_deviation']['pwl']:.3g}, with NN {row['rms_deviation']['nn']:.3g}"
-                     f" rad/s", fontsize=9.5)
+            title += (f"\nno compensator exceeds the limits; anti-windup keeps "
+                      f"max |u| = {row['max_abs_u_nn']:.3g} (without: {no_aw})")
+        ax.set_title(title, fontsize=9.5)
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time t (s)")
     handles, labels = axes[0].get_legend_handles_labels()

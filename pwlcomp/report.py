@@ -54,6 +54,8 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .analysis import eq49_bound, theorem2
+from .beyond import figure as beyond_figure
+from .beyond import study as beyond_study
 from .faults import ActuatorChange, MeasurementNoise, StepDisturbance
 from .loop import MODES
 from .nonlinearity import Backlash, PiecewiseLinear
@@ -88,6 +90,8 @@ __all__ = [
 
 #: the references of the paper's figures, in panel order (a), (b)
 REFERENCES = ("sine", "square")
+#: the figure of the "beyond the paper" section
+BEYOND_FIGURE = "fig_beyond.png"
 #: seconds after each reference jump left out of the steady-state window
 EDGE_SKIP = 0.05
 #: claims (2) and (3): the compensated deviation must be at most this share
@@ -221,6 +225,9 @@ class Reproduction:
         PI alone and the bounded-ness verdict.
     fault_responses : dict
         ``(fault, reference, mode) -> TimeResponseData`` of the fault runs.
+    beyond : dict
+        :func:`pwlcomp.beyond.study` on the configuration's loop: dead zone,
+        backlash and saturation instead of the configured actuator.
     simulations : int
         Number of simulations run.
     seconds : float
@@ -242,6 +249,7 @@ class Reproduction:
     faults: list = field(default_factory=list)
     weak_spot: list = field(default_factory=list)
     fault_responses: dict = field(default_factory=dict, repr=False)
+    beyond: dict = field(default_factory=dict, repr=False)
 
 
 class _Runner:
@@ -413,13 +421,17 @@ def reproduce(
     gain_scale = [_gain_scale(cfg, ref, by[ref, "nn"]["rms_error"], by[ref, "pwl"]["rms_error"],
                               run) for ref in REFERENCES]
 
+    # -- beyond the paper: other actuators in the same loop (sine) -------------
+    beyond = beyond_study(cfg, duration, references=("sine",),
+                          run=lambda c, mode, ref: run(c, mode, ref, "(beyond the paper)"))
+
     claims = _claims(cfg, by, kb_sweep, gain_scale, th2)
     return Reproduction(
         config=cfg, duration=float(duration), backend=backend, responses=responses,
         runs=runs, kb_sweep=kb_sweep, gain_scale=gain_scale, ablation=ablation,
         theorem2=th2, claims=claims, simulations=run.count,
         seconds=time.perf_counter() - t_start, faults=faults, weak_spot=weak_spot,
-        fault_responses=fault_responses,
+        fault_responses=fault_responses, beyond=beyond,
     )
 
 
@@ -971,6 +983,8 @@ def write_reproduction(rep: Reproduction, out) -> list[Path]:
             files.append((f"{stem}{panel}.png", figure_bytes(fig)))
     if rep.faults:
         files.append((FAULT_FIGURE, figure_bytes(fault_figure(rep))))
+    if rep.beyond:
+        files.append((BEYOND_FIGURE, figure_bytes(beyond_figure(rep.beyond, "sine"))))
     files.append(("metrics.json", json_text(metrics_document(rep)).encode("utf-8")))
     files.append(("report.md", report_markdown(rep).encode("utf-8")))
     out.mkdir(parents=True, exist_ok=True)
@@ -1067,6 +1081,7 @@ def metrics_document(rep: Reproduction) -> dict:
                    "holds": all(r["holds"] for r in rep.faults),
                    "rows": rep.faults},
         "weak_spot": {"bound_factor": BOUND_FACTOR, "rows": rep.weak_spot},
+        "beyond_the_paper": rep.beyond.get("rows", []),
     }
 
 
@@ -1190,6 +1205,9 @@ def report_markdown(rep: Reproduction) -> str:
     if rep.weak_spot:
         w("")
         w(_weak_spot_markdown(rep))
+    if rep.beyond:
+        w("")
+        w(_beyond_markdown(rep))
     w("\n## Figures\n")
     for stem, what in (("fig6", "output with/without the nonlinearity"),
                        ("fig7", "output without/with NN compensation"),
@@ -1197,7 +1215,35 @@ def report_markdown(rep: Reproduction) -> str:
         w(f"- {what}: [{stem}a.png]({stem}a.png) (sine), [{stem}b.png]({stem}b.png) (square)")
     if rep.faults:
         w(f"- faults: [{FAULT_FIGURE}]({FAULT_FIGURE})")
+    if rep.beyond:
+        w(f"- beyond the paper: [{BEYOND_FIGURE}]({BEYOND_FIGURE})")
     w("")
+    return "\n".join(L)
+
+
+def _beyond_markdown(rep: Reproduction) -> str:
+    L = ["## Beyond the paper: other actuators\n",
+         "The paper's conclusion says the scheme applies to other actuator nonlinearities. "
+         "The same loop and gains, with the actuator replaced; deviation of w from the loop "
+         "with an ideal actuator.\n",
+         "| actuator | reference | rms dev. PI only (rad/s) | fixed inverse | with NN | "
+         "NN / PI only | max abs(u), NN |",
+         "|---|---|---|---|---|---|---|"]
+    for r in rep.beyond["rows"]:
+        d = r["rms_deviation"]
+        L.append(f"| {r['actuator']} | {r['reference']} | {_g(d['pwl'], 3)} | "
+                 f"{_g(d['inverse'], 3)} | {_g(d['nn'], 3)} | {_g(r['ratio_nn_pwl'], 3)} | "
+                 f"{_g(r['max_abs_u_nn'], 3)} |")
+    for r in rep.beyond["rows"]:
+        if "limits" in r:
+            no_aw = r["max_abs_u_no_anti_windup"]
+            no_aw = ("is stopped as divergent" if no_aw is None
+                     else f"reaches max abs(u) = {_g(no_aw, 3)}")
+            L.append(f"\n{r['actuator']}: no compensator can deliver more than the limits, so "
+                     f"the compensated deviation equals the uncompensated one; the anti-windup "
+                     f"(T~ computed from clip(T_des)) keeps max abs(u) = "
+                     f"{_g(r['max_abs_u_nn'], 3)}, while the paper's law without it "
+                     f"{no_aw}.")
     return "\n".join(L)
 
 

@@ -77,10 +77,7 @@ def _progress_bar(total: int, enabled: bool, desc: str):
 def _map(configs, modes, reference, duration, simulate_kwargs, t_min, errors, executor,
          progress, desc):
     """``run_config`` over the configs, in order, serially or on ``executor``."""
-    configs = list(configs)
-    for i, c in enumerate(configs):
-        if not isinstance(c, PaperConfig):
-            raise TypeError(f"configs[{i}] must be a PaperConfig, got {c!r}")
+    configs = _check_configs(configs)
     if executor is not None and not isinstance(executor, Executor):
         # dask's ClientExecutor is an Executor; anything else with submit() is refused
         raise TypeError(
@@ -175,14 +172,26 @@ def sweep(
     (2, ['max_deviation', 'max_error'])
     """
     check_mode(mode)
-    _check_common(duration, errors, simulate_kwargs)
+    _check_common(duration, errors, simulate_kwargs, progress)
     per_config = _map(configs, (mode,), reference, duration, simulate_kwargs, t_min,
                       errors, executor, progress, f"sweep {mode}")
     return [r[mode] for r in per_config]
 
 
-def _check_common(duration, errors, simulate_kwargs):
+def _check_configs(configs) -> list:
+    """A sequence of PaperConfig, as a list (a bare config or a number is refused)."""
+    if isinstance(configs, (PaperConfig, str, bytes)) or not hasattr(configs, "__iter__"):
+        raise TypeError(f"configs must be a sequence of PaperConfig, got {configs!r}")
+    configs = list(configs)
+    for i, c in enumerate(configs):
+        if not isinstance(c, PaperConfig):
+            raise TypeError(f"configs[{i}] must be a PaperConfig, got {c!r}")
+    return configs
+
+
+def _check_common(duration, errors, simulate_kwargs, progress=True):
     _v.real("duration", duration, positive=True)
+    _v.boolean("progress", progress)
     if errors not in ("raise", "record"):
         raise ValueError(f"errors must be 'raise' or 'record', got {errors!r}")
     for key in ("config", "mode", "reference", "duration"):
@@ -323,7 +332,7 @@ def monte_carlo(
     (2, ['fraction_bounded', 'median_ratio', 'n'])
     """
     bound = _v.real("bound", bound, positive=True)
-    _check_common(duration, "record", simulate_kwargs)
+    _check_common(duration, "record", simulate_kwargs, progress)
     configs = draw_configs(config, n, spread_M=spread_M, spread_B=spread_B,
                            spread_slopes=spread_slopes,
                            spread_breakpoints=spread_breakpoints, seed=seed)

@@ -247,7 +247,7 @@ def test_reproduce_writes_everything(capsys, tmp_path):
     assert status == 0
     files = sorted(p.name for p in out_dir.iterdir())
     assert files == sorted([f"fig{n}{p}.png" for n in (6, 7, 8) for p in "ab"]
-                           + ["fig_faults.png", "metrics.json", "report.md"])
+                           + ["fig_beyond.png", "fig_faults.png", "metrics.json", "report.md"])
     for name in files:
         assert f"  {out_dir / name}" in out  # the paths written
     assert "reference mode" in out and "claim 6:" in out

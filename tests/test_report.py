@@ -157,7 +157,7 @@ def test_write_reproduction(rep, tmp_path):
     paths = write_reproduction(rep, out)
     names = sorted(p.name for p in paths)
     assert names == sorted([f"fig{n}{p}.png" for n in (6, 7, 8) for p in "ab"]
-                           + ["fig_faults.png", "metrics.json", "report.md"])
+                           + ["fig_beyond.png", "fig_faults.png", "metrics.json", "report.md"])
     for p in paths:
         if p.suffix == ".png":
             assert p.read_bytes()[:8] == PNG
@@ -416,3 +416,15 @@ def test_cli_failure_mid_reproduce_leaves_no_file(tmp_path, monkeypatch, capsys)
     assert status == 1 and len(err.splitlines()) == 1 and "Traceback" not in err
     assert "simulation of mode 'nn' failed at t = 0.7 s" in err
     assert list(out.iterdir()) == []  # created up front, but nothing half written in it
+
+
+def test_reproduction_reports_beyond_the_paper(rep, tmp_path):
+    """The 'beyond the paper' section: each other actuator, in markdown, JSON and a figure."""
+    kinds = [r["kind"] for r in rep.beyond["rows"]]
+    assert kinds == ["DeadZone", "Backlash", "Saturation"]
+    write_reproduction(rep, tmp_path)
+    md = (tmp_path / "report.md").read_text()
+    assert "## Beyond the paper" in md and "[fig_beyond.png](fig_beyond.png)" in md
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    assert [r["kind"] for r in doc["beyond_the_paper"]] == kinds
+    assert (tmp_path / "fig_beyond.png").read_bytes()[:8] == PNG

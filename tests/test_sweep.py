@@ -14,6 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import pwlcomp as pc
+from pwlcomp import PaperConfig
 from pwlcomp.nonlinearity import Backlash, DeadZone, PiecewiseLinear, Saturation
 from pwlcomp.sweep import draw_configs, monte_carlo, run_config, summarize, sweep
 
@@ -211,3 +212,19 @@ def test_breakpoints_too_wide_to_keep_order():
 def test_monte_carlo_bad_bound():
     with pytest.raises(ValueError, match="bound must be > 0"):
         monte_carlo(n=1, bound=0.0, progress=False)
+
+
+@pytest.mark.parametrize(
+    "configs, match",
+    [(5, "configs must be a sequence of PaperConfig, got 5"),
+     (PaperConfig(), "configs must be a sequence of PaperConfig"),
+     ([PaperConfig(), "paper"], r"configs\[1\] must be a PaperConfig, got 'paper'")],
+)
+def test_sweep_refuses_bad_configs(configs, match):
+    with pytest.raises(TypeError, match=match):
+        sweep(configs, mode="nn", duration=1.0, progress=False)
+
+
+def test_sweep_progress_must_be_bool():
+    with pytest.raises(TypeError, match="progress must be True or False"):
+        sweep([PaperConfig()], mode="nn", duration=1.0, progress="yes")
