@@ -253,6 +253,11 @@ def ideal_torque_bound(config: PaperConfig | None = None, theta_d: float = 1.0) 
     return theta_d * (abs(D) + float(np.trapezoid(np.abs(h), t)))
 
 
+def _completed_square_centre(k: float, ZM: float, C1: float) -> float:
+    """``a = (Z_M k + C1) / (2k)``, the centre of the square completed in Eq. (46)."""
+    return (ZM * k + C1) / (2.0 * k)
+
+
 def eq49_bound(Kb: float, *, k: float, ZM: float, C0: float, C1: float) -> float:
     """Eq. (49): ``|T̃| <= (k a² + C0) / K_b`` with ``a = (Z_M k + C1) / (2k)``.
 
@@ -274,7 +279,7 @@ def eq49_bound(Kb: float, *, k: float, ZM: float, C0: float, C1: float) -> float
     """
     Kb = _v.real("Kb", Kb, positive=True)
     k = _v.real("k", k, positive=True)
-    a = (ZM * k + C1) / (2.0 * k)
+    a = _completed_square_centre(k, ZM, C1)
     return (k * a * a + C0) / Kb
 
 
@@ -298,7 +303,7 @@ def eq50_bound(*, k: float, ZM: float, C0: float, C1: float) -> float:
     2.0
     """
     k = _v.real("k", k, positive=True)
-    a = (ZM * k + C1) / (2.0 * k)
+    a = _completed_square_centre(k, ZM, C1)
     return a + math.sqrt(a * a + C0 / k)
 
 
