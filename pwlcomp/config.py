@@ -121,7 +121,7 @@ def load_config(path) -> PaperConfig:
     except OSError as exc:
         raise ConfigError(name, None, f"cannot read config file: {exc.strerror or exc}") from None
     try:
-        text = raw.decode("utf-8")
+        text = raw.decode("utf-8-sig")  # a byte-order mark is not TOML; drop it
     except UnicodeDecodeError as exc:
         raise ConfigError(name, None, f"not UTF-8 text: {exc.reason} at byte {exc.start}") from None
     return loads_config(text, source=name)

@@ -120,6 +120,11 @@ class _PiecewiseMap(Nonlinearity):
                     f"breakpoints[{i}] = {b[i]!r}"
                 )
         values = np.array([_integral_from_zero(x, b, s) for x in b], dtype=float)
+        if not np.all(np.isfinite(values)):
+            raise ValueError(
+                f"{prefix}breakpoints and slopes give a map value that overflows "
+                f"(P at the breakpoints: {values.tolist()!r})"
+            )
         object.__setattr__(self, "_b", b)
         object.__setattr__(self, "_s", s)
         object.__setattr__(self, "_values", values)

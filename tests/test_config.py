@@ -154,3 +154,10 @@ def test_config_error_is_a_value_error():
 def test_dumps_refuses_non_config():
     with pytest.raises(TypeError, match="config must be a PaperConfig"):
         dumps_config({"plant": {}})
+
+
+def test_byte_order_mark_is_accepted(tmp_path):
+    # editors on some systems save UTF-8 with a BOM; the file is still the same TOML
+    p = tmp_path / "bom.toml"
+    p.write_bytes("\ufeff[plant]\nM = 0.02\n".encode("utf-8"))
+    assert load_config(p).plant.M == 0.02

@@ -227,3 +227,9 @@ def test_inverse_map_kernel_gap():
     z = np.zeros(1)
     out = inverse_map(np.array([-1.0, 0.0, 1.0]), z, z, np.array([1.0, 1.0]), -0.1, 0.2)
     np.testing.assert_allclose(out, [-1.1, 0.0, 1.2])
+
+
+def test_overflowing_map_is_refused():
+    # each number is finite, but P(1e300) = 1e10 * 1e300 is not
+    with pytest.raises(ValueError, match="overflows"):
+        PiecewiseLinear((-1e300, 1e300), (1.0, 1e10, 1.0))
