@@ -10,7 +10,7 @@ import math
 import numbers
 from collections.abc import Sequence
 
-__all__ = ["real", "integer", "boolean", "real_sequence", "reject_unknown"]
+__all__ = ["real", "real_or_none", "integer", "boolean", "real_sequence", "reject_unknown"]
 
 
 def real(
@@ -37,6 +37,19 @@ def real(
     if nonnegative and not v >= 0:
         raise ValueError(f"{name} must be >= 0, got {value!r}")
     return v
+
+
+def real_or_none(value) -> float | None:
+    """``value`` as a float if it is a real number or a one-element array, else None.
+
+    For values returned by user callables (references, disturbances), which are
+    checked and reported by their callers; ``bool`` is not a number here either.
+    """
+    if hasattr(value, "size") and hasattr(value, "reshape") and value.size == 1:
+        value = value.reshape(()).item()
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        return None
+    return float(value)
 
 
 def integer(name: str, value, *, minimum: int | None = None,

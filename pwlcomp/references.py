@@ -7,7 +7,6 @@ The paper does not state its references' amplitudes or periods; pwlcomp uses
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -131,13 +130,12 @@ class FunctionReference(Reference):
             v = f(t)
         except (TypeError, ValueError) as exc:  # e.g. a callable that takes no argument
             raise type(exc)(f"{which}({t!r}) raised {type(exc).__name__}: {exc}") from exc
-        if isinstance(v, np.ndarray) and v.size == 1:
-            v = v.reshape(()).item()
-        if isinstance(v, bool) or not isinstance(v, numbers.Real):
+        f = _v.real_or_none(v)
+        if f is None:
             raise TypeError(f"{which}({t!r}) must return a real number, got {v!r}")
-        if not math.isfinite(v):
+        if not math.isfinite(f):
             raise ValueError(f"{which}({t!r}) must be finite, got {v!r}")
-        return float(v)
+        return f
 
     def __call__(self, t):
         v = self._value(t)

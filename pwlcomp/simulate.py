@@ -33,7 +33,6 @@ from __future__ import annotations
 import cmath
 import functools
 import math
-import numbers
 import threading
 import warnings
 
@@ -182,15 +181,6 @@ divergence_event.terminal = True
 # --------------------------------------------------------------------------
 # Python callables inside the loop: every value checked, every failure named
 # --------------------------------------------------------------------------
-def _real_value(v):
-    """``v`` as a float if it is a real number (or a one-element array), else None."""
-    if isinstance(v, np.ndarray) and v.size == 1:
-        v = v.reshape(()).item()
-    if isinstance(v, bool) or not isinstance(v, numbers.Real):
-        return None
-    return float(v)
-
-
 class _Watched:
     """Shared part of the guarded callables: the mode, the last time asked for."""
 
@@ -216,7 +206,7 @@ class _Watched:
             self._fail(t, text, kind, exc)
 
     def _check(self, t, name, v, limit=SIGNAL_LIMIT):
-        f = _real_value(v)
+        f = _v.real_or_none(v)
         if f is None:
             self._fail(t, f"{name} must be a real number, got {v!r}", TypeError)
         if not math.isfinite(f):
