@@ -45,7 +45,6 @@ there is no second copy of an equation.
 from __future__ import annotations
 
 import hashlib
-import importlib
 import math
 import warnings
 from pathlib import Path
@@ -78,6 +77,7 @@ from .nonlinearity import (
     pwl_map,
 )
 from .references import reference_kernel
+from .simulate import SimulationError, check_response, divergence_event
 
 if HAVE_NUMBA:
     from numba import njit
@@ -414,16 +414,9 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np
         If the solver fails, a state becomes non-finite, or a Python reference
         or disturbance raises ``ValueError``/``TypeError``.
     """
-    # simulate imports this module lazily; the package's ``simulate`` is the function
-    _sim = importlib.import_module(".simulate", __package__)
-    SimulationError, check_response = _sim.SimulationError, _sim.check_response
-    # the blocks backend's divergence stop, when it has one (same event, same verdict)
-    divergence_event = getattr(_sim, "divergence_event", None)
-
-    faults = {k: v for k, v in (("noise", noise), ("actuator_change", actuator_change))
-              if v is not None}
     # the block diagram validates the arguments and fixes labels, layout and x0
-    loop = closed_loop(cfg, mode, ref, disturbance=disturbance, **faults)
+    loop = closed_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
+                       actuator_change=actuator_change)
     p = pack(cfg, mode, ref, loop.state_labels, actuator_change)
     t = np.asarray(t, dtype=float)
     ext_fn = _external(ref, disturbance, noise)
@@ -457,9 +450,10 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np
                         return _jac(s, y, ext_fn(min(s, t_hi)), t_hi, p)
 
                 t_eval = t[idx] if last else np.append(t[idx], b)
-                kwargs = {"jac": jac} if use_jac else {}
-                if divergence_event is not None:
-                    kwargs["events"] = divergence_event
+                # the blocks backend's divergence stop and step budget: same event
+                kwargs = {"events": divergence_event}
+                if use_jac:
+                    kwargs["jac"] = jac
                 sol = solve_ivp(fun, (a, b), x, method=method, t_eval=t_eval, rtol=rtol,
                                 atol=atol, max_step=max_step, **kwargs)
                 n_got = min(len(sol.t), len(idx))
