@@ -48,8 +48,8 @@ from scipy.integrate import solve_ivp  # noqa: E402
 
 import pwlcomp as pc  # noqa: E402
 from pwlcomp import fused  # noqa: E402
-from pwlcomp.simulate import DEFAULT_ATOL, DEFAULT_MAX_STEP, DEFAULT_RTOL  # noqa: E402
-from pwlcomp.sweep import sweep  # noqa: E402
+from pwlcomp.solver import DEFAULT_ATOL, DEFAULT_MAX_STEP, DEFAULT_RTOL  # noqa: E402
+from pwlcomp.sweeps import sweep  # noqa: E402
 
 HORIZON = 20.0  # the figures are per 20 s of simulated time
 TOLS = {"speed (rtol 1e-3, atol 1e-6)": (1e-3, 1e-6),

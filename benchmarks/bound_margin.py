@@ -5,7 +5,7 @@ Run from the repository root::
     python benchmarks/bound_margin.py        # about a minute on one core
 
 ``pwlcomp.simulate`` flags a run as unbounded when ``max |w|`` exceeds
-``BOUND_FACTOR`` times :func:`pwlcomp.simulate.linear_bound` (the most the
+``BOUND_FACTOR`` times :func:`pwlcomp.bounds.linear_bound` (the most the
 linear PI loop can produce for the same reference, disturbance and noise, with
 the ideal actuator or any single actuator slope). The factor must sit well
 above every healthy run and below the runaways of ``weak_spot_map.py``. This
@@ -34,9 +34,10 @@ if str(ROOT) not in sys.path:  # run from a checkout without installing
 import numpy as np  # noqa: E402
 
 import pwlcomp as pc  # noqa: E402
+from pwlcomp.bounds import BOUND_FACTOR  # noqa: E402
 from pwlcomp.config import load_config  # noqa: E402
-from pwlcomp.report import fault_scenarios  # noqa: E402
-from pwlcomp.simulate import BOUND_FACTOR, UnboundedRunWarning  # noqa: E402
+from pwlcomp.reproduction import fault_scenarios  # noqa: E402
+from pwlcomp.solver import UnboundedRunWarning  # noqa: E402
 
 DURATION = 20.0
 

@@ -13,10 +13,12 @@ from .blocks import (
     plant,
     signal_source,
 )
+from .bounds import linear_bound
 from .compensator import nn_compensator, nn_initial_state, nn_state_names
 from .config import ConfigError, dumps_config, load_config, loads_config
 from .faults import ActuatorChange, MeasurementNoise, StepDisturbance
-from .loop import LOOP_OUTPUTS, MODES, closed_loop
+from .loop import LOOP_OUTPUTS, MODES, closed_loop, initial_state
+from .measure import metrics
 from .nonlinearity import Backlash, DeadZone, Nonlinearity, PiecewiseLinear, Saturation
 from .params import (
     CompensatorParams,
@@ -27,16 +29,9 @@ from .params import (
     PlantParams,
 )
 from .references import FunctionReference, Reference, Sine, Square
-from .simulate import (
-    PwlcompWarning,
-    SimulationError,
-    UnboundedRunWarning,
-    linear_bound,
-    metrics,
-    simulate,
-    time_grid,
-)
-from .sweep import monte_carlo, sweep
+from .simulation import simulate, time_grid
+from .solver import PwlcompWarning, SimulationError, UnboundedRunWarning
+from .sweeps import draw_configs, monte_carlo, sweep
 
 __version__ = "0.1.0"
 
@@ -62,6 +57,7 @@ __all__ = [
     "nn_initial_state",
     "nn_state_names",
     "closed_loop",
+    "initial_state",
     "MODES",
     "LOOP_OUTPUTS",
     "Reference",
@@ -80,6 +76,7 @@ __all__ = [
     "ActuatorChange",
     "sweep",
     "monte_carlo",
+    "draw_configs",
     "analyze",
     "theorem2",
     "ConfigError",

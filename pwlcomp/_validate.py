@@ -10,7 +10,8 @@ import math
 import numbers
 from collections.abc import Sequence
 
-__all__ = ["real", "real_or_none", "integer", "boolean", "real_sequence", "reject_unknown"]
+__all__ = ["real", "real_or_none", "integer", "boolean", "real_sequence", "reject_unknown",
+           "choice", "instance"]
 
 
 def real(
@@ -104,3 +105,26 @@ def reject_unknown(where: str, given: dict, allowed) -> None:
             f"{where} got unknown parameter(s) {', '.join(map(repr, unknown))}; "
             f"allowed: {', '.join(sorted(allowed))}"
         )
+
+
+def choice(name: str, value, options) -> str:
+    """Return ``value`` if it is one of the strings ``options``, else raise ``ValueError``.
+
+    The message names ``name``, repeats the value and lists the options.
+    """
+    if not isinstance(value, str) or value not in options:
+        raise ValueError(f"unknown {name} {value!r}; use one of {', '.join(options)}")
+    return value
+
+
+def instance(name: str, value, kind, *, default=None):
+    """Return ``value`` if it is an instance of ``kind``; ``None`` gives ``default()``.
+
+    ``default`` is a zero-argument callable (often ``kind`` itself), or ``None``
+    to refuse ``None`` like any other wrong type.
+    """
+    if value is None and default is not None:
+        return default()
+    if not isinstance(value, kind):
+        raise TypeError(f"{name} must be a {kind.__name__}, got {value!r}")
+    return value

@@ -58,8 +58,9 @@ from . import _validate as _v
 from .blocks import actuator as actuator_block
 from .blocks import pi_controller
 from .blocks import plant as plant_block
+from .bounds import ideal_torque_bound
 from .nonlinearity import PiecewiseLinear
-from .params import PaperConfig, PIParams
+from .params import PaperConfig, PIParams, as_config
 
 __all__ = [
     "segment_loops",
@@ -69,30 +70,7 @@ __all__ = [
     "eq49_bound",
     "eq50_bound",
     "theorem2_warnings",
-    "ideal_torque_bound",
 ]
-
-
-def _config(config) -> PaperConfig:
-    cfg = PaperConfig() if config is None else config
-    if not isinstance(cfg, PaperConfig):
-        raise TypeError(f"config must be a PaperConfig, got {cfg!r}")
-    return cfg
-
-
-def _segments(cfg: PaperConfig):
-    """``[(u_low, u_high, slope), ...]`` of the actuator.
-
-    A backlash in contact acts as its slope on the whole axis, so it gives one
-    segment.
-    """
-    act = cfg.actuator
-    segs = getattr(act, "segments", None)
-    if segs is not None:
-        return list(segs)
-    if type(act).__name__ == "Backlash":
-        return [(-math.inf, math.inf, float(act.slope))]
-    raise TypeError(f"the actuator {act!r} has no linear segments to analyse")
 
 
 def segment_loops(config: PaperConfig | None, slope: float):
@@ -124,7 +102,7 @@ def segment_loops(config: PaperConfig | None, slope: float):
     >>> sorted(np.round(np.real(cl.poles()), 3))
     [np.float64(-82.511), np.float64(-0.889)]
     """
-    cfg = _config(config)
+    cfg = as_config(config)
     m = _v.real("slope", slope, nonnegative=True)
     pi = pi_controller(PIParams(Kp=cfg.pi.Kp, Ki=cfg.pi.Ki), name="pi")
     if m > 0:
@@ -216,41 +194,6 @@ def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
         "bandwidth": _num(ct.bandwidth(cl_w)),
         "step": {k: float(v) for k, v in info.items()},
     }
-
-
-def ideal_torque_bound(config: PaperConfig | None = None, theta_d: float = 1.0) -> float:
-    """Worst-case ``|T_des|`` of the ideal loop (slope 1) for ``|w_d| <= theta_d``.
-
-    The L∞-induced gain of the linear ``w_d -> T_des`` system: its direct
-    feedthrough plus the integral of the absolute impulse response
-    (``control.impulse_response`` over 30 slowest time constants).
-
-    Parameters
-    ----------
-    config : PaperConfig, optional
-        The configuration (paper's by default).
-    theta_d : float
-        Bound on the reference, ``> 0``.
-
-    Returns
-    -------
-    float
-        The bound ``T_M``.
-
-    Examples
-    --------
-    >>> round(ideal_torque_bound(), 3)
-    1.037
-    """
-    theta_d = _v.real("theta_d", theta_d, positive=True)
-    _, cl = segment_loops(config, 1.0)
-    sys = cl[1, 0]
-    D = float(sys.D[0, 0])
-    sp = ct.ss(sys.A, sys.B, sys.C, 0.0)
-    p = np.abs(np.real(ct.poles(sp)))
-    t = np.linspace(0.0, 30.0 / p.min(), int(min(2e5, 300 * p.max() / p.min())) + 1)
-    h = np.asarray(ct.impulse_response(sp, t).outputs, dtype=float).ravel()
-    return theta_d * (abs(D) + float(np.trapezoid(np.abs(h), t)))
 
 
 def _completed_square_centre(k: float, ZM: float, C1: float) -> float:
@@ -347,7 +290,7 @@ def theorem2(
     >>> [c["holds"] for c in r["conditions"]]
     [True, True, True]
     """
-    cfg = _config(config)
+    cfg = as_config(config)
     p = cfg.compensator
     theta_d = _v.real("theta_d", theta_d, positive=True)
     eps_N = _v.real("eps_N", eps_N, nonnegative=True)
@@ -453,9 +396,9 @@ def analyze(config: PaperConfig | None = None, *, theta_d: float = 1.0,
     >>> [s["slope"] for s in analyze()["segments"]]
     [0.5, 0.7, 1.0, 2.0]
     """
-    cfg = _config(config)
+    cfg = as_config(config)
     segments = []
-    for i, (lo, hi, m) in enumerate(_segments(cfg)):
+    for i, (lo, hi, m) in enumerate(cfg.actuator.segments):
         d = {"index": i, "u_low": float(lo), "u_high": float(hi)}
         d.update(analyze_segment(cfg, m))
         segments.append(d)

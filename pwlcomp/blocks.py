@@ -16,14 +16,13 @@ import numpy as np
 
 from ._jit import jitable
 from .nonlinearity import (
-    Backlash,
+    IDEAL,
     Nonlinearity,
-    PiecewiseLinear,
-    backlash_inverse,
-    backlash_output,
-    backlash_rate,
-    inverse_map,
-    pwl_map,
+    actuator_output,
+    actuator_rate,
+    check_actuator,
+    check_inverse_kernel,
+    inverse_output,
 )
 from .params import FilterParams, PIParams, PlantParams
 
@@ -34,6 +33,7 @@ __all__ = [
     "actuator",
     "inverse_actuator",
     "signal_source",
+    "inverse_rate_scale",
     "plant_accel",
     "friction_torque",
     "pi_output",
@@ -237,11 +237,15 @@ def actuator(
     input: str = "u",
     change=None,
 ):
-    """The actuator ``T = P(u)`` as a static block.
+    """The actuator ``T = P(u)`` as a block (static, or with its memory as states).
 
     ::
 
         u ──▶┌ P(·) ┐──▶ T
+
+    Both backends compute the actuator from its :meth:`Nonlinearity.kernel`
+    through :func:`~pwlcomp.nonlinearity.actuator_output` and
+    :func:`~pwlcomp.nonlinearity.actuator_rate`.
 
     Parameters
     ----------
@@ -258,63 +262,42 @@ def actuator(
     Returns
     -------
     control.NonlinearIOSystem
-        Input ``u``; output ``T``.
+        Input ``u``; output ``T``; the model's states (``m`` for backlash).
 
     Examples
     --------
+    >>> from pwlcomp import PiecewiseLinear
     >>> sys = actuator(PiecewiseLinear.from_paper())
     >>> float(sys.output(0, [], [1.0])[0])
     1.3
     """
-    nl = PiecewiseLinear((), (1.0,)) if nonlinearity is None else nonlinearity
-    if not isinstance(nl, Nonlinearity):
-        raise TypeError(f"nonlinearity must be a Nonlinearity or None, got {nl!r}")
+    if nonlinearity is not None and not isinstance(nonlinearity, Nonlinearity):
+        raise TypeError(f"nonlinearity must be a Nonlinearity or None, got {nonlinearity!r}")
+    nl = IDEAL if nonlinearity is None else check_actuator("nonlinearity", nonlinearity)
     if change is not None:
         change.check_compatible(nl)
-    if isinstance(nl, Backlash):
-        return _backlash_block(nl, input, name, change)
-    knots, values, slopes = nl.kernel_arrays()
-    if change is None:
-
-        def outfcn(t, x, u, params):
-            return np.array([pwl_map(u[0], knots, values, slopes)])
-    else:
-        t_f = change.time
-        k2, v2, s2 = change.actuator.kernel_arrays()
-
-        def outfcn(t, x, u, params):
-            if t >= t_f:
-                return np.array([pwl_map(u[0], k2, v2, s2)])
-            return np.array([pwl_map(u[0], knots, values, slopes)])
-
-    sys = ct.NonlinearIOSystem(None, outfcn, inputs=[input], outputs=["T"], name=name)
-    sys.x0 = np.zeros(0)
-    return sys
-
-
-def _backlash_block(nl: Backlash, input: str, name: str, change=None):
-    """Backlash: state ``m`` (the memory), output ``T = clamp(m, band(u))``."""
-    before = nl.kernel_params()
-    after = before if change is None else change.actuator.kernel_params()
+    before = nl.kernel()
+    after = before if change is None else change.actuator.kernel()
     t_f = math.inf if change is None else change.time
+    memory = nl.nstates > 0
 
     def updfcn(t, x, u, params):
-        hw, slope, tau = after if t >= t_f else before
-        return np.array([backlash_rate(x[0], u[0], hw, slope, tau)])
+        k = after if t >= t_f else before
+        return np.array([actuator_rate(k.kind, x[0], u[0], k.knots, k.values, k.slopes,
+                                       k.params)])
 
     def outfcn(t, x, u, params):
-        hw, slope, _ = after if t >= t_f else before
-        return np.array([backlash_output(x[0], u[0], hw, slope)])
+        k = after if t >= t_f else before
+        m = x[0] if memory else 0.0
+        return np.array([actuator_output(k.kind, m, u[0], k.knots, k.values, k.slopes,
+                                         k.params)])
 
     sys = ct.NonlinearIOSystem(
-        updfcn, outfcn, inputs=[input], outputs=["T"], states=["m"], name=name
+        updfcn if memory else None, outfcn, inputs=[input], outputs=["T"],
+        states=list(nl.state_names) if memory else None, name=name,
     )
-    sys.x0 = np.array([nl.initial_output])
+    sys.x0 = nl.initial_state()
     return sys
-
-
-#: width of the smooth sign of the backlash inverse, in units of dT_des/dt
-BACKLASH_INVERSE_DELTA = 1e-3
 
 
 def inverse_actuator(
@@ -322,43 +305,64 @@ def inverse_actuator(
 ):
     """A fixed inverse ``u = P̂⁻¹(T_des)`` of an assumed actuator model.
 
-    For a static model this is its (right-)inverse map. For ``Backlash`` it is
-    the standard right-inverse ``u = T_des/m + (width/2) sgn(dT_des/dt)``: the
-    block then also takes ``dT_des`` from the derivative filter, whose
-    ``FilterParams`` (``filter``) rescale it to a unit-slope derivative.
+    For a static model this is its (right-)inverse map. For a model whose
+    inverse needs the direction of the demand (``model.inverse_needs_rate``:
+    backlash, ``u = T_des/m + (width/2) sgn(dT_des/dt)``) the block also takes
+    ``dT_des`` from the derivative filter, whose ``FilterParams`` (``filter``)
+    rescale it to a unit-slope derivative.
+
+    Parameters
+    ----------
+    model : Nonlinearity
+        The assumed actuator model (its :meth:`~Nonlinearity.inverse_kernel`).
+    name : str
+        Block name.
+    filter : FilterParams, optional
+        The derivative filter feeding ``dT_des`` (the paper's by default).
 
     Returns
     -------
     control.NonlinearIOSystem
-        Input ``T_des`` (and ``dT_des`` for backlash); output ``u``.
+        Input ``T_des`` (and ``dT_des`` when the inverse needs the rate);
+        output ``u``.
+
+    Examples
+    --------
+    >>> from pwlcomp import PiecewiseLinear
+    >>> inv = inverse_actuator(PiecewiseLinear.from_paper())
+    >>> round(float(inv.output(0, [], [1.3])[0]), 12)
+    1.0
     """
-    if not isinstance(model, Nonlinearity):
-        raise TypeError(f"model must be a Nonlinearity, got {model!r}")
-    if isinstance(model, Backlash):
-        fp = _check(filter, FilterParams, "filter")
-        hw, slope, _ = model.kernel_params()
-        scale = fp.pole / fp.gain  # dT_des * pole/gain ≈ dT_des/dt
-        delta = BACKLASH_INVERSE_DELTA
-
-        def bl_out(t, x, u, params):
-            return np.array([backlash_inverse(u[0], scale * u[1], hw, slope, delta)])
-
-        sys = ct.NonlinearIOSystem(None, bl_out, inputs=["T_des", "dT_des"], outputs=["u"],
-                                   name=name)
-        sys.x0 = np.zeros(0)
-        return sys
-    if model.nstates:
-        raise ValueError(
-            f"{type(model).__name__} has memory: its inverse is not a static map"
-        )
-    knots, values, slopes, gap_lo, gap_hi = model.inverse_kernel()
+    model = check_actuator("model", model)
+    k = check_inverse_kernel(model)
+    fp = _check(filter, FilterParams, "filter")
+    scale = inverse_rate_scale(fp)
+    uses_rate = model.inverse_needs_rate
 
     def outfcn(t, x, u, params):
-        return np.array([inverse_map(u[0], knots, values, slopes, gap_lo, gap_hi)])
+        rate = scale * u[1] if uses_rate else 0.0
+        return np.array([inverse_output(k.kind, u[0], rate, k.knots, k.values, k.slopes,
+                                        k.params)])
 
-    sys = ct.NonlinearIOSystem(None, outfcn, inputs=["T_des"], outputs=["u"], name=name)
+    inputs = ["T_des", "dT_des"] if uses_rate else ["T_des"]
+    sys = ct.NonlinearIOSystem(None, outfcn, inputs=inputs, outputs=["u"], name=name)
     sys.x0 = np.zeros(0)
     return sys
+
+
+def inverse_rate_scale(fp: FilterParams) -> float:
+    """``pole / gain``: turns the derivative filter's output into ``dT_des/dt``.
+
+    Parameters
+    ----------
+    fp : FilterParams
+        The filter ``gain·s/(s + pole)``.
+
+    Returns
+    -------
+    float
+    """
+    return fp.pole / fp.gain
 
 
 def signal_source(

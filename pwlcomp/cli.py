@@ -8,7 +8,7 @@ stderr that names the argument, file or key; 1 when a simulation fails (or
 memory runs out); 3 for an unexpected internal error (a bug: one line that
 says so; ``PWLCOMP_TRACEBACK=1`` shows the traceback); 130 on Ctrl-C. No
 traceback is shown for any of these. Warnings (pwlcomp's, such as an
-unbounded run, :class:`pwlcomp.simulate.UnboundedRunWarning`, and the solver's)
+unbounded run, :class:`pwlcomp.UnboundedRunWarning`, and the solver's)
 are one line each on stderr too.
 """
 
@@ -85,6 +85,7 @@ def build_parser() -> argparse.ArgumentParser:
     from . import __version__
     from .loop import MODES
     from .references import REFERENCE_NAMES
+    from .solver import BACKENDS
 
     parser = _Parser(
         prog=PROG,
@@ -100,7 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="TOML file with [plant] [pi] [filter] [actuator] [compensator] "
                             "tables (default: the paper's values)")
         if backend:
-            p.add_argument("--backend", choices=("auto", "blocks", "fused"), default="auto",
+            p.add_argument("--backend", choices=("auto", *BACKENDS), default="auto",
                            help="simulation backend: 'fused' (compiled, fast) when it is "
                                 "available, else 'blocks' (python-control interconnection); "
                                 "default: %(default)s")
@@ -184,7 +185,8 @@ def _write(func, path, what):
 
 
 def _cmd_reproduce(args) -> int:
-    from .report import reproduce, resolve_backend, summary_table, write_reproduction
+    from .reproduction import reproduce, summary_table, write_reproduction
+    from .simulation import resolve_backend
 
     cfg = _load(args)
     backend = resolve_backend(args.backend)
@@ -207,8 +209,10 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from .report import json_text, resolve_backend, run_figure, save_figure
-    from .simulate import metrics, simulate
+    from ._io import json_text, save_figure
+    from .measure import metrics
+    from .plots import run_figure
+    from .simulation import resolve_backend, simulate
 
     cfg = _load(args)
     backend = resolve_backend(args.backend)
@@ -241,8 +245,9 @@ def _fmt(x, spec=".4g"):
 
 
 def _cmd_analyze(args) -> int:
+    from ._io import json_text, save_figure
     from .analysis import analyze, theorem2_warnings
-    from .report import analysis_figure, json_text, save_figure
+    from .plots import analysis_figure
 
     cfg = _load(args)
     if args.plot is not None:
@@ -304,7 +309,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     where = f"{PROG} {args.command}"
     from .config import ConfigError
-    from .simulate import PwlcompWarning, SimulationError
+    from .solver import PwlcompWarning, SimulationError
 
     def one_line_warning(message, category, filename, lineno, file=None, line=None):
         text = " ".join(str(message).split())

@@ -33,13 +33,20 @@ __all__ = [
     "nn_derivatives",
     "smooth_sign",
     "nn_compensator",
-    "n_inputs_nn",
+    "nn_state_size",
+    "N_XNN",
 ]
 
 #: names of the compensator block's inputs, in order
 NN_INPUTS = ("e", "w_d", "T_des", "dT_des", "T")
-#: length of x_nn = [1, e, w_d, T̃, T, ‖Ẑ‖_F]
-n_inputs_nn = 6
+#: length of x_nn = [1, e, w_d, T̃, T, ‖Ẑ‖_F], the network's input (V is N_XNN x L)
+N_XNN = 6
+
+
+@jitable
+def nn_state_size(L):
+    """Entries of the compensator state for ``L`` hidden nodes: ``u_hat``, V, W."""
+    return 1 + N_XNN * L + L + 1
 
 
 @jitable
@@ -71,7 +78,7 @@ def nn_derivatives(xc, e, w_d, T_des, dT_des, T, L, gains):
 
     Parameters
     ----------
-    xc : ndarray, shape (1 + 6 L + L + 1,)
+    xc : ndarray, shape (nn_state_size(L),)
         Compensator state (layout in the module docstring).
     e, w_d, T_des, dT_des, T : float
         Tracking error, reference, desired actuator output, its filtered
@@ -95,8 +102,8 @@ def nn_derivatives(xc, e, w_d, T_des, dT_des, T, L, gains):
     T_lo = gains[11]
     T_hi = gains[12]
 
-    nV = 6 * L
-    V = np.ascontiguousarray(xc[1:1 + nV]).reshape((6, L))
+    nV = N_XNN * L
+    V = np.ascontiguousarray(xc[1:1 + nV]).reshape((N_XNN, L))
     W = xc[1 + nV:2 + nV + L]
 
     # T̃, Eq. (17); anti-windup: only demand what the actuator can deliver
@@ -128,7 +135,7 @@ def nn_derivatives(xc, e, w_d, T_des, dT_des, T, L, gains):
 def nn_state_names(hidden: int) -> list[str]:
     """``['u_hat', 'V[0,0]', ..., 'V[5,L-1]', 'W[0]', ..., 'W[L]']``."""
     names = ["u_hat"]
-    names += [f"V[{i},{j}]" for i in range(n_inputs_nn) for j in range(hidden)]
+    names += [f"V[{i},{j}]" for i in range(N_XNN) for j in range(hidden)]
     names += [f"W[{k}]" for k in range(hidden + 1)]
     return names
 
@@ -136,7 +143,7 @@ def nn_state_names(hidden: int) -> list[str]:
 def nn_initial_state(p: CompensatorParams) -> np.ndarray:
     """``u_hat = 0``, ``V ~ U[-1, 1]`` from ``default_rng(seed)``, ``W = 0``."""
     L = p.hidden
-    V0 = np.random.default_rng(p.seed).uniform(-1.0, 1.0, size=(n_inputs_nn, L))
+    V0 = np.random.default_rng(p.seed).uniform(-1.0, 1.0, size=(N_XNN, L))
     return np.concatenate(([0.0], V0.ravel(), np.zeros(L + 1)))
 
 

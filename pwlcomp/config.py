@@ -50,6 +50,7 @@ import os
 import re
 import tomllib
 
+from . import _validate as _v
 from .params import (
     CompensatorParams,
     FilterParams,
@@ -304,8 +305,7 @@ def dumps_config(config: PaperConfig) -> str:
     >>> loads_config(dumps_config(cfg)) == cfg
     True
     """
-    if not isinstance(config, PaperConfig):
-        raise TypeError(f"config must be a PaperConfig, got {config!r}")
+    _v.instance("config", config, PaperConfig)
     if type(config.actuator).__name__ not in _actuator_classes():
         raise TypeError(f"cannot write the actuator {config.actuator!r} to TOML")
     data = config.to_dict()

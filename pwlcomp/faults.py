@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _validate as _v
-from .nonlinearity import Backlash, Nonlinearity, PiecewiseLinear
+from .nonlinearity import Nonlinearity, check_actuator
 
 __all__ = ["StepDisturbance", "MeasurementNoise", "ActuatorChange"]
 
@@ -111,31 +111,43 @@ class ActuatorChange:
     def __post_init__(self):
         object.__setattr__(self, "time",
                            _v.real("ActuatorChange.time", self.time, nonnegative=True))
-        if not isinstance(self.actuator, Nonlinearity):
-            raise TypeError(
-                f"ActuatorChange.actuator must be a Nonlinearity, got {self.actuator!r}")
+        check_actuator("ActuatorChange.actuator", self.actuator)
 
     @classmethod
-    def scaled(cls, actuator: Nonlinearity, time: float, scale: float) -> "ActuatorChange":
+    def scaled(cls, actuator: Nonlinearity, time: float, scale: float) -> ActuatorChange:
         """Every slope multiplied by ``scale`` (> 0) from ``time`` on: worn gearing.
 
-        Supported for ``PiecewiseLinear`` and ``Backlash``.
+        Parameters
+        ----------
+        actuator : Nonlinearity
+            The actuator before the change; it must support
+            :meth:`Nonlinearity.scaled` (``PiecewiseLinear`` and ``Backlash`` do).
+        time : float
+            When the wear sets in (s, ``>= 0``).
+        scale : float
+            The factor on every slope, ``> 0``.
+
+        Returns
+        -------
+        ActuatorChange
+
+        Raises
+        ------
+        TypeError
+            If the actuator cannot be scaled.
         """
-        scale = _v.real("scale", scale, positive=True)
-        if isinstance(actuator, PiecewiseLinear):
-            new = PiecewiseLinear(actuator.breakpoints, [m * scale for m in actuator.slopes])
-        elif isinstance(actuator, Backlash):
-            new = Backlash(actuator.width, actuator.slope * scale, actuator.initial_output,
-                           actuator.time_constant)
-        else:
-            raise TypeError(
-                f"ActuatorChange.scaled supports PiecewiseLinear and Backlash, got "
-                f"{type(actuator).__name__}; give the changed actuator explicitly")
-        return cls(time, new)
+        return cls(time, check_actuator("actuator", actuator).scaled(scale))
 
     def check_compatible(self, actuator: Nonlinearity) -> None:
-        """Static with static, backlash with backlash (the state layout must not change)."""
-        if isinstance(actuator, Backlash) != isinstance(self.actuator, Backlash):
+        """Raise ``ValueError`` unless ``self.actuator`` can replace ``actuator`` mid-run
+        (the same kind of kernel and the same states: the layout must not change).
+
+        Parameters
+        ----------
+        actuator : Nonlinearity
+            The configured actuator.
+        """
+        if not actuator.compatible_with(self.actuator):
             raise ValueError(
                 "ActuatorChange.actuator must be of the same kind as the config's actuator "
                 f"(static or backlash), got {type(self.actuator).__name__} after "

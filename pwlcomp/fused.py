@@ -38,8 +38,12 @@ there is no second copy of an equation.
   needs no second, hand-derived version of the equations.
 * The state layout, labels, initial state and argument checks come from the
   block diagram itself (``closed_loop`` builds in about 1 ms), and the
-  divergence stop and the final checks are :mod:`pwlcomp.simulate`'s, so the
-  two backends cannot disagree on them.
+  divergence stop, step budget and final checks are :mod:`pwlcomp.solver`'s
+  (the run's :class:`~pwlcomp.solver.RunGuard` is passed in), so the two
+  backends cannot disagree on them.
+* Parameters reach the compiled code by name: :data:`IP` and :data:`FP` list
+  the entries of the two parameter arrays once, and :func:`pack` fills them
+  by those names, so adding a parameter is one name and one value.
 """
 
 from __future__ import annotations
@@ -47,6 +51,7 @@ from __future__ import annotations
 import hashlib
 import math
 import warnings
+from enum import IntEnum
 from pathlib import Path
 from typing import NamedTuple
 
@@ -57,27 +62,32 @@ from scipy.integrate import solve_ivp
 from . import _jit, blocks, compensator, nonlinearity, references
 from ._jit import HAVE_NUMBA
 from .blocks import (
-    BACKLASH_INVERSE_DELTA,
     _friction_args,
     feedforward_torque,
     filter_output,
     filter_rate,
+    inverse_rate_scale,
     pi_output,
     plant_accel,
 )
-from .compensator import nn_derivatives, nn_gains
+from .compensator import nn_derivatives, nn_gains, nn_state_size
 from .loop import closed_loop
 from .nonlinearity import (
-    Backlash,
-    PiecewiseLinear,
-    backlash_inverse,
-    backlash_output,
-    backlash_rate,
-    inverse_map,
-    pwl_map,
+    IDEAL,
+    STATIC_MAP,
+    actuator_output,
+    actuator_rate,
+    check_inverse_kernel,
+    inverse_output,
 )
-from .references import reference_kernel
-from .simulate import SimulationError, check_response, divergence_event
+from .references import compiled_kernel, reference_kernel
+from .solver import (
+    IMPLICIT_METHODS,
+    STEPS_PER_SECOND,
+    RunGuard,
+    SimulationError,
+    check_response,
+)
 
 if HAVE_NUMBA:
     from numba import njit
@@ -87,44 +97,56 @@ else:  # pragma: no cover - numba is a dependency; without it this runs as numpy
         return lambda func: func
 
 
-__all__ = ["simulate_fused", "pack", "FusedLoop", "warm_up", "IMPLICIT_METHODS"]
-
-#: solve_ivp methods that use a Jacobian (the compiled one is passed to them)
-IMPLICIT_METHODS = ("LSODA", "BDF", "Radau")
+__all__ = ["simulate_fused", "pack", "FusedLoop", "warm_up", "IP", "FP"]
 
 LINEAR, PWL, INVERSE, NN = 0, 1, 2, 3
 _MODE_CODE = {"linear": LINEAR, "pwl": PWL, "inverse": INVERSE, "nn": NN}
-STATIC, BACKLASH = 0, 1
 #: reference code meaning "w_d, dw_d are passed in by the Python wrapper"
 EXTERNAL = -1
 #: the Python-evaluated signals ``ext = [w_d, dw_d, T_d, n_w, n_T]``
 N_EXT = 5
 
-# positions in FusedLoop.ip (int64) and FusedLoop.fp (float64)
-(_I_MODE, _I_REF, _I_ACT, _I_INV, _I_L, _I_FF, _I_W, _I_XI, _I_Z, _I_NN,
- _I_M) = range(11)
-(_F_M, _F_B, _F_FC, _F_FV, _F_VS, _F_MH, _F_BH, _F_FCH, _F_FVH, _F_VSH, _F_KP, _F_KI,
- _F_RG, _F_DL, _F_POLE, _F_GAIN, _F_HW, _F_SLOPE, _F_TAU, _F_GLO, _F_GHI, _F_TCHG,
- _F_HW2, _F_SLOPE2, _F_TAU2, _F_IHW, _F_ISLOPE, _F_ISCALE, _F_IDELTA) = range(29)
+#: the int64 entries of FusedLoop.ip, by name: flags, then state indices (-1: absent)
+IP = IntEnum("IP", ["mode", "ref", "act_kind", "act_memory", "inv_kind", "L", "feedforward",
+                    "w", "xi", "z", "nn", "m"], start=0)
+#: the float64 entries of FusedLoop.fp, by name: the plant, the plant model of f̂,
+#: PI, filter, the time of an actuator change and the inverse's rate scale
+FP = IntEnum("FP", ["M", "B", "fc", "fv", "vs", "M_hat", "B_hat", "fc_hat", "fv_hat", "vs_hat",
+                    "Kp", "Ki", "robust_gain", "delta", "pole", "gain", "t_change",
+                    "inv_scale"], start=0)
 
 _SQRT_EPS = math.sqrt(np.finfo(float).eps)
+
+
+def _by_name(enum, values: dict, dtype) -> np.ndarray:
+    """The array whose entry ``enum[name]`` is ``values[name]``; every name once."""
+    missing = sorted(set(enum.__members__) ^ set(values))
+    if missing:  # pragma: no cover - a programming error in pack()
+        raise KeyError(f"{enum.__name__}: names missing or unknown: {missing}")
+    out = np.empty(len(enum), dtype=dtype)
+    for name, v in values.items():
+        out[enum[name]] = v
+    return out
 
 
 class FusedLoop(NamedTuple):
     """Everything the compiled loop reads, as typed arrays (see :func:`pack`)."""
 
-    ip: np.ndarray          #: int64 flags and state indices
-    fp: np.ndarray          #: float64 scalar parameters
+    ip: np.ndarray          #: int64 flags and state indices, by :data:`IP`
+    fp: np.ndarray          #: float64 scalar parameters, by :data:`FP`
     rp: np.ndarray          #: reference parameters (reference_kernel's ``rp``)
-    act_knots: np.ndarray   #: actuator map (pwl_map), identity for mode linear
+    act_knots: np.ndarray   #: the actuator's ActuatorKernel (identity for mode linear)
     act_values: np.ndarray
     act_slopes: np.ndarray
+    act_params: np.ndarray
     act2_knots: np.ndarray  #: the actuator after an ActuatorChange (else the same)
     act2_values: np.ndarray
     act2_slopes: np.ndarray
-    inv_knots: np.ndarray   #: static inverse map (inverse_map), mode inverse only
+    act2_params: np.ndarray
+    inv_knots: np.ndarray   #: the fixed inverse's InverseKernel, mode inverse only
     inv_values: np.ndarray
     inv_slopes: np.ndarray
+    inv_params: np.ndarray
     gains: np.ndarray       #: nn_gains()
 
 
@@ -139,47 +161,45 @@ def _signals(t_sig, x, ext, p):
     change) are read; ``ext`` the Python-evaluated ones.
     """
     ip, fp = p.ip, p.fp
-    mode = ip[_I_MODE]
-    w = x[ip[_I_W]]
-    if ip[_I_REF] == EXTERNAL:
+    mode = ip[IP.mode]
+    w = x[ip[IP.w]]
+    if ip[IP.ref] == EXTERNAL:
         w_d, dw_d = ext[0], ext[1]
     else:
-        w_d, dw_d = reference_kernel(ip[_I_REF], p.rp, t_sig)
+        w_d, dw_d = reference_kernel(ip[IP.ref], p.rp, t_sig)
     e = w_d - (w + ext[3])                     # error junction on w_m = w + n_w
-    T_des = pi_output(x[ip[_I_XI]], e, fp[_F_KP], fp[_F_KI], fp[_F_RG], fp[_F_DL])
-    if ip[_I_FF] == 1:
-        T_des += _feedforward(w_d, dw_d, fp)
+    T_des = pi_output(x[ip[IP.xi]], e, fp[FP.Kp], fp[FP.Ki], fp[FP.robust_gain],
+                      fp[FP.delta])
+    if ip[IP.feedforward] == 1:
+        T_des += feedforward_torque(w_d, dw_d, fp[FP.M_hat], fp[FP.B_hat], fp[FP.fc_hat],
+                                    fp[FP.fv_hat], fp[FP.vs_hat])
     dT_des = 0.0
-    if ip[_I_Z] >= 0:                          # the derivative filter is in the loop
-        dT_des = filter_output(x[ip[_I_Z]], T_des, fp[_F_POLE], fp[_F_GAIN])
+    if ip[IP.z] >= 0:                          # the derivative filter is in the loop
+        dT_des = filter_output(x[ip[IP.z]], T_des, fp[FP.pole], fp[FP.gain])
     if mode == NN:
-        u = x[ip[_I_NN]]                       # u = u_hat
+        u = x[ip[IP.nn]]                       # u = u_hat
     elif mode == INVERSE:
-        if ip[_I_INV] == BACKLASH:
-            u = backlash_inverse(T_des, fp[_F_ISCALE] * dT_des, fp[_F_IHW],
-                                 fp[_F_ISLOPE], fp[_F_IDELTA])
-        else:
-            u = inverse_map(T_des, p.inv_knots, p.inv_values, p.inv_slopes,
-                            fp[_F_GLO], fp[_F_GHI])
+        u = inverse_output(ip[IP.inv_kind], T_des, fp[FP.inv_scale] * dT_des, p.inv_knots,
+                           p.inv_values, p.inv_slopes, p.inv_params)
     else:                                      # the actuator is fed by T_des
         u = T_des
-    changed = t_sig >= fp[_F_TCHG]
-    if ip[_I_ACT] == BACKLASH:
-        hw = fp[_F_HW2] if changed else fp[_F_HW]
-        slope = fp[_F_SLOPE2] if changed else fp[_F_SLOPE]
-        T = backlash_output(x[ip[_I_M]], u, hw, slope)
-    elif changed:
-        T = pwl_map(u, p.act2_knots, p.act2_values, p.act2_slopes)
-    else:
-        T = pwl_map(u, p.act_knots, p.act_values, p.act_slopes)
+    T = _actuator(t_sig, x, u, p, False)
     return w, w_d, dw_d, e, T_des, dT_des, u, T
 
 
 @njit(cache=True)
-def _feedforward(w_d, dw_d, fp):
-    """``f̂`` of Eq. (9) from the plant model packed in ``fp``."""
-    return feedforward_torque(w_d, dw_d, fp[_F_MH], fp[_F_BH], fp[_F_FCH], fp[_F_FVH],
-                              fp[_F_VSH])
+def _actuator(t_sig, x, u, p, rate):
+    """The actuator's output ``T`` (``rate=False``) or its memory's ``dm/dt`` (``True``),
+    from its kernel before or after an ActuatorChange."""
+    ip = p.ip
+    m = x[ip[IP.m]] if ip[IP.act_memory] == 1 else 0.0
+    if t_sig >= p.fp[FP.t_change]:
+        knots, values, slopes, params = p.act2_knots, p.act2_values, p.act2_slopes, p.act2_params
+    else:
+        knots, values, slopes, params = p.act_knots, p.act_values, p.act_slopes, p.act_params
+    if rate:
+        return actuator_rate(ip[IP.act_kind], m, u, knots, values, slopes, params)
+    return actuator_output(ip[IP.act_kind], m, u, knots, values, slopes, params)
 
 
 @njit(cache=True)
@@ -189,24 +209,19 @@ def _rhs(t, x, ext, t_hi, p):
     t_sig = min(t, t_hi)
     w, w_d, dw_d, e, T_des, dT_des, u, T = _signals(t_sig, x, ext, p)
     dx = np.zeros_like(x)
-    dx[ip[_I_W]] = plant_accel(w, T, ext[2], fp[_F_M], fp[_F_B], fp[_F_FC], fp[_F_FV],
-                               fp[_F_VS])
-    dx[ip[_I_XI]] = e                          # PI integrator: xi' = e
-    iz = ip[_I_Z]
+    dx[ip[IP.w]] = plant_accel(w, T, ext[2], fp[FP.M], fp[FP.B], fp[FP.fc], fp[FP.fv],
+                               fp[FP.vs])
+    dx[ip[IP.xi]] = e                          # PI integrator: xi' = e
+    iz = ip[IP.z]
     if iz >= 0:                                # derivative filter state
-        dx[iz] = filter_rate(x[iz], T_des, fp[_F_POLE])
-    if ip[_I_MODE] == NN:
-        L = ip[_I_L]
-        a = ip[_I_NN]
-        b = a + 7 * L + 2
+        dx[iz] = filter_rate(x[iz], T_des, fp[FP.pole])
+    if ip[IP.mode] == NN:
+        L = ip[IP.L]
+        a = ip[IP.nn]
+        b = a + nn_state_size(L)
         dx[a:b] = nn_derivatives(x[a:b], e, w_d, T_des, dT_des, T + ext[4], L, p.gains)
-    if ip[_I_ACT] == BACKLASH:
-        im = ip[_I_M]
-        changed = t_sig >= fp[_F_TCHG]
-        hw = fp[_F_HW2] if changed else fp[_F_HW]
-        slope = fp[_F_SLOPE2] if changed else fp[_F_SLOPE]
-        tau = fp[_F_TAU2] if changed else fp[_F_TAU]
-        dx[im] = backlash_rate(x[im], u, hw, slope, tau)
+    if ip[IP.act_memory] == 1:
+        dx[ip[IP.m]] = _actuator(t_sig, x, u, p, True)
     return dx
 
 
@@ -248,7 +263,7 @@ def _outputs(ts, XT, EXTT, p):
 # --------------------------------------------------------------------------
 # the compiled cache must follow the kernels
 # --------------------------------------------------------------------------
-_COMPILED = (_signals, _feedforward, _rhs, _jac, _outputs)
+_COMPILED = (_signals, _actuator, _rhs, _jac, _outputs)
 _cache_checked = False
 
 
@@ -302,19 +317,32 @@ def _farray(a) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(a, dtype=float).reshape(-1))
 
 
-def _actuator_data(nl):
-    """``(kind, (knots, values, slopes), (half_width, slope, tau))`` of an actuator."""
-    if isinstance(nl, Backlash):
-        return BACKLASH, (np.zeros(0), np.zeros(0), np.ones(1)), nl.kernel_params()
-    return STATIC, nl.kernel_arrays(), (1.0, 1.0, 1.0)
-
-
 def pack(cfg, mode: str, ref, state_labels, actuator_change=None) -> FusedLoop:
     """The typed arrays the compiled loop reads, for ``cfg`` in ``mode``.
 
     ``state_labels`` are those of ``closed_loop(cfg, mode)``: the state indices
     are looked up by name, so the layout is the block diagram's. Every
-    parameter is bound here exactly as ``closed_loop`` binds it.
+    parameter is bound here exactly as ``closed_loop`` binds it, by name
+    (:data:`IP`, :data:`FP`).
+
+    Parameters
+    ----------
+    cfg : PaperConfig
+        The configuration.
+    mode : str
+        The loop (one of :data:`pwlcomp.MODES`).
+    ref : Reference
+        The reference; a built-in one is compiled in (its checked
+        :func:`~pwlcomp.references.compiled_kernel`), any other is evaluated
+        in Python.
+    state_labels : sequence of str
+        The loop's state names.
+    actuator_change : ActuatorChange, optional
+        A mid-run actuator change.
+
+    Returns
+    -------
+    FusedLoop
     """
     labels = list(state_labels)
 
@@ -323,49 +351,40 @@ def pack(cfg, mode: str, ref, state_labels, actuator_change=None) -> FusedLoop:
 
     nl = cfg.actuator
     if mode == "linear":                       # closed_loop: actuator(None), T = T_des
-        nl, actuator_change = PiecewiseLinear((), (1.0,)), None
-    act_kind, act, bl = _actuator_data(nl)
-    t_change, act2, bl2 = math.inf, act, bl
-    if actuator_change is not None:
-        t_change = float(actuator_change.time)
-        _, act2, bl2 = _actuator_data(actuator_change.actuator)
-    inv_kind, inv = STATIC, (np.zeros(0), np.zeros(0), np.ones(1), 0.0, 0.0)
-    inv_hw = inv_slope = inv_scale = 1.0
-    if mode == "inverse":                      # blocks.inverse_actuator(cfg.actuator)
-        if isinstance(nl, Backlash):
-            inv_kind = BACKLASH
-            inv_hw, inv_slope, _ = nl.kernel_params()
-            inv_scale = cfg.filter.pole / cfg.filter.gain
-        else:
-            inv = nl.inverse_kernel()
-    kernel = getattr(ref, "kernel", None)
+        nl, actuator_change = IDEAL, None
+    act = nl.kernel()
+    act2 = act if actuator_change is None else actuator_change.actuator.kernel()
+    inv = (check_inverse_kernel(nl) if mode == "inverse"  # blocks.inverse_actuator(cfg.actuator)
+           else act._replace(kind=STATIC_MAP, params=np.zeros(2)))
+    kernel = compiled_kernel(ref)
     ref_code, rp = (EXTERNAL, (0.0, 0.0)) if kernel is None else kernel
-    L = cfg.compensator.hidden
-    ip = np.array(
-        [_MODE_CODE[mode], ref_code, act_kind, inv_kind, L, int(cfg.pi.feedforward),
-         index("plant_w"), index("pi_xi"), index("filter_z"), index("nn_u_hat"),
-         index("actuator_m")],
-        dtype=np.int64,
-    )
+    ip = _by_name(IP, {
+        "mode": _MODE_CODE[mode], "ref": ref_code, "act_kind": act.kind,
+        "act_memory": int(nl.nstates > 0), "inv_kind": inv.kind,
+        "L": cfg.compensator.hidden, "feedforward": int(cfg.pi.feedforward),
+        "w": index("plant_w"), "xi": index("pi_xi"), "z": index("filter_z"),
+        "nn": index("nn_u_hat"), "m": index("actuator_m"),
+    }, np.int64)
     fc, fv, vs = _friction_args(cfg.plant)
     pl, pi, fl = cfg.plant, cfg.pi, cfg.filter
-    fp = np.array(
-        [pl.M, pl.B, fc, fv, vs, pl.M, pl.B, fc, fv, vs,  # plant, then f̂'s model of it
-         pi.Kp, pi.Ki, pi.robust_gain, pi.delta, fl.pole, fl.gain, *bl,
-         float(inv[3]), float(inv[4]), t_change, *bl2, inv_hw, inv_slope, inv_scale,
-         BACKLASH_INVERSE_DELTA],
-        dtype=float,
-    )
+    fp = _by_name(FP, {
+        "M": pl.M, "B": pl.B, "fc": fc, "fv": fv, "vs": vs,
+        # f̂'s model of the plant (closed_loop: pi_controller(cfg.pi, cfg.plant))
+        "M_hat": pl.M, "B_hat": pl.B, "fc_hat": fc, "fv_hat": fv, "vs_hat": vs,
+        "Kp": pi.Kp, "Ki": pi.Ki, "robust_gain": pi.robust_gain, "delta": pi.delta,
+        "pole": fl.pole, "gain": fl.gain,
+        "t_change": math.inf if actuator_change is None else float(actuator_change.time),
+        "inv_scale": inverse_rate_scale(fl),
+    }, float)
     gains = nn_gains(cfg.compensator, T_range=cfg.actuator.output_range)
-    return FusedLoop(
-        ip, fp, _farray(rp), *(_farray(a) for a in act), *(_farray(a) for a in act2),
-        *(_farray(a) for a in inv[:3]), _farray(gains),
-    )
+    return FusedLoop(ip, fp, _farray(rp), *(_farray(a) for a in act[1:]),
+                     *(_farray(a) for a in act2[1:]), *(_farray(a) for a in inv[1:]),
+                     _farray(gains))
 
 
 def _external(ref, disturbance, noise):
     """``ext(t) -> [w_d, dw_d, T_d, n_w, n_T]`` evaluated in Python, or None if unneeded."""
-    ref_py = getattr(ref, "kernel", None) is None
+    ref_py = compiled_kernel(ref) is None
     if not ref_py and disturbance is None and noise is None:
         return None
 
@@ -401,7 +420,7 @@ def _segments(t, *signals):
 
 
 def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np.inf,
-                   disturbance=None, noise=None, actuator_change=None):
+                   guard=None, disturbance=None, noise=None, actuator_change=None):
     """Simulate ``closed_loop(cfg, mode, ref)`` through the compiled loop.
 
     Called by :func:`pwlcomp.simulate` with ``backend="fused"`` (arguments
@@ -414,6 +433,8 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np
         If the solver fails, a state becomes non-finite, or a Python reference
         or disturbance raises ``ValueError``/``TypeError``.
     """
+    if guard is None:  # called directly: the budget simulate() would give
+        guard = RunGuard(int(STEPS_PER_SECOND * max(float(t[-1]), 5.0)))
     # the block diagram validates the arguments and fixes labels, layout and x0
     loop = closed_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
                        actuator_change=actuator_change)
@@ -451,7 +472,7 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np
 
                 t_eval = t[idx] if last else np.append(t[idx], b)
                 # the blocks backend's divergence stop and step budget: same event
-                kwargs = {"events": divergence_event}
+                kwargs = {"events": guard}
                 if use_jac:
                     kwargs["jac"] = jac
                 sol = solve_ivp(fun, (a, b), x, method=method, t_eval=t_eval, rtol=rtol,
@@ -485,7 +506,7 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np
         title="Input/output response for " + loop.name,
         transpose=False, return_x=False, squeeze=None, success=success, message=message,
     )
-    check_response(resp, mode, t)
+    check_response(resp, mode, t, guard)
     return resp
 
 

@@ -22,12 +22,13 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
+from . import _validate as _v
 from .blocks import actuator, derivative_filter, inverse_actuator, pi_controller, signal_source
 from .blocks import plant as plant_block
 from .compensator import nn_compensator
 from .faults import ActuatorChange, MeasurementNoise
 from .nonlinearity import Nonlinearity
-from .params import PaperConfig
+from .params import PaperConfig, as_config
 from .references import make_reference
 
 __all__ = ["MODES", "LOOP_OUTPUTS", "closed_loop", "initial_state", "check_mode"]
@@ -38,10 +39,17 @@ LOOP_OUTPUTS = ("w", "w_d", "e", "T_des", "u", "T")
 
 
 def check_mode(mode) -> str:
-    """Return ``mode`` if it is one of :data:`MODES`, else raise ``ValueError``."""
-    if not isinstance(mode, str) or mode not in MODES:
-        raise ValueError(f"unknown mode {mode!r}; use one of {', '.join(MODES)}")
-    return mode
+    """Return ``mode`` if it is one of :data:`MODES`, else raise ``ValueError``.
+
+    Parameters
+    ----------
+    mode : str
+
+    Returns
+    -------
+    str
+    """
+    return _v.choice("mode", mode, MODES)
 
 
 def closed_loop(
@@ -105,9 +113,7 @@ def closed_loop(
     >>> sys.input_labels, sys.nstates
     (['w_d'], 2)
     """
-    cfg = PaperConfig() if config is None else config
-    if not isinstance(cfg, PaperConfig):
-        raise TypeError(f"config must be a PaperConfig, got {cfg!r}")
+    cfg = as_config(config)
     check_mode(mode)
     if disturbance is not None and not callable(disturbance):
         raise TypeError(f"disturbance must be callable t -> T_d, got {disturbance!r}")
@@ -137,7 +143,7 @@ def closed_loop(
         model = cfg.actuator if inverse_model is None else inverse_model
         blocks += [inverse_actuator(model, filter=cfg.filter),
                    actuator(cfg.actuator, change=chg)]
-        if model.nstates:  # backlash's inverse needs the direction of T_des
+        if model.inverse_needs_rate:  # backlash's inverse needs the direction of T_des
             blocks.append(derivative_filter(cfg.filter))
     else:  # nn
         nn = nn_compensator(cfg.compensator, T_range=cfg.actuator.output_range)
@@ -179,13 +185,48 @@ def closed_loop(
         ignore_outputs=ignore_out,
         name=name or f"loop_{mode}",
     )
-    sys.x0 = np.concatenate(
-        [getattr(b, "x0", np.zeros(b.nstates)) for b in sys.syslist]
-    )
+    sys.x0 = initial_state(sys)
     sys.mode = mode
     return sys
 
 
-def initial_state(loop) -> np.ndarray:
-    """The initial state of a loop from :func:`closed_loop` (a copy)."""
-    return np.array(loop.x0, dtype=float)
+def initial_state(sys) -> np.ndarray:
+    """The initial state of any system built from pwlcomp's blocks (a new array).
+
+    ``control.interconnect`` keeps its subsystems but not their initial
+    states, and ``control.input_output_response`` starts from zero by default,
+    which silently zeroes the NN's random initial weights. This walks the
+    interconnection (nested ones too): a pwlcomp block contributes its
+    initial state (the NN's weights, a backlash's memory), any other block
+    zeros. Pass the result as ``X0``.
+
+    Parameters
+    ----------
+    sys : control.InputOutputSystem
+        A pwlcomp block, a loop from :func:`closed_loop`, or your own
+        ``control.interconnect`` of blocks.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``sys.nstates`` values, in the order of ``sys.state_labels``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from pwlcomp import nn_compensator, nn_initial_state, CompensatorParams
+    >>> nn = nn_compensator()
+    >>> mine = ct.interconnect([nn], inputs=list(nn.input_labels), outputs=["u"])
+    >>> bool(np.array_equal(initial_state(mine), nn_initial_state(CompensatorParams())))
+    True
+    """
+    subsystems = getattr(sys, "syslist", None)
+    if subsystems is not None:
+        parts = [initial_state(s) for s in subsystems]
+        x0 = np.concatenate(parts) if parts else np.zeros(0)
+    else:
+        x0 = np.asarray(getattr(sys, "x0", np.zeros(sys.nstates)), dtype=float).reshape(-1)
+    if x0.shape[0] != sys.nstates:
+        raise ValueError(f"initial_state: {sys.name} has {sys.nstates} states but its "
+                         f"blocks give {x0.shape[0]} initial values")
+    return np.array(x0, dtype=float)

@@ -1,4 +1,13 @@
-"""Static actuator maps: pure math, numpy in, numpy out.
+"""Actuator models: the interface every actuator provides, and every kind of actuator.
+
+:class:`Nonlinearity` spells out what the rest of pwlcomp asks an actuator
+(python-control's ``DescribingFunctionNonlinearity`` is the model): the
+compiled-kernel data (:meth:`~Nonlinearity.kernel`), its block's states, its
+inverse model, its linear segments and slopes, a worn copy and a Monte Carlo
+draw. Callers ask; they never test the type. A new actuator kind is one class
+here (plus its tests) as long as its output is a piecewise-linear map or a
+play (backlash); a genuinely new kind of kernel adds one branch to
+:func:`actuator_output` / :func:`actuator_rate`, which both backends call.
 
 ``PiecewiseLinear`` is the paper's actuator characteristic ``T = P(u)``
 (Eq. 5) generalised to any number of segments. Its evaluation is the kernel
@@ -18,7 +27,9 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+import numbers
+from dataclasses import dataclass, fields, replace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -31,27 +42,77 @@ __all__ = [
     "DeadZone",
     "Saturation",
     "Backlash",
+    "IDEAL",
+    "ActuatorKernel",
+    "InverseKernel",
+    "STATIC_MAP",
+    "PLAY",
+    "check_actuator",
+    "check_inverse_kernel",
     "pwl_map",
     "inverse_map",
+    "actuator_output",
+    "actuator_rate",
+    "inverse_output",
     "backlash_output",
     "backlash_rate",
     "backlash_inverse",
+    "BACKLASH_INVERSE_DELTA",
+    "relative_factors",
 ]
 
+#: kernel kinds: a static piecewise-linear map, or a play (backlash) with memory
+STATIC_MAP, PLAY = 0, 1
+#: number of kind-specific parameters of each kernel kind (ActuatorKernel.params)
+_N_PARAMS = {STATIC_MAP: 0, PLAY: 3}
+#: ... and of each inverse kind (InverseKernel.params)
+_N_INV_PARAMS = {STATIC_MAP: 2, PLAY: 3}
+#: width of the smooth sign of the backlash inverse, in units of dT_des/dt
+BACKLASH_INVERSE_DELTA = 1e-3
 
-class Nonlinearity:
-    """Base class of every actuator model usable as ``PaperConfig.actuator``.
 
-    A static model maps ``u`` to ``T`` through :func:`pwl_map` with the arrays
-    of :meth:`kernel_arrays`; ``nstates == 0``. Dynamic models (with memory)
-    set ``nstates > 0`` and are handled by :func:`pwlcomp.blocks.actuator`.
+class ActuatorKernel(NamedTuple):
+    """What both backends compute an actuator from (:func:`actuator_output`).
+
+    ``kind`` is :data:`STATIC_MAP` (``T = pwl_map(u, knots, values, slopes)``)
+    or :data:`PLAY` (``T = clamp(m, band(u))`` with the memory ``m`` a state,
+    ``params = (half_width, slope, time_constant)``). Arrays are float64;
+    unused ones are empty (``slopes`` has at least one element).
     """
 
-    nstates = 0
-    #: the outputs the actuator can deliver (``Saturation`` is bounded)
-    output_range = (-math.inf, math.inf)
+    kind: int
+    knots: np.ndarray
+    values: np.ndarray
+    slopes: np.ndarray
+    params: np.ndarray
 
 
+class InverseKernel(NamedTuple):
+    """What the fixed inverse of mode ``"inverse"`` computes from (:func:`inverse_output`).
+
+    :data:`STATIC_MAP`: ``u = inverse_map(T_des, knots, values, slopes, *params)``
+    with ``params = (gap_lo, gap_hi)``; :data:`PLAY`: the backlash right-inverse
+    with ``params = (half_width, slope, delta)``, fed by the rate of ``T_des``.
+    """
+
+    kind: int
+    knots: np.ndarray
+    values: np.ndarray
+    slopes: np.ndarray
+    params: np.ndarray
+
+
+def _arrays(*items) -> tuple[np.ndarray, ...]:
+    return tuple(np.ascontiguousarray(np.asarray(a, dtype=float).reshape(-1)) for a in items)
+
+
+def _static_kernel(knots, values, slopes) -> ActuatorKernel:
+    return ActuatorKernel(STATIC_MAP, *_arrays(knots, values, slopes, ()))
+
+
+# --------------------------------------------------------------------------
+# kernels (pure, jitable; the only place the actuator maths is written)
+# --------------------------------------------------------------------------
 @jitable
 def pwl_map(u, knots, values, slopes):
     """Evaluate a continuous piecewise-linear map.
@@ -79,6 +140,242 @@ def inverse_map(T, knots, values, slopes, gap_lo, gap_hi):
     return pwl_map(T, knots, values, slopes) + gap_hi * (T > 0) + gap_lo * (T < 0)
 
 
+@jitable
+def backlash_output(m, u, half_width, slope):
+    """Backlash (play) output: the memory ``m`` clamped into the contact band.
+
+    The band is ``[slope (u - half_width), slope (u + half_width)]``: inside
+    it the gears are out of contact and ``T`` holds; at its edges ``T``
+    follows ``u`` with ``slope``.
+    """
+    lo = slope * (u - half_width)
+    hi = slope * (u + half_width)
+    return min(max(m, lo), hi)
+
+
+@jitable
+def backlash_rate(m, u, half_width, slope, tau):
+    """``dm/dt``: the memory relaxes onto the output with time constant ``tau``."""
+    return (backlash_output(m, u, half_width, slope) - m) / tau
+
+
+@jitable
+def backlash_inverse(T_des, rate, half_width, slope, delta):
+    """Right-inverse of backlash: ``u = T_des/slope + half_width sgn(dT_des/dt)``.
+
+    The sign of the demand's rate says which side of the play must be in
+    contact; ``tanh(rate / delta)`` smooths it (``delta`` in units of the
+    rate; 0 is the exact sign).
+    """
+    if delta > 0.0:
+        s = np.tanh(rate / delta)
+    else:
+        s = np.sign(rate)
+    return T_des / slope + half_width * s
+
+
+@jitable
+def actuator_output(kind, m, u, knots, values, slopes, params):
+    """``T`` of an actuator kernel for memory ``m`` (ignored when static) and input ``u``."""
+    if kind == PLAY:
+        return backlash_output(m, u, params[0], params[1])
+    return pwl_map(u, knots, values, slopes)
+
+
+@jitable
+def actuator_rate(kind, m, u, knots, values, slopes, params):
+    """``dm/dt`` of an actuator kernel's memory (0 for a static map)."""
+    if kind == PLAY:
+        return backlash_rate(m, u, params[0], params[1], params[2])
+    return 0.0
+
+
+@jitable
+def inverse_output(kind, T_des, rate, knots, values, slopes, params):
+    """``u`` of a fixed inverse kernel; ``rate`` is ``dT_des/dt`` (used by the play's)."""
+    if kind == PLAY:
+        return backlash_inverse(T_des, rate, params[0], params[1], params[2])
+    return inverse_map(T_des, knots, values, slopes, params[0], params[1])
+
+
+# --------------------------------------------------------------------------
+# the interface
+# --------------------------------------------------------------------------
+class Nonlinearity:
+    """Base class of every actuator model usable as ``PaperConfig.actuator``.
+
+    A subclass provides :meth:`kernel` (the data both backends compute from)
+    and, where it makes sense, the other methods below; the defaults say
+    plainly what is missing. Static models have ``nstates == 0``; a model with
+    memory (backlash) has ``nstates > 0`` states, named by :attr:`state_names`,
+    which are ODE states of its block (never Python attributes).
+    """
+
+    #: number of states of the actuator block (its memory)
+    nstates = 0
+    #: names of those states
+    state_names: tuple[str, ...] = ()
+
+    # -- what both backends need ----------------------------------------
+    def kernel(self) -> ActuatorKernel:
+        """The :class:`ActuatorKernel` that both backends evaluate."""
+        raise NotImplementedError(
+            f"{type(self).__name__} must provide kernel() -> pwlcomp.nonlinearity."
+            "ActuatorKernel (a piecewise-linear map or a play) to be simulated")
+
+    def inverse_kernel(self) -> InverseKernel:
+        """The fixed inverse model of mode ``"inverse"`` (:class:`InverseKernel`).
+
+        By default the exact inverse of a static map whose slopes are all
+        positive: the map with knots and values swapped and slopes inverted.
+        """
+        k = self.kernel()
+        if k.kind != STATIC_MAP or not np.all(k.slopes > 0):
+            raise TypeError(f"{type(self).__name__} has no inverse model (mode 'inverse')")
+        return InverseKernel(STATIC_MAP, *_arrays(k.values, k.knots, 1.0 / k.slopes,
+                                                  (0.0, 0.0)))
+
+    #: True if the inverse needs the rate of its demand (backlash: the direction)
+    inverse_needs_rate = False
+
+    def initial_state(self) -> np.ndarray:
+        """The block's initial state (``nstates`` values)."""
+        return np.zeros(self.nstates)
+
+    @property
+    def output_range(self) -> tuple[float, float]:
+        """The outputs the actuator can deliver: bounded where an end segment is flat."""
+        k = self.kernel()
+        if k.kind != STATIC_MAP or k.knots.shape[0] == 0:
+            return (-math.inf, math.inf)
+        lo = -math.inf if k.slopes[0] > 0 else float(k.values[0])
+        hi = math.inf if k.slopes[-1] > 0 else float(k.values[-1])
+        return (lo, hi)
+
+    # -- linear pieces (analysis, bounds) -----------------------------------
+    @property
+    def segments(self) -> list[tuple[float, float, float]]:
+        """``[(u_low, u_high, slope), ...]`` left to right (outer ends infinite).
+
+        A play in contact acts as its slope on the whole axis: one segment.
+        """
+        k = self.kernel()
+        if k.kind == PLAY:
+            return [(-math.inf, math.inf, float(k.params[1]))]
+        edges = (-math.inf, *map(float, k.knots), math.inf)
+        return [(edges[j], edges[j + 1], float(m)) for j, m in enumerate(k.slopes)]
+
+    def segment_slopes(self) -> tuple[float, ...]:
+        """The slope of every segment (the gains the linear loop can see)."""
+        return tuple(float(m) for _, _, m in self.segments)
+
+    def rest_output_bound(self) -> float:
+        """Largest ``|T|`` the actuator can hold with ``u = 0`` (0 for a static map)."""
+        return 0.0
+
+    # -- copies ------------------------------------------------------------
+    def scaled(self, scale: float) -> Nonlinearity:
+        """A copy with every slope multiplied by ``scale`` (worn gearing)."""
+        raise TypeError(f"{type(self).__name__} cannot be scaled (ActuatorChange.scaled); "
+                        "give the changed actuator explicitly")
+
+    def perturbed(self, rng, spread_slopes: float, spread_breakpoints: float) -> Nonlinearity:
+        """A Monte Carlo draw around this actuator (see :func:`pwlcomp.draw_configs`)."""
+        raise TypeError(f"cannot draw around an actuator of type {type(self).__name__}")
+
+    def compatible_with(self, other: Nonlinearity) -> bool:
+        """Whether ``other`` can replace this one mid-run (same kind of kernel and states)."""
+        return (self.kernel().kind == other.kernel().kind
+                and self.state_names == other.state_names)
+
+    # -- evaluation -------------------------------------------------------
+    def __call__(self, u):
+        """``T = P(u)``: a float for a scalar, an array for an array (static models)."""
+        if self.nstates:
+            raise TypeError(f"{type(self).__name__} has memory: use a simulation "
+                            "(its output depends on its state)")
+        k = self.kernel()
+        return _evaluate(u, k.knots, k.values, k.slopes)
+
+    def _isstatic(self) -> bool:
+        """python-control's test (``control.describing_function``): no memory."""
+        return self.nstates == 0
+
+    def to_dict(self) -> dict:
+        """Plain-data form (for JSON reports and TOML round trips)."""
+        out = {"kind": type(self).__name__}
+        out.update({f.name: getattr(self, f.name) for f in fields(self)})  # type: ignore[arg-type]
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in out.items()}
+
+
+def check_actuator(name: str, value) -> Nonlinearity:
+    """Return ``value`` if it is an actuator both backends can simulate identically.
+
+    It must be a :class:`Nonlinearity` whose :meth:`~Nonlinearity.kernel` gives
+    well-formed data (a known kind, array lengths that match, the right number
+    of parameters), and a subclass must not override ``__call__`` without
+    overriding ``kernel`` too: both backends compute from the kernel, so such an
+    override would be silently ignored.
+
+    Raises
+    ------
+    TypeError
+        Naming ``name`` and what is missing or malformed.
+    """
+    if not isinstance(value, Nonlinearity):
+        raise TypeError(f"{name} must be a Nonlinearity, got {value!r}")
+    cls = type(value)
+    kernel_owner = next(c for c in cls.__mro__ if "kernel" in c.__dict__)
+    call_owner = next(c for c in cls.__mro__ if "__call__" in c.__dict__)
+    if call_owner is not kernel_owner and issubclass(call_owner, kernel_owner) \
+            and kernel_owner is not Nonlinearity:
+        raise TypeError(
+            f"{name}: {cls.__name__} overrides __call__ but not kernel(); pwlcomp simulates "
+            "an actuator from kernel() on both backends, so override kernel() too (or "
+            "subclass Nonlinearity and provide kernel())")
+    try:
+        k = value.kernel()
+    except NotImplementedError as exc:
+        raise TypeError(f"{name}: {exc}") from None
+    if not isinstance(k, ActuatorKernel):
+        raise TypeError(f"{name}: {cls.__name__}.kernel() must return an ActuatorKernel, "
+                        f"got {k!r}")
+    _check_kernel_shape(f"{name}.kernel()", k, _N_PARAMS)
+    if k.kind == PLAY and value.nstates != 1:
+        raise TypeError(f"{name}: a play kernel needs nstates == 1, got {value.nstates!r}")
+    if len(value.state_names) != value.nstates:
+        raise TypeError(f"{name}: {cls.__name__}.state_names must name its "
+                        f"{value.nstates} state(s), got {value.state_names!r}")
+    return value
+
+
+def _check_kernel_shape(where, k, n_params) -> None:
+    if not isinstance(k.kind, numbers.Integral) or int(k.kind) not in n_params:
+        raise TypeError(f"{where}.kind must be one of {sorted(n_params)}, got {k.kind!r}")
+    arrays = {f: np.asarray(getattr(k, f)) for f in ("knots", "values", "slopes", "params")}
+    for f, a in arrays.items():
+        if a.ndim != 1 or a.dtype != np.float64:
+            raise TypeError(f"{where}.{f} must be a 1-d float64 array, got {a!r}")
+    nk = arrays["knots"].shape[0]
+    if arrays["values"].shape[0] != nk or arrays["slopes"].shape[0] != nk + 1:
+        raise TypeError(f"{where}: needs len(values) == len(knots) and len(slopes) == "
+                        f"len(knots) + 1, got {nk}, {arrays['values'].shape[0]}, "
+                        f"{arrays['slopes'].shape[0]}")
+    if arrays["params"].shape[0] != n_params[int(k.kind)]:
+        raise TypeError(f"{where}.params must have {n_params[int(k.kind)]} element(s) for "
+                        f"kind {k.kind}, got {arrays['params'].shape[0]}")
+
+
+def check_inverse_kernel(model: Nonlinearity) -> InverseKernel:
+    """``model.inverse_kernel()``, checked like :func:`check_actuator` checks a kernel."""
+    k = model.inverse_kernel()
+    if not isinstance(k, InverseKernel):
+        raise TypeError(f"{type(model).__name__}.inverse_kernel() must return an "
+                        f"InverseKernel, got {k!r}")
+    _check_kernel_shape(f"{type(model).__name__}.inverse_kernel()", k, _N_INV_PARAMS)
+    return k
+
+
 def _integral_from_zero(x: float, breakpoints, slopes) -> float:
     """``int_0^x slope(s) ds`` for a piecewise-constant slope function."""
     edges = (-math.inf, *breakpoints, math.inf)
@@ -91,12 +388,34 @@ def _integral_from_zero(x: float, breakpoints, slopes) -> float:
     return total if x >= 0 else -total
 
 
+def relative_factors(rng, spread, size):
+    """Relative factors ``1 + spread * U[-1, 1]`` (all > 0 for spread < 1).
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    spread : float
+        Half-width of the relative spread, in ``[0, 1)``.
+    size : int
+        How many factors.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
+    return 1.0 + spread * rng.uniform(-1.0, 1.0, size=size)
+
+
 class _PiecewiseMap(Nonlinearity):
     """Shared machinery of the static piecewise-linear actuator models.
 
     Subclasses call :meth:`_build` from ``__post_init__`` with their
     breakpoints and slopes; evaluation, inverse and slope live here once.
     """
+
+    _b: tuple[float, ...]
+    _s: tuple[float, ...]
+    _values: np.ndarray
 
     def _build(self, breakpoints, slopes, *, allow_zero_slope=False, prefix=""):
         b = _v.real_sequence(f"{prefix}breakpoints", breakpoints)
@@ -129,49 +448,29 @@ class _PiecewiseMap(Nonlinearity):
         object.__setattr__(self, "_s", s)
         object.__setattr__(self, "_values", values)
 
-    # -- kernel data (shared with the fused backend) ----------------------
+    # -- the interface ---------------------------------------------------
+    def kernel(self) -> ActuatorKernel:
+        return _static_kernel(self._b, self._values, self._s)
+
     def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(knots, values, slopes)`` as float arrays, for :func:`pwl_map`."""
-        return (
-            np.array(self._b, dtype=float),
-            self._values.copy(),
-            np.array(self._s, dtype=float),
-        )
-
-    def inverse_kernel(self):
-        """``(knots, values, slopes, gap_lo, gap_hi)`` for :func:`inverse_map`."""
-        knots, values, slopes = self.kernel_arrays()
-        return values, knots, 1.0 / slopes, 0.0, 0.0
+        k = self.kernel()
+        return k.knots, k.values, k.slopes
 
     # -- evaluation --------------------------------------------------------
-    def __call__(self, u):
-        """``T = P(u)``: a float for a scalar, an array for an array."""
-        return _evaluate(u, *self.kernel_arrays())
-
     def inverse(self, T):
         """The exact inverse ``u = P^{-1}(T)`` (a right-inverse for subclasses)."""
-        arr = np.asarray(T, dtype=float)
-        out = inverse_map(arr, *self.inverse_kernel())
+        arr = _real_array("T", T)
+        k = self.inverse_kernel()
+        out = inverse_map(arr, k.knots, k.values, k.slopes, k.params[0], k.params[1])
         return float(out) if arr.ndim == 0 else np.asarray(out, dtype=float)
 
     def slope(self, u):
         """``dP/du``; at a breakpoint the slope of the segment to its right."""
-        u_arr = np.asarray(u, dtype=float)
+        u_arr = _real_array("u", u)
         j = np.searchsorted(np.array(self._b, dtype=float), u_arr, side="right")
         out = np.array(self._s, dtype=float)[j]
         return float(out) if out.ndim == 0 else out
-
-    @property
-    def segments(self) -> list[tuple[float, float, float]]:
-        """``[(u_low, u_high, slope), ...]`` left to right (outer ends infinite)."""
-        edges = (-math.inf, *self._b, math.inf)
-        return [(edges[j], edges[j + 1], m) for j, m in enumerate(self._s)]
-
-    def to_dict(self) -> dict:
-        """Plain-data form (for JSON reports and TOML round trips)."""
-        out = {"kind": type(self).__name__}
-        out.update({f.name: getattr(self, f.name) for f in fields(self)})
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in out.items()}
 
 
 @dataclass(frozen=True)
@@ -223,13 +522,26 @@ class PiecewiseLinear(_PiecewiseMap):
         ml2: float = 0.5,
         ur: float = 0.7,
         ul: float = -0.6,
-    ) -> "PiecewiseLinear":
+    ) -> PiecewiseLinear:
         """The four-segment map of the paper's Eq. (5).
 
         Slopes ``ml2, ml1`` left of zero (breakpoint ``ul < 0``) and
         ``mr1, mr2`` right of zero (breakpoint ``ur > 0``); zero is a
         breakpoint too because ``ml1`` and ``mr1`` differ in general. The
         defaults are the values of the paper's Section 5.
+
+        Parameters
+        ----------
+        mr1, mr2 : float
+            Slopes right of zero: on ``(0, ur]`` and beyond ``ur``.
+        ml1, ml2 : float
+            Slopes left of zero: on ``[ul, 0)`` and below ``ul``.
+        ur, ul : float
+            The outer breakpoints, ``ur > 0 > ul``.
+
+        Returns
+        -------
+        PiecewiseLinear
         """
         ur = _v.real("ur", ur)
         ul = _v.real("ul", ul)
@@ -238,6 +550,28 @@ class PiecewiseLinear(_PiecewiseMap):
         if not ul < 0:
             raise ValueError(f"ul must be < 0, got {ul!r}")
         return cls((ul, 0.0, ur), (ml2, ml1, mr1, mr2))
+
+    def scaled(self, scale: float) -> PiecewiseLinear:
+        scale = _v.real("scale", scale, positive=True)
+        return PiecewiseLinear(self.breakpoints, [m * scale for m in self.slopes])
+
+    def perturbed(self, rng, spread_slopes, spread_breakpoints, max_tries=1000):
+        """Each slope and breakpoint scaled by its own factor in ``1 ± spread``.
+
+        Signs are kept (a breakpoint at 0 stays at 0); a draw whose breakpoints
+        would change order is drawn again.
+        """
+        for _ in range(max_tries):
+            b = tuple(np.asarray(self.breakpoints)
+                      * relative_factors(rng, spread_breakpoints, len(self.breakpoints)))
+            s = tuple(np.asarray(self.slopes)
+                      * relative_factors(rng, spread_slopes, len(self.slopes)))
+            if all(b[i] > b[i - 1] for i in range(1, len(b))):
+                return PiecewiseLinear(tuple(map(float, b)), tuple(map(float, s)))
+        raise ValueError(
+            f"spread_breakpoints = {spread_breakpoints!r} is too wide to keep the breakpoints "
+            f"{self.breakpoints!r} in order; use a smaller spread"
+        )
 
 
 def _around_zero(cls: str, lo_name: str, lo, hi_name: str, hi) -> tuple[float, float]:
@@ -258,6 +592,13 @@ class DeadZone(_PiecewiseMap):
     The piecewise-linear map with slopes ``(slope_left, 0, slope_right)``.
     Its inverse is the standard right-inverse ``u = right + T/slope_right``
     for ``T > 0``, ``left + T/slope_left`` for ``T < 0`` and 0 at ``T = 0``.
+
+    Parameters
+    ----------
+    left, right : float
+        The zone's edges, ``left < 0 < right``.
+    slope_left, slope_right : float
+        Slopes outside the zone, ``> 0``.
 
     Examples
     --------
@@ -281,10 +622,18 @@ class DeadZone(_PiecewiseMap):
         self._build((left, right), (sl, 0.0, sr), allow_zero_slope=True,
                     prefix="DeadZone.")
 
-    def inverse_kernel(self):
-        zero = np.zeros(1)
-        return zero, zero, np.array([1.0 / self.slope_left, 1.0 / self.slope_right]), \
-            self.left, self.right
+    def inverse_kernel(self) -> InverseKernel:
+        """The right-inverse: a jump from ``left`` to ``right`` as ``T`` crosses 0."""
+        return InverseKernel(STATIC_MAP, *_arrays(
+            (0.0,), (0.0,), (1.0 / self.slope_left, 1.0 / self.slope_right),
+            (self.left, self.right)))
+
+    def perturbed(self, rng, spread_slopes, spread_breakpoints):
+        fb = relative_factors(rng, spread_breakpoints, 2)
+        fs = relative_factors(rng, spread_slopes, 2)
+        return replace(self, left=float(self.left * fb[0]), right=float(self.right * fb[1]),
+                       slope_left=float(self.slope_left * fs[0]),
+                       slope_right=float(self.slope_right * fs[1]))
 
 
 @dataclass(frozen=True)
@@ -295,6 +644,11 @@ class Saturation(_PiecewiseMap):
     ``"inverse"``) clips the demand to ``[lower, upper]`` and passes it on,
     which is the identity inside the limits.
 
+    Parameters
+    ----------
+    lower, upper : float
+        The limits, ``lower < 0 < upper``.
+
     Examples
     --------
     >>> float(Saturation(-0.5, 0.5)(2.0))
@@ -304,10 +658,6 @@ class Saturation(_PiecewiseMap):
     lower: float
     upper: float
 
-    @property
-    def output_range(self):
-        return (self.lower, self.upper)
-
     def __post_init__(self):
         lo, hi = _around_zero("Saturation", "lower", self.lower, "upper", self.upper)
         object.__setattr__(self, "lower", lo)
@@ -315,42 +665,15 @@ class Saturation(_PiecewiseMap):
         self._build((lo, hi), (0.0, 1.0, 0.0), allow_zero_slope=True,
                     prefix="Saturation.")
 
-    def inverse_kernel(self):
-        return self.kernel_arrays() + (0.0, 0.0)
+    def inverse_kernel(self) -> InverseKernel:
+        """The map itself: the identity inside the limits, the demand clipped outside."""
+        knots, values, slopes = self.kernel_arrays()
+        return InverseKernel(STATIC_MAP, *_arrays(knots, values, slopes, (0.0, 0.0)))
 
-
-@jitable
-def backlash_output(m, u, half_width, slope):
-    """Backlash (play) output: the memory ``m`` clamped into the contact band.
-
-    The band is ``[slope (u - half_width), slope (u + half_width)]``: inside
-    it the gears are out of contact and ``T`` holds; at its edges ``T``
-    follows ``u`` with ``slope``.
-    """
-    lo = slope * (u - half_width)
-    hi = slope * (u + half_width)
-    return min(max(m, lo), hi)
-
-
-@jitable
-def backlash_rate(m, u, half_width, slope, tau):
-    """``dm/dt``: the memory relaxes onto the output with time constant ``tau``."""
-    return (backlash_output(m, u, half_width, slope) - m) / tau
-
-
-@jitable
-def backlash_inverse(T_des, rate, half_width, slope, delta):
-    """Right-inverse of backlash: ``u = T_des/slope + half_width sgn(dT_des/dt)``.
-
-    The sign of the demand's rate says which side of the play must be in
-    contact; ``tanh(rate / delta)`` smooths it (``delta`` in units of the
-    rate; 0 is the exact sign).
-    """
-    if delta > 0.0:
-        s = np.tanh(rate / delta)
-    else:
-        s = np.sign(rate)
-    return T_des / slope + half_width * s
+    def perturbed(self, rng, spread_slopes, spread_breakpoints):
+        """The limits drawn (no slope to draw: unit slope between them)."""
+        fb = relative_factors(rng, spread_breakpoints, 2)
+        return replace(self, lower=float(self.lower * fb[0]), upper=float(self.upper * fb[1]))
 
 
 @dataclass(frozen=True)
@@ -363,7 +686,19 @@ class Backlash(Nonlinearity):
     ``m`` is inside the band; when ``u`` drives the band past ``m``, ``m``
     follows within ``time_constant``, so a reversal is seen at most
     ``time_constant`` late. No Python-side memory: trial steps of the solver
-    cannot corrupt it.
+    cannot corrupt it. Calling the model (``bl(u)``) is a ``TypeError``: its
+    output depends on the memory; use :meth:`output`.
+
+    Parameters
+    ----------
+    width : float
+        Total play, ``> 0`` (in units of ``u``).
+    slope : float
+        Gain while in contact, ``> 0``.
+    initial_output : float
+        The memory at ``t = 0``; must lie in the play at ``u = 0``.
+    time_constant : float
+        ``> 0``: how fast the memory follows once in contact (s).
 
     Examples
     --------
@@ -378,6 +713,8 @@ class Backlash(Nonlinearity):
     time_constant: float = 1e-3
 
     nstates = 1
+    state_names = ("m",)
+    inverse_needs_rate = True
 
     def __post_init__(self):
         w = _v.real("Backlash.width", self.width, positive=True)
@@ -393,35 +730,69 @@ class Backlash(Nonlinearity):
                         ("time_constant", tau)):
             object.__setattr__(self, name, v)
 
+    # -- the interface ---------------------------------------------------
+    def kernel(self) -> ActuatorKernel:
+        return ActuatorKernel(PLAY, *_arrays((), (), (self.slope,),
+                                             (self.width / 2, self.slope, self.time_constant)))
+
+    def inverse_kernel(self) -> InverseKernel:
+        """The right-inverse ``T/slope + (width/2) sgn(rate)``, smoothed by
+        :data:`BACKLASH_INVERSE_DELTA`."""
+        return InverseKernel(PLAY, *_arrays((), (), (self.slope,),
+                                            (self.width / 2, self.slope,
+                                             BACKLASH_INVERSE_DELTA)))
+
+    def initial_state(self) -> np.ndarray:
+        return np.array([self.initial_output])
+
+    def rest_output_bound(self) -> float:
+        return abs(self.initial_output)
+
+    def scaled(self, scale: float) -> Backlash:
+        scale = _v.real("scale", scale, positive=True)
+        return Backlash(self.width, self.slope * scale, self.initial_output,
+                        self.time_constant)
+
+    def perturbed(self, rng, spread_slopes, spread_breakpoints):
+        """The width plays the part of the breakpoints."""
+        fb = relative_factors(rng, spread_breakpoints, 1)
+        fs = relative_factors(rng, spread_slopes, 1)
+        width, slope = float(self.width * fb[0]), float(self.slope * fs[0])
+        y0 = min(max(self.initial_output, -slope * width / 2), slope * width / 2)
+        return replace(self, width=width, slope=slope, initial_output=float(y0))
+
+    # -- evaluation --------------------------------------------------------
     def output(self, memory, u):
         """``T`` for memory ``m`` and input ``u``."""
-        return float(backlash_output(float(memory), float(u), self.width / 2, self.slope))
+        return float(backlash_output(_v.real("memory", memory), _v.real("u", u),
+                                     self.width / 2, self.slope))
 
     def rate(self, memory, u):
         """``dm/dt``."""
-        return float(backlash_rate(float(memory), float(u), self.width / 2, self.slope,
-                                   self.time_constant))
-
-    def kernel_params(self) -> tuple[float, float, float]:
-        """``(half_width, slope, time_constant)``."""
-        return self.width / 2, self.slope, self.time_constant
-
-    def __call__(self, u):
-        """The static part: ``slope * u`` at the centre of the play (no memory)."""
-        raise TypeError("Backlash has memory: use output(memory, u) or a simulation")
+        return float(backlash_rate(_v.real("memory", memory), _v.real("u", u),
+                                   self.width / 2, self.slope, self.time_constant))
 
     def inverse(self, T, rate=0.0, delta=0.0):
         """Right-inverse ``T/slope + (width/2) sgn(rate)`` (needs the direction)."""
-        return float(backlash_inverse(float(T), float(rate), self.width / 2, self.slope,
-                                      float(delta)))
+        return float(backlash_inverse(_v.real("T", T), _v.real("rate", rate),
+                                      self.width / 2, self.slope,
+                                      _v.real("delta", delta, nonnegative=True)))
 
-    def to_dict(self) -> dict:
-        out = {"kind": "Backlash"}
-        out.update({f.name: getattr(self, f.name) for f in fields(self)})
-        return out
+
+#: the ideal actuator ``T = u`` (mode ``"linear"``)
+IDEAL = PiecewiseLinear((), (1.0,))
+
+
+def _real_array(name: str, x) -> np.ndarray:
+    """``x`` as a float array; strings, None, bools and objects are a TypeError."""
+    arr = np.asarray(x)
+    if arr.dtype.kind not in "iuf" or arr.dtype == np.bool_:
+        raise TypeError(f"{name} must be a real number or an array of real numbers, "
+                        f"got {x!r}")
+    return arr.astype(float, copy=False)
 
 
 def _evaluate(x, knots, values, slopes):
-    arr = np.asarray(x, dtype=float)
+    arr = _real_array("u", x)
     out = pwl_map(arr, knots, values, slopes)
     return float(out) if arr.ndim == 0 else np.asarray(out, dtype=float)

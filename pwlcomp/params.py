@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, fields
 
 from . import _validate as _v
-from .nonlinearity import Nonlinearity, PiecewiseLinear
+from .nonlinearity import Nonlinearity, PiecewiseLinear, check_actuator
 
 __all__ = [
     "Friction",
@@ -20,6 +20,8 @@ __all__ = [
     "FilterParams",
     "CompensatorParams",
     "PaperConfig",
+    "as_config",
+    "MAX_HIDDEN",
 ]
 
 
@@ -228,14 +230,10 @@ class PaperConfig:
             ("plant", PlantParams),
             ("pi", PIParams),
             ("filter", FilterParams),
-            ("actuator", Nonlinearity),
             ("compensator", CompensatorParams),
         ):
-            value = getattr(self, f)
-            if not isinstance(value, kind):
-                raise TypeError(
-                    f"PaperConfig.{f} must be a {kind.__name__}, got {value!r}"
-                )
+            _v.instance(f"PaperConfig.{f}", getattr(self, f), kind)
+        check_actuator("PaperConfig.actuator", self.actuator)
 
     def to_dict(self) -> dict:
         """Every parameter as plain data (JSON-ready)."""
@@ -244,3 +242,24 @@ class PaperConfig:
             value = getattr(self, f.name)
             out[f.name] = value.to_dict() if f.name == "actuator" else asdict(value)
         return out
+
+
+def as_config(config, name: str = "config") -> PaperConfig:
+    """``config`` if it is a :class:`PaperConfig`; ``None`` gives the paper's.
+
+    Parameters
+    ----------
+    config : PaperConfig or None
+    name : str
+        The argument's name, for the error message.
+
+    Returns
+    -------
+    PaperConfig
+
+    Raises
+    ------
+    TypeError
+        For anything else.
+    """
+    return _v.instance(name, config, PaperConfig, default=PaperConfig)

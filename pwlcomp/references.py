@@ -16,9 +16,11 @@ from . import _validate as _v
 from ._jit import jitable
 
 __all__ = ["Reference", "Sine", "Square", "FunctionReference", "make_reference",
-           "REFERENCE_NAMES", "reference_kernel"]
+           "REFERENCE_NAMES", "reference_kernel", "compiled_kernel"]
 
 SINE, SQUARE = 0, 1
+#: number of parameters of each compiled reference kind
+_N_PARAMS = {SINE: 2, SQUARE: 2}
 
 
 @jitable
@@ -62,6 +64,10 @@ class Sine(Reference):
 
     @property
     def kernel(self):
+        """``(SINE, (amplitude, frequency))``, or ``None`` for a subclass that
+        overrides ``__call__`` (it is then evaluated in Python on both backends)."""
+        if type(self).__call__ is not Sine.__call__:
+            return None
         return SINE, (self.amplitude, self.frequency)
 
     def __call__(self, t):
@@ -86,6 +92,10 @@ class Square(Reference):
 
     @property
     def kernel(self):
+        """``(SQUARE, (amplitude, period))``, or ``None`` for a subclass that
+        overrides ``__call__`` (it is then evaluated in Python on both backends)."""
+        if type(self).__call__ is not Square.__call__:
+            return None
         return SQUARE, (self.amplitude, self.period)
 
     def __call__(self, t):
@@ -149,6 +159,50 @@ class FunctionReference(Reference):
 
 
 REFERENCE_NAMES = ("sine", "square")
+
+
+def compiled_kernel(ref) -> tuple[int, tuple[float, ...]] | None:
+    """``ref.kernel`` checked for the compiled code: ``(code, params)`` or ``None``.
+
+    ``None`` means "evaluate ``ref(t)`` in Python" (a callable, or a subclass
+    that overrides ``__call__``). A kernel with an unknown code or the wrong
+    number of parameters would make compiled code read out of bounds: it is
+    refused.
+
+    Parameters
+    ----------
+    ref : Reference or callable
+
+    Returns
+    -------
+    tuple or None
+
+    Raises
+    ------
+    TypeError
+        For a malformed ``kernel``.
+
+    Examples
+    --------
+    >>> compiled_kernel(Sine(2.0, 3.0))
+    (0, (2.0, 3.0))
+    """
+    kernel = getattr(ref, "kernel", None)
+    if kernel is None:
+        return None
+    name = f"{type(ref).__name__}.kernel"
+    try:
+        code, params = kernel
+        params = tuple(_v.real(f"{name} parameter", v) for v in params)
+    except (TypeError, ValueError) as exc:
+        raise TypeError(f"{name} must be (code, params) with finite real params or None, "
+                        f"got {kernel!r}: {exc}") from None
+    if isinstance(code, bool) or code not in _N_PARAMS:
+        raise TypeError(f"{name}: unknown code {code!r}; known: {sorted(_N_PARAMS)}")
+    if len(params) != _N_PARAMS[code]:
+        raise TypeError(f"{name}: code {code} takes {_N_PARAMS[code]} parameters, got "
+                        f"{len(params)}")
+    return int(code), params
 
 
 def make_reference(spec) -> Reference:

@@ -15,11 +15,11 @@ from pwlcomp.analysis import (
     analyze_segment,
     eq49_bound,
     eq50_bound,
-    ideal_torque_bound,
     segment_loops,
     theorem2,
     theorem2_warnings,
 )
+from pwlcomp.bounds import ideal_torque_bound
 from pwlcomp.nonlinearity import DeadZone
 
 OTHER = dataclasses.replace(

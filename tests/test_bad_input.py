@@ -29,7 +29,7 @@ from pwlcomp.faults import ActuatorChange, MeasurementNoise, StepDisturbance
 from pwlcomp.nonlinearity import Backlash, DeadZone, Saturation
 from pwlcomp.params import MAX_HIDDEN
 from pwlcomp.references import FunctionReference, Reference, Sine, Square
-from pwlcomp.simulate import MAX_BREAKS, MAX_SAMPLES, SIGNAL_LIMIT, time_grid
+from pwlcomp.simulation import MAX_BREAKS, MAX_SAMPLES, SIGNAL_LIMIT, time_grid
 
 PAPER = pc.PiecewiseLinear.from_paper()
 NAN, INF = math.nan, math.inf
@@ -225,7 +225,7 @@ API = {
     "ActuatorChange.scaled scale < 0": (lambda: ActuatorChange.scaled(PAPER, 1.0, -0.5),
                                         ValueError, r"scale must be > 0, got -0\.5"),
     "ActuatorChange.scaled None": (lambda: ActuatorChange.scaled(None, 1.0, 0.5), TypeError,
-                                   r"supports PiecewiseLinear and Backlash, got NoneType"),
+                                   r"actuator must be a Nonlinearity, got None"),
     "ActuatorChange.scaled time nan": (lambda: ActuatorChange.scaled(PAPER, NAN, 0.5),
                                        ValueError, r"ActuatorChange\.time must be finite"),
     # --- simulate (test_simulate covers duration, mode, rtol 0, dt, ...) ----
@@ -492,7 +492,7 @@ def test_cli_internal_error_is_one_line(capsys, monkeypatch):
     def bug(*args, **kwargs):
         raise AttributeError("'NoneType' object has no attribute 'time'")
 
-    monkeypatch.setattr(sys.modules["pwlcomp.simulate"], "simulate", bug)
+    monkeypatch.setattr(sys.modules["pwlcomp.simulation"], "simulate", bug)
     status, out, err = _run(capsys, "simulate", "--duration", "1")
     assert status == 3 and out == ""
     _one_line(err, "pwlcomp simulate: error: internal error (please report it): "
@@ -506,7 +506,7 @@ def test_cli_out_of_memory_is_one_line(capsys, monkeypatch):
     def hungry(*args, **kwargs):
         raise MemoryError
 
-    monkeypatch.setattr(sys.modules["pwlcomp.simulate"], "simulate", hungry)
+    monkeypatch.setattr(sys.modules["pwlcomp.simulation"], "simulate", hungry)
     status, _, err = _run(capsys, "simulate", "--duration", "1")
     assert status == 1
     _one_line(err, "pwlcomp simulate: error: out of memory")

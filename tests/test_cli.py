@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import pwlcomp as pc
+from pwlcomp._io import to_jsonable
 from pwlcomp.cli import main
-from pwlcomp.report import to_jsonable
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "paper.toml"
@@ -155,7 +155,7 @@ def test_simulation_failure_exits_1(capsys, monkeypatch):
     def fail(*args, **kwargs):
         raise pc.SimulationError("nn", 1.25, "step size became too small")
 
-    monkeypatch.setattr(sys.modules["pwlcomp.simulate"], "simulate", fail)
+    monkeypatch.setattr(sys.modules["pwlcomp.simulation"], "simulate", fail)
     status, out, err = _run(capsys, "simulate", "--duration", "2")
     assert status == 1 and out == ""
     _one_error_line(err, "simulation of mode 'nn' failed at t = 1.25 s",

@@ -54,7 +54,7 @@ def test_actuator_change_scaled():
         (lambda: MeasurementNoise(sample_time=0), ValueError, "sample_time must be > 0"),
         (lambda: ActuatorChange(1.0, "worn"), TypeError, "ActuatorChange.actuator must be a Non"),
         (lambda: ActuatorChange.scaled(DeadZone(-0.1, 0.1), 1.0, 0.5), TypeError,
-         "supports PiecewiseLinear and Backlash"),
+         "DeadZone cannot be scaled"),
         (lambda: ActuatorChange.scaled(pc.PiecewiseLinear.from_paper(), 1.0, 0.0), ValueError,
          "scale must be > 0"),
     ],

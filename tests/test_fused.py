@@ -10,8 +10,6 @@ period (2π s), 5.5 s of the square includes its first edge (at 5 s).
 from __future__ import annotations
 
 import dataclasses
-import importlib
-import inspect
 
 import numpy as np
 import pytest
@@ -20,7 +18,6 @@ import pwlcomp as pc
 from pwlcomp import fused
 from pwlcomp.nonlinearity import Backlash, DeadZone, Saturation
 
-_SIM = importlib.import_module("pwlcomp.simulate")  # pc.simulate is the function
 TOL_W = 1e-3  # the agreement criterion
 DURATION = {"sine": 6.5, "square": 5.5}
 
@@ -175,8 +172,6 @@ def test_bad_disturbance_type_is_refused_like_blocks():
         pc.simulate(mode="pwl", duration=1.0, backend="fused", disturbance=3.0)
 
 
-@pytest.mark.skipif(not hasattr(_SIM, "divergence_event"),
-                    reason="simulate has no divergence stop")
 def test_divergence_stops_both_backends_alike():
     def runaway(t):
         return 1e7 * t * t
@@ -189,10 +184,9 @@ def test_divergence_stops_both_backends_alike():
     assert messages[0] == messages[1]
 
 
-@pytest.mark.skipif("noise" not in inspect.signature(pc.simulate).parameters,
-                    reason="simulate does not take the fault scenarios yet")
 def test_agrees_with_blocks_under_faults():
-    faults = importlib.import_module("pwlcomp.faults")
+    from pwlcomp import faults
+
     cfg = pc.PaperConfig()
     wear = faults.ActuatorChange.scaled(cfg.actuator, 1.0, 0.7)
     step = faults.StepDisturbance(time=1.5, magnitude=0.1)

@@ -24,9 +24,9 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import pwlcomp as pc
+from pwlcomp.bounds import l1_norm
 from pwlcomp.faults import MeasurementNoise
 from pwlcomp.nonlinearity import DeadZone, inverse_map, pwl_map
-from pwlcomp.simulate import l1_norm
 
 PROFILE = settings(max_examples=150, deadline=None, derandomize=True,
                    suppress_health_check=[HealthCheck.too_slow])
@@ -114,7 +114,9 @@ def test_array_and_kernel_agree_with_scalars(act, us):
     np.testing.assert_array_equal(act(u), [act(x) for x in us])
     knots, values, slopes = act.kernel_arrays()
     np.testing.assert_array_equal(pwl_map(u, knots, values, slopes), act(u))
-    np.testing.assert_array_equal(inverse_map(act(u), *act.inverse_kernel()), act.inverse(act(u)))
+    ik = act.inverse_kernel()
+    np.testing.assert_array_equal(inverse_map(act(u), ik.knots, ik.values, ik.slopes, *ik.params),
+                                  act.inverse(act(u)))
 
 
 @PROFILE

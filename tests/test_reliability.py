@@ -15,7 +15,6 @@ random actuators on random plants are compensated, and the weak spot is caught.
 from __future__ import annotations
 
 import dataclasses
-import importlib
 import math
 import warnings
 from pathlib import Path
@@ -27,13 +26,13 @@ from scipy.integrate import quad
 from scipy.linalg import expm
 
 import pwlcomp as pc
+from pwlcomp import bounds, solver
 from pwlcomp.config import load_config
 from pwlcomp.faults import MeasurementNoise
-from pwlcomp.nonlinearity import Nonlinearity
-from pwlcomp.report import fault_scenarios
+from pwlcomp.nonlinearity import STATIC_MAP, ActuatorKernel, Nonlinearity
+from pwlcomp.reproduction import fault_scenarios
 
-_SIM = importlib.import_module("pwlcomp.simulate")
-SimulationError, UnboundedRunWarning = _SIM.SimulationError, _SIM.UnboundedRunWarning
+SimulationError, UnboundedRunWarning = solver.SimulationError, solver.UnboundedRunWarning
 BACKENDS = ("fused", "blocks")
 USER_LOOP = Path(__file__).resolve().parents[1] / "examples" / "six_segments.toml"
 
@@ -95,8 +94,9 @@ def test_callable_failing_mid_run_in_the_nn_loop():
 class _Broken(Nonlinearity):
     """A user's actuator whose map is NaN beyond u = 0.5 (not a validated model)."""
 
-    def kernel_arrays(self):
-        return np.array([0.5]), np.array([0.5]), np.array([1.0, math.nan])
+    def kernel(self):
+        return ActuatorKernel(STATIC_MAP, np.array([0.5]), np.array([0.5]),
+                              np.array([1.0, math.nan]), np.zeros(0))
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -137,7 +137,7 @@ def test_step_budget(backend):
 
 def test_default_step_budget_is_ample():
     """The paper's nn loop needs ~70 steps per second: 20 000/s leaves a wide margin."""
-    assert _SIM.STEPS_PER_SECOND >= 100 * 70
+    assert solver.STEPS_PER_SECOND >= 100 * 70
     resp = pc.simulate(mode="nn", reference="square", duration=2.0, max_steps=1000)
     assert resp.outputs["w"].shape == (201,)
 
@@ -167,7 +167,7 @@ def _l1_by_quadrature(num, den):
 ])
 def test_l1_norm_against_quadrature(num, den):
     # quad's error estimate is below 1e-9 here; 1e-6 covers the double-pole branch
-    assert _SIM.l1_norm(num, den) == pytest.approx(_l1_by_quadrature(num, den), rel=1e-6)
+    assert bounds.l1_norm(num, den) == pytest.approx(_l1_by_quadrature(num, den), rel=1e-6)
 
 
 @pytest.mark.parametrize("num, den, want", [
@@ -178,12 +178,12 @@ def test_l1_norm_against_quadrature(num, den):
     ((1.0, 1.0), (1.0, -1.0, 2.0), math.inf),    # unstable
 ])
 def test_l1_norm_closed_forms(num, den, want):
-    assert _SIM.l1_norm(num, den) == pytest.approx(want, rel=1e-12)
+    assert bounds.l1_norm(num, den) == pytest.approx(want, rel=1e-12)
 
 
 def test_l1_norm_bad_denominator():
     with pytest.raises(ValueError, match=r"den\[0\] must be > 0, got 0\.0"):
-        _SIM.l1_norm((1.0, 1.0), (0.0, 1.0, 1.0))
+        bounds.l1_norm((1.0, 1.0), (0.0, 1.0, 1.0))
 
 
 @pytest.mark.parametrize("reference", ["sine", "square"])
@@ -191,7 +191,7 @@ def test_linear_loop_never_exceeds_its_bound(paper_run, reference):
     """Young's inequality: |w| <= ‖h‖₁ max|w_d| for the LTI loop, at every t (the
     integration error, ~1e-5, is the only slack)."""
     lin = paper_run("linear", reference)
-    bound = _SIM.linear_bound(pc.PaperConfig(), 1.0, ideal_only=True)
+    bound = bounds.linear_bound(pc.PaperConfig(), 1.0, ideal_only=True)
     assert np.max(np.abs(lin.outputs["w"])) <= bound + 1e-4
     assert lin.w_bound == pytest.approx(bound) and lin.bounded
 
@@ -205,14 +205,14 @@ def test_paper_runs_are_bounded(paper_run, mode, reference):
 
 def test_bound_grows_with_the_inputs():
     cfg = pc.PaperConfig()
-    base = _SIM.linear_bound(cfg, 1.0)
-    assert _SIM.linear_bound(cfg, 2.0) == pytest.approx(2 * base)
-    assert _SIM.linear_bound(cfg, 1.0, torque_max=0.3) > base
+    base = bounds.linear_bound(cfg, 1.0)
+    assert bounds.linear_bound(cfg, 2.0) == pytest.approx(2 * base)
+    assert bounds.linear_bound(cfg, 1.0, torque_max=0.3) > base
     # a dead-zone slope of 0 leaves the plant open: 1/B per unit torque
     dz = dataclasses.replace(cfg, actuator=pc.DeadZone(-0.1, 0.1))
-    assert _SIM.linear_bound(dz, 0.0, torque_max=1.0) >= 1.0 / cfg.plant.B - 1e-12
+    assert bounds.linear_bound(dz, 0.0, torque_max=1.0) >= 1.0 / cfg.plant.B - 1e-12
     no_damping = dataclasses.replace(dz, plant=pc.PlantParams(B=0.0))
-    assert _SIM.linear_bound(no_damping, 1.0, torque_max=1.0) == math.inf
+    assert bounds.linear_bound(no_damping, 1.0, torque_max=1.0) == math.inf
 
 
 # ---------------------------------------------------------------------------
@@ -232,7 +232,7 @@ def test_runaway_is_flagged(runaway_config):
         resp = pc.simulate(runaway_config, "nn", "sine", 20.0)
     # the issue's observation: far beyond the linear loop, far below the 1e6 stop
     assert not resp.bounded and 30.0 < resp.max_abs_w < 1e4
-    assert np.max(np.abs(resp.states)) < 0.5 * _SIM.DIVERGENCE_LIMIT
+    assert np.max(np.abs(resp.states)) < 0.5 * solver.DIVERGENCE_LIMIT
 
 
 def test_runaway_refused_or_ignored(runaway_config):

@@ -14,20 +14,15 @@ import pytest
 from matplotlib.figure import Figure
 
 import pwlcomp as pc
-from pwlcomp import report
-from pwlcomp.report import (
-    analysis_figure,
-    atomic_write_text,
-    comparison_figure,
-    json_text,
-    metrics_document,
-    reproduce,
-    resolve_backend,
-    run_figure,
-    save_figure,
-    to_jsonable,
-    write_reproduction,
-)
+from pwlcomp import _io
+from pwlcomp._io import atomic_write_text, json_text, save_figure, to_jsonable
+from pwlcomp.bounds import BOUND_FACTOR
+from pwlcomp.plots import analysis_figure, run_figure
+from pwlcomp.reproduction import metrics_document, reproduce, settings, write_reproduction
+from pwlcomp.reproduction import document
+from pwlcomp.reproduction import runs as report
+from pwlcomp.reproduction.figures import comparison_figure, fault_figure
+from pwlcomp.simulation import resolve_backend
 
 DURATION = 4.0  # short: the structure and the checks, not the paper's numbers
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -138,7 +133,7 @@ def test_gain_scale_bisection_brackets_the_threshold():
     g = report._gain_scale(pc.PaperConfig(), "sine", 0.25, 1.0, run)  # 1/s <= 0.25 at s = 4
     lo, hi = g["scale_interval"]
     assert g["reached"] and lo < 4.0 <= hi and hi / lo < 1.02
-    assert len(calls) == 1 + report.SCALE_STEPS
+    assert len(calls) == 1 + settings.SCALE_STEPS
 
 
 def test_gain_scale_not_reached_and_not_needed():
@@ -194,7 +189,7 @@ def test_atomic_write_keeps_the_old_file_when_the_rename_fails(tmp_path, monkeyp
     def broken(src, dst):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(report.os, "replace", broken)
+    monkeypatch.setattr(_io.os, "replace", broken)
     with pytest.raises(OSError, match="No space left"):
         atomic_write_text(target, "new")
     assert target.read_text(encoding="utf-8") == "old"
@@ -220,13 +215,6 @@ def test_resolve_backend():
     assert resolve_backend(None) in ("blocks", "fused")
     with pytest.raises(ValueError, match="unknown backend 'gpu'"):
         resolve_backend("gpu")
-
-
-def test_fused_refused_when_it_does_not_import(monkeypatch):
-    monkeypatch.setattr(report, "_fused_available", lambda: False)
-    assert resolve_backend("auto") == "blocks"
-    with pytest.raises(ValueError, match="backend 'fused' is not available"):
-        resolve_backend("fused")
 
 
 # ---------------------------------------------------------------------------
@@ -301,11 +289,11 @@ def test_fault_rows_recomputed_from_their_runs(rep):
         assert r["rms_deviation_pwl"] == pytest.approx(dev["pwl"])
         assert r["recovery"] == pytest.approx(1 - dev["nn"] / dev["pwl"])
         assert r["bounded_nn"] == runs["nn"].bounded
-        assert r["holds"] == (r["bounded_nn"] and r["recovery"] >= report.RECOVERY_TARGET)
+        assert r["holds"] == (r["bounded_nn"] and r["recovery"] >= settings.RECOVERY_TARGET)
     # a step and wear start at FAULT_TIME of the run; the noise from the start
     assert {r["fault"]: r["t_fault"] for r in rep.faults} == {
-        "step disturbance": report.FAULT_TIME * DURATION, "sensor noise": 0.0,
-        "actuator wear": report.FAULT_TIME * DURATION}
+        "step disturbance": settings.FAULT_TIME * DURATION, "sensor noise": 0.0,
+        "actuator wear": settings.FAULT_TIME * DURATION}
     # the ideal actuator does not wear: the linear loop is untouched by that fault
     assert all(r["fault_effect_on_linear"] == 0.0 for r in rep.faults
                if r["fault"] == "actuator wear")
@@ -328,7 +316,7 @@ def test_faults_and_weak_spot_in_the_files(rep, tmp_path):
     doc = _strict_json((tmp_path / "metrics.json").read_text(encoding="utf-8"))
     assert len(doc["faults"]["rows"]) == 6 and "recovery >= 80%" in doc["faults"]["criterion"]
     assert doc["faults"]["holds"] == all(r["holds"] for r in rep.faults)
-    assert doc["weak_spot"]["bound_factor"] == report.BOUND_FACTOR
+    assert doc["weak_spot"]["bound_factor"] == BOUND_FACTOR
     md = (tmp_path / "report.md").read_text(encoding="utf-8")
     assert "## Faults" in md and "## Weak spot: the compensator without v2" in md
     assert "same fault" in md and "[fig_faults.png](fig_faults.png)" in md
@@ -338,7 +326,7 @@ def test_faults_and_weak_spot_in_the_files(rep, tmp_path):
 
 
 def test_fault_figure_is_labelled(rep):
-    fig = report.fault_figure(rep)
+    fig = fault_figure(rep)
     axes = fig.get_axes()
     assert len(axes) == 6
     assert all(ax.get_yscale() == "log" for ax in axes)
@@ -368,7 +356,7 @@ def test_a_rendering_failure_writes_nothing(rep, tmp_path, monkeypatch):
     def broken(_rep):
         raise RuntimeError("report template broke")
 
-    monkeypatch.setattr(report, "report_markdown", broken)
+    monkeypatch.setattr(document, "report_markdown", broken)
     out = tmp_path / "results"
     with pytest.raises(RuntimeError, match="report template broke"):
         write_reproduction(rep, out)
@@ -387,7 +375,7 @@ def test_a_write_failure_leaves_whole_files_only(rep, tmp_path, monkeypatch):
             raise OSError(28, "No space left on device")
         real_replace(src, dst)
 
-    monkeypatch.setattr(report.os, "replace", replace_then_fail)
+    monkeypatch.setattr(_io.os, "replace", replace_then_fail)
     with pytest.raises(OSError, match="No space left"):
         write_reproduction(rep, out)
     names = sorted(p.name for p in out.iterdir())

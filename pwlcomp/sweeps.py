@@ -23,9 +23,11 @@ import numpy as np
 
 from . import _validate as _v
 from .loop import check_mode
-from .nonlinearity import Backlash, DeadZone, PiecewiseLinear, Saturation
-from .params import PaperConfig
-from .simulate import SimulationError, metrics, simulate
+from .measure import metrics, ratio
+from .nonlinearity import relative_factors
+from .params import PaperConfig, as_config
+from .simulation import simulate
+from .solver import SimulationError
 
 __all__ = ["sweep", "run_config", "monte_carlo", "draw_configs", "summarize"]
 
@@ -209,45 +211,6 @@ def _spread(name, value) -> float:
     return s
 
 
-def _factors(rng, spread, size):
-    """Relative factors ``1 + spread * U[-1, 1]`` (all > 0 as spread < 1)."""
-    return 1.0 + spread * rng.uniform(-1.0, 1.0, size=size)
-
-
-def _increasing(b) -> bool:
-    return all(b[i] > b[i - 1] for i in range(1, len(b)))
-
-
-def _draw_actuator(nl, rng, s_slopes, s_bps, max_tries=1000):
-    """One actuator drawn around ``nl``: each slope and breakpoint scaled by its
-    own factor in ``1 ± spread``. Signs are kept (a breakpoint at 0 stays at 0)
-    and a draw whose breakpoints would change order is drawn again."""
-    if isinstance(nl, PiecewiseLinear):
-        for _ in range(max_tries):
-            b = tuple(np.asarray(nl.breakpoints) * _factors(rng, s_bps, len(nl.breakpoints)))
-            s = tuple(np.asarray(nl.slopes) * _factors(rng, s_slopes, len(nl.slopes)))
-            if _increasing(b):
-                return PiecewiseLinear(tuple(map(float, b)), tuple(map(float, s)))
-        raise ValueError(
-            f"spread_breakpoints = {s_bps!r} is too wide to keep the breakpoints "
-            f"{nl.breakpoints!r} in order; use a smaller spread"
-        )
-    if isinstance(nl, DeadZone):
-        fb, fs = _factors(rng, s_bps, 2), _factors(rng, s_slopes, 2)
-        return replace(nl, left=float(nl.left * fb[0]), right=float(nl.right * fb[1]),
-                       slope_left=float(nl.slope_left * fs[0]),
-                       slope_right=float(nl.slope_right * fs[1]))
-    if isinstance(nl, Saturation):  # no slope to draw: unit slope between the limits
-        fb = _factors(rng, s_bps, 2)
-        return replace(nl, lower=float(nl.lower * fb[0]), upper=float(nl.upper * fb[1]))
-    if isinstance(nl, Backlash):    # the width plays the part of the breakpoints
-        fb, fs = _factors(rng, s_bps, 1), _factors(rng, s_slopes, 1)
-        width, slope = float(nl.width * fb[0]), float(nl.slope * fs[0])
-        y0 = min(max(nl.initial_output, -slope * width / 2), slope * width / 2)
-        return replace(nl, width=width, slope=slope, initial_output=float(y0))
-    raise TypeError(f"cannot draw around an actuator of type {type(nl).__name__}")
-
-
 def draw_configs(config: PaperConfig | None = None, n: int = 100, *, spread_M=0.2,
                  spread_B=0.2, spread_slopes=0.2, spread_breakpoints=0.2,
                  seed: int = 0) -> list[PaperConfig]:
@@ -258,9 +221,7 @@ def draw_configs(config: PaperConfig | None = None, n: int = 100, *, spread_M=0.
     ``numpy.random.default_rng(seed)``; the PI, filter and compensator are
     kept. Same seed, same draws.
     """
-    cfg = PaperConfig() if config is None else config
-    if not isinstance(cfg, PaperConfig):
-        raise TypeError(f"config must be a PaperConfig, got {cfg!r}")
+    cfg = as_config(config)
     n = _v.integer("n", n, minimum=1)
     sM, sB = _spread("spread_M", spread_M), _spread("spread_B", spread_B)
     sS = _spread("spread_slopes", spread_slopes)
@@ -269,9 +230,10 @@ def draw_configs(config: PaperConfig | None = None, n: int = 100, *, spread_M=0.
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(n):
-        fM, fB = _factors(rng, sM, 1)[0], _factors(rng, sB, 1)[0]
+        # the order of the draws is fixed: same seed, same configs
+        fM, fB = relative_factors(rng, sM, 1)[0], relative_factors(rng, sB, 1)[0]
         plant = replace(cfg.plant, M=float(cfg.plant.M * fM), B=float(cfg.plant.B * fB))
-        act = _draw_actuator(cfg.actuator, rng, sS, sb)
+        act = cfg.actuator.perturbed(rng, sS, sb)
         out.append(replace(cfg, plant=plant, actuator=act))
     return out
 
@@ -346,17 +308,11 @@ def monte_carlo(
         row = {"index": i, "M": c.plant.M, "B": c.plant.B, "actuator": c.actuator.to_dict()}
         row |= {f"pwl_{k}": pwl[k] for k in _METRIC_KEYS}
         row |= {f"nn_{k}": nn[k] for k in _METRIC_KEYS}
-        row["ratio"] = _ratio(nn["rms_deviation"], pwl["rms_deviation"])
+        row["ratio"] = ratio(nn["rms_deviation"], pwl["rms_deviation"])
         row["bounded"] = bool(bounded)
         row["error"] = error
         table.append(row)
     return table, summarize(table)
-
-
-def _ratio(a, b) -> float:
-    if not (math.isfinite(a) and math.isfinite(b)):
-        return math.nan
-    return a / b if b > 0 else (0.0 if a == 0 else math.inf)
 
 
 def summarize(table: Sequence[dict]) -> dict:

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 import pwlcomp as pc
 from pwlcomp import PaperConfig
 from pwlcomp.nonlinearity import Backlash, DeadZone, PiecewiseLinear, Saturation
-from pwlcomp.sweep import draw_configs, monte_carlo, run_config, summarize, sweep
+from pwlcomp.sweeps import draw_configs, monte_carlo, run_config, summarize, sweep
 
 DURATION = 1.5  # short: the claims here are about plumbing, not about the paper
 

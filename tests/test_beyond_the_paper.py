@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 import pwlcomp as pc
-from pwlcomp import beyond
+from pwlcomp.reproduction import beyond
+from pwlcomp.reproduction.figures import beyond_figure
 
 
 @pytest.fixture(scope="module")
@@ -60,6 +61,6 @@ def test_every_mode_runs_with_every_actuator(actuator, mode):
 
 
 def test_figure_has_one_panel_per_kind(result):
-    fig = beyond.figure(result, "sine")
+    fig = beyond_figure(result, "sine")
     assert len(fig.axes) == 3
     assert "saturation" in fig.axes[2].get_title()

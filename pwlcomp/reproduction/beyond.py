@@ -8,21 +8,24 @@ measures, against the linear loop with an ideal actuator, the uncompensated
 For saturation, which no compensator can undo, it measures instead what the
 anti-windup buys: the compensator command ``u`` with and without it.
 
-The numbers are plain data; :func:`figure` draws them (matplotlib is imported
-only there).
+The numbers are plain data; :func:`pwlcomp.reproduction.figures.beyond_figure`
+draws them.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
 
-from .nonlinearity import Backlash, DeadZone, Saturation
-from .params import PaperConfig
-from .simulate import SimulationError, metrics, simulate
+from ..measure import metrics
+from ..nonlinearity import Backlash, DeadZone, Saturation
+from ..params import PaperConfig, as_config
+from ..simulation import simulate
+from ..solver import SimulationError
 
-__all__ = ["CASES", "study", "figure"]
+__all__ = ["CASES", "study"]
 
 #: (label, reference, actuator) — the saturation limits are ones the loop actually
 #: reaches: |T_des| peaks near 0.65 on the sine and near 1 on the square wave
@@ -64,12 +67,12 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
     dict
         ``rows``: one dict per case with ``actuator``, ``kind``, ``reference``,
         ``rms_deviation`` per mode (``pwl``, ``inverse``, ``nn``), ``ratio_nn_pwl``,
-        ``max_abs_u_nn``, ``max_abs_T_nn``; saturation cases also have
+        ``max_abs_u_nn``, ``max_abs_T_nn``; bounded actuators (saturation) also have
         ``max_abs_u_no_anti_windup`` (``None`` with ``diverged_no_anti_windup``
         set when that run was stopped as divergent). ``responses``: the runs,
         keyed ``(row index, mode)``, for :func:`figure`.
     """
-    cfg = PaperConfig() if config is None else config
+    cfg = as_config(config)
     if run is None:
         def run(c, mode, ref):
             return simulate(c, mode, ref, duration, backend=backend)
@@ -91,7 +94,7 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
         row["ratio_nn_pwl"] = row["rms_deviation"]["nn"] / row["rms_deviation"]["pwl"]
         row["max_abs_u_nn"] = _max_abs(nn, "u")
         row["max_abs_T_nn"] = _max_abs(nn, "T")
-        if isinstance(act, Saturation):
+        if math.isfinite(act.output_range[0]) or math.isfinite(act.output_range[1]):
             no_aw = replace(c, compensator=replace(c.compensator, anti_windup=False))
             try:
                 row["max_abs_u_no_anti_windup"] = _max_abs(run(no_aw, "nn", ref), "u")
@@ -99,56 +102,6 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
             except SimulationError as exc:  # stopped at the divergence limit
                 row["max_abs_u_no_anti_windup"] = None
                 row["diverged_no_anti_windup"] = str(exc)
-            row["limits"] = [act.lower, act.upper]
+            row["limits"] = list(act.output_range)
         rows.append(row)
     return {"rows": rows, "responses": responses}
-
-
-def figure(result: dict, reference: str = "sine"):
-    """Deviation of ``w`` from the linear loop, one panel per actuator kind.
-
-    Parameters
-    ----------
-    result : dict
-        From :func:`study`.
-    reference : str
-        Which reference's cases to draw.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    from matplotlib.figure import Figure  # noqa: PLC0415 - only the figure needs it
-
-    idx = [i for i, row in enumerate(result["rows"]) if row["reference"] == reference]
-    fig = Figure(figsize=(9.0, 2.3 * len(idx) + 0.8), layout="constrained")
-    axes = fig.subplots(len(idx), 1, sharex=True, squeeze=False)[:, 0]
-    styles = {"pwl": dict(color="tab:red", lw=1.1, label="PI only"),
-              "inverse": dict(color="tab:purple", lw=1.0, ls=":", label="fixed inverse"),
-              "nn": dict(color="tab:green", lw=1.2, ls="--", label="PI + NN compensator")}
-    for ax, i in zip(axes, idx, strict=True):
-        row = result["rows"][i]
-        base = result["responses"][i, "linear"]
-        t = np.asarray(base.time)
-        for mode, st in styles.items():
-            dw = np.asarray(result["responses"][i, mode].outputs["w"]) - np.asarray(
-                base.outputs["w"])
-            ax.plot(t, dw, **st)
-        ax.axhline(0.0, color="black", lw=0.6)
-        ax.set_ylabel("w − w_linear\n(rad/s)")
-        title = (f"{row['actuator']}: rms deviation PI only "
-                 f"{row['rms_deviation']['pwl']:.3g}, with NN "
-                 f"{row['rms_deviation']['nn']:.3g} rad/s")
-        if "limits" in row:  # nothing can exceed the limits: say what anti-windup buys
-            no_aw = row["max_abs_u_no_anti_windup"]
-            no_aw = "stopped as divergent" if no_aw is None else f"max |u| = {no_aw:.3g}"
-            title += (f"\nno compensator exceeds the limits; anti-windup keeps "
-                      f"max |u| = {row['max_abs_u_nn']:.3g} (without: {no_aw})")
-        ax.set_title(title, fontsize=9.5)
-        ax.grid(True, alpha=0.3)
-    axes[-1].set_xlabel("time t (s)")
-    handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=3, frameon=False,
-               fontsize=8.5)
-    fig.suptitle(f"Beyond the paper: other actuator nonlinearities, {reference} reference")
-    return fig

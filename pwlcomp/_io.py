@@ -1,0 +1,153 @@
+"""Files written whole or not at all, and strict JSON.
+
+Every file pwlcomp writes (figures, reports, JSON) goes through
+:func:`atomic_write_bytes`: a temporary file in the target folder, renamed into
+place, so a reader never sees half a file. JSON has no infinity or NaN:
+:func:`to_jsonable` writes them as ``null``.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["atomic_write_bytes", "atomic_write_text", "to_jsonable", "json_text",
+           "save_figure", "figure_bytes"]
+
+
+def atomic_write_bytes(path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` whole or not at all (temporary file + rename).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Target file; its folder must exist.
+    data : bytes
+        The content.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    OSError
+        If the folder is missing or not writable (the target is untouched).
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual mode
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    return path
+
+
+def atomic_write_text(path, text: str) -> Path:
+    """:func:`atomic_write_bytes` for UTF-8 text.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Target file; its folder must exist.
+    text : str
+        The content.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    return atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def to_jsonable(obj):
+    """Plain JSON data: numpy scalars to Python, ``inf``/``nan`` to ``None``.
+
+    JSON has no infinity or NaN; ``None`` (``null``) stands for "infinite or
+    undefined" (an infinite gain margin, a crossover that does not exist).
+
+    Examples
+    --------
+    >>> to_jsonable({"gm": float("inf"), "p": (np.float64(1.5), 2)})
+    {'gm': None, 'p': [1.5, 2]}
+    """
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return [to_jsonable(v) for v in obj.tolist()]
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        v = float(obj)
+        return v if math.isfinite(v) else None
+    return obj
+
+
+def json_text(obj) -> str:
+    """Strict JSON text (no ``NaN``/``Infinity`` tokens) of :func:`to_jsonable` data.
+
+    Parameters
+    ----------
+    obj : dict, list or scalar
+        Plain data, possibly with numpy scalars and non-finite floats.
+
+    Returns
+    -------
+    str
+        Indented JSON with a final newline.
+
+    Examples
+    --------
+    >>> json_text({"gain_margin": float("inf")})
+    '{\\n  "gain_margin": null\\n}\\n'
+    """
+    return json.dumps(to_jsonable(obj), indent=2, allow_nan=False) + "\n"
+
+
+def save_figure(fig, path, dpi: int = 110) -> Path:
+    """Render ``fig`` in the format of ``path``'s suffix and write it atomically.
+
+    Raises
+    ------
+    ValueError
+        If matplotlib does not know the suffix.
+    OSError
+        If the file cannot be written.
+    """
+    path = Path(path)
+    return atomic_write_bytes(path, figure_bytes(fig, path.suffix.lstrip(".").lower(), dpi))
+
+
+def figure_bytes(fig, fmt: str = "png", dpi: int = 110) -> bytes:
+    """``fig`` rendered in memory (nothing is written).
+
+    Raises
+    ------
+    ValueError
+        If matplotlib does not know ``fmt``.
+    """
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, dpi=dpi)
+    return buf.getvalue()

@@ -1,0 +1,370 @@
+"""The reproduction's documents: ``metrics.json``, ``report.md``, the terminal summary.
+
+:func:`write_reproduction` renders every figure and document in memory first
+and only then writes them, each atomically (:mod:`pwlcomp._io`).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from .._io import atomic_write_bytes, figure_bytes, json_text
+from ..bounds import BOUND_FACTOR
+from ..measure import ratio
+from .claims import claim_text, fmt
+from .figures import beyond_figure, comparison_figure, fault_figure
+from .runs import Reproduction
+from .settings import (
+    BEYOND_FIGURE,
+    EDGE_SKIP,
+    FAULT_FIGURE,
+    RECOVERY_TARGET,
+    REFERENCES,
+)
+
+__all__ = ["write_reproduction", "metrics_document", "summary_table", "report_markdown"]
+
+
+def write_reproduction(rep: Reproduction, out) -> list[Path]:
+    """Write the figures, ``metrics.json`` and ``report.md`` into ``out``.
+
+    Parameters
+    ----------
+    rep : Reproduction
+        From :func:`reproduce`.
+    out : str or os.PathLike
+        Folder (created if needed).
+
+    Every file is rendered in memory first and only then written, each to a
+    temporary name that is renamed into place: a failure while rendering
+    writes nothing, and a failure while writing leaves every file either
+    complete or as it was (never half written, no temporary file left).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+
+    Raises
+    ------
+    OSError
+        If the folder cannot be created or a file cannot be written.
+    """
+    out = Path(out)
+    files = []  # (name, bytes), all rendered before anything is written
+    figs = (
+        ("fig6", ("linear", "pwl"), "w",
+         "output with and without the piecewise-linear nonlinearity"),
+        ("fig7", ("pwl", "nn"), "w", "output without and with NN compensation"),
+        ("fig8", ("linear", "pwl", "nn"), "T", "control input T"),
+    )
+    for stem, modes, signal, title in figs:
+        for panel, ref in zip("ab", REFERENCES, strict=True):
+            label = f"Fig. {stem[3:]}({panel}): {title}"
+            fig = comparison_figure(rep.responses, ref, modes, signal, label)
+            files.append((f"{stem}{panel}.png", figure_bytes(fig)))
+    if rep.faults:
+        files.append((FAULT_FIGURE, figure_bytes(fault_figure(rep))))
+    if rep.beyond:
+        files.append((BEYOND_FIGURE, figure_bytes(beyond_figure(rep.beyond, "sine"))))
+    files.append(("metrics.json", json_text(metrics_document(rep)).encode("utf-8")))
+    files.append(("report.md", report_markdown(rep).encode("utf-8")))
+    out.mkdir(parents=True, exist_ok=True)
+    return [atomic_write_bytes(out / name, data) for name, data in files]
+
+
+def metrics_document(rep: Reproduction) -> dict:
+    """The content of ``metrics.json`` (before :func:`to_jsonable`).
+
+    Parameters
+    ----------
+    rep : Reproduction
+
+    Returns
+    -------
+    dict
+        Keys: ``config`` (:meth:`PaperConfig.to_dict`), ``run_settings``,
+        ``runs``, ``kb_sweep``, ``gain_scale``, ``ablation``, ``theorem2``,
+        ``claims`` (each ``{"id", "claim", "paper", "criterion", "measured",
+        "holds"}``), ``faults`` (per fault and reference) and ``weak_spot``
+        (the compensator without v2).
+    """
+    from .. import __version__  # noqa: PLC0415 - the package's own version
+
+    return {
+        "config": rep.config.to_dict(),
+        "run_settings": {"duration": rep.duration, "backend": rep.backend,
+                         "references": list(REFERENCES), "edge_skip": EDGE_SKIP,
+                         "simulations": rep.simulations, "seconds": rep.seconds,
+                         "pwlcomp_version": __version__},
+        "runs": rep.runs,
+        "kb_sweep": rep.kb_sweep,
+        "gain_scale": rep.gain_scale,
+        "ablation": rep.ablation,
+        "theorem2": rep.theorem2,
+        "claims": rep.claims,
+        "faults": {"criterion": _FAULT_CRITERION,
+                   "holds": all(r["holds"] for r in rep.faults),
+                   "rows": rep.faults},
+        "weak_spot": {"bound_factor": BOUND_FACTOR, "rows": rep.weak_spot},
+        "beyond_the_paper": rep.beyond.get("rows", []),
+    }
+
+
+_FAULT_CRITERION = (
+    "under each fault and reference, the NN-compensated run is bounded (simulate's check: "
+    f"max |w| <= {BOUND_FACTOR:g} x the linear loop's bound) and its rms |w - w_linear| "
+    "after the fault starts (linear loop under the same fault) is at most "
+    f"{1 - RECOVERY_TARGET:.0%} of PI-alone's, i.e. recovery >= {RECOVERY_TARGET:.0%}")
+
+
+def summary_table(rep: Reproduction) -> str:
+    """The short terminal table: runs, then one line per claim.
+
+    Parameters
+    ----------
+    rep : Reproduction
+
+    Returns
+    -------
+    str
+    """
+    lines = [f"{'reference':9s} {'mode':8s} {'rms_error':>10s} {'rms_dev':>10s} "
+             f"{'rms_T_dev':>10s}"]
+    for r in rep.runs:
+        lines.append(f"{r['reference']:9s} {r['mode']:8s} {r['rms_error']:10.4f} "
+                     f"{r['rms_deviation']:10.3g} {r['rms_actuator_deviation']:10.3g}")
+    lines.append("")
+    for c in rep.claims:
+        lines.append(f"claim {c['id']}: {'HOLDS' if c['holds'] else 'FAILS':5s}  {c['claim']}")
+    for r in rep.faults:
+        lines.append(f"fault {r['fault']:16s} {r['reference']:6s} "
+                     f"{'bounded' if r['bounded_nn'] else 'UNBOUNDED':9s} recovery "
+                     f"{100 * r['recovery']:5.1f} %")
+    return "\n".join(lines)
+
+
+def report_markdown(rep: Reproduction) -> str:
+    """``report.md``: setup, runs table, claim by claim, K_b sweep, ablation.
+
+    Parameters
+    ----------
+    rep : Reproduction
+
+    Returns
+    -------
+    str
+        Markdown text.
+    """
+    from .. import __version__  # noqa: PLC0415 - the package's own version
+
+    cfg = rep.config
+    L = []
+    w = L.append
+    w("# pwlcomp reproduction report\n")
+    w(f"Jang, *Neural Networks Compensation of Systems with Multi-segment Piecewise Linear "
+      f"Nonlinearities*, Section 5, re-simulated with pwlcomp {__version__}: "
+      f"{rep.simulations} simulations of {rep.duration:g} s each, backend `{rep.backend}`, "
+      f"{rep.seconds:.1f} s wall time. Every parameter is in `metrics.json` (`config`).\n")
+    w(f"Plant M = {cfg.plant.M:g}, B = {cfg.plant.B:g}; PI Kp = {cfg.pi.Kp:g}, "
+      f"Ki = {cfg.pi.Ki:g}; filter {cfg.filter.gain:g}·s/(s + {cfg.filter.pole:g}); actuator "
+      f"{_actuator_text(cfg.actuator)}; "
+      f"NN L = {cfg.compensator.hidden}, S = {cfg.compensator.S:g}, Q = {cfg.compensator.Q:g}, "
+      f"k = {cfg.compensator.k:g}, K_b = {cfg.compensator.Kb:g}, K_Z = "
+      f"({cfg.compensator.KZ1:g}, {cfg.compensator.KZ2:g}, {cfg.compensator.KZ3:g}), "
+      f"Z_M = {cfg.compensator.ZM:g}.\n")
+    w("## Runs\n")
+    w("Deviation = difference from the linear loop (ideal actuator, same PI) on the same "
+      "grid. `_ss` = last half of the run without the first "
+      f"{EDGE_SKIP:g} s after each jump of the reference (see the note under claim 3).\n")
+    w("| reference | mode | rms error (rad/s) | max error (rad/s) | rms dev. w (rad/s) | "
+      "max dev. w (rad/s) | rms dev. T (N·m) | rms dev. T, _ss (N·m) | max abs(T~), _ss (N·m) |")
+    w("|---|---|---|---|---|---|---|---|---|")
+    for r in rep.runs:
+        w(f"| {r['reference']} | {r['mode']} | {fmt(r['rms_error'])} | {fmt(r['max_error'])} | "
+          f"{fmt(r['rms_deviation'], 3)} | {fmt(r['max_deviation'], 3)} | "
+          f"{fmt(r['rms_actuator_deviation'], 3)} | {fmt(r['rms_actuator_deviation_ss'], 3)} | "
+          f"{fmt(r['max_T_tilde_ss'], 3)} |")
+    w("")
+    w("Note that the *linear* PI loop itself tracks `sin t` with an rms error of "
+      f"{fmt(next(r['rms_error'] for r in rep.runs if r['mode'] == 'linear'), 3)} rad/s: its "
+      "slow closed-loop pole is near −0.9 rad/s (see `pwlcomp analyze`). The compensator can "
+      "at best give back this linear loop, so the claims below are about deviations from it.\n")
+    w("## Claims\n")
+    for c in rep.claims:
+        w(f"### ({c['id']}) {c['claim']} — **{'holds' if c['holds'] else 'does not hold'}**\n")
+        w(f"*Paper:* {c['paper']}.\n")
+        w(f"*Criterion:* {c['criterion']}.\n")
+        w(f"*Measured:* {claim_text(c)}\n")
+    w("## K_b sweep (sine reference)\n")
+    w("| design | K_b | max abs(T~), _ss (N·m) | Eq. (49) bound (N·m) | rms dev. w (rad/s) |")
+    w("|---|---|---|---|---|")
+    for r in rep.kb_sweep:
+        w(f"| {r['design']} | {r['Kb']:g} | {fmt(r['max_T_tilde_ss'], 3)} | "
+          f"{fmt(r['eq49_bound'], 3)} | {fmt(r['rms_deviation'], 3)} |")
+    w("")
+    c = rep.theorem2["constants"]
+    w("Eq. (49) constants: " + ", ".join(f"{k} = {fmt(v)}" for k, v in c.items()) + ". "
+      "Assumed where the paper is silent: " + "; ".join(rep.theorem2["assumptions"]) + ".\n")
+    w("## Ablation\n")
+    w("What each part of the compensator contributes (NN mode, the configuration's gains).\n")
+    w("| reference | variant | rms error (rad/s) | rms dev. w (rad/s) | dev. ratio to pwl | "
+      "rms dev. T, _ss (N·m) | max abs(T~), _ss (N·m) |")
+    w("|---|---|---|---|---|---|---|")
+    for r in rep.ablation:
+        w(f"| {r['reference']} | {r['variant']} | {fmt(r['rms_error'])} | "
+          f"{fmt(r['rms_deviation'], 3)} | {fmt(r['deviation_ratio_to_pwl'], 3)} | "
+          f"{fmt(r['rms_actuator_deviation_ss'], 3)} | {fmt(r['max_T_tilde_ss'], 3)} |")
+    w("")
+    w(_ablation_text(rep))
+    if rep.faults:
+        w("")
+        w(_faults_markdown(rep))
+    if rep.weak_spot:
+        w("")
+        w(_weak_spot_markdown(rep))
+    if rep.beyond:
+        w("")
+        w(_beyond_markdown(rep))
+    w("\n## Figures\n")
+    for stem, what in (("fig6", "output with/without the nonlinearity"),
+                       ("fig7", "output without/with NN compensation"),
+                       ("fig8", "control input T")):
+        w(f"- {what}: [{stem}a.png]({stem}a.png) (sine), [{stem}b.png]({stem}b.png) (square)")
+    if rep.faults:
+        w(f"- faults: [{FAULT_FIGURE}]({FAULT_FIGURE})")
+    if rep.beyond:
+        w(f"- beyond the paper: [{BEYOND_FIGURE}]({BEYOND_FIGURE})")
+    w("")
+    return "\n".join(L)
+
+
+def _beyond_markdown(rep: Reproduction) -> str:
+    L = ["## Beyond the paper: other actuators\n",
+         "The paper's conclusion says the scheme applies to other actuator nonlinearities. "
+         "The same loop and gains, with the actuator replaced; deviation of w from the loop "
+         "with an ideal actuator.\n",
+         "| actuator | reference | rms dev. PI only (rad/s) | fixed inverse | with NN | "
+         "NN / PI only | max abs(u), NN |",
+         "|---|---|---|---|---|---|---|"]
+    for r in rep.beyond["rows"]:
+        d = r["rms_deviation"]
+        L.append(f"| {r['actuator']} | {r['reference']} | {fmt(d['pwl'], 3)} | "
+                 f"{fmt(d['inverse'], 3)} | {fmt(d['nn'], 3)} | {fmt(r['ratio_nn_pwl'], 3)} | "
+                 f"{fmt(r['max_abs_u_nn'], 3)} |")
+    for r in rep.beyond["rows"]:
+        if "limits" in r:
+            no_aw = r["max_abs_u_no_anti_windup"]
+            no_aw = ("is stopped as divergent" if no_aw is None
+                     else f"reaches max abs(u) = {fmt(no_aw, 3)}")
+            L.append(f"\n{r['actuator']}: no compensator can deliver more than the limits, so "
+                     f"the compensated deviation equals the uncompensated one; the anti-windup "
+                     f"(T~ computed from clip(T_des)) keeps max abs(u) = "
+                     f"{fmt(r['max_abs_u_nn'], 3)}, while the paper's law without it "
+                     f"{no_aw}.")
+    return "\n".join(L)
+
+
+def _faults_markdown(rep: Reproduction) -> str:
+    L = ["## Faults\n"]
+    w = L.append
+    holds = all(r["holds"] for r in rep.faults)
+    w("Does the compensator stay bounded, and still do its job, when the world is not the "
+      "paper's? Each loop runs under the fault and is compared with the **ideal-actuator "
+      "(linear) loop under the same fault**: the compensator's job is to undo the actuator's "
+      "nonlinearity, not the fault itself (the PI loop rejects a disturbance for the ideal "
+      "actuator too), so that comparison isolates it. *Recovery* = 1 − dev(PI + NN) / "
+      "dev(PI alone): the share of PI-alone's deviation that the compensator removes, with "
+      "dev = rms |w − w_lin,fault| from the start of the fault on (the whole run for the "
+      "noise). The last column is the fault's size: what it does to the linear loop.\n")
+    for sc in dict.fromkeys((r["fault"], r["description"]) for r in rep.faults):
+        w(f"- *{sc[0]}*: {sc[1]}")
+    w("")
+    w("| fault | reference | PI + NN bounded (max abs(w) / linear bound) | max abs(state), "
+      "PI + NN | rms dev. PI alone (rad/s) | rms dev. PI + NN (rad/s) | recovery | "
+      "recovery without the fault | the fault's effect on the linear loop (rad/s) |")
+    w("|---|---|---|---|---|---|---|---|---|")
+    for r in rep.faults:
+        w(f"| {r['fault']} | {r['reference']} | {'yes' if r['bounded_nn'] else '**no**'} "
+          f"({fmt(r['bound_ratio_nn'], 3)}) | {fmt(r['max_abs_state_nn'], 3)} | "
+          f"{fmt(r['rms_deviation_pwl'], 3)} | {fmt(r['rms_deviation_nn'], 3)} | "
+          f"{100 * r['recovery']:.1f} % | {100 * r['nominal_recovery']:.1f} % | "
+          f"{fmt(r['fault_effect_on_linear'], 3)} |")
+    w("")
+    w(f"*Criterion:* {_FAULT_CRITERION}. **{'Holds' if holds else 'Does not hold'}** for "
+      f"{sum(r['holds'] for r in rep.faults)} of {len(rep.faults)} fault runs. Figure: "
+      f"[{FAULT_FIGURE}]({FAULT_FIGURE}).")
+    return "\n".join(L)
+
+
+def _weak_spot_markdown(rep: Reproduction) -> str:
+    L = ["## Weak spot: the compensator without v2\n"]
+    w = L.append
+    w("Without its robustifying term (`CompensatorParams(use_robust=False)`) the only "
+      "restoring action on T~ is K_b times the actuator's slope, and at small K_b the "
+      "velocity can run away slowly, for tens of seconds, without reaching the 1e6 "
+      "divergence stop. `pwlcomp.simulate` checks every run against the most the linear PI "
+      "loop could produce for the same inputs (`linear_bound`: the L1 norm of its impulse "
+      "response, for the ideal actuator and each segment slope) and flags a run whose "
+      f"max |w| exceeds {BOUND_FACTOR:g} times it (`UnboundedRunWarning`, or a "
+      "`SimulationError` with `on_unbounded='raise'`). The runs of this report without v2:\n")
+    w("| K_b | reference | rms dev. / PI alone's | max abs(w) / linear bound | verdict |")
+    w("|---|---|---|---|---|")
+    for r in rep.weak_spot:
+        if not r["bounded"]:
+            verdict = "**runaway** (flagged by simulate)"
+        elif r["growing"]:
+            verdict = "deviation still growing at the end"
+        elif r["ratio_to_pwl"] > 1:
+            verdict = "bounded, but worse than PI alone"
+        else:
+            verdict = "bounded"
+        w(f"| {r['Kb']:g} | {r['reference']} | {fmt(r['ratio_to_pwl'], 3)} | "
+          f"{fmt(r['bound_ratio'], 3)} | {verdict} |")
+    w("")
+    full = [r for r in (*rep.kb_sweep, *rep.ablation)
+            if r.get("design", "") != "without v2" and "use_robust=False" not in
+            r.get("variant", "")]
+    worst = max((r["bound_ratio"] for r in full), default=math.nan)
+    n_out = sum(not r["bounded"] for r in full)
+    design = ("With v2" if rep.config.compensator.use_robust else
+              "This configuration has no v2 itself (use_robust=False): with its own design")
+    w(f"{design}, {len(full) - n_out} of the {len(full)} other K_b-sweep and ablation runs "
+      f"of this report are bounded (largest max abs(w) / linear bound: {fmt(worst, 3)}). "
+      "The map over K_b, the actuator's slope range and the filter gain, on this loop and "
+      "on tutorial 03's, is `python benchmarks/weak_spot_map.py` (README, \"Reliability\").")
+    return "\n".join(L)
+
+
+def _actuator_text(act) -> str:
+    """``breakpoints [...], slopes [...]`` for the paper's kind, else ``Kind(field = v, ...)``."""
+    d = act.to_dict() if hasattr(act, "to_dict") else {"kind": type(act).__name__}
+    kind = d.pop("kind", type(act).__name__)
+    if kind == "PiecewiseLinear":
+        return f"breakpoints {d['breakpoints']}, slopes {d['slopes']}"
+    return f"{kind}(" + ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
+                                  for k, v in d.items()) + ")"
+
+
+def _ablation_text(rep: Reproduction) -> str:
+    """One line per reference and variant: what removing or changing a part does."""
+    rows = {(r["reference"], r["variant"]): r for r in rep.ablation}
+    variants = list(dict.fromkeys(r["variant"] for r in rep.ablation))
+    out = []
+    for ref in REFERENCES:
+        full = rows[ref, variants[0]]["rms_deviation"]
+        for v in variants[1:]:
+            r = rows[ref, v]
+            f = ratio(r["rms_deviation"], full)
+            if 0.8 <= f <= 1.25:
+                verdict = "no measurable effect (within 25 %)"
+            elif f > 1.25:
+                verdict = f"the deviation grows {fmt(f, 3)}-fold"
+            else:
+                verdict = f"the deviation shrinks to {fmt(f, 3)} of the full design's"
+            worse = (" — worse than no compensation at all" if r["deviation_ratio_to_pwl"] > 1
+                     else "")
+            out.append(f"- {ref}, {v}: {verdict} (rms deviation {fmt(r['rms_deviation'], 3)} "
+                       f"vs {fmt(full, 3)} rad/s){worse}.")
+    return "\n".join(out)

@@ -1,0 +1,432 @@
+"""The reproduction's experiments: every simulation :func:`reproduce` runs.
+
+Windows. Full-run figures are :func:`pwlcomp.metrics` over the whole run.
+"Steady-state" figures (``*_ss``) use the last half of the run *minus the
+first* :data:`EDGE_SKIP` *seconds after each jump of the reference*: at a jump
+of a square wave the ideal loop's ``T`` jumps at once (``T = T_des`` is
+algebraic in ``w_d``) while any compensated actuator's ``T = P(u_hat)`` must
+move a state, so one grid sample right at the edge shows a deviation of
+``Kp·Δw_d`` that lasts far less than a sample; it would dominate an rms over
+the grid without saying anything about convergence. Both numbers are kept.
+
+Faults (:func:`fault_scenarios`): a load-torque step, seeded sensor noise on
+``w`` and ``T``, and actuator wear (every slope × 0.6 mid-run). Each loop is
+compared with the *ideal-actuator loop under the same fault*: the compensator's
+job is to undo the actuator's nonlinearity, not the disturbance (which the PI
+loop rejects, for the ideal actuator too), so that comparison isolates it. The
+"recovery" is ``1 - dev_nn / dev_pwl``, the share of PI-alone's deviation
+that the compensator removes, after the fault starts.
+
+The weak spot (the compensator without ``v2``) is read off runs already made:
+the K_b sweep without ``v2`` (sine) and the ablation's ``use_robust=False``
+variant (both references), each with :func:`pwlcomp.simulate`'s bounded-ness
+check (``benchmarks/weak_spot_map.py`` maps it further).
+
+Simulation count (paper's configuration): 8 main runs (2 references × 4
+modes), 6 NN runs for the K_b sweeps (full design and without ``v2``), 5 NN
+runs for the ablation, at most 2 × 9 cheap pwl runs for the gain-scale
+bisection, 18 fault runs (3 faults × 2 references × linear, pwl, nn) and the
+beyond-the-paper actuators.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..analysis import eq49_bound, theorem2
+from ..faults import ActuatorChange, MeasurementNoise, StepDisturbance
+from ..loop import MODES
+from ..measure import metrics, ratio, rms
+from ..params import PaperConfig, as_config
+from ..plots import output
+from ..references import make_reference
+from ..simulation import resolve_backend, simulate
+from .beyond import study as beyond_study
+from .claims import Evidence, check_claims
+from .settings import (
+    EDGE_SKIP,
+    FAULT_NOISE,
+    FAULT_STEP,
+    FAULT_TIME,
+    FAULT_WEAR,
+    GROWTH,
+    KB_FACTORS,
+    RECOVERY_TARGET,
+    REFERENCES,
+    SCALE_RANGE,
+    SCALE_STEPS,
+)
+
+__all__ = ["Reproduction", "reproduce", "fault_scenarios"]
+
+@dataclass
+class Reproduction:
+    """Everything :func:`reproduce` measured (see :func:`write_reproduction`).
+
+    Attributes
+    ----------
+    config : PaperConfig
+        The configuration of the main runs.
+    duration : float
+        Length of every run (s).
+    backend : str
+        The simulation backend used.
+    responses : dict
+        ``(reference, mode) -> TimeResponseData`` of the main runs.
+    runs : list of dict
+        One row per main run (``reference, mode, rms_error, max_error,
+        rms_deviation, max_deviation, rms_actuator_deviation`` and the
+        steady-state figures ``*_ss``).
+    kb_sweep : list of dict
+        One row per ``(design, Kb)``: measured steady ``max |T~|`` and the
+        Eq. (49) bound.
+    gain_scale : list of dict
+        Per reference: the PI gain scale the uncompensated loop needs.
+    ablation : list of dict
+        Per reference and variant of the compensator.
+    theorem2 : dict
+        :func:`pwlcomp.analysis.theorem2` of the configuration.
+    claims : list of dict
+        ``{"id", "claim", "paper", "criterion", "measured", "holds"}``.
+    faults : list of dict
+        Per fault and reference (see :func:`fault_scenarios`): bounded-ness,
+        deviations from the same-fault linear loop, recovery.
+    weak_spot : list of dict
+        The compensator without ``v2``: per K_b and reference, the ratio to
+        PI alone and the bounded-ness verdict.
+    fault_responses : dict
+        ``(fault, reference, mode) -> TimeResponseData`` of the fault runs.
+    beyond : dict
+        :func:`pwlcomp.beyond.study` on the configuration's loop: dead zone,
+        backlash and saturation instead of the configured actuator.
+    simulations : int
+        Number of simulations run.
+    seconds : float
+        Wall-clock time of :func:`reproduce`.
+    """
+
+    config: PaperConfig
+    duration: float
+    backend: str
+    responses: dict = field(repr=False)
+    runs: list
+    kb_sweep: list
+    gain_scale: list
+    ablation: list
+    theorem2: dict
+    claims: list
+    simulations: int
+    seconds: float
+    faults: list = field(default_factory=list)
+    weak_spot: list = field(default_factory=list)
+    fault_responses: dict = field(default_factory=dict, repr=False)
+    beyond: dict = field(default_factory=dict, repr=False)
+
+
+class _Runner:
+    """Runs (and remembers) simulations, and reports progress."""
+
+    def __init__(self, duration, backend, progress):
+        self.duration, self.backend, self.progress = duration, backend, progress
+        self.cache: dict = {}
+        self.count = 0
+        self.t0 = time.perf_counter()
+
+    def __call__(self, cfg, mode, ref, what, **faults):
+        key = (cfg, mode, ref, tuple(sorted(faults.items())))
+        if key not in self.cache:
+            t1 = time.perf_counter()
+            # the bounded-ness verdict is recorded (resp.bounded) and reported
+            self.cache[key] = simulate(cfg, mode, ref, self.duration, backend=self.backend,
+                                       on_unbounded="ignore", **faults)
+            self.count += 1
+            if self.progress is not None:
+                self.progress(
+                    f"run {self.count:2d}: {mode:7s} {ref:6s} {what} "
+                    f"({time.perf_counter() - t1:.1f} s, total "
+                    f"{time.perf_counter() - self.t0:.0f} s)"
+                )
+        return self.cache[key]
+
+
+def _ss_mask(resp, ref) -> np.ndarray:
+    """Last half of the run, without the first EDGE_SKIP s after each jump."""
+    t = np.asarray(resp.time, dtype=float)
+    keep = t >= 0.5 * t[-1]
+    for b in make_reference(ref).breaks(t[-1] + 1e-9):
+        keep &= ~((t >= b - 1e-9) & (t < b + EDGE_SKIP))
+    if not keep.any():  # pragma: no cover - only for absurdly short runs
+        keep = t >= 0.5 * t[-1]
+    return keep
+
+
+def _row(resp, base, ref, mode) -> dict:
+    """Full-run :func:`metrics` plus the steady-state (``*_ss``) figures."""
+    row = {"reference": ref, "mode": mode}
+    row.update(metrics(resp, base))
+    half = metrics(resp, base, t_min=0.5 * float(resp.time[-1]))
+    row["rms_actuator_deviation_last_half"] = half["rms_actuator_deviation"]
+    k = _ss_mask(resp, ref)
+    row["rms_error_ss"] = rms(output(resp, "e")[k])
+    row["rms_deviation_ss"] = rms((output(resp, "w") - output(base, "w"))[k])
+    row["rms_actuator_deviation_ss"] = rms((output(resp, "T") - output(base, "T"))[k])
+    row["max_T_tilde_ss"] = float(np.max(np.abs(output(resp, "T_des") - output(resp, "T"))[k]))
+    row["max_abs_T"] = float(np.max(np.abs(output(resp, "T"))))
+    return row
+
+
+def _replace(cfg, part, **changes):
+    return dataclasses.replace(cfg, **{part: dataclasses.replace(getattr(cfg, part), **changes)})
+
+
+def reproduce(
+    config: PaperConfig | None = None,
+    *,
+    duration: float = 20.0,
+    backend: str | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> Reproduction:
+    """Run the paper's simulations and check its claims.
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The configuration (the paper's by default).
+    duration : float
+        Length of every run in seconds (the paper's figures: 20 s).
+    backend : {None, 'auto', 'blocks', 'fused'}
+        Simulation backend (see :func:`pwlcomp.simulation.resolve_backend`).
+    progress : callable, optional
+        Called with one line of text after each simulation.
+
+    Returns
+    -------
+    Reproduction
+
+    Raises
+    ------
+    ValueError, TypeError
+        For bad arguments.
+    pwlcomp.SimulationError
+        If a simulation fails.
+    """
+    t_start = time.perf_counter()
+    cfg = as_config(config)
+    backend = resolve_backend(backend)
+    run = _Runner(duration, backend, progress)
+    responses, runs = _main_runs(cfg, run)                  # Figs. 6-8
+    by = {(r["reference"], r["mode"]): r for r in runs}
+    th2 = theorem2(cfg)
+    kb_sweep = _kb_sweep(cfg, th2, responses, by, run)      # Theorem 2 (sine)
+    ablation = _ablation(cfg, responses, by, run)
+    weak_spot = _weak_spot(cfg, kb_sweep, ablation)         # from the runs above
+    faults, fault_responses = _faults(cfg, float(duration), by, responses, run)
+    # the PI gain the uncompensated loop needs
+    gain_scale = [_gain_scale(cfg, ref, by[ref, "nn"]["rms_error"], by[ref, "pwl"]["rms_error"],
+                              run) for ref in REFERENCES]
+    # beyond the paper: other actuators in the same loop (sine)
+    beyond = beyond_study(cfg, duration, references=("sine",),
+                          run=lambda c, mode, ref: run(c, mode, ref, "(beyond the paper)"))
+    claims = check_claims(Evidence(by, kb_sweep, gain_scale, th2))
+    return Reproduction(
+        config=cfg, duration=float(duration), backend=backend, responses=responses,
+        runs=runs, kb_sweep=kb_sweep, gain_scale=gain_scale, ablation=ablation,
+        theorem2=th2, claims=claims, simulations=run.count,
+        seconds=time.perf_counter() - t_start, faults=faults, weak_spot=weak_spot,
+        fault_responses=fault_responses, beyond=beyond,
+    )
+
+
+def _main_runs(cfg, run):
+    """The paper's runs (every mode, both references) and their rows."""
+    responses, runs = {}, []
+    for ref in REFERENCES:
+        base = run(cfg, "linear", ref, "(main)")
+        for mode in MODES:
+            resp = run(cfg, mode, ref, "(main)")
+            responses[ref, mode] = resp
+            runs.append(_row(resp, base, ref, mode))
+    return responses, runs
+
+
+def _kb_sweep(cfg, th2, responses, by, run):
+    """NN runs (sine) over :data:`KB_FACTORS`, with and without v2, and the Eq. (49) bound."""
+    c = th2["constants"]
+    rows = []
+    for design, extra in (("full", {}), ("without v2", {"use_robust": False})):
+        for f in KB_FACTORS:
+            Kb = cfg.compensator.Kb * f
+            sub = _replace(cfg, "compensator", Kb=Kb, **extra)
+            resp = run(sub, "nn", "sine", f"(K_b = {Kb:g}, {design})")
+            row = _row(resp, responses["sine", "linear"], "sine", "nn")
+            rows.append({
+                "design": design, "Kb": Kb, "reference": "sine",
+                "max_T_tilde_ss": row["max_T_tilde_ss"],
+                "rms_deviation": row["rms_deviation"],
+                "eq49_bound": (eq49_bound(Kb, k=c["k"], ZM=c["Z_M"], C0=c["C0"], C1=c["C1"])
+                               if c["k"] > 0 else float("inf")),
+                **_boundedness(resp, responses["sine", "linear"]),
+                "ratio_to_pwl": ratio(row["rms_deviation"], by["sine", "pwl"]["rms_deviation"]),
+            })
+    return rows
+
+
+def _ablation(cfg, responses, by, run):
+    """What each part of the compensator contributes: one NN run per variant and reference."""
+    gain_alt = 1.0 if cfg.filter.gain != 1.0 else cfg.filter.pole
+    variants = (
+        ("full compensator", cfg),
+        ("without the NN term (use_nn=False)", _replace(cfg, "compensator", use_nn=False)),
+        ("without v2 (use_robust=False)", _replace(cfg, "compensator", use_robust=False)),
+        (f"filter gain {gain_alt:g} (instead of {cfg.filter.gain:g})",
+         _replace(cfg, "filter", gain=gain_alt)),
+    )
+    rows = []
+    for ref in REFERENCES:
+        for name, sub in variants:
+            resp = run(sub, "nn", ref, "(ablation)")
+            row = _row(resp, responses[ref, "linear"], ref, "nn")
+            row["variant"] = name
+            row["deviation_ratio_to_pwl"] = ratio(row["rms_deviation"],
+                                                  by[ref, "pwl"]["rms_deviation"])
+            row.update(_boundedness(resp, responses[ref, "linear"]))
+            rows.append(row)
+    return rows
+
+
+def _weak_spot(cfg, kb_sweep, ablation):
+    """The compensator without v2, read off the K_b sweep (sine) and the ablation."""
+    keys = ("bounded", "bound_ratio", "growing")
+    rows = [{"Kb": r["Kb"], "reference": "sine", "ratio_to_pwl": r["ratio_to_pwl"],
+             **{k: r[k] for k in keys}}
+            for r in kb_sweep if r["design"] == "without v2"]
+    rows += [{"Kb": cfg.compensator.Kb, "reference": r["reference"],
+              "ratio_to_pwl": r["deviation_ratio_to_pwl"], **{k: r[k] for k in keys}}
+             for r in ablation if "use_robust=False" in r["variant"]
+             and r["reference"] != "sine"]
+    return rows
+
+
+def _boundedness(resp, base) -> dict:
+    """simulate's verdict (``bounded``, ``max|w|`` over the linear bound) and growth."""
+    t = np.asarray(resp.time, dtype=float)
+    dev = np.abs(output(resp, "w") - output(base, "w"))
+    q2 = dev[(t >= 0.25 * t[-1]) & (t < 0.5 * t[-1])]
+    q4 = dev[t >= 0.75 * t[-1]]
+    growing = bool(q2.size and q4.size and q4.max() > GROWTH * max(q2.max(), 1e-12))
+    return {"bounded": bool(resp.bounded), "growing": growing,
+            "bound_ratio": ratio(resp.max_abs_w, resp.w_bound)}
+
+
+def fault_scenarios(config: PaperConfig, duration: float) -> list[dict]:
+    """The report's faults: name, description, start time and ``simulate`` keywords.
+
+    A step of :data:`FAULT_STEP` N·m and actuator wear (slopes × :data:`FAULT_WEAR`)
+    start at ``FAULT_TIME * duration``; sensor noise (:data:`FAULT_NOISE`) runs
+    throughout. Wear is left out for actuators that :meth:`ActuatorChange.scaled`
+    cannot scale (dead zone, saturation).
+
+    Parameters
+    ----------
+    config : PaperConfig
+        The configuration (its actuator decides whether wear applies).
+    duration : float
+        Length of the runs (s).
+
+    Returns
+    -------
+    list of dict
+        ``{"fault", "description", "t_fault", "kwargs"}``.
+
+    Examples
+    --------
+    >>> [f["fault"] for f in fault_scenarios(PaperConfig(), 20.0)]
+    ['step disturbance', 'sensor noise', 'actuator wear']
+    """
+    t_f = FAULT_TIME * float(duration)
+    n = FAULT_NOISE
+    out = [
+        {"fault": "step disturbance", "t_fault": t_f,
+         "description": f"load torque T_d = {FAULT_STEP:g} N·m from t = {t_f:g} s",
+         "kwargs": {"disturbance": StepDisturbance(t_f, FAULT_STEP)}},
+        {"fault": "sensor noise", "t_fault": 0.0,
+         "description": f"Gaussian noise σ = {n['w_std']:g} rad/s on w and {n['T_std']:g} N·m "
+                        f"on T, sampled every {n['sample_time']:g} s (seed {n['seed']})",
+         "kwargs": {"noise": MeasurementNoise(**n)}},
+    ]
+    try:
+        wear = ActuatorChange.scaled(config.actuator, t_f, FAULT_WEAR)
+    except TypeError:  # the actuator cannot be scaled (dead zone, saturation)
+        return out
+    out.append({"fault": "actuator wear", "t_fault": t_f,
+                "description": f"every actuator slope × {FAULT_WEAR:g} from t = {t_f:g} s",
+                "kwargs": {"actuator_change": wear}})
+    return out
+
+
+def _faults(cfg, duration, by, responses, run):
+    """Per fault and reference: linear, pwl and nn under the fault, compared."""
+    rows, resps = [], {}
+    for sc in fault_scenarios(cfg, duration):
+        for ref in REFERENCES:
+            r = {m: run(cfg, m, ref, f"({sc['fault']})", **sc["kwargs"])
+                 for m in ("linear", "pwl", "nn")}
+            for m, x in r.items():
+                resps[sc["fault"], ref, m] = x
+            lin = r["linear"]
+            t = np.asarray(lin.time, dtype=float)
+            after = t >= sc["t_fault"]
+            dev = {m: rms((output(r[m], "w") - output(lin, "w"))[after]) for m in ("pwl", "nn")}
+            effect = rms((output(lin, "w") - output(responses[ref, "linear"], "w"))[after])
+            nn = r["nn"]
+            row = {
+                "fault": sc["fault"], "description": sc["description"], "reference": ref,
+                "t_fault": sc["t_fault"],
+                "rms_deviation_pwl": dev["pwl"], "rms_deviation_nn": dev["nn"],
+                "recovery": 1.0 - ratio(dev["nn"], dev["pwl"]),
+                "fault_effect_on_linear": effect,
+                "nominal_recovery": 1.0 - ratio(by[ref, "nn"]["rms_deviation"],
+                                                 by[ref, "pwl"]["rms_deviation"]),
+                "bounded_nn": bool(nn.bounded), "bounded_pwl": bool(r["pwl"].bounded),
+                "bound_ratio_nn": ratio(nn.max_abs_w, nn.w_bound),
+                "max_abs_state_nn": float(np.max(np.abs(np.asarray(nn.states)))),
+            }
+            row["holds"] = row["bounded_nn"] and row["recovery"] >= RECOVERY_TARGET
+            rows.append(row)
+    return rows, resps
+
+
+def _gain_scale(cfg, ref, target, at_one, run) -> dict:
+    """Smallest scale c of (Kp, Ki) with rms_error(pwl, c) <= target (bisection)."""
+    lo, hi = SCALE_RANGE
+
+    def err(s):
+        sub = _replace(cfg, "pi", Kp=cfg.pi.Kp * s, Ki=cfg.pi.Ki * s)
+        return metrics(run(sub, "pwl", ref, f"(gain scale {s:.3g})"))["rms_error"]
+
+    out = {"reference": ref, "target_rms_error": target, "rms_error_at_1": at_one,
+           "range": [lo, hi], "reached": True}
+    if at_one <= target:
+        out.update(scale=1.0, scale_interval=[1.0, 1.0], rms_error_at_scale=at_one)
+        return out
+    e_hi = err(hi)
+    if e_hi > target:
+        out.update(reached=False, scale=None, scale_interval=[hi, None],
+                   rms_error_at_scale=e_hi)
+        return out
+    e_at = e_hi
+    for _ in range(SCALE_STEPS):
+        mid = math.sqrt(lo * hi)
+        e = err(mid)
+        if e <= target:
+            hi, e_at = mid, e
+        else:
+            lo = mid
+    out.update(scale=hi, scale_interval=[lo, hi], rms_error_at_scale=e_at)
+    return out

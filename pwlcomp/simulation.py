@@ -1,0 +1,412 @@
+"""Simulation of a closed loop: :func:`simulate` and its output grid.
+
+Solver choice (measured on a 2-core machine, 20 s of the paper's nn loop):
+the compensator's robustifying term ``v2`` acts like a sliding-mode law whose
+``tanh(T̃/δ)`` with ``δ = 0.01`` gives the ``u_hat`` dynamics a time constant
+of about 1e-4 s while the plant's is 1.6e-2 s and the PI loop's about 1 s. The
+problem is stiff: RK45 needs ~10⁵ steps (about 150 s through the block
+diagram), while LSODA switches to a BDF method and needs a few thousand. LSODA
+is therefore the default; ``method=`` takes any ``solve_ivp`` method.
+
+Two backends integrate the same loop: ``"fused"`` (:mod:`pwlcomp.fused`, one
+compiled right-hand side) and ``"blocks"`` (the python-control
+interconnection of :func:`pwlcomp.closed_loop`, integrated by
+``control.input_output_response``, here). Both get the run's
+:class:`~pwlcomp.solver.RunGuard` from :func:`simulate` and end with
+:func:`~pwlcomp.solver.check_response`.
+
+Reliability (README, "Reliability"). :func:`simulate` never hands back a run
+that it knows to be wrong:
+
+* every value of a Python reference or disturbance is checked as it is used
+  (a real, finite number within :data:`SIGNAL_LIMIT`), and anything such a
+  callable raises mid-run becomes a :class:`SimulationError` naming the mode,
+  the time and the callable;
+* a state that reaches :data:`~pwlcomp.solver.DIVERGENCE_LIMIT`, a solver
+  failure, a non-finite state and a run that exhausts its step budget
+  (``max_steps``: a chattering or absurdly stiff loop would otherwise run for
+  hours) all raise :class:`SimulationError`;
+* a run that finishes but whose velocity leaves
+  :data:`~pwlcomp.bounds.BOUND_FACTOR` times the largest ``|w|`` the *linear*
+  PI loop could produce for the same reference, disturbance and noise
+  (:func:`~pwlcomp.bounds.linear_bound`) is flagged with an
+  :class:`UnboundedRunWarning` (``on_unbounded="warn"``, the default) or
+  refused (``on_unbounded="raise"``). This is what catches the compensator
+  without its robustifying term (``CompensatorParams(use_robust=False)``)
+  running away slowly, without ever reaching the divergence stop.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import control as ct
+import numpy as np
+
+from . import _validate as _v
+from . import fused
+from .bounds import check_bounded
+from .loop import check_mode, closed_loop
+from .params import PaperConfig, as_config
+from .references import Reference, Sine, Square, compiled_kernel, make_reference
+from .solver import (
+    BACKENDS,
+    DEFAULT_ATOL,
+    DEFAULT_DT,
+    DEFAULT_MAX_STEP,
+    DEFAULT_RTOL,
+    STEPS_PER_SECOND,
+    RunGuard,
+    SimulationError,
+    check_method,
+    check_response,
+)
+
+__all__ = [
+    "simulate",
+    "time_grid",
+    "resolve_backend",
+    "SIGNAL_LIMIT",
+    "MAX_SAMPLES",
+    "MAX_BREAKS",
+    "ON_UNBOUNDED",
+]
+
+#: a reference or disturbance value beyond this is refused: the divergence stop
+#: ends any sensible run long before, and values near the float range make
+#: LSODA's error norm overflow, after which it loops at t = 0 for ever
+SIGNAL_LIMIT = 1e12
+#: most output samples a run may ask for (61 states x 1e6 samples = 0.5 GB)
+MAX_SAMPLES = 1_000_000
+#: most jumps (square-wave edges, disturbance steps) in one run: the fused
+#: backend integrates between jumps, about 1 ms of overhead each
+MAX_BREAKS = 20_000
+#: what simulate does with an unbounded run
+ON_UNBOUNDED = ("warn", "raise", "ignore")
+
+
+# --------------------------------------------------------------------------
+# Python callables inside the loop: every value checked, every failure named
+# --------------------------------------------------------------------------
+class _Watched:
+    """Shared part of the guarded callables: the mode, the last time asked for."""
+
+    def __init__(self, inner, mode, label):
+        self.inner, self.mode, self.label = inner, mode, label
+        self.t_last = 0.0
+        self.checking = False  # True before the run: raise ValueError, not SimulationError
+
+    def _fail(self, t, problem, exc_type=ValueError, cause=None):
+        if self.checking:
+            raise exc_type(problem) from cause
+        raise SimulationError(self.mode, t, problem) from cause
+
+    def _call(self, t):
+        self.t_last = t
+        try:
+            return self.inner(t)
+        except Exception as exc:  # noqa: BLE001 - any failure of user code is named
+            kind = exc.__class__ if isinstance(exc, (TypeError, ValueError)) else ValueError
+            text = str(exc)
+            if not (kind is exc.__class__ and text.startswith(f"{self.label}(")):
+                text = f"{self.label}({t!r}) raised {exc.__class__.__name__}: {text}"
+            self._fail(t, text, kind, exc)
+
+    def _check(self, t, name, v, limit=SIGNAL_LIMIT):
+        f = _v.real_or_none(v)
+        if f is None:
+            self._fail(t, f"{name} must be a real number, got {v!r}", TypeError)
+        if not math.isfinite(f):
+            self._fail(t, f"{name} must be finite, got {v!r}")
+        if limit is not None and abs(f) > limit:
+            self._fail(t, f"{name} must be within ±{limit:g}, got {v!r}")
+        return f
+
+    def breaks(self, t_end):
+        breaks = getattr(self.inner, "breaks", None)
+        return list(breaks(t_end)) if callable(breaks) else []
+
+
+class _GuardedReference(_Watched, Reference):
+    """A Python-evaluated reference (``kernel is None``) whose values are checked."""
+
+    kernel = None
+
+    def __init__(self, inner, mode):
+        super().__init__(inner, mode, "reference")
+        self.name = getattr(inner, "name", "custom")
+
+    def __call__(self, t):
+        out = self._call(t)
+        try:
+            w_d, dw_d = out
+        except (TypeError, ValueError):
+            self._fail(t, f"reference({t!r}) must return (w_d, dw_d), got {out!r}", TypeError)
+        return (self._check(t, f"reference({t!r}) w_d", w_d),
+                self._check(t, f"reference({t!r}) dw_d", dw_d, limit=None))
+
+
+class _GuardedDisturbance(_Watched):
+    """A disturbance ``t -> T_d`` whose values are checked."""
+
+    def __init__(self, inner, mode):
+        super().__init__(inner, mode, "disturbance")
+
+    def __call__(self, t):
+        return self._check(t, f"disturbance({t!r})", self._call(t))
+
+
+def _guard_inputs(ref, disturbance, mode, t):
+    """Wrap the Python-evaluated signals; try a callable reference before the run
+    (at 0 and at every jump), so that it fails as a ValueError/TypeError up front."""
+    watched = []
+    if compiled_kernel(ref) is None:  # (a malformed kernel is refused here)
+        ref = _GuardedReference(ref, mode)
+        watched.append(ref)
+    elif isinstance(ref, (Sine, Square)) and abs(ref.amplitude) > SIGNAL_LIMIT:
+        raise ValueError(f"{type(ref).__name__}.amplitude must be within ±{SIGNAL_LIMIT:g} "
+                         f"for a simulation, got {ref.amplitude!r}")
+    t_end = float(t[-1])
+    if watched:  # a callable reference: bad values are bad input (Value/TypeError)
+        watched[0].checking = True
+        try:
+            for s in [0.0, *ref.breaks(t_end)]:
+                ref(s)
+        finally:
+            watched[0].checking = False
+    if disturbance is not None:  # checked as it is used: SimulationError at that time
+        if not callable(disturbance):
+            raise TypeError(f"disturbance must be callable t -> T_d, got {disturbance!r}")
+        disturbance = _GuardedDisturbance(disturbance, mode)
+        watched.append(disturbance)
+    n_breaks = _count_breaks(ref, t_end) + (
+        len(disturbance.breaks(t_end)) if disturbance is not None else 0)
+    if n_breaks > MAX_BREAKS:
+        raise ValueError(f"the reference and disturbance jump {n_breaks} times in "
+                         f"{t_end:g} s; at most {MAX_BREAKS} jumps per run")
+    return ref, disturbance, watched
+
+
+def _count_breaks(ref, t_end) -> int:
+    if isinstance(ref, Square):  # without building the list (a tiny period is refused)
+        return max(0, math.ceil(2.0 * t_end / ref.period) - 1)
+    return len(ref.breaks(t_end))
+
+
+def time_grid(duration, dt=DEFAULT_DT) -> np.ndarray:
+    """The output grid ``0, dt, ..., duration`` (the same for every mode).
+
+    Raises
+    ------
+    ValueError, TypeError
+        For a non-positive or non-finite ``duration`` or ``dt``, ``dt >
+        duration``, or more than :data:`MAX_SAMPLES` samples.
+    """
+    duration = _v.real("duration", duration, positive=True)
+    dt = _v.real("dt", dt, positive=True)
+    if dt > duration:
+        raise ValueError(f"dt must be <= duration, got dt = {dt!r} > {duration!r}")
+    n = max(1, int(round(duration / dt)))
+    if n + 1 > MAX_SAMPLES:
+        raise ValueError(
+            f"duration / dt = {duration!r} / {dt!r} asks for {n + 1} output samples; at most "
+            f"{MAX_SAMPLES} (use a larger dt or a shorter duration)")
+    return np.linspace(0.0, duration, n + 1)
+
+
+def simulate(
+    config: PaperConfig | None = None,
+    mode: str = "nn",
+    reference="sine",
+    duration: float = 20.0,
+    *,
+    rtol: float | None = None,
+    atol: float | None = None,
+    method: str = "LSODA",
+    dt: float = DEFAULT_DT,
+    max_step: float = DEFAULT_MAX_STEP,
+    backend: str = "fused",
+    disturbance=None,
+    noise=None,
+    actuator_change=None,
+    on_unbounded: str = "warn",
+    max_steps: int | None = None,
+):
+    """Simulate one closed loop.
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        All parameters; the paper's by default.
+    mode : {'linear', 'pwl', 'inverse', 'nn'}
+        The loop (see :func:`pwlcomp.closed_loop`).
+    reference : 'sine', 'square', Reference or callable
+        The desired velocity ``w_d(t)``. A callable's every value must be a
+        finite real within :data:`SIGNAL_LIMIT`; it is tried at ``t = 0``
+        before the run, and a bad value or an exception later is a
+        :class:`SimulationError` at that time.
+    duration : float
+        Simulated time in seconds, > 0 (at most :data:`MAX_SAMPLES` samples).
+    rtol, atol : float, optional
+        Solver tolerances; :data:`DEFAULT_RTOL` / :data:`DEFAULT_ATOL`
+        (``0 < rtol < 1``, ``atol > 0``).
+    method : str
+        ``solve_ivp`` method, one of :data:`SOLVE_IVP_METHODS` (LSODA by
+        default, see the module docstring).
+    dt : float
+        Output grid spacing (s).
+    max_step : float
+        Largest solver step (s).
+    backend : {'fused', 'blocks'}
+        ``'fused'`` (default): the same loop as one numba-compiled right-hand
+        side (:mod:`pwlcomp.fused`), about 50 times faster on the nn loop; the
+        first call ever compiles it (seconds, then cached on disk).
+        ``'blocks'``: the python-control interconnection, integrated by
+        ``control.input_output_response``.
+    disturbance : callable, optional
+        Load disturbance ``t -> T_d`` (e.g. :class:`pwlcomp.StepDisturbance`).
+        Each value must be a finite real within :data:`SIGNAL_LIMIT`; a bad
+        value or an exception is a :class:`SimulationError` at that time.
+    noise : MeasurementNoise, optional
+        Seeded sensor noise on ``w`` and ``T``.
+    actuator_change : ActuatorChange, optional
+        The actuator changes mid-run (wear).
+    on_unbounded : {'warn', 'raise', 'ignore'}
+        What to do with a run that finishes but whose ``max |w|`` exceeds
+        ``BOUND_FACTOR * linear_bound(...) + BOUND_FLOOR``: the most the
+        linear PI loop could produce for this reference, disturbance and noise,
+        with the ideal actuator or with any single slope of the actuator.
+        ``'warn'`` (default): an :class:`UnboundedRunWarning`; ``'raise'``: a
+        :class:`SimulationError`; ``'ignore'``: nothing. Either way the
+        response records ``bounded``, ``max_abs_w``, ``w_bound`` and ``w_limit``.
+    max_steps : int, optional
+        Solver step budget; by default :data:`STEPS_PER_SECOND` per simulated
+        second (at least 5 times that). A run that needs more (a chattering or
+        absurdly stiff loop) raises :class:`SimulationError`.
+
+    Returns
+    -------
+    control.TimeResponseData
+        Outputs ``w, w_d, e, T_des, u, T`` (``resp.outputs["w"]``) and every
+        named state, on :func:`time_grid`. Attributes ``mode`` and
+        ``reference`` record the run; ``bounded`` (bool), ``max_abs_w``,
+        ``w_bound`` (:func:`linear_bound`) and ``w_limit`` (the threshold; rad/s,
+        ``inf`` when no bound applies) the bounded-ness check.
+
+    Raises
+    ------
+    ValueError, TypeError
+        For bad arguments (each names the parameter).
+    SimulationError
+        If the solver fails, a state becomes non-finite or reaches
+        :data:`DIVERGENCE_LIMIT`, the step budget runs out, a Python reference
+        or disturbance fails mid-run, or (``on_unbounded='raise'``) the run is
+        unbounded. Its message names the mode, the time reached and the cause.
+
+    Warns
+    -----
+    UnboundedRunWarning
+        With ``on_unbounded='warn'``, for an unbounded run.
+
+    Examples
+    --------
+    >>> resp = simulate(mode="linear", reference="sine", duration=1.0)
+    >>> resp.outputs["w"].shape, resp.bounded
+    ((101,), True)
+    """
+    cfg = as_config(config)
+    check_mode(mode)
+    ref = make_reference(reference)
+    t = time_grid(duration, dt)
+    rtol = DEFAULT_RTOL if rtol is None else _v.real("rtol", rtol, positive=True)
+    if not rtol < 1:
+        raise ValueError(f"rtol must be < 1, got {rtol!r}")
+    atol = DEFAULT_ATOL if atol is None else _v.real("atol", atol, positive=True)
+    max_step = _v.real("max_step", max_step, positive=True)
+    check_method(method)
+    _v.choice("backend", backend, BACKENDS)
+    if not isinstance(on_unbounded, str) or on_unbounded not in ON_UNBOUNDED:
+        raise ValueError(f"on_unbounded must be one of {', '.join(ON_UNBOUNDED)}, "
+                         f"got {on_unbounded!r}")
+    if max_steps is None:
+        max_steps = int(STEPS_PER_SECOND * max(float(t[-1]), 5.0))
+    guard = RunGuard(_v.integer("max_steps", max_steps, minimum=1))
+    ref_run, dist_run, watched = _guard_inputs(ref, disturbance, mode, t)
+    run = fused.simulate_fused if backend == "fused" else _simulate_blocks
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            resp = run(cfg, mode, ref_run, t, rtol=rtol, atol=atol, method=method,
+                       max_step=max_step, guard=guard, disturbance=dist_run, noise=noise,
+                       actuator_change=actuator_change)
+    except SimulationError as exc:
+        t_fail = exc.t
+        if math.isnan(t_fail) and watched:  # raised inside a callable: say when
+            t_fail = max(w.t_last for w in watched)
+        # the solver's own complaints (LSODA warns before it fails) belong to the error
+        notes = list(dict.fromkeys(" ".join(str(w.message).split()) for w in caught
+                                   if issubclass(w.category, UserWarning)))
+        message = exc.solver_message + "".join(f"; solver warning: {n}" for n in notes)
+        raise SimulationError(exc.mode, t_fail, message) from exc
+    for w in caught:  # a successful run: pass the warnings on, through the usual filters
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    resp.mode = mode
+    resp.reference = ref.name
+    check_bounded(resp, cfg, mode, ref_run, dist_run, noise, actuator_change, on_unbounded)
+    return resp
+
+
+def _simulate_blocks(cfg, mode, ref, t, *, rtol, atol, method, max_step, guard,
+                     disturbance=None, noise=None, actuator_change=None):
+    """The ``"blocks"`` backend: ``closed_loop`` through ``control.input_output_response``."""
+    sys = closed_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
+                      actuator_change=actuator_change)
+    kwargs = {"rtol": rtol, "atol": atol, "max_step": max_step, "events": guard}
+    try:
+        with warnings.catch_warnings():
+            # solve_ivp warns (and keeps going) on some failures; we check below
+            warnings.simplefilter("ignore", RuntimeWarning)
+            resp = ct.input_output_response(
+                sys, t, 0, sys.x0, solve_ivp_method=method,
+                solve_ivp_kwargs=kwargs, ignore_errors=True,
+            )
+    except SimulationError:
+        raise
+    except (ValueError, TypeError, RuntimeError) as exc:  # raised inside a block
+        message = str(exc)
+        if "algebraic loop" in message:  # python-control's word for a NaN signal
+            message = (f"a signal became non-finite (python-control: {message}); check the "
+                       "actuator model and the parameters' magnitudes")
+        # the time of the last step the solver completed
+        raise SimulationError(mode, guard.t_prev, message) from exc
+    check_response(resp, mode, t, guard)
+    return resp
+
+
+def resolve_backend(backend: str | None = None) -> str:
+    """The simulation backend to use: ``"fused"`` unless ``"blocks"`` is asked for.
+
+    Parameters
+    ----------
+    backend : {None, 'auto', 'blocks', 'fused'}
+        ``None``/``'auto'`` is ``'fused'`` (numba is a dependency); a name is
+        checked and returned.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ValueError
+        For an unknown name.
+
+    Examples
+    --------
+    >>> resolve_backend("blocks"), resolve_backend("auto")
+    ('blocks', 'fused')
+    """
+    if backend in (None, "auto"):
+        return "fused"
+    return _v.choice("backend", backend, ("auto", *BACKENDS))
