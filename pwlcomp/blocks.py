@@ -15,15 +15,8 @@ import control as ct
 import numpy as np
 
 from ._jit import jitable
-from .nonlinearity import (
-    IDEAL,
-    Nonlinearity,
-    actuator_output,
-    actuator_rate,
-    check_actuator,
-    check_inverse_kernel,
-    inverse_output,
-)
+from .actuator_kernels import actuator_output, actuator_rate, inverse_output
+from .nonlinearity import IDEAL, Nonlinearity, check_actuator, check_inverse_kernel
 from .params import FilterParams, PIParams, PlantParams
 
 __all__ = [

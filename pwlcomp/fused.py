@@ -4,8 +4,9 @@ The block diagram of :func:`pwlcomp.closed_loop` costs python-control a
 Python call per block and per signal at every evaluation, and LSODA evaluates
 the 61-state nn loop some 25 000 times per 20 s (nine in ten of them for its
 finite-difference Jacobian). Here the same loop is one numba function that
-*composes the very kernels the blocks call* (:func:`~pwlcomp.nonlinearity.pwl_map`,
-:func:`~pwlcomp.nonlinearity.inverse_map`, the backlash kernels,
+*composes the very kernels the blocks call*
+(:func:`~pwlcomp.actuator_kernels.actuator_output` for the actuator maps and the
+backlash, :func:`~pwlcomp.actuator_kernels.inverse_output`,
 :func:`~pwlcomp.blocks.plant_accel`, :func:`~pwlcomp.blocks.pi_output`,
 :func:`~pwlcomp.blocks.filter_output`, :func:`~pwlcomp.compensator.nn_derivatives`,
 :func:`~pwlcomp.blocks.filter_rate`, :func:`~pwlcomp.blocks.feedforward_torque`,
@@ -59,8 +60,9 @@ import control as ct
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import _jit, blocks, compensator, nonlinearity, references
+from . import _jit, actuator_kernels, blocks, compensator, references
 from ._jit import HAVE_NUMBA
+from .actuator_kernels import STATIC_MAP, actuator_output, actuator_rate, inverse_output
 from .blocks import (
     _friction_args,
     feedforward_torque,
@@ -72,14 +74,7 @@ from .blocks import (
 )
 from .compensator import nn_derivatives, nn_gains, nn_state_size
 from .loop import closed_loop
-from .nonlinearity import (
-    IDEAL,
-    STATIC_MAP,
-    actuator_output,
-    actuator_rate,
-    check_inverse_kernel,
-    inverse_output,
-)
+from .nonlinearity import IDEAL, check_inverse_kernel
 from .references import compiled_kernel, reference_kernel
 from .solver import (
     IMPLICIT_METHODS,
@@ -270,7 +265,7 @@ _cache_checked = False
 def _kernel_digest() -> str:
     """A hash of every module whose kernels are compiled into this one."""
     h = hashlib.sha256()
-    for mod in (_jit, nonlinearity, blocks, compensator, references):
+    for mod in (_jit, actuator_kernels, blocks, compensator, references):
         h.update(Path(mod.__file__).read_bytes())
     if HAVE_NUMBA:
         import numba  # noqa: PLC0415

@@ -7,11 +7,13 @@ inverse model, its linear segments and slopes, a worn copy and a Monte Carlo
 draw. Callers ask; they never test the type. A new actuator kind is one class
 here (plus its tests) as long as its output is a piecewise-linear map or a
 play (backlash); a genuinely new kind of kernel adds one branch to
-:func:`actuator_output` / :func:`actuator_rate`, which both backends call.
+:func:`~pwlcomp.actuator_kernels.actuator_output` /
+:func:`~pwlcomp.actuator_kernels.actuator_rate`, which both backends call.
 
 ``PiecewiseLinear`` is the paper's actuator characteristic ``T = P(u)``
 (Eq. 5) generalised to any number of segments. Its evaluation is the kernel
-:func:`pwl_map`, shared by the block-diagram and the fused backends.
+:func:`~pwlcomp.actuator_kernels.pwl_map`, shared by the block-diagram and the
+fused backends (:mod:`pwlcomp.actuator_kernels` holds every actuator kernel).
 
 ::
 
@@ -29,12 +31,25 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, fields, replace
-from typing import NamedTuple
 
 import numpy as np
 
 from . import _validate as _v
-from ._jit import jitable
+from .actuator_kernels import (
+    BACKLASH_INVERSE_DELTA,
+    N_INVERSE_PARAMS,
+    N_PARAMS,
+    PLAY,
+    STATIC_MAP,
+    ActuatorKernel,
+    InverseKernel,
+    backlash_inverse,
+    backlash_output,
+    backlash_rate,
+    inverse_map,
+    pwl_map,
+)
+from .actuator_kernels import as_arrays as _arrays
 
 __all__ = [
     "Nonlinearity",
@@ -43,160 +58,10 @@ __all__ = [
     "Saturation",
     "Backlash",
     "IDEAL",
-    "ActuatorKernel",
-    "InverseKernel",
-    "STATIC_MAP",
-    "PLAY",
     "check_actuator",
     "check_inverse_kernel",
-    "pwl_map",
-    "inverse_map",
-    "actuator_output",
-    "actuator_rate",
-    "inverse_output",
-    "backlash_output",
-    "backlash_rate",
-    "backlash_inverse",
-    "BACKLASH_INVERSE_DELTA",
     "relative_factors",
 ]
-
-#: kernel kinds: a static piecewise-linear map, or a play (backlash) with memory
-STATIC_MAP, PLAY = 0, 1
-#: number of kind-specific parameters of each kernel kind (ActuatorKernel.params)
-_N_PARAMS = {STATIC_MAP: 0, PLAY: 3}
-#: ... and of each inverse kind (InverseKernel.params)
-_N_INV_PARAMS = {STATIC_MAP: 2, PLAY: 3}
-#: width of the smooth sign of the backlash inverse, in units of dT_des/dt
-BACKLASH_INVERSE_DELTA = 1e-3
-
-
-class ActuatorKernel(NamedTuple):
-    """What both backends compute an actuator from (:func:`actuator_output`).
-
-    ``kind`` is :data:`STATIC_MAP` (``T = pwl_map(u, knots, values, slopes)``)
-    or :data:`PLAY` (``T = clamp(m, band(u))`` with the memory ``m`` a state,
-    ``params = (half_width, slope, time_constant)``). Arrays are float64;
-    unused ones are empty (``slopes`` has at least one element).
-    """
-
-    kind: int
-    knots: np.ndarray
-    values: np.ndarray
-    slopes: np.ndarray
-    params: np.ndarray
-
-
-class InverseKernel(NamedTuple):
-    """What the fixed inverse of mode ``"inverse"`` computes from (:func:`inverse_output`).
-
-    :data:`STATIC_MAP`: ``u = inverse_map(T_des, knots, values, slopes, *params)``
-    with ``params = (gap_lo, gap_hi)``; :data:`PLAY`: the backlash right-inverse
-    with ``params = (half_width, slope, delta)``, fed by the rate of ``T_des``.
-    """
-
-    kind: int
-    knots: np.ndarray
-    values: np.ndarray
-    slopes: np.ndarray
-    params: np.ndarray
-
-
-def _arrays(*items) -> tuple[np.ndarray, ...]:
-    return tuple(np.ascontiguousarray(np.asarray(a, dtype=float).reshape(-1)) for a in items)
-
-
-def _static_kernel(knots, values, slopes) -> ActuatorKernel:
-    return ActuatorKernel(STATIC_MAP, *_arrays(knots, values, slopes, ()))
-
-
-# --------------------------------------------------------------------------
-# kernels (pure, jitable; the only place the actuator maths is written)
-# --------------------------------------------------------------------------
-@jitable
-def pwl_map(u, knots, values, slopes):
-    """Evaluate a continuous piecewise-linear map.
-
-    ``knots`` (K, increasing) are the breakpoints, ``values`` (K) the map at
-    the knots and ``slopes`` (K + 1) the slope of each segment, leftmost
-    first. Beyond the outer knots the end segments extend linearly. With
-    ``K = 0`` the map is ``slopes[0] * u``. Works on a float or an array (the
-    fused backend compiles the scalar form).
-    """
-    if knots.shape[0] == 0:
-        return slopes[0] * u
-    j = np.searchsorted(knots, u, side="right")
-    a = np.maximum(j - 1, 0)
-    return values[a] + slopes[j] * (u - knots[a])
-
-
-@jitable
-def inverse_map(T, knots, values, slopes, gap_lo, gap_hi):
-    """A (right-)inverse: ``pwl_map`` plus a jump ``gap_lo``/``gap_hi`` across 0.
-
-    ``gap_lo = gap_hi = 0`` for a continuous inverse; a dead-zone's right
-    inverse jumps from ``left`` to ``right`` as ``T`` crosses zero.
-    """
-    return pwl_map(T, knots, values, slopes) + gap_hi * (T > 0) + gap_lo * (T < 0)
-
-
-@jitable
-def backlash_output(m, u, half_width, slope):
-    """Backlash (play) output: the memory ``m`` clamped into the contact band.
-
-    The band is ``[slope (u - half_width), slope (u + half_width)]``: inside
-    it the gears are out of contact and ``T`` holds; at its edges ``T``
-    follows ``u`` with ``slope``.
-    """
-    lo = slope * (u - half_width)
-    hi = slope * (u + half_width)
-    return min(max(m, lo), hi)
-
-
-@jitable
-def backlash_rate(m, u, half_width, slope, tau):
-    """``dm/dt``: the memory relaxes onto the output with time constant ``tau``."""
-    return (backlash_output(m, u, half_width, slope) - m) / tau
-
-
-@jitable
-def backlash_inverse(T_des, rate, half_width, slope, delta):
-    """Right-inverse of backlash: ``u = T_des/slope + half_width sgn(dT_des/dt)``.
-
-    The sign of the demand's rate says which side of the play must be in
-    contact; ``tanh(rate / delta)`` smooths it (``delta`` in units of the
-    rate; 0 is the exact sign).
-    """
-    if delta > 0.0:
-        s = np.tanh(rate / delta)
-    else:
-        s = np.sign(rate)
-    return T_des / slope + half_width * s
-
-
-@jitable
-def actuator_output(kind, m, u, knots, values, slopes, params):
-    """``T`` of an actuator kernel for memory ``m`` (ignored when static) and input ``u``."""
-    if kind == PLAY:
-        return backlash_output(m, u, params[0], params[1])
-    return pwl_map(u, knots, values, slopes)
-
-
-@jitable
-def actuator_rate(kind, m, u, knots, values, slopes, params):
-    """``dm/dt`` of an actuator kernel's memory (0 for a static map)."""
-    if kind == PLAY:
-        return backlash_rate(m, u, params[0], params[1], params[2])
-    return 0.0
-
-
-@jitable
-def inverse_output(kind, T_des, rate, knots, values, slopes, params):
-    """``u`` of a fixed inverse kernel; ``rate`` is ``dT_des/dt`` (used by the play's)."""
-    if kind == PLAY:
-        return backlash_inverse(T_des, rate, params[0], params[1], params[2])
-    return inverse_map(T_des, knots, values, slopes, params[0], params[1])
-
 
 # --------------------------------------------------------------------------
 # the interface
@@ -340,7 +205,7 @@ def check_actuator(name: str, value) -> Nonlinearity:
     if not isinstance(k, ActuatorKernel):
         raise TypeError(f"{name}: {cls.__name__}.kernel() must return an ActuatorKernel, "
                         f"got {k!r}")
-    _check_kernel_shape(f"{name}.kernel()", k, _N_PARAMS)
+    _check_kernel_shape(f"{name}.kernel()", k, N_PARAMS)
     if k.kind == PLAY and value.nstates != 1:
         raise TypeError(f"{name}: a play kernel needs nstates == 1, got {value.nstates!r}")
     if len(value.state_names) != value.nstates:
@@ -372,7 +237,7 @@ def check_inverse_kernel(model: Nonlinearity) -> InverseKernel:
     if not isinstance(k, InverseKernel):
         raise TypeError(f"{type(model).__name__}.inverse_kernel() must return an "
                         f"InverseKernel, got {k!r}")
-    _check_kernel_shape(f"{type(model).__name__}.inverse_kernel()", k, _N_INV_PARAMS)
+    _check_kernel_shape(f"{type(model).__name__}.inverse_kernel()", k, N_INVERSE_PARAMS)
     return k
 
 
@@ -450,7 +315,7 @@ class _PiecewiseMap(Nonlinearity):
 
     # -- the interface ---------------------------------------------------
     def kernel(self) -> ActuatorKernel:
-        return _static_kernel(self._b, self._values, self._s)
+        return ActuatorKernel(STATIC_MAP, *_arrays(self._b, self._values, self._s, ()))
 
     def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(knots, values, slopes)`` as float arrays, for :func:`pwl_map`."""

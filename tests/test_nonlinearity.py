@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from pwlcomp import PiecewiseLinear
-from pwlcomp.nonlinearity import Backlash, DeadZone, Saturation, inverse_map, pwl_map
+from pwlcomp.actuator_kernels import inverse_map, pwl_map
+from pwlcomp.nonlinearity import Backlash, DeadZone, Saturation
 
 MR1, MR2, ML1, ML2, UR, UL = 1.0, 2.0, 0.7, 0.5, 0.7, -0.6
 

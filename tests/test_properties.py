@@ -24,9 +24,10 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import pwlcomp as pc
+from pwlcomp.actuator_kernels import inverse_map, pwl_map
 from pwlcomp.bounds import l1_norm
 from pwlcomp.faults import MeasurementNoise
-from pwlcomp.nonlinearity import DeadZone, inverse_map, pwl_map
+from pwlcomp.nonlinearity import DeadZone
 
 PROFILE = settings(max_examples=150, deadline=None, derandomize=True,
                    suppress_health_check=[HealthCheck.too_slow])

@@ -27,9 +27,10 @@ from scipy.linalg import expm
 
 import pwlcomp as pc
 from pwlcomp import bounds, solver
+from pwlcomp.actuator_kernels import STATIC_MAP, ActuatorKernel
 from pwlcomp.config import load_config
 from pwlcomp.faults import MeasurementNoise
-from pwlcomp.nonlinearity import STATIC_MAP, ActuatorKernel, Nonlinearity
+from pwlcomp.nonlinearity import Nonlinearity
 from pwlcomp.reproduction import fault_scenarios
 
 SimulationError, UnboundedRunWarning = solver.SimulationError, solver.UnboundedRunWarning

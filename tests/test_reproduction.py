@@ -18,8 +18,7 @@ from pwlcomp import _io
 from pwlcomp._io import atomic_write_text, json_text, save_figure, to_jsonable
 from pwlcomp.bounds import BOUND_FACTOR
 from pwlcomp.plots import analysis_figure, run_figure
-from pwlcomp.reproduction import metrics_document, reproduce, settings, write_reproduction
-from pwlcomp.reproduction import document
+from pwlcomp.reproduction import document, metrics_document, reproduce, settings, write_reproduction
 from pwlcomp.reproduction import runs as report
 from pwlcomp.reproduction.figures import comparison_figure, fault_figure
 from pwlcomp.simulation import resolve_backend
