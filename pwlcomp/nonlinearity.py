@@ -166,6 +166,18 @@ class Nonlinearity:
         """python-control's test (``control.describing_function``): no memory."""
         return self.nstates == 0
 
+    def describe(self) -> str:
+        """A short text for reports: ``Kind(field = value, ...)``.
+
+        Returns
+        -------
+        str
+        """
+        d = self.to_dict()
+        kind = d.pop("kind")
+        return f"{kind}(" + ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
+                                      for k, v in d.items()) + ")"
+
     def to_dict(self) -> dict:
         """Plain-data form (for JSON reports and TOML round trips)."""
         out = {"kind": type(self).__name__}
@@ -415,6 +427,10 @@ class PiecewiseLinear(_PiecewiseMap):
         if not ul < 0:
             raise ValueError(f"ul must be < 0, got {ul!r}")
         return cls((ul, 0.0, ur), (ml2, ml1, mr1, mr2))
+
+    def describe(self) -> str:
+        """``breakpoints [...], slopes [...]``."""
+        return f"breakpoints {list(self.breakpoints)}, slopes {list(self.slopes)}"
 
     def scaled(self, scale: float) -> PiecewiseLinear:
         scale = _v.real("scale", scale, positive=True)

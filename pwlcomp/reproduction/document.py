@@ -169,7 +169,7 @@ def report_markdown(rep: Reproduction) -> str:
       f"{rep.seconds:.1f} s wall time. Every parameter is in `metrics.json` (`config`).\n")
     w(f"Plant M = {cfg.plant.M:g}, B = {cfg.plant.B:g}; PI Kp = {cfg.pi.Kp:g}, "
       f"Ki = {cfg.pi.Ki:g}; filter {cfg.filter.gain:g}·s/(s + {cfg.filter.pole:g}); actuator "
-      f"{_actuator_text(cfg.actuator)}; "
+      f"{cfg.actuator.describe()}; "
       f"NN L = {cfg.compensator.hidden}, S = {cfg.compensator.S:g}, Q = {cfg.compensator.Q:g}, "
       f"k = {cfg.compensator.k:g}, K_b = {cfg.compensator.Kb:g}, K_Z = "
       f"({cfg.compensator.KZ1:g}, {cfg.compensator.KZ2:g}, {cfg.compensator.KZ3:g}), "
@@ -335,16 +335,6 @@ def _weak_spot_markdown(rep: Reproduction) -> str:
       "The map over K_b, the actuator's slope range and the filter gain, on this loop and "
       "on tutorial 03's, is `python benchmarks/weak_spot_map.py` (README, \"Reliability\").")
     return "\n".join(L)
-
-
-def _actuator_text(act) -> str:
-    """``breakpoints [...], slopes [...]`` for the paper's kind, else ``Kind(field = v, ...)``."""
-    d = act.to_dict() if hasattr(act, "to_dict") else {"kind": type(act).__name__}
-    kind = d.pop("kind", type(act).__name__)
-    if kind == "PiecewiseLinear":
-        return f"breakpoints {d['breakpoints']}, slopes {d['slopes']}"
-    return f"{kind}(" + ", ".join(f"{k} = {v:g}" if isinstance(v, float) else f"{k} = {v}"
-                                  for k, v in d.items()) + ")"
 
 
 def _ablation_text(rep: Reproduction) -> str:

@@ -1,0 +1,155 @@
+"""The shape of the house: import layers, sizes, and where actuator kinds are known.
+
+These are the structural promises of ARCHITECTURE.md, checked on the source as
+text (``ast``), so a change that breaks one fails here with the file and line.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+import pwlcomp
+
+PACKAGE = Path(pwlcomp.__file__).parent
+SOURCES = sorted(PACKAGE.rglob("*.py"))
+#: largest module and function body (lines), issue 10's limits
+MAX_MODULE_LINES = 800
+MAX_FUNCTION_BODY = 100
+#: the actuator kinds: only nonlinearity.py may name them in a type test
+ACTUATOR_KINDS = {"PiecewiseLinear", "DeadZone", "Saturation", "Backlash"}
+
+
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(PACKAGE.parent).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def _imports(path: Path) -> set[str]:
+    """Every pwlcomp module ``path`` imports, deferred (in-function) imports included."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    me = _module_name(path)
+    package = me if path.name == "__init__.py" else me.rpartition(".")[0]
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names if a.name.startswith("pwlcomp")}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            if not mod.startswith("pwlcomp"):
+                continue
+            for a in node.names:  # "from . import fused" imports a module
+                sub = f"{mod}.{a.name}"
+                out.add(sub if any(_module_name(p) == sub for p in SOURCES) else mod)
+    out.discard(me)
+    return out
+
+
+def _graph() -> dict[str, set[str]]:
+    modules = {_module_name(p): p for p in SOURCES}
+    graph = {}
+    for name, path in modules.items():
+        deps = set()
+        for m in _imports(path):
+            while m not in modules and "." in m:  # a name imported from a module
+                m = m.rpartition(".")[0]
+            if m in modules and m != name:
+                deps.add(m)
+        graph[name] = deps
+    return graph
+
+
+def _cycle(graph):
+    """One import cycle as a list of modules, or None."""
+    state = {}
+
+    def visit(n, stack):
+        state[n] = "open"
+        stack.append(n)
+        for d in sorted(graph[n]):
+            if d == "pwlcomp":  # every module's package; importing it is not a layer
+                continue
+            if state.get(d) == "open":
+                return stack[stack.index(d):] + [d]
+            if d not in state:
+                found = visit(d, stack)
+                if found:
+                    return found
+        stack.pop()
+        state[n] = "done"
+        return None
+
+    for n in sorted(graph):
+        if n not in state:
+            found = visit(n, [])
+            if found:
+                return found
+    return None
+
+
+def test_no_import_cycle():
+    assert _cycle(_graph()) is None
+
+
+def test_the_cycle_finder_finds_a_planted_cycle():
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": set()}
+    assert _cycle(graph) == ["a", "b", "c", "a"]
+
+
+def test_solver_is_below_both_backends():
+    graph = _graph()
+    assert "pwlcomp.solver" in graph["pwlcomp.fused"]
+    assert "pwlcomp.simulation" not in graph["pwlcomp.fused"]
+    assert graph["pwlcomp.solver"] <= {"pwlcomp._validate"}
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_module_and_function_sizes(path):
+    text = path.read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= MAX_MODULE_LINES
+    for node in ast.walk(ast.parse(text)):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(
+                    getattr(body[0], "value", None), ast.Constant) and isinstance(
+                    body[0].value.value, str):
+                body = body[1:]  # the docstring is not body
+            if body:
+                n = body[-1].end_lineno - body[0].lineno + 1
+                assert n <= MAX_FUNCTION_BODY, f"{path.name}:{node.lineno} {node.name}: {n}"
+
+
+def _type_tests(path: Path):
+    """``(line, name)`` of every actuator kind named in isinstance/type(...) tests."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Call) and getattr(node.func, "id", None) in (
+                "isinstance", "issubclass"):
+            names = {n.id for n in ast.walk(node.args[1]) if isinstance(n, ast.Name)}
+            found += [(node.lineno, k) for k in names & ACTUATOR_KINDS]
+        if isinstance(node, ast.Compare):  # type(x).__name__ == "Backlash"
+            consts = {c.value for c in ast.walk(node) if isinstance(c, ast.Constant)}
+            found += [(node.lineno, k) for k in consts & ACTUATOR_KINDS]
+    return found
+
+
+def test_actuator_kinds_are_asked_not_tested():
+    offenders = {str(p.relative_to(PACKAGE)): _type_tests(p) for p in SOURCES
+                 if p.name != "nonlinearity.py"}
+    assert {k: v for k, v in offenders.items() if v} == {}
+
+
+def test_the_type_test_finder_finds_a_planted_test(tmp_path):
+    planted = tmp_path / "planted.py"
+    planted.write_text("def f(a):\n    return isinstance(a, (Backlash, int))\n")
+    assert _type_tests(planted) == [(2, "Backlash")]
