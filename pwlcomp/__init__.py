@@ -8,6 +8,7 @@ from .analysis import analyze, theorem2
 from .blocks import (
     actuator,
     derivative_filter,
+    initial_state,
     inverse_actuator,
     pi_controller,
     plant,
@@ -16,8 +17,9 @@ from .blocks import (
 from .bounds import linear_bound
 from .compensator import nn_compensator, nn_initial_state, nn_state_names
 from .config import ConfigError, dumps_config, load_config, loads_config
+from .design import design_for_sampling
 from .faults import ActuatorChange, MeasurementNoise, StepDisturbance
-from .loop import LOOP_OUTPUTS, MODES, closed_loop, initial_state
+from .loop import LOOP_OUTPUTS, MODES, closed_loop
 from .measure import metrics
 from .nonlinearity import Backlash, DeadZone, Nonlinearity, PiecewiseLinear, Saturation
 from .params import (
@@ -27,6 +29,7 @@ from .params import (
     PaperConfig,
     PIParams,
     PlantParams,
+    SamplingParams,
 )
 from .references import FunctionReference, Reference, Sine, Square
 from .simulation import simulate, time_grid
@@ -47,6 +50,8 @@ __all__ = [
     "FilterParams",
     "CompensatorParams",
     "PaperConfig",
+    "SamplingParams",
+    "design_for_sampling",
     "plant",
     "pi_controller",
     "derivative_filter",

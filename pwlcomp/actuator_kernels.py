@@ -10,6 +10,7 @@ dispatch on the kernel's kind.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -33,6 +34,7 @@ __all__ = [
     "actuator_output",
     "actuator_rate",
     "inverse_output",
+    "actuator_sample",
 ]
 
 #: kernel kinds: a static piecewise-linear map, or a play (backlash) with memory
@@ -173,3 +175,18 @@ def inverse_output(kind, T_des, rate, knots, values, slopes, params):
     if kind == PLAY:
         return backlash_inverse(T_des, rate, params[0], params[1], params[2])
     return inverse_map(T_des, knots, values, slopes, params[0], params[1])
+
+
+@jitable
+def actuator_sample(kind, m, u, knots, values, slopes, params, Ts):
+    """``(T, m_next)`` over one sample interval with ``u`` held (zero-order hold).
+
+    A static map's output is ``P(u)``, constant. A play's band is constant
+    too, so its output ``clamp(m, band(u))`` is constant over the interval
+    and its memory relaxes exactly: ``m_next = T + (m - T) exp(-Ts / tau)``
+    (the solution of ``dm/dt = (T - m)/tau`` with ``T`` fixed).
+    """
+    T = actuator_output(kind, m, u, knots, values, slopes, params)
+    if kind == PLAY:
+        return T, T + (m - T) * math.exp(-Ts / params[2])
+    return T, m

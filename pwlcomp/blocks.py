@@ -27,6 +27,7 @@ __all__ = [
     "inverse_actuator",
     "signal_source",
     "inverse_rate_scale",
+    "initial_state",
     "plant_accel",
     "friction_torque",
     "pi_output",
@@ -294,7 +295,8 @@ def actuator(
 
 
 def inverse_actuator(
-    model: Nonlinearity, name: str = "inverse", filter: FilterParams | None = None
+    model: Nonlinearity, name: str = "inverse", filter: FilterParams | None = None,
+    dt: float = 0,
 ):
     """A fixed inverse ``u = P̂⁻¹(T_des)`` of an assumed actuator model.
 
@@ -312,6 +314,9 @@ def inverse_actuator(
         Block name.
     filter : FilterParams, optional
         The derivative filter feeding ``dT_des`` (the paper's by default).
+    dt : float
+        The block's timebase: 0 (continuous) or the sample time of a sampled
+        loop (the block is static either way).
 
     Returns
     -------
@@ -338,7 +343,7 @@ def inverse_actuator(
                                         k.params)])
 
     inputs = ["T_des", "dT_des"] if uses_rate else ["T_des"]
-    sys = ct.NonlinearIOSystem(None, outfcn, inputs=inputs, outputs=["u"], name=name)
+    sys = ct.NonlinearIOSystem(None, outfcn, inputs=inputs, outputs=["u"], name=name, dt=dt)
     sys.x0 = np.zeros(0)
     return sys
 
@@ -359,7 +364,8 @@ def inverse_rate_scale(fp: FilterParams) -> float:
 
 
 def signal_source(
-    func: Callable[[float], Sequence[float]], outputs: Sequence[str], name: str
+    func: Callable[[float], Sequence[float]], outputs: Sequence[str], name: str,
+    dt: float = 0,
 ):
     """A block with no input whose outputs are ``func(t)`` (references, disturbances).
 
@@ -371,7 +377,7 @@ def signal_source(
     def outfcn(t, x, u, params):
         return np.asarray(func(t), dtype=float).reshape(len(outputs))
 
-    sys = ct.NonlinearIOSystem(None, outfcn, inputs=0, outputs=outputs, name=name)
+    sys = ct.NonlinearIOSystem(None, outfcn, inputs=0, outputs=outputs, name=name, dt=dt)
     sys.x0 = np.zeros(0)
     return sys
 
@@ -384,3 +390,45 @@ def _check(value, kind, name, required=False):
     if not isinstance(value, kind):
         raise TypeError(f"{name} must be a {kind.__name__}, got {value!r}")
     return value
+
+
+def initial_state(sys) -> np.ndarray:
+    """The initial state of any system built from pwlcomp's blocks (a new array).
+
+    ``control.interconnect`` keeps its subsystems but not their initial
+    states, and ``control.input_output_response`` starts from zero by default,
+    which silently zeroes the NN's random initial weights. This walks the
+    interconnection (nested ones too): a pwlcomp block contributes its
+    initial state (the NN's weights, a backlash's memory), any other block
+    zeros. Pass the result as ``X0``.
+
+    Parameters
+    ----------
+    sys : control.InputOutputSystem
+        A pwlcomp block, a loop from :func:`closed_loop`, or your own
+        ``control.interconnect`` of blocks.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``sys.nstates`` values, in the order of ``sys.state_labels``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from pwlcomp import CompensatorParams, nn_compensator, nn_initial_state
+    >>> nn = nn_compensator()
+    >>> mine = ct.interconnect([nn], inputs=list(nn.input_labels), outputs=["u"])
+    >>> bool(np.array_equal(initial_state(mine), nn_initial_state(CompensatorParams())))
+    True
+    """
+    subsystems = getattr(sys, "syslist", None)
+    if subsystems is not None:
+        parts = [initial_state(s) for s in subsystems]
+        x0 = np.concatenate(parts) if parts else np.zeros(0)
+    else:
+        x0 = np.asarray(getattr(sys, "x0", np.zeros(sys.nstates)), dtype=float).reshape(-1)
+    if x0.shape[0] != sys.nstates:
+        raise ValueError(f"initial_state: {sys.name} has {sys.nstates} states but its "
+                         f"blocks give {x0.shape[0]} initial values")
+    return np.array(x0, dtype=float)

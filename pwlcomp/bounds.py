@@ -31,6 +31,7 @@ from .solver import SimulationError, UnboundedRunWarning
 
 __all__ = [
     "l1_norm",
+    "discrete_l1_norm",
     "loop_polynomial",
     "linear_bound",
     "ideal_torque_bound",
@@ -154,6 +155,68 @@ def _loop_l1(M, B, Kp, Ki, m):
     return l1_norm((m * Kp, m * Ki), den), l1_norm((1.0, 0.0), den)
 
 
+def discrete_l1_norm(num, den, *, max_samples: int = 5_000_000) -> float:
+    """``Σ_k |h_k|`` of the causal discrete system ``num(z) / den(z)`` (powers of z, highest first).
+
+    The impulse response is computed by ``scipy.signal.lfilter`` until it has
+    decayed by 30 of its slowest time constants (``|z|^k <= e^-30``); the tail
+    beyond is below 1e-13 of the sum. Returns ``inf`` if a pole lies on or
+    outside the unit circle, or the decay would take more than
+    ``max_samples`` samples.
+
+    Parameters
+    ----------
+    num, den : sequence of float
+        Polynomial coefficients, ``len(num) <= len(den)`` (causal), ``den[0] != 0``.
+    max_samples : int
+        The longest impulse response computed.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> round(discrete_l1_norm([0.5], [1.0, -0.5]), 12)   # 0.5 + 0.25 + 0.125 + ...
+    1.0
+    """
+    from scipy.signal import lfilter  # noqa: PLC0415 - only sampled loops need it
+
+    num = np.atleast_1d(np.asarray(num, dtype=float))
+    den = np.atleast_1d(np.asarray(den, dtype=float))
+    if len(num) > len(den) or den[0] == 0:
+        raise ValueError(f"num/den must be causal with den[0] != 0, got {num!r} / {den!r}")
+    r = float(np.max(np.abs(np.roots(den)))) if len(den) > 1 else 0.0
+    if not r < 1.0:
+        return math.inf
+    n = 2 + (int(math.ceil(30.0 / -math.log(r))) if r > 0 else len(den))
+    if n > max_samples:
+        return math.inf
+    b = np.concatenate((np.zeros(len(den) - len(num)), num))
+    impulse = np.zeros(n)
+    impulse[0] = 1.0
+    return float(np.sum(np.abs(lfilter(b, den, impulse))))
+
+
+@functools.lru_cache(maxsize=4096)
+def _sampled_loop_l1(M, B, Kp, Ki, m, Ts, delay):
+    """L1 norms of the sampled linear PI loop with actuator gain ``m`` (at the samples):
+    ``w_d -> w`` and a held plant-input torque ``-> w``.
+
+    Plant (ZOH): ``w+ = a w + b T``, ``a = exp(-B Ts/M)``, ``b = (1 - a)/B``
+    (``Ts/M`` for ``B = 0``); PI (forward Euler): ``(Kp (z - 1) + Ki Ts)/(z - 1)``;
+    the delay ``z^-d``. The loop gain is ``m b (Kp z + Ki Ts - Kp) / ((z - a)(z - 1) z^d)``.
+    """
+    a = math.exp(-B * Ts / M)
+    b = (1.0 - a) / B if B > 0 else Ts / M
+    open_den = np.polymul(np.polymul([1.0, -a], [1.0, -1.0]), np.r_[1.0, np.zeros(delay)])
+    open_num = m * b * np.array([Kp, Ki * Ts - Kp])
+    den = np.polyadd(open_den, open_num)
+    h = discrete_l1_norm(open_num, den)
+    g = discrete_l1_norm(b * np.polymul([1.0, -1.0], np.r_[1.0, np.zeros(delay)]), den)
+    return h, g
+
+
 def linear_bound(config: PaperConfig, w_d_max: float, *, torque_max: float = 0.0,
                  demand_max: float = 0.0, actuators=(), ideal_only: bool = False) -> float:
     """The largest ``|w|`` the linear PI loop can produce for inputs of these sizes.
@@ -163,7 +226,10 @@ def linear_bound(config: PaperConfig, w_d_max: float, *, torque_max: float = 0.0
     d``, ``T_des = Kp e + Ki ∫e`` is linear; its peak ``|w|`` is at most
     ``‖H_m‖₁ · w_d_max + ‖G_m‖₁ · (torque_max + m · demand_max)`` where
     ``H_m: w_d → w`` and ``G_m``: plant-input torque ``→ w`` (:func:`l1_norm`).
-    The maximum over the slopes is returned. A nonlinear loop whose slopes stay
+    The maximum over the slopes is returned. For a sampled loop
+    (``config.sampling`` set) the same holds at the sample instants, with the
+    L1 norms of the sampled linear loop (:func:`discrete_l1_norm`: ZOH plant,
+    forward-Euler PI, the computation delay). A nonlinear loop whose slopes stay
     in that set is not bound by it in theory, but a healthy one stays close
     (README, "Reliability"), which is what :func:`simulate`'s check uses.
 
@@ -204,7 +270,11 @@ def linear_bound(config: PaperConfig, w_d_max: float, *, torque_max: float = 0.0
     for m in slopes:
         if not math.isfinite(m):
             return math.inf
-        h, g = _loop_l1(p.M, B, pi.Kp, pi.Ki, m)
+        if config.sampling is None:
+            h, g = _loop_l1(p.M, B, pi.Kp, pi.Ki, m)
+        else:
+            h, g = _sampled_loop_l1(p.M, B, pi.Kp, pi.Ki, m, config.sampling.Ts,
+                                    config.sampling.delay)
         worst = max(worst, h * w_d_max + g * (torque_max + m * demand_max))
     return worst
 
@@ -283,6 +353,9 @@ def check_bounded(resp, cfg, mode, ref, disturbance, noise, change, on_unbounded
     if fr is not None:
         torque += fr.coulomb
     torque += cfg.actuator.rest_output_bound()
+    if cfg.sampling is not None:  # a quantised measurement is off by at most half a quantum
+        w_d_max += 0.5 * cfg.sampling.w_quantum
+        torque += 0.5 * cfg.sampling.T_quantum
     demand = cfg.pi.robust_gain
     if cfg.pi.feedforward:
         Bf = cfg.plant.B + (fr.viscous if fr is not None else 0.0)

@@ -19,6 +19,9 @@ equations; both the block-diagram and the fused backends call it.
 
 from __future__ import annotations
 
+import math
+from enum import IntEnum
+
 import control as ct
 import numpy as np
 
@@ -31,6 +34,8 @@ __all__ = [
     "nn_gains",
     "nn_initial_state",
     "nn_derivatives",
+    "nn_derivatives_into",
+    "G",
     "smooth_sign",
     "nn_compensator",
     "nn_state_size",
@@ -51,25 +56,98 @@ def nn_state_size(L):
 
 @jitable
 def smooth_sign(x, delta):
-    """``tanh(x / delta)``, or the exact ``sign(x)`` when ``delta == 0``."""
+    """``tanh(x / delta)``, or the exact ``sign(x)`` (0 at 0) when ``delta == 0``."""
     if delta > 0.0:
-        return np.tanh(x / delta)
-    return np.sign(x)
+        return math.tanh(x / delta)
+    if x > 0.0:
+        return 1.0
+    if x < 0.0:
+        return -1.0
+    return 0.0
+
+
+#: the entries of the gain vector :func:`nn_derivatives` reads, by name
+G = IntEnum("G", ["S", "Q", "k", "Kb", "KZ1", "KZ2", "KZ3", "ZM", "delta", "use_nn",
+                  "use_robust", "T_lo", "T_hi"], start=0)
 
 
 def nn_gains(p: CompensatorParams, T_range=None) -> np.ndarray:
-    """Pack the gains as the float vector that :func:`nn_derivatives` reads.
+    """Pack the gains as the float vector that :func:`nn_derivatives` reads (by :data:`G`).
 
-    ``T_range = (T_lo, T_hi)`` is the actuator's achievable output range
-    (``Nonlinearity.output_range``); with ``p.anti_windup`` the compensator
-    asks for ``clip(T_des, T_lo, T_hi)`` instead of an unreachable ``T_des``.
+    Parameters
+    ----------
+    p : CompensatorParams
+        The compensator's gains and switches.
+    T_range : (float, float), optional
+        The actuator's achievable output range (``Nonlinearity.output_range``);
+        with ``p.anti_windup`` the compensator asks for ``clip(T_des, T_lo,
+        T_hi)`` instead of an unreachable ``T_des``. Unbounded by default.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``len(G)`` floats.
     """
     lo, hi = (-np.inf, np.inf) if T_range is None or not p.anti_windup else T_range
-    return np.array(
-        [p.S, p.Q, p.k, p.Kb, p.KZ1, p.KZ2, p.KZ3, p.ZM, p.delta,
-         float(p.use_nn), float(p.use_robust), float(lo), float(hi)],
-        dtype=float,
-    )
+    values = {"S": p.S, "Q": p.Q, "k": p.k, "Kb": p.Kb, "KZ1": p.KZ1, "KZ2": p.KZ2,
+              "KZ3": p.KZ3, "ZM": p.ZM, "delta": p.delta, "use_nn": float(p.use_nn),
+              "use_robust": float(p.use_robust), "T_lo": float(lo), "T_hi": float(hi)}
+    out = np.empty(len(G))
+    for name, member in G.__members__.items():
+        out[member] = values[name]
+    return out
+
+
+@jitable
+def nn_derivatives_into(out, xc, e, w_d, T_des, dT_des, T, L, gains):
+    """:func:`nn_derivatives` written into ``out`` (no allocation); returns ``out``.
+
+    Plain loops over scalars, in a fixed order, with ``math`` functions: the
+    same operations, bit for bit, interpreted, compiled by numba, or in the
+    exported C (:mod:`pwlcomp.export_c`).
+    """
+    S = gains[G.S]
+    Q = gains[G.Q]
+    k = gains[G.k]
+    use_nn = gains[G.use_nn] > 0.5
+    nV = N_XNN * L
+    # T̃, Eq. (17); anti-windup: only demand what the actuator can deliver
+    Tt = min(max(T_des, gains[G.T_lo]), gains[G.T_hi]) - T
+    ss = 0.0
+    for i in range(1, 2 + nV + L):                 # ‖Ẑ‖_F over V and W
+        ss += xc[i] * xc[i]
+    Zn = math.sqrt(ss)
+    xnn = (1.0, e, w_d, Tt, T, Zn)                  # NN input of Eq. (24)
+    aT = abs(Tt)
+    w0 = 1 + nV                                     # W[0], the output bias
+    nn_out = xc[w0]                                 # Ŵᵀσ̂ with σ̂ = [1, tanh(Vᵀ x_nn)]
+    for j in range(L):
+        a = 0.0
+        for i in range(N_XNN):
+            a += xnn[i] * xc[1 + i * L + j]
+        h = math.tanh(a)
+        nn_out += xc[w0 + 1 + j] * h
+        if use_nn:                                  # tuning law, Eq. (33)
+            for i in range(N_XNN):
+                v = 1 + i * L + j
+                out[v] = -Q * aT * xnn[i] * h - k * Q * aT * xc[v]
+            out[w0 + 1 + j] = -S * h * Tt - k * S * aT * xc[w0 + 1 + j]
+    if use_nn:
+        out[w0] = -S * Tt - k * S * aT * xc[w0]
+    else:                                           # frozen weights, no network term
+        for i in range(1, 2 + nV + L):
+            out[i] = 0.0
+        nn_out = 0.0
+    # robustifying term v2, Eq. (32), signs smoothed by tanh(·/delta)
+    v2 = 0.0
+    if gains[G.use_robust] > 0.5:
+        s = smooth_sign(Tt, gains[G.delta])
+        ae = abs(e)
+        Zb = Zn + gains[G.ZM]
+        v2 = (-gains[G.KZ1] * Zb * (Tt + ae * s) - gains[G.KZ2] * ae * s
+              - gains[G.KZ3] * Zb * Zb * s)
+    out[0] = gains[G.Kb] * Tt + dT_des - nn_out - v2   # φ̂, Eq. (27)
+    return out
 
 
 @jitable
@@ -87,49 +165,13 @@ def nn_derivatives(xc, e, w_d, T_des, dT_des, T, L, gains):
         Number of hidden nodes.
     gains : ndarray
         From :func:`nn_gains`.
+
+    Returns
+    -------
+    numpy.ndarray
+        The derivative of every state, same layout as ``xc``.
     """
-    S = gains[0]
-    Q = gains[1]
-    k = gains[2]
-    Kb = gains[3]
-    KZ1 = gains[4]
-    KZ2 = gains[5]
-    KZ3 = gains[6]
-    ZM = gains[7]
-    delta = gains[8]
-    use_nn = gains[9] > 0.5
-    use_robust = gains[10] > 0.5
-    T_lo = gains[11]
-    T_hi = gains[12]
-
-    nV = N_XNN * L
-    V = np.ascontiguousarray(xc[1:1 + nV]).reshape((N_XNN, L))
-    W = xc[1 + nV:2 + nV + L]
-
-    # T̃, Eq. (17); anti-windup: only demand what the actuator can deliver
-    Tt = min(max(T_des, T_lo), T_hi) - T
-    Zn = np.sqrt(np.sum(V * V) + np.sum(W * W))      # ‖Ẑ‖_F
-    xnn = np.array([1.0, e, w_d, Tt, T, Zn])         # NN input of Eq. (24)
-    h = np.tanh(np.dot(xnn, V))                      # hidden layer, L values
-    sig = np.empty(L + 1)
-    sig[0] = 1.0
-    sig[1:] = h                                       # σ̂ = [1, h]
-
-    out = np.zeros(xc.shape[0])
-    # robustifying term v2, Eq. (32), signs smoothed by tanh(·/delta)
-    v2 = 0.0
-    if use_robust:
-        s = smooth_sign(Tt, delta)
-        ae = np.abs(e)
-        Zb = Zn + ZM
-        v2 = -KZ1 * Zb * (Tt + ae * s) - KZ2 * ae * s - KZ3 * Zb * Zb * s
-    nn_out = np.dot(W, sig) if use_nn else 0.0
-    out[0] = Kb * Tt + dT_des - nn_out - v2          # φ̂, Eq. (27)
-    if use_nn:                                        # tuning law, Eq. (33)
-        aT = np.abs(Tt)
-        out[1:1 + nV] = (-Q * aT * np.outer(xnn, h) - k * Q * aT * V).ravel()
-        out[1 + nV:] = -S * sig * Tt - k * S * aT * W
-    return out
+    return nn_derivatives_into(np.empty(xc.shape[0]), xc, e, w_d, T_des, dT_des, T, L, gains)
 
 
 def nn_state_names(hidden: int) -> list[str]:

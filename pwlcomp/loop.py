@@ -20,18 +20,25 @@ Modes:
 from __future__ import annotations
 
 import control as ct
-import numpy as np
 
 from . import _validate as _v
-from .blocks import actuator, derivative_filter, inverse_actuator, pi_controller, signal_source
+from .blocks import (
+    actuator,
+    derivative_filter,
+    initial_state,
+    inverse_actuator,
+    pi_controller,
+    signal_source,
+)
 from .blocks import plant as plant_block
 from .compensator import nn_compensator
 from .faults import ActuatorChange, MeasurementNoise
 from .nonlinearity import Nonlinearity
 from .params import PaperConfig, as_config
 from .references import make_reference
+from .sampled import sampled_loop
 
-__all__ = ["MODES", "LOOP_OUTPUTS", "closed_loop", "initial_state", "check_mode"]
+__all__ = ["MODES", "LOOP_OUTPUTS", "closed_loop", "check_mode"]
 
 MODES = ("linear", "pwl", "inverse", "nn")
 #: outputs of every closed loop, in this order
@@ -121,6 +128,11 @@ def closed_loop(
         raise TypeError(f"noise must be a MeasurementNoise, got {noise!r}")
     if actuator_change is not None and not isinstance(actuator_change, ActuatorChange):
         raise TypeError(f"actuator_change must be an ActuatorChange, got {actuator_change!r}")
+    if actuator_change is not None:
+        actuator_change.check_compatible(cfg.actuator)
+    if cfg.sampled:  # the digital controller on the continuous plant
+        return sampled_loop(cfg, mode, reference, disturbance=disturbance, noise=noise,
+                            actuator_change=actuator_change, name=name)
     chg = actuator_change
 
     # Every signal has one name across the blocks, so interconnect wires the
@@ -188,45 +200,3 @@ def closed_loop(
     sys.x0 = initial_state(sys)
     sys.mode = mode
     return sys
-
-
-def initial_state(sys) -> np.ndarray:
-    """The initial state of any system built from pwlcomp's blocks (a new array).
-
-    ``control.interconnect`` keeps its subsystems but not their initial
-    states, and ``control.input_output_response`` starts from zero by default,
-    which silently zeroes the NN's random initial weights. This walks the
-    interconnection (nested ones too): a pwlcomp block contributes its
-    initial state (the NN's weights, a backlash's memory), any other block
-    zeros. Pass the result as ``X0``.
-
-    Parameters
-    ----------
-    sys : control.InputOutputSystem
-        A pwlcomp block, a loop from :func:`closed_loop`, or your own
-        ``control.interconnect`` of blocks.
-
-    Returns
-    -------
-    numpy.ndarray
-        ``sys.nstates`` values, in the order of ``sys.state_labels``.
-
-    Examples
-    --------
-    >>> import control as ct
-    >>> from pwlcomp import nn_compensator, nn_initial_state, CompensatorParams
-    >>> nn = nn_compensator()
-    >>> mine = ct.interconnect([nn], inputs=list(nn.input_labels), outputs=["u"])
-    >>> bool(np.array_equal(initial_state(mine), nn_initial_state(CompensatorParams())))
-    True
-    """
-    subsystems = getattr(sys, "syslist", None)
-    if subsystems is not None:
-        parts = [initial_state(s) for s in subsystems]
-        x0 = np.concatenate(parts) if parts else np.zeros(0)
-    else:
-        x0 = np.asarray(getattr(sys, "x0", np.zeros(sys.nstates)), dtype=float).reshape(-1)
-    if x0.shape[0] != sys.nstates:
-        raise ValueError(f"initial_state: {sys.name} has {sys.nstates} states but its "
-                         f"blocks give {x0.shape[0]} initial values")
-    return np.array(x0, dtype=float)

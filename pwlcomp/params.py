@@ -20,6 +20,9 @@ __all__ = [
     "FilterParams",
     "CompensatorParams",
     "PaperConfig",
+    "SamplingParams",
+    "SAMPLING_METHODS",
+    "MAX_DELAY",
     "as_config",
     "MAX_HIDDEN",
 ]
@@ -202,6 +205,70 @@ class CompensatorParams:
         _set(self, "seed", _v.integer("CompensatorParams.seed", self.seed, minimum=0))
 
 
+#: the discretisations of the digital controller (:mod:`pwlcomp.discrete`)
+SAMPLING_METHODS = ("euler", "capped")
+
+
+@dataclass(frozen=True)
+class SamplingParams:
+    """The digital drive: sample time, computation delay, quantisation, discretisation.
+
+    With ``PaperConfig.sampling`` set, the loop is sampled (README, "On a
+    digital drive"; :mod:`pwlcomp.sampled`): at ``t_k = k Ts`` the controller
+    reads ``w_k = Q(w(t_k))``, ``w_d(t_k)`` and ``T_k = Q(T(t_k⁻))`` (the
+    actuator output held over the previous interval), with
+    ``Q(v) = q floor(v/q + 1/2)`` for the field's quantum ``q`` (none for
+    ``q = 0``), and returns ``u_k``, applied ``delay`` intervals later and
+    held (zero-order hold).
+
+    Parameters
+    ----------
+    Ts : float
+        Sample time (s), ``> 0`` and finite.
+    delay : int
+        Computation delay in samples, ``>= 0`` (1: ``u_k`` is applied on
+        ``[t_{k+1}, t_{k+2})``; ``u = 0`` before the first command arrives).
+    w_quantum : float
+        Quantum of the velocity measurement (rad/s), ``>= 0``.
+    T_quantum : float
+        Quantum of the actuator-output measurement (N·m), ``>= 0``.
+    method : {'euler', 'capped'}
+        Discretisation of the controller (:mod:`pwlcomp.discrete`):
+        ``'euler'`` is forward Euler for every state; ``'capped'`` is forward
+        Euler with the stiff, ``T̃``-driven part of the ``u_hat`` update capped
+        so that its gain per sample stays below the stability limit of the
+        delayed inner torque loop, for the actuator's largest slope.
+
+    Examples
+    --------
+    >>> SamplingParams(1e-3).delay
+    1
+    >>> SamplingParams(0.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: SamplingParams.Ts must be > 0, got 0.0
+    """
+
+    Ts: float
+    delay: int = 1
+    w_quantum: float = 0.0
+    T_quantum: float = 0.0
+    method: str = "euler"
+
+    def __post_init__(self):
+        _set(self, "Ts", _v.real("SamplingParams.Ts", self.Ts, positive=True))
+        _set(self, "delay", _v.integer("SamplingParams.delay", self.delay, minimum=0,
+                                       maximum=MAX_DELAY))
+        for name in ("w_quantum", "T_quantum"):
+            _set(self, name, _v.real(f"SamplingParams.{name}", getattr(self, name),
+                                     nonnegative=True))
+        _v.choice("SamplingParams.method", self.method, SAMPLING_METHODS)
+
+
+#: most samples of computation delay (a longer one is a different controller)
+MAX_DELAY = 100
+
+
 def _paper_actuator() -> PiecewiseLinear:
     return PiecewiseLinear.from_paper()
 
@@ -224,6 +291,7 @@ class PaperConfig:
     filter: FilterParams = field(default_factory=FilterParams)
     actuator: Nonlinearity = field(default_factory=_paper_actuator)
     compensator: CompensatorParams = field(default_factory=CompensatorParams)
+    sampling: SamplingParams | None = None
 
     def __post_init__(self):
         for f, kind in (
@@ -234,13 +302,36 @@ class PaperConfig:
         ):
             _v.instance(f"PaperConfig.{f}", getattr(self, f), kind)
         check_actuator("PaperConfig.actuator", self.actuator)
+        if self.sampling is not None:
+            _v.instance("PaperConfig.sampling", self.sampling, SamplingParams)
+            self._check_sampling()
+
+    def _check_sampling(self):
+        s = self.sampling
+        if self.pi.feedforward:
+            raise ValueError("PaperConfig.sampling: the digital controller reads w_d, w and T "
+                             "only, so PIParams.feedforward (which needs dw_d/dt) must be "
+                             "False in a sampled loop")
+        if not self.filter.pole * s.Ts < 2.0:  # forward Euler of z' = T_des - pole z
+            raise ValueError(
+                f"PaperConfig.sampling.Ts = {s.Ts!r} is too long for the derivative filter's "
+                f"pole {self.filter.pole!r} rad/s: forward Euler needs pole * Ts < 2 (got "
+                f"{self.filter.pole * s.Ts:.3g}); use a shorter Ts or a slower filter")
+
+    @property
+    def sampled(self) -> bool:
+        """Whether the loop is a sampled-data loop (``sampling`` is set)."""
+        return self.sampling is not None
 
     def to_dict(self) -> dict:
-        """Every parameter as plain data (JSON-ready)."""
+        """Every parameter as plain data (JSON-ready; ``sampling`` is ``None`` when unset)."""
         out = {}
         for f in fields(self):
             value = getattr(self, f.name)
-            out[f.name] = value.to_dict() if f.name == "actuator" else asdict(value)
+            if f.name == "actuator":
+                out[f.name] = value.to_dict()
+            else:
+                out[f.name] = None if value is None else asdict(value)
         return out
 
 

@@ -47,9 +47,11 @@ import numpy as np
 from . import _validate as _v
 from . import fused
 from .bounds import check_bounded
+from .fused_sampled import simulate_sampled_fused
 from .loop import check_mode, closed_loop
 from .params import PaperConfig, as_config
 from .references import Reference, Sine, Square, compiled_kernel, make_reference
+from .sampled import sample_grid, simulate_sampled_blocks
 from .solver import (
     BACKENDS,
     DEFAULT_ATOL,
@@ -224,7 +226,7 @@ def simulate(
     rtol: float | None = None,
     atol: float | None = None,
     method: str = "LSODA",
-    dt: float = DEFAULT_DT,
+    dt: float | None = None,
     max_step: float = DEFAULT_MAX_STEP,
     backend: str = "fused",
     disturbance=None,
@@ -254,8 +256,10 @@ def simulate(
     method : str
         ``solve_ivp`` method, one of :data:`SOLVE_IVP_METHODS` (LSODA by
         default, see the module docstring).
-    dt : float
-        Output grid spacing (s).
+    dt : float, optional
+        Output grid spacing (s); :data:`~pwlcomp.solver.DEFAULT_DT` by
+        default. A sampled loop (``config.sampling`` set) is reported at its
+        sample instants: ``dt`` must then be ``None`` or ``sampling.Ts``.
     max_step : float
         Largest solver step (s).
     backend : {'fused', 'blocks'}
@@ -318,7 +322,7 @@ def simulate(
     cfg = as_config(config)
     check_mode(mode)
     ref = make_reference(reference)
-    t = time_grid(duration, dt)
+    t = _grid(cfg, duration, dt)
     rtol = DEFAULT_RTOL if rtol is None else _v.real("rtol", rtol, positive=True)
     if not rtol < 1:
         raise ValueError(f"rtol must be < 1, got {rtol!r}")
@@ -333,7 +337,7 @@ def simulate(
         max_steps = int(STEPS_PER_SECOND * max(float(t[-1]), 5.0))
     guard = RunGuard(_v.integer("max_steps", max_steps, minimum=1))
     ref_run, dist_run, watched = _guard_inputs(ref, disturbance, mode, t)
-    run = fused.simulate_fused if backend == "fused" else _simulate_blocks
+    run = _RUNNERS[cfg.sampled, backend]
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -355,6 +359,22 @@ def simulate(
     resp.reference = ref.name
     check_bounded(resp, cfg, mode, ref_run, dist_run, noise, actuator_change, on_unbounded)
     return resp
+
+
+def _grid(cfg, duration, dt):
+    """The output grid: :func:`time_grid`, or a sampled loop's sample instants."""
+    if not cfg.sampled:
+        return time_grid(duration, DEFAULT_DT if dt is None else dt)
+    Ts = cfg.sampling.Ts
+    if dt is not None and _v.real("dt", dt, positive=True) != Ts:
+        raise ValueError(f"dt must be None or sampling.Ts = {Ts!r} for a sampled loop (it is "
+                         f"reported at its sample instants), got {dt!r}")
+    duration = _v.real("duration", duration, positive=True)
+    t = sample_grid(duration, Ts)
+    if len(t) > MAX_SAMPLES:
+        raise ValueError(f"duration / sampling.Ts = {duration!r} / {Ts!r} asks for {len(t)} "
+                         f"samples; at most {MAX_SAMPLES}")
+    return t
 
 
 def _simulate_blocks(cfg, mode, ref, t, *, rtol, atol, method, max_step, guard,
@@ -382,6 +402,15 @@ def _simulate_blocks(cfg, mode, ref, t, *, rtol, atol, method, max_step, guard,
         raise SimulationError(mode, guard.t_prev, message) from exc
     check_response(resp, mode, t, guard)
     return resp
+
+
+#: (sampled?, backend) -> the function that runs the loop
+_RUNNERS = {
+    (False, "fused"): fused.simulate_fused,
+    (False, "blocks"): _simulate_blocks,
+    (True, "fused"): simulate_sampled_fused,
+    (True, "blocks"): simulate_sampled_blocks,
+}
 
 
 def resolve_backend(backend: str | None = None) -> str:

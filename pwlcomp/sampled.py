@@ -1,0 +1,381 @@
+"""The sampled-data loop: the digital controller on a continuous plant.
+
+With ``PaperConfig.sampling`` set (:class:`~pwlcomp.params.SamplingParams`),
+:func:`sampled_loop` builds the loop as a discrete-time python-control
+interconnection (``dt = Ts``) of discrete blocks wired by signal name, as
+:func:`pwlcomp.closed_loop` does for the continuous one::
+
+    w_d ─▶(+)─ e ─▶[PI]─ T_des ─┬──────────────▶[NN]─ u ─▶[delay]─ u_app ─▶[plant + actuator]──┬─ w
+           ▲ -                  └─▶[filter]─ dT_des ─▲          ▲                               │
+           │                                  T_m ──┘                     T_held (T over the    │
+           └── w_m = Q(w + n_w) ◀───────────────────── Q(T_held + n_T) ◀── previous interval) ◀┘
+
+Semantics (README, "On a digital drive"): at ``t_k = k Ts`` the controller
+reads ``w_m = Q(w(t_k))``, ``w_d(t_k)`` and ``T_m = Q(T(t_k⁻))``, the actuator
+output held over the previous interval; it updates its state
+(:func:`pwlcomp.discrete.controller_step`) and returns ``u_k``. With
+``delay = 0``, ``u_k`` is applied on ``[t_k, t_{k+1})``; with ``delay = d`` on
+``[t_{k+d}, t_{k+d+1})`` (``u = 0`` before). The plant and actuator step
+exactly over an interval for a frictionless plant (:func:`pwlcomp.discrete.plant_step`,
+:func:`~pwlcomp.actuator_kernels.actuator_sample`); Coulomb friction is
+integrated by RK4 sub-steps; a disturbance, sensor noise and an actuator
+change are read at ``t_k`` and held over the interval.
+
+The loop's outputs at ``t_k`` are those of the continuous loop: ``w`` (the
+true velocity), ``w_d``, ``e = w_d - w_m`` (the measured error), ``T_des``,
+``u = u_k`` (before the delay) and ``T``, the actuator output over
+``[t_k, t_{k+1})``.
+
+Two backends run it: ``"blocks"`` (``control.input_output_response`` on the
+discrete interconnection) and ``"fused"`` (:func:`simulate_sampled_fused`, a
+compiled loop over the samples). Both call the same kernels.
+"""
+
+from __future__ import annotations
+
+import math
+
+import control as ct
+import numpy as np
+
+from .actuator_kernels import actuator_output, actuator_sample
+from .blocks import (
+    _friction_args,
+    filter_output,
+    initial_state,
+    inverse_actuator,
+    pi_output,
+    signal_source,
+)
+from .compensator import NN_INPUTS, nn_compensator
+from .discrete import (
+    CP,
+    LAYOUT,
+    controller_arrays,
+    filter_update,
+    nn_update_into,
+    pi_update,
+    plant_step,
+    plant_substeps,
+    quantize,
+)
+from .faults import ActuatorChange
+from .nonlinearity import IDEAL
+from .params import PaperConfig, as_config
+from .references import make_reference
+from .solver import DIVERGENCE_LIMIT, SimulationError
+
+__all__ = ["sampled_loop", "sample_grid", "simulate_sampled_blocks", "check_sampled_response",
+           "LOOP_STATES", "DIVERGED"]
+
+#: the states of the sampled plant block (then the actuator's own, e.g. ``m``)
+LOOP_STATES = ("w", "T_held")
+#: the message of a sampled run that left the numbers
+DIVERGED = f"diverged: a state reached ±{DIVERGENCE_LIMIT:g} (or became non-finite)"
+
+
+def sample_grid(duration: float, Ts: float) -> np.ndarray:
+    """The sample instants ``0, Ts, ..., duration`` (``duration`` a whole number of samples).
+
+    Parameters
+    ----------
+    duration : float
+        Simulated time (s); must be a whole multiple of ``Ts`` (to 1e-9 of a
+        sample), or it is refused: rounding it silently would run a different
+        experiment than asked for.
+    Ts : float
+        Sample time (s).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``k Ts`` for ``k = 0 ... N``.
+
+    Raises
+    ------
+    ValueError
+        If ``Ts > duration`` or ``duration / Ts`` is not a whole number.
+
+    Examples
+    --------
+    >>> sample_grid(0.003, 0.001)
+    array([0.   , 0.001, 0.002, 0.003])
+    """
+    if Ts > duration:
+        raise ValueError(f"sampling.Ts = {Ts!r} must be <= duration = {duration!r}")
+    n = duration / Ts
+    N = round(n)
+    if abs(n - N) > 1e-9 * max(1.0, n):
+        raise ValueError(
+            f"duration = {duration!r} is not a whole number of samples of Ts = {Ts!r} "
+            f"({n:.6g} samples); use duration = {N * Ts:g} or {(N + 1) * Ts:g}")
+    return np.arange(N + 1) * Ts
+
+
+def _sampled_plant(cfg: PaperConfig, actuator, change: ActuatorChange | None, name="plant"):
+    """Plant and actuator over one sample interval, ``u_app`` and ``T_d`` held.
+
+    Inputs ``u_app, T_d``; outputs ``w``, ``T_held`` (the actuator output over
+    the previous interval: what a torque sensor reads at ``t_k``) and ``T``
+    (over the coming interval); states ``w``, ``T_held`` and the actuator's.
+    """
+    Ts = cfg.sampling.Ts
+    p = cfg.plant
+    fc, fv, vs = _friction_args(p)
+    n_sub = plant_substeps(Ts, p.M, p.B, fc, fv, vs)
+    before = actuator.kernel()
+    after = before if change is None else change.actuator.kernel()
+    t_f = math.inf if change is None else change.time
+    memory = actuator.nstates > 0
+
+    def sample(t, x, u_app):
+        k = after if t >= t_f else before
+        m = x[2] if memory else 0.0
+        return actuator_sample(k.kind, m, u_app, k.knots, k.values, k.slopes, k.params, Ts)
+
+    def updfcn(t, x, u, params):
+        T, m_next = sample(t, x, u[0])
+        w_next = plant_step(x[0], T, u[1], p.M, p.B, fc, fv, vs, Ts, n_sub)
+        return np.array([w_next, T, m_next] if memory else [w_next, T])
+
+    def outfcn(t, x, u, params):
+        return np.array([x[0], x[1], sample(t, x, u[0])[0]])
+
+    states = list(LOOP_STATES) + list(actuator.state_names)
+    sys = ct.nlsys(updfcn, outfcn, inputs=["u_app", "T_d"], outputs=["w", "T_held", "T"],
+                   states=states, name=name, dt=Ts)
+    m0 = actuator.initial_state()
+    k0 = actuator.kernel()
+    T0 = actuator_output(k0.kind, m0[0] if memory else 0.0, 0.0, k0.knots, k0.values,
+                         k0.slopes, k0.params)          # T(0⁻): the actuator at rest
+    sys.x0 = np.concatenate(([0.0, float(T0)], m0))
+    return sys
+
+
+def _pi_block(cfg, name="pi"):
+    pi, Ts = cfg.pi, cfg.sampling.Ts
+
+    def updfcn(t, x, u, params):
+        return np.array([pi_update(x[0], u[0], Ts)])
+
+    def outfcn(t, x, u, params):
+        return np.array([pi_output(x[0], u[0], pi.Kp, pi.Ki, pi.robust_gain, pi.delta)])
+
+    sys = ct.nlsys(updfcn, outfcn, inputs=["e"], outputs=["T_des"], states=["xi"], name=name,
+                   dt=Ts)
+    sys.x0 = np.zeros(1)
+    return sys
+
+
+def _filter_block(cfg, name="filter"):
+    fl, Ts = cfg.filter, cfg.sampling.Ts
+
+    def updfcn(t, x, u, params):
+        return np.array([filter_update(x[0], u[0], fl.pole, Ts)])
+
+    def outfcn(t, x, u, params):
+        return np.array([filter_output(x[0], u[0], fl.pole, fl.gain)])
+
+    sys = ct.nlsys(updfcn, outfcn, inputs=["T_des"], outputs=["dT_des"], states=["z"],
+                   name=name, dt=Ts)
+    sys.x0 = np.zeros(1)
+    return sys
+
+
+def _nn_block(cfg, measured_T, name="nn"):
+    """The compensator's discrete step; its output is the *updated* ``u_hat``."""
+    cp, layout, gains, *_ = controller_arrays(cfg, "nn")
+    Ts, cap, L = cp[CP.Ts], cp[CP.cap], int(layout[LAYOUT.L])
+    cont = nn_compensator(cfg.compensator)       # names and initial state, as continuous
+
+    def step(x, u):
+        xn = np.empty(x.shape[0])
+        u_k = nn_update_into(xn, np.asarray(x, dtype=float), u[0], u[1], u[2], u[3], u[4],
+                             L, gains, Ts, cap, np.empty(x.shape[0]))
+        return xn, u_k
+
+    def updfcn(t, x, u, params):
+        return step(x, u)[0]
+
+    def outfcn(t, x, u, params):
+        return np.array([step(x, u)[1]])
+
+    inputs = list(NN_INPUTS[:-1]) + [measured_T]
+    sys = ct.nlsys(updfcn, outfcn, inputs=inputs, outputs=["u"],
+                   states=list(cont.state_labels), name=name, dt=Ts)
+    sys.x0 = np.array(cont.x0, dtype=float)
+    return sys
+
+
+def _delay_block(delay: int, Ts: float, signal: str, name="delay"):
+    """``u_app[k] = u[k - delay]`` (zero before), as ``delay`` states; none for 0."""
+    if delay == 0:
+        return ct.nlsys(None, lambda t, x, u, params: np.array([u[0]]), inputs=[signal],
+                        outputs=["u_app"], name=name, dt=Ts)
+
+    def updfcn(t, x, u, params):
+        return np.concatenate((x[1:], [u[0]]))
+
+    def outfcn(t, x, u, params):
+        return np.array([x[0]])
+
+    sys = ct.nlsys(updfcn, outfcn, inputs=[signal], outputs=["u_app"],
+                   states=[f"u[{i}]" for i in range(delay)], name=name, dt=Ts)
+    sys.x0 = np.zeros(delay)
+    return sys
+
+
+def _sensor(inputs, output, q, Ts, name):
+    def outfcn(t, x, u, params):
+        return np.array([quantize(float(np.sum(u)), q)])
+
+    return ct.nlsys(None, outfcn, inputs=inputs, outputs=[output], name=name, dt=Ts)
+
+
+def sampled_loop(config: PaperConfig, mode: str = "nn", reference=None, *, disturbance=None,
+                 noise=None, actuator_change=None, name: str | None = None):
+    """The sampled-data loop as a discrete-time ``control.interconnect`` (``dt = Ts``).
+
+    Called by :func:`pwlcomp.closed_loop` when ``config.sampling`` is set
+    (same arguments, already checked there).
+
+    Parameters
+    ----------
+    config : PaperConfig
+        With ``sampling`` set.
+    mode : {'linear', 'pwl', 'inverse', 'nn'}
+        The loop.
+    reference : None, str, Reference or callable
+        ``None``: the loop's external input is ``w_d``; otherwise a reference
+        block inside the loop, read at the sample instants.
+    disturbance : callable, optional
+        ``t -> T_d``, read at ``t_k`` and held.
+    noise : MeasurementNoise, optional
+        Added to the measurements at ``t_k``, before quantisation.
+    actuator_change : ActuatorChange, optional
+        From the first sample at or after ``actuator_change.time`` on.
+    name : str, optional
+        Name of the system (default ``"sampled_<mode>"``).
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        Discrete-time, outputs ``w, w_d, e, T_des, u, T``; attribute ``x0``.
+
+    Examples
+    --------
+    >>> from pwlcomp import PaperConfig, SamplingParams
+    >>> sys = sampled_loop(PaperConfig(sampling=SamplingParams(1e-3)), "pwl", "sine")
+    >>> sys.dt, sys.state_labels
+    (0.001, ['pi_xi', 'delay_u[0]', 'plant_w', 'plant_T_held'])
+    """
+    cfg = as_config(config)
+    s = cfg.sampling
+    Ts = s.Ts
+    blocks = [_pi_block(cfg)]
+    u_signal = "T_des"
+    actuator = cfg.actuator
+    if mode == "linear":
+        actuator, actuator_change = IDEAL, None
+    elif mode == "inverse":
+        blocks.append(inverse_actuator(cfg.actuator, filter=cfg.filter, dt=Ts))
+        if cfg.actuator.inverse_needs_rate:
+            blocks.append(_filter_block(cfg))
+        u_signal = "u"
+    elif mode == "nn":
+        blocks += [_filter_block(cfg), _nn_block(cfg, "T_m")]
+        u_signal = "u"
+    blocks += [_delay_block(s.delay, Ts, u_signal), _sampled_plant(cfg, actuator,
+                                                                    actuator_change)]
+    noisy = noise is not None
+    blocks.append(_sensor(["w", "n_w"] if noisy else ["w"], "w_m", s.w_quantum, Ts,
+                          "sensor_w"))
+    blocks.append(ct.summing_junction(inputs=["w_d", "-w_m"], output="e", name="error", dt=Ts))
+    ignore_in, ignore_out = [], []
+    if mode == "nn":
+        blocks.append(_sensor(["T_held", "n_T"] if noisy else ["T_held"], "T_m", s.T_quantum,
+                              Ts, "sensor_T"))
+    else:
+        ignore_out.append("T_held")
+        if noisy:
+            ignore_out.append("n_T")
+    if disturbance is None:
+        ignore_in.append("T_d")
+    else:
+        blocks.append(signal_source(lambda t: [disturbance(t)], ["T_d"], "disturbance", dt=Ts))
+    if noisy:
+        blocks.append(signal_source(noise, ["n_w", "n_T"], "noise", dt=Ts))
+    inputs = []
+    if reference is None:
+        inputs = ["w_d"]
+    else:
+        blocks.insert(0, signal_source(make_reference(reference), ["w_d", "dw_d"],
+                                       "reference", dt=Ts))
+        ignore_out.append("dw_d")
+    sys = ct.interconnect(
+        blocks, inputs=inputs,
+        outlist=["w", "error.w_d", "e", "T_des", u_signal, "T"],
+        outputs=["w", "w_d", "e", "T_des", "u", "T"],
+        ignore_inputs=ignore_in, ignore_outputs=ignore_out,
+        name=name or f"sampled_{mode}", dt=Ts,
+    )
+    sys.x0 = initial_state(sys)
+    sys.mode = mode
+    return sys
+
+
+def simulate_sampled_blocks(cfg, mode, ref, t, *, disturbance=None, noise=None,
+                            actuator_change=None, **_solver):
+    """The ``"blocks"`` backend of a sampled loop: ``control.input_output_response``.
+
+    Parameters
+    ----------
+    cfg : PaperConfig
+        With ``sampling`` set.
+    mode : str
+        The loop.
+    ref : Reference
+        The reference (checked by :func:`pwlcomp.simulate`).
+    t : numpy.ndarray
+        The sample instants (:func:`sample_grid`).
+    disturbance, noise, actuator_change
+        Faults, as in :func:`sampled_loop`.
+    **_solver
+        The continuous solver's settings; a sampled loop needs none.
+
+    Returns
+    -------
+    control.TimeResponseData
+    """
+    sys = sampled_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
+                       actuator_change=actuator_change)
+    try:
+        with np.errstate(all="ignore"):  # a diverging run is reported below, not warned of
+            resp = ct.input_output_response(sys, t, 0, sys.x0)
+    except (ValueError, TypeError, ArithmeticError) as exc:
+        raise SimulationError(mode, float("nan"), str(exc)) from exc
+    check_sampled_response(resp, mode)
+    return resp
+
+
+def check_sampled_response(resp, mode: str) -> None:
+    """Raise :class:`SimulationError` for a sampled run that diverged or went non-finite.
+
+    Both backends of the sampled loop end with this check, at the first sample
+    where a state leaves ``±DIVERGENCE_LIMIT`` or the finite numbers.
+
+    Parameters
+    ----------
+    resp : control.TimeResponseData
+        The run.
+    mode : str
+        Its loop (for the message).
+    """
+    X = np.asarray(resp.states, dtype=float)
+    Y = np.asarray(resp.outputs, dtype=float)
+    bad = ~(np.abs(X) < DIVERGENCE_LIMIT).all(axis=0)
+    if Y.size:
+        bad |= ~np.isfinite(Y).all(axis=0)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise SimulationError(mode, float(resp.time[k]), DIVERGED)
