@@ -184,7 +184,7 @@ def _dmean(c, m, A, b):
     return m[0] + np.sum(d * _gd(x), axis=-1)
 
 
-def pwl_describing_function(knots, values, slopes, amplitude):
+def pwl_describing_function(knots, values, slopes, amplitude) -> float | np.ndarray:
     """First-harmonic gain ``N(A) = b1 / A`` of a piecewise-linear map, in closed form.
 
     For ``u = A sin θ`` the output ``P(u)`` has the first sine harmonic
@@ -242,7 +242,7 @@ def pwl_describing_function(knots, values, slopes, amplitude):
     return _out(_n1(c, m, A, np.zeros_like(A)), A.ndim == 0)
 
 
-def pwl_mean_output(knots, values, slopes, amplitude, bias=0.0):
+def pwl_mean_output(knots, values, slopes, amplitude, bias=0.0) -> float | np.ndarray:
     """Mean (DC) output of a piecewise-linear map driven by ``u = bias + A sin θ``.
 
     Parameters
@@ -277,7 +277,8 @@ def pwl_mean_output(knots, values, slopes, amplitude, bias=0.0):
     return _out(_mean(c, v, m, A, b), A.ndim == 0)
 
 
-def incremental_dc_gain(knots, values, slopes, amplitude, bias=0.0):
+def incremental_dc_gain(knots, values, slopes, amplitude,
+                        bias=0.0) -> float | np.ndarray:
     """``d(mean output)/d(bias)``: the gain a slow offset sees through the oscillation.
 
     It is the slope of :func:`pwl_mean_output` in ``bias``, the average of
@@ -314,7 +315,7 @@ def incremental_dc_gain(knots, values, slopes, amplitude, bias=0.0):
     return _out(_dmean(c, m, A, b), A.ndim == 0)
 
 
-def biased_describing_function(knots, values, slopes, amplitude, bias):
+def biased_describing_function(knots, values, slopes, amplitude, bias) -> tuple:
     """Dual-input describing function ``(N0, N1)`` for ``u = bias + A sin θ``.
 
     ``N1 = b1 / A`` is the first-harmonic gain with the bias present, and
@@ -373,7 +374,7 @@ def biased_describing_function(knots, values, slopes, amplitude, bias):
     return _out(n0, scalar), _out(n1, scalar)
 
 
-def zero_mean_bias(knots, values, slopes, amplitude, dc_gain=math.inf):
+def zero_mean_bias(knots, values, slopes, amplitude, dc_gain: float = math.inf) -> float:
     """The bias ``b`` at which an oscillation of amplitude ``A`` balances at DC.
 
     The DC loop equation of a Lur'e loop ``σ = -G(s) P(σ)`` with
@@ -456,7 +457,8 @@ def _f(x):
     return 2.0 / math.pi * (np.arcsin(x) + x * np.sqrt(1.0 - x * x))
 
 
-def backlash_describing_function(half_width, slope, amplitude):
+def backlash_describing_function(half_width: float, slope: float,
+                                 amplitude) -> complex | np.ndarray:
     """Complex describing function of backlash (play), in closed form.
 
     The play of total width ``2 h`` and slope ``m`` (pwlcomp's
@@ -519,7 +521,7 @@ def _is_play(nl) -> bool:
     return hasattr(nl, "kernel_params") and hasattr(nl, "width")
 
 
-def actuator_describing_function(actuator, amplitude):
+def actuator_describing_function(actuator, amplitude) -> complex | np.ndarray:
     """The closed-form describing function of a pwlcomp actuator.
 
     Asks the object, not its type: a static map offers ``kernel_arrays()``,

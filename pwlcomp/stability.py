@@ -157,7 +157,8 @@ def _lags(actuator_lag) -> tuple[float, ...]:
     return _v.real_sequence("actuator_lag", actuator_lag, positive=True)
 
 
-def loop_transfer_function(config: PaperConfig | None = None, *, actuator_lag=None):
+def loop_transfer_function(config: PaperConfig | None = None, *,
+                           actuator_lag=None) -> ct.TransferFunction:
     """``G(s) = (Kp s + Ki) / (s (M s + B + Fv)) · Π 1/(τ_i s + 1)``.
 
     The linear part of the Lur'e loop ``σ = -G φ(σ)`` (module docstring):
@@ -370,7 +371,7 @@ def _mirror(p_high):
     return p * np.array([(-1.0) ** (n - i) for i in range(p.size)])
 
 
-def popov_polynomials(num, den):
+def popov_polynomials(num, den) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``A, B, Q`` with ``Re[(1 + jωq) G(jω)] = (A(ω²) + q B(ω²)) / Q(ω²)``.
 
     ``G = num/den`` (highest power first). A simple pole at ``s = 0`` is
@@ -389,6 +390,11 @@ def popov_polynomials(num, den):
     A, B, Q : numpy.ndarray
         Coefficients, lowest power of ``x = ω²`` first
         (``numpy.polynomial.polynomial`` convention).
+
+    Raises
+    ------
+    ValueError
+        If the arrays are not numeric.
 
     Examples
     --------
@@ -769,6 +775,11 @@ def phase_crossovers(G) -> list[float]:
     list of float
         rad/s, increasing; empty when the phase never reaches -180°.
 
+    Raises
+    ------
+    TypeError, ValueError
+        For a ``G`` that is not a proper continuous-time SISO system.
+
     Examples
     --------
     >>> import control as ct
@@ -995,7 +1006,8 @@ def _segment_hits(c0, c1, gs):
 # --------------------------------------------------------------------------
 # simulation of the same loop
 # --------------------------------------------------------------------------
-def lure_loop(config: PaperConfig | None = None, *, actuator_lag=None):
+def lure_loop(config: PaperConfig | None = None, *,
+              actuator_lag=None) -> ct.InterconnectedSystem:
     """The PI-only loop (with its optional lags) built from pwlcomp's blocks.
 
     ::
@@ -1016,8 +1028,13 @@ def lure_loop(config: PaperConfig | None = None, *, actuator_lag=None):
     -------
     control.InterconnectedSystem
         Input ``w_d``; outputs ``w, T_des, T``; states named by block
-        (``pi_xi``, ``plant_w``, ``actuator_m`` for a backlash,
-        ``lag_x[i]``).
+        (``pi_xi``, ``actuator_m`` for a backlash, ``lag_x[i]``,
+        ``plant_w``).
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a bad config or lag.
 
     Examples
     --------
@@ -1056,7 +1073,7 @@ def lure_loop(config: PaperConfig | None = None, *, actuator_lag=None):
 def simulate_lure(config: PaperConfig | None = None, *, actuator_lag=None,
                   t_final: float = 100.0, xi0: float = 0.0, w0: float = 0.0,
                   n_points: int = 20001, rtol: float = 1e-8, atol: float = 1e-10,
-                  blow_up: float = 1e6):
+                  blow_up: float = 1e6) -> ct.TimeResponseData:
     """Simulate the PI-only loop at ``w_d = 0`` from an initial state.
 
     The right-hand side is written with pwlcomp's kernels (``pi_output``,

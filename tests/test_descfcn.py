@@ -2,12 +2,14 @@
 
 The independent reference for every closed form is a numerical Fourier
 integral of the map itself (evaluated by pwlcomp's ``pwl_map`` kernel, or by
-a step-by-step run of the exact play operator) on ``NQ = 2**18`` equally
-spaced angles. That rule is exact for trigonometric polynomials; the outputs
-here are continuous with kinks (a jump of the derivative), where its error is
-``O(h²)`` per kink, ``h = 2π/NQ``: about ``h² · |jump of slope| · A / 12``,
-below 1e-10 for every case below. The tolerance ``TOL = 1e-8`` (absolute, on
-gains of order 1) is the one the issue asks for and leaves two decades of room.
+the exact play operator) on ``NQ = 2**16`` equally spaced angles. That rule
+is exact for trigonometric polynomials; the outputs here are continuous with
+kinks (a jump of the derivative), where its error is ``O(h²)`` per kink,
+``h = 2π/NQ``. Measured worst differences over the cases below: 4e-10
+(static N1), 7e-10 (mean), 1.2e-9 (backlash) at ``2**16``; 1.6e-11, 1.9e-11,
+7.6e-11 at ``2**18``; 1.5e-12, 1.7e-12, 4.8e-12 at ``2**20`` — the h² law,
+so the difference is the quadrature's, not the closed forms'. The tolerance
+``TOL = 1e-8`` (absolute, on gains of order 1) is the issue's.
 python-control's own nonlinearities are the second reference where they
 coincide (symmetric saturation, friction backlash).
 """
@@ -33,7 +35,7 @@ from pwlcomp.descfcn import (
 )
 from pwlcomp.nonlinearity import backlash_output, pwl_map
 
-NQ = 2**18
+NQ = 2**16
 TH = 2.0 * np.pi * np.arange(NQ) / NQ
 SIN, COS = np.sin(TH), np.cos(TH)
 TOL = 1e-8
@@ -79,7 +81,7 @@ def test_first_harmonic_gain_matches_numerical_integral(name):
         assert abs(a1) < TOL  # a static single-valued map has no cosine harmonic
         worst = max(worst, abs(n - b1))
         assert n == pytest.approx(b1, abs=TOL), (name, A)
-    assert worst < 1e-9  # measured: ~1e-11 at worst (the kinks' O(h²) term)
+    assert worst < 2e-9  # measured 4e-10 at worst: the kinks' O(h²) quadrature term
 
 
 @pytest.mark.parametrize("name", MAPS)

@@ -244,8 +244,19 @@ def test_failing_popov_with_the_paper_map_still_settles_and_df_says_why():
              for a in np.logspace(-2, 4, 61)]
     assert max(n_eff) < 0.866 < _hurwitz_limit(PAPER, TWO_LAGS)
     assert predict_limit_cycles(actuator_lag=TWO_LAGS) == []
+    # python-control's analysis with the unbiased N(A) (0.85 -> 1.25) sees an
+    # unstable cycle at A = 4.14, a threshold past which the loop would diverge
+    G = loop_transfer_function(actuator_lag=TWO_LAGS)
+    resp = ct.describing_function_response(G, DescribingFunctionAdapter(PAPER.actuator),
+                                           np.logspace(-2, 3, 100), np.logspace(-2, 2, 1000),
+                                           warn_nyquist=False)
+    ((a_unbiased, _),) = resp.intersections
+    # (exactly: N(A) = 1.16135 at A = 4.14426; python-control refines loosely)
+    assert a_unbiased == pytest.approx(4.14426, rel=0.01)
+    # ... but started 25 times beyond it the loop settles, as the biased DF says
     sim = simulate_lure(actuator_lag=TWO_LAGS, t_final=300.0, xi0=100.0, n_points=3001)
     u = sim.outputs[1]
+    assert abs(u[0]) > 25 * a_unbiased
     assert not sim.diverged and np.max(np.abs(u[-300:])) < 0.01 * np.max(np.abs(u))
 
 
