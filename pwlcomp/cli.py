@@ -1,4 +1,4 @@
-"""The ``pwlcomp`` command: ``reproduce``, ``simulate`` and ``analyze``.
+"""The ``pwlcomp`` command: ``reproduce``, ``simulate``, ``analyze``, ``deploy``, ``export-c``.
 
 ``python -m pwlcomp`` is the same command. Every subcommand has ``--help``.
 
@@ -59,6 +59,23 @@ def _duration(text: str) -> float:
     return v
 
 
+def _samples(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number of samples, got {text!r}") \
+            from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
+    return v
+
+
+def _folder(text: str) -> Path:
+    if not text.strip():
+        raise argparse.ArgumentTypeError("must name a folder, got an empty string")
+    return Path(text)
+
+
 def _figure_path(text: str) -> Path:
     p = Path(text)
     fmt = p.suffix.lstrip(".").lower()
@@ -113,7 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "search, ablation) and write fig6a/b, fig7a/b, fig8a/b (.png), "
                     "metrics.json and report.md into DIR.",
         epilog=_EPILOG)
-    p.add_argument("--out", metavar="DIR", type=Path, default=Path("results"),
+    p.add_argument("--out", metavar="DIR", type=_folder, default=Path("results"),
                    help="output folder, created if needed (default: %(default)s)")
     p.add_argument("--duration", metavar="S", type=_duration, default=20.0,
                    help="length of every run in seconds (default: %(default)s)")
@@ -152,6 +169,44 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the analysis as JSON")
     p.add_argument("--plot", metavar="FILE.png", type=_figure_path,
                    help="write the Bode plots and step responses")
+    common(p, backend=False)
+
+    p = sub.add_parser(
+        "deploy", help="the compensator on a digital drive: which sample time, which settings",
+        description="For each sample time and both references, simulate the sampled loop "
+                    "(zero-order hold, computation delay) with the configuration's "
+                    "compensator settings as they are and with design_for_sampling "
+                    "(also quantised, and without the network), against the sampled linear "
+                    "loop; write deploy.md, deploy.json, deploy.png and recommended.toml "
+                    "(the designed settings at the largest sample time that keeps the sine's "
+                    "ratio <= 1 %%) into DIR.",
+        epilog=_EPILOG)
+    p.add_argument("--Ts", metavar="S", type=_duration, nargs="+", dest="Ts",
+                   default=[1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3],
+                   help="sample times in seconds (default: 1e-4 2e-4 5e-4 1e-3 2e-3 5e-3)")
+    p.add_argument("--delay", metavar="N", type=_samples, default=1,
+                   help="computation delay in samples (default: %(default)s)")
+    p.add_argument("--duration", metavar="S", type=_duration, default=20.0,
+                   help="length of every run in seconds (default: %(default)s)")
+    p.add_argument("--out", metavar="DIR", type=_folder, default=Path("results/deploy"),
+                   help="output folder, created if needed (default: %(default)s)")
+    p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    common(p, backend=False)
+
+    p = sub.add_parser(
+        "export-c", help="the digital controller as C99 (pwlcomp_controller.h/.c)",
+        description="Write pwlcomp_controller.h and pwlcomp_controller.c into DIR: the "
+                    "configuration's sampled controller (its [sampling] table's Ts, delay "
+                    "handling left to the caller, method) with every parameter and the "
+                    "initial weights baked in; C99, no heap, only <math.h>. The interface: "
+                    "pwlcomp_state_size(), pwlcomp_init(state), "
+                    "u = pwlcomp_step(state, w_d, w, T).",
+        epilog=_EPILOG)
+    p.add_argument("--mode", choices=MODES, default="nn",
+                   help="nn (the compensator, default), inverse (fixed inverse), or pwl/"
+                        "linear (PI only)")
+    p.add_argument("--out", metavar="DIR", type=_folder, required=True,
+                   help="output folder, created if needed")
     common(p, backend=False)
     return parser
 
@@ -288,7 +343,61 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
-_COMMANDS = {"reproduce": _cmd_reproduce, "simulate": _cmd_simulate, "analyze": _cmd_analyze}
+def _cmd_deploy(args) -> int:
+    from ._io import atomic_write_text, figure_bytes, json_text
+    from .config import dumps_config
+    from .deploy import deploy_figure, deploy_markdown, deploy_study, recommended_config
+
+    cfg = _load(args)
+    _prepare_folder(args.out, "--out")
+
+    def progress(line):
+        print(f"{PROG} deploy: {line}", file=sys.stderr, flush=True)
+
+    res = deploy_study(cfg, args.Ts, delay=args.delay, duration=args.duration,
+                       progress=None if args.quiet else progress)
+    files = {"deploy.md": deploy_markdown(res, cfg), "deploy.json": json_text(res)}
+    rec = recommended_config(res, cfg)
+    if rec is not None:
+        files["recommended.toml"] = dumps_config(rec)
+    png = figure_bytes(deploy_figure(res))
+
+    def write():
+        from ._io import atomic_write_bytes
+
+        out = [atomic_write_bytes(args.out / "deploy.png", png)]
+        return out + [atomic_write_text(args.out / name, text) for name, text in files.items()]
+
+    paths = _write(write, args.out, "--out")
+    for name, Ts in res["largest_Ts"].items():
+        print(f"largest Ts with ratio <= {100 * res['target']:g} % (sine), {name}: "
+              + ("none" if Ts is None else f"{Ts:g} s"))
+    print(f"{len(res['rows'])} rows in {res['seconds']:.1f} s; wrote:")
+    for p in paths:
+        print(f"  {p}")
+    return 0
+
+
+def _cmd_export_c(args) -> int:
+    from .export_c import export_c
+
+    cfg = _load(args)
+    if cfg.sampling is None:
+        raise UsageError("argument --config: the configuration has no [sampling] table; the "
+                         "controller's sample time is baked into the C code (pwlcomp deploy "
+                         "writes a recommended.toml with one)")
+    _prepare_folder(args.out, "--out")
+    paths = _write(lambda: export_c(cfg, args.out, mode=args.mode), args.out, "--out")
+    s = cfg.sampling
+    print(f"controller for mode {args.mode}, Ts = {s.Ts:g} s, method {s.method} "
+          f"(apply its output {s.delay} sample(s) later); wrote:")
+    for p in paths:
+        print(f"  {p}")
+    return 0
+
+
+_COMMANDS = {"reproduce": _cmd_reproduce, "simulate": _cmd_simulate, "analyze": _cmd_analyze,
+             "deploy": _cmd_deploy, "export-c": _cmd_export_c}
 
 
 def main(argv=None) -> int:

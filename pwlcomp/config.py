@@ -35,6 +35,13 @@ give every field of its kind that has no default (``breakpoints`` and
     [compensator]           # CompensatorParams
     Kb = 0.4
 
+    [sampling]              # SamplingParams: absent = the continuous loop
+    Ts = 0.001              # required in the table
+    delay = 1
+    w_quantum = 0.0
+    T_quantum = 0.0
+    method = "euler"        # or "capped"
+
 Unknown tables or keys, wrong types and bad values raise :class:`ConfigError`
 whose message names the file and the key (``pi.Kp``); the values are checked
 by the dataclasses themselves, so a file accepts exactly what the Python API
@@ -58,6 +65,7 @@ from .params import (
     PaperConfig,
     PIParams,
     PlantParams,
+    SamplingParams,
 )
 
 __all__ = ["ConfigError", "load_config", "loads_config", "dumps_config"]
@@ -67,6 +75,7 @@ _TABLES = {
     "pi": PIParams,
     "filter": FilterParams,
     "compensator": CompensatorParams,
+    "sampling": SamplingParams,
 }
 
 
@@ -175,7 +184,14 @@ feedforward, robust_gain
             parts[table] = _actuator(source, body)
         else:
             parts[table] = _dataclass(source, table, _TABLES[table], body)
-    return PaperConfig(**parts)
+    try:  # checks across tables (e.g. the sample time against the filter's pole)
+        return PaperConfig(**parts)
+    except (TypeError, ValueError) as exc:
+        m = re.match(r"PaperConfig\.(\w+)(?:\.(\w+))?(?: = \S+)?[: ]\s*(.*)", str(exc))
+        if m is None:  # pragma: no cover - every cross-table check names its field
+            raise ConfigError(source, None, str(exc)) from None
+        key = m[1] + (f".{m[2]}" if m[2] else "")
+        raise ConfigError(source, key, m[3]) from None
 
 
 # ---------------------------------------------------------------------------
@@ -184,6 +200,12 @@ feedforward, robust_gain
 def _dataclass(source: str, prefix: str, cls, body: dict):
     """Build ``cls`` from a TOML table, naming ``prefix.key`` in any error."""
     names = {f.name for f in dataclasses.fields(cls)}
+    for f in dataclasses.fields(cls):
+        required = (f.default is dataclasses.MISSING
+                    and f.default_factory is dataclasses.MISSING)
+        if required and f.name not in body:
+            raise ConfigError(source, f"{prefix}.{f.name}",
+                              f"missing; a [{prefix}] table needs it")
     values = {}
     for key, value in body.items():
         dotted = f"{prefix}.{key}"
@@ -199,9 +221,16 @@ def _dataclass(source: str, prefix: str, cls, body: dict):
             raise ConfigError(source, dotted, f"must be a value, got a table {value!r}")
         else:
             # check the key on its own first, so the message names it exactly
-            _construct(source, dotted, cls, {key: value}, key)
+            alone = {key: value}
+            if cls is SamplingParams and key != "Ts":  # Ts has no default
+                alone["Ts"] = body.get("Ts", 1.0) if _is_real(body.get("Ts")) else 1.0
+            _construct(source, dotted, cls, alone, key)
         values[key] = value
     return _construct(source, prefix, cls, values, None)
+
+
+def _is_real(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 def _construct(source, dotted, cls, kwargs, key):
@@ -310,7 +339,9 @@ def dumps_config(config: PaperConfig) -> str:
         raise TypeError(f"cannot write the actuator {config.actuator!r} to TOML")
     data = config.to_dict()
     lines: list[str] = []
-    for table in ("plant", "pi", "filter", "actuator", "compensator"):
+    for table in ("plant", "pi", "filter", "actuator", "compensator", "sampling"):
+        if data[table] is None:  # no [sampling]: a continuous loop
+            continue
         body = dict(data[table])
         sub = body.pop("friction", None) if table == "plant" else None
         lines.append(f"[{table}]")

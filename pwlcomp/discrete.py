@@ -249,15 +249,15 @@ def controller_step(x, xn, w_d, w, T, cp, layout, gains, inv_knots, inv_values, 
 def plant_substeps(Ts, M, B, fc, fv, vs):
     """RK4 sub-steps per sample for Coulomb friction (0: the exact step applies).
 
-    Enough that each sub-step spans at most 5 % of the plant's fastest time
+    Enough that each sub-step spans at most 1 % of the plant's fastest time
     constant ``M / (B + F_v + F_c / v_s)`` (the friction's slope at ``w = 0``
-    is its steepest): RK4's error is then far below the 1e-9 the backends are
-    compared at.
+    is its steepest): one sample's error is then below 1e-10 even where the
+    smooth Coulomb term bends hardest (5 % left 9e-9, tested).
     """
     if fc == 0.0:
         return 0
     rate = (B + fv + fc / vs) / M
-    return max(1, int(math.ceil(Ts * rate / 0.05)))
+    return max(1, int(math.ceil(Ts * rate / 0.01)))
 
 
 @jitable

@@ -349,13 +349,59 @@ def simulate_sampled_blocks(cfg, mode, ref, t, *, disturbance=None, noise=None,
     """
     sys = sampled_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
                        actuator_change=actuator_change)
+    parts, x, k = [], np.array(sys.x0, dtype=float), 0
+    while k < len(t) - 1:           # in chunks, so that a diverging run stops where it left
+        seg = t[k:k + CHUNK + 1]    # the limits (as the fused loop does), before overflowing
+        resp = _chunk(sys, seg, x, mode)
+        if resp is None or not (np.abs(resp.states) < DIVERGENCE_LIMIT).all():
+            resp = _single_steps(sys, seg, x, mode)      # find the sample, one at a time
+        parts.append(resp)
+        check_sampled_response(resp, mode)
+        x, k = resp.states[:, -1], k + len(seg) - 1
+    if not parts:                   # a one-sample run
+        parts.append(_chunk(sys, t, x, mode))
+    out = _joined(sys, parts)
+    check_sampled_response(out, mode)
+    return out
+
+
+#: samples per call of control.input_output_response in the blocks backend
+CHUNK = 500
+
+
+def _chunk(sys, seg, x, mode):
+    """``input_output_response`` over the samples ``seg`` from ``x``; None if it failed."""
     try:
-        with np.errstate(all="ignore"):  # a diverging run is reported below, not warned of
-            resp = ct.input_output_response(sys, t, 0, sys.x0)
-    except (ValueError, TypeError, ArithmeticError) as exc:
-        raise SimulationError(mode, float("nan"), str(exc)) from exc
-    check_sampled_response(resp, mode)
-    return resp
+        with np.errstate(all="ignore"):
+            return ct.input_output_response(sys, seg, 0, x)
+    except (ValueError, TypeError, ArithmeticError, RuntimeError):  # a non-finite signal
+        return None
+
+
+def _single_steps(sys, seg, x, mode):
+    """The samples of ``seg`` one at a time, up to the first beyond the limits."""
+    parts = []
+    for i in range(len(seg) - 1):
+        r = _chunk(sys, seg[i:i + 2], x, mode)
+        if r is None:
+            raise SimulationError(mode, float(seg[i]), DIVERGED)
+        parts.append(r)
+        if not (np.abs(r.states) < DIVERGENCE_LIMIT).all():
+            break
+        x = r.states[:, -1]
+    return _joined(sys, parts)
+
+
+def _joined(sys, parts):
+    """One response from chunks that share their boundary samples."""
+    t = np.concatenate([parts[0].time] + [r.time[1:] for r in parts[1:]])
+    X = np.hstack([parts[0].states] + [r.states[:, 1:] for r in parts[1:]])
+    Y = np.hstack([parts[0].outputs] + [r.outputs[:, 1:] for r in parts[1:]])
+    return ct.TimeResponseData(
+        t, Y, X, np.zeros((0, len(t))), issiso=sys.issiso(), output_labels=sys.output_labels,
+        input_labels=sys.input_labels, state_labels=sys.state_labels, sysname=sys.name,
+        title="Input/output response for " + sys.name, transpose=False, return_x=False,
+        squeeze=None)
 
 
 def check_sampled_response(resp, mode: str) -> None:
