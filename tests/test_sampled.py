@@ -122,7 +122,7 @@ def test_backlash_memory_step_is_exact():
     k = bl.kernel()
     for m0, u in ((0.0, 0.5), (0.3, -0.4), (0.1, 0.05)):
         T, m1 = actuator_sample(k.kind, m0, u, k.knots, k.values, k.slopes, k.params, 1e-3)
-        sol = solve_ivp(lambda t, x: [bl.rate(x[0], u)], (0, 1e-3), [m0], rtol=1e-12,
+        sol = solve_ivp(lambda t, x, u=u: [bl.rate(x[0], u)], (0, 1e-3), [m0], rtol=1e-12,
                         atol=1e-14, method="DOP853")
         assert m1 == pytest.approx(sol.y[0, -1], abs=1e-12)
         assert T == bl.output(m0, u) == bl.output(m1, u)     # constant over the interval
