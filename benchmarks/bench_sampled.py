@@ -1,0 +1,211 @@
+"""The sampled-data loop and the exported controller: how fast, side by side.
+
+Prints, in one run (medians of repeated runs after a warm-up):
+
+* 20 s of the paper's nn loop sampled at 1 kHz (delay 1, the designed settings of
+  ``design_for_sampling``) through ``simulate(backend="fused")``, through a
+  **plain yardstick** — the same loop written here from the paper's equations in
+  one numba function, independently of pwlcomp's kernels (its agreement with
+  pwlcomp is printed too) — and through ``backend="blocks"``
+  (python-control's ``input_output_response`` on the discrete interconnection;
+  2 s of it, scaled to 20 s, unless ``--full``);
+* the cost of one controller step: the exported C (timed inside C over 10⁶
+  steps), pwlcomp's ``controller_step`` compiled by numba (in a compiled loop)
+  and interpreted (from Python).
+
+    python benchmarks/bench_sampled.py [--full] [--repeat N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import pwlcomp as pc  # noqa: E402
+from pwlcomp.discrete import controller_arrays, controller_step  # noqa: E402
+from pwlcomp.export_c import CFLAGS, export_c  # noqa: E402
+
+
+# --------------------------------------------------------------------------
+# the yardstick: the sampled nn loop from the paper's equations, nothing shared
+# --------------------------------------------------------------------------
+@njit(cache=True)
+def yardstick(n, Ts, M, B, Kp, Ki, pole, fgain, V0, S, Q, k, Kb, KZ1, KZ2, KZ3, ZM, delta,
+              bps, slopes):
+    """w at the samples: forward Euler for PI, filter and compensator (Eqs. 24-33),
+    u_k = the updated u_hat, one sample of delay, exact ZOH plant M w' + B w = P(u)."""
+    L = V0.shape[1]
+    V = V0.copy()
+    W = np.zeros(L + 1)
+    xi = z = u_hat = 0.0
+    w = T_held = u_prev = 0.0
+    a = math.exp(-B * Ts / M)
+    # the map P at its breakpoints, from P(0) = 0 (breakpoints include 0)
+    vals = np.zeros(bps.shape[0])
+    i0 = np.searchsorted(bps, 0.0)
+    for i in range(i0 + 1, bps.shape[0]):
+        vals[i] = vals[i - 1] + slopes[i] * (bps[i] - bps[i - 1])
+    for i in range(i0 - 1, -1, -1):
+        vals[i] = vals[i + 1] - slopes[i + 1] * (bps[i + 1] - bps[i])
+    out = np.empty(n)
+    x = np.empty(6)
+    h = np.empty(L)
+    for step in range(n):
+        out[step] = w
+        wd = math.sin(step * Ts)
+        e = wd - w
+        Td = Kp * e + Ki * xi
+        dTd = fgain * (Td - pole * z)
+        Tt = Td - T_held
+        Zn = math.sqrt(np.sum(V * V) + np.sum(W * W))
+        x[0], x[1], x[2], x[3], x[4], x[5] = 1.0, e, wd, Tt, T_held, Zn
+        for j in range(L):
+            h[j] = math.tanh(np.dot(x, np.ascontiguousarray(V[:, j])))
+        y = W[0] + np.dot(W[1:], h)
+        s = math.tanh(Tt / delta)
+        Zb = Zn + ZM
+        v2 = -KZ1 * Zb * (Tt + abs(e) * s) - KZ2 * abs(e) * s - KZ3 * Zb * Zb * s
+        du = Kb * Tt + dTd - y - v2
+        aT = abs(Tt)
+        dV = -Q * aT * np.outer(x, h) - k * Q * aT * V
+        dW0 = -S * Tt - k * S * aT * W[0]
+        dW = -S * h * Tt - k * S * aT * W[1:]
+        xi += Ts * e
+        z += Ts * (Td - pole * z)
+        u_hat += Ts * du
+        V += Ts * dV
+        W[0] += Ts * dW0
+        W[1:] += Ts * dW
+        u_app, u_prev = u_prev, u_hat            # one sample of delay
+        j = np.searchsorted(bps, u_app, side="right")
+        b = max(j - 1, 0)
+        T = vals[b] + slopes[j] * (u_app - bps[b])
+        w = a * w + (1.0 - a) / B * T
+        T_held = T
+    return out
+
+
+def _yardstick_args(cfg):
+    p, c = cfg.plant, cfg.compensator
+    V0 = pc.nn_initial_state(c)[1:1 + 6 * c.hidden].reshape(6, c.hidden)
+    act = cfg.actuator
+    return (p.M, p.B, cfg.pi.Kp, cfg.pi.Ki, cfg.filter.pole, cfg.filter.gain, V0, c.S, c.Q,
+            c.k, c.Kb, c.KZ1, c.KZ2, c.KZ3, c.ZM, c.delta, np.array(act.breakpoints),
+            np.array(act.slopes))
+
+
+@njit
+def _compiled_steps(n, x, cp, layout, gains, ik, iv, isl, ip):
+    xn = np.empty_like(x)
+    scratch = np.empty_like(x)
+    u = 0.0
+    for i in range(n):
+        u, _ = controller_step(x, xn, math.sin(1e-3 * i), 0.01 * i % 1.0, 0.3, cp, layout,
+                               gains, ik, iv, isl, ip, scratch)
+        x, xn = xn, x
+    return u
+
+
+_C_TIMER = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include <math.h>
+#include <time.h>
+#include "pwlcomp_controller.h"
+int main(void) {
+    void *s = malloc(pwlcomp_state_size());
+    struct timespec a, b;
+    double u = 0.0;
+    long i, n = 1000000;
+    pwlcomp_init(s);
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    for (i = 0; i < n; i++) u += pwlcomp_step(s, sin(1e-3 * i), fmod(0.01 * i, 1.0), 0.3);
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    printf("%.3f %g\n", ((b.tv_sec - a.tv_sec) * 1e9 + (b.tv_nsec - a.tv_nsec)) / n, u);
+    free(s);
+    return 0;
+}
+"""
+
+
+def _c_ns_per_step(cfg) -> float:
+    with tempfile.TemporaryDirectory() as tmp:
+        export_c(cfg, tmp)
+        timer = Path(tmp) / "timer.c"
+        timer.write_text(_C_TIMER)
+        exe = Path(tmp) / "timer"
+        flags = [f for f in CFLAGS if f not in ("-shared", "-fPIC")]
+        subprocess.run(["cc", *flags, "-D_POSIX_C_SOURCE=199309L", "-o", str(exe),
+                        str(timer), str(Path(tmp) / "pwlcomp_controller.c"), "-lm"],
+                       check=True)
+        return float(subprocess.run([str(exe)], capture_output=True, text=True,
+                                    check=True).stdout.split()[0])
+
+
+def _median(f, repeat):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--full", action="store_true", help="20 s through the blocks backend")
+    ap.add_argument("--repeat", type=int, default=5)
+    args = ap.parse_args(argv)
+    cfg = pc.design_for_sampling(None, 1e-3)
+    n = 20001
+    pc.simulate(cfg, "nn", "sine", 0.1)                      # compile / load
+    fused = _median(lambda: pc.simulate(cfg, "nn", "sine", 20.0), args.repeat)
+    yard_args = _yardstick_args(cfg)
+    yardstick(10, 1e-3, *yard_args)
+    yard = _median(lambda: yardstick(n, 1e-3, *yard_args), args.repeat)
+    w_pc = pc.simulate(cfg, "nn", "sine", 20.0).outputs["w"]
+    w_y = yardstick(n, 1e-3, *yard_args)
+    blocks_s = 20.0 if args.full else 2.0
+    t0 = time.perf_counter()
+    pc.simulate(cfg, "nn", "sine", blocks_s, backend="blocks")
+    blocks = (time.perf_counter() - t0) * 20.0 / blocks_s
+    print(f"20 s of the nn loop at 1 kHz (delay 1, designed settings), median of {args.repeat}:")
+    print(f"  simulate, fused sampled loop : {fused:8.4f} s")
+    print(f"  plain yardstick (numba)      : {yard:8.4f} s   fused / yardstick = "
+          f"{fused / yard:.2f}   max |w_pwlcomp - w_yardstick| = {np.max(np.abs(w_pc - w_y)):.1e}")
+    print(f"  simulate, blocks             : {blocks:8.2f} s"
+          + ("" if args.full else "   (2 s measured, x10)") + f"   blocks / fused = "
+          f"{blocks / fused:.0f}")
+    cp, layout, gains, inv, x0, _ = controller_arrays(cfg, "nn")
+    _compiled_steps(10, x0.copy(), cp, layout, gains, *inv)
+    m = 1_000_000
+    compiled = _median(lambda: _compiled_steps(m, x0.copy(), cp, layout, gains, *inv), 3) / m
+    xn, sc = np.empty_like(x0), np.empty_like(x0)
+    k = 2000
+    t0 = time.perf_counter()
+    x = x0.copy()
+    for i in range(k):
+        controller_step(x, xn, math.sin(1e-3 * i), 0.0, 0.3, cp, layout, gains, *inv, sc)
+        x, xn = xn, x
+    interpreted = (time.perf_counter() - t0) / k
+    c_ns = _c_ns_per_step(cfg)
+    print("one controller step (nn, L = 8, 60 states):")
+    print(f"  exported C (-O2, timed in C) : {c_ns:8.0f} ns")
+    print(f"  controller_step, numba       : {compiled * 1e9:8.0f} ns   numba / C = "
+          f"{compiled * 1e9 / c_ns:.2f}")
+    print(f"  controller_step, Python      : {interpreted * 1e9:8.0f} ns   Python / C = "
+          f"{interpreted * 1e9 / c_ns:.0f}")
+
+
+if __name__ == "__main__":
+    main()
