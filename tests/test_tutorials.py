@@ -48,10 +48,11 @@ def _same_text(saved: str, fresh: str) -> bool:
     return True
 
 
-def test_there_are_three_tutorials():
+def test_there_are_four_tutorials():
     names = [p.name for p in NOTEBOOKS]
     assert names[:2] == ["01_pi_vs_pi_nn.ipynb", "02_linear_analysis.ipynb"]
     assert any(n.startswith("03_") for n in names)
+    assert any(n.startswith("04_") for n in names)
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
