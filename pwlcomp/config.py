@@ -35,6 +35,12 @@ give every field of its kind that has no default (``breakpoints`` and
     [compensator]           # CompensatorParams
     Kb = 0.4
 
+    [torque_loop]           # TorqueLoopParams (mode "torque_loop"): gain, nominal_slope
+    bandwidth_factor = 20.0 # (gain and nominal_slope absent: the rule)
+
+    [adaptive_inverse]      # AdaptiveInverseParams (mode "adaptive_inverse")
+    gain = 2000.0           # slope_min, slope_max, initial_slope absent: from the actuator
+
     [sampling]              # SamplingParams: absent = the continuous loop
     Ts = 0.001              # required in the table
     delay = 1
@@ -59,6 +65,7 @@ import tomllib
 
 from . import _validate as _v
 from .params import (
+    AdaptiveInverseParams,
     CompensatorParams,
     FilterParams,
     Friction,
@@ -66,6 +73,7 @@ from .params import (
     PIParams,
     PlantParams,
     SamplingParams,
+    TorqueLoopParams,
 )
 
 __all__ = ["ConfigError", "load_config", "loads_config", "dumps_config"]
@@ -76,6 +84,8 @@ _TABLES = {
     "filter": FilterParams,
     "compensator": CompensatorParams,
     "sampling": SamplingParams,
+    "torque_loop": TorqueLoopParams,
+    "adaptive_inverse": AdaptiveInverseParams,
 }
 
 
@@ -339,13 +349,14 @@ def dumps_config(config: PaperConfig) -> str:
         raise TypeError(f"cannot write the actuator {config.actuator!r} to TOML")
     data = config.to_dict()
     lines: list[str] = []
-    for table in ("plant", "pi", "filter", "actuator", "compensator", "sampling"):
+    for table in ("plant", "pi", "filter", "actuator", "compensator", "sampling", "torque_loop",
+                  "adaptive_inverse"):
         if data[table] is None:  # no [sampling]: a continuous loop
             continue
         body = dict(data[table])
         sub = body.pop("friction", None) if table == "plant" else None
         lines.append(f"[{table}]")
-        lines += [f"{k} = {_toml_value(v)}" for k, v in body.items()]
+        lines += [f"{k} = {_toml_value(v)}" for k, v in body.items() if v is not None]
         lines.append("")
         if sub is not None:
             lines.append("[plant.friction]")

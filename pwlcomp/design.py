@@ -10,7 +10,7 @@ about 1.45e4 s⁻¹ with the paper's δ = 0.01. Sampled with forward Euler, the
 command the updated ``u_hat`` and ``d`` samples of computation delay, the inner
 loop through an actuator of slope ``m`` has the characteristic polynomial
 ``z^(d+1) - z^d + a`` with ``a = g m Ts``, stable for ``a < a*(d)``
-(:func:`pwlcomp.discrete.critical_gain`: 1 for one sample of delay). At
+(:func:`pwlcomp.inner_loop.critical_gain`: 1 for one sample of delay). At
 ``Ts = 1 ms`` the paper's gains give ``a ≈ 29`` on the steepest segment: far
 past the limit, and the loop chatters (rms deviation 20 % of the
 uncompensated one on the sine, against 0.035 % in continuous time).
@@ -47,13 +47,10 @@ import numpy as np
 
 from . import _validate as _v
 from .compensator import nn_initial_state
-from .discrete import critical_gain
+from .inner_loop import MARGIN, critical_gain
 from .params import MAX_DELAY, PaperConfig, SamplingParams, as_config
 
-__all__ = ["design_for_sampling", "inner_loop_gain", "MARGIN", "LIN_SHARE"]
-
-#: the designed gain per sample, as a share of the critical one (see the module docstring)
-MARGIN = 0.7
+__all__ = ["design_for_sampling", "inner_loop_gain", "LIN_SHARE"]
 #: the most of the admissible gain the linear part K_b + K_Z1 Z_b may take
 LIN_SHARE = 0.5
 

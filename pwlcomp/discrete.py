@@ -26,7 +26,7 @@ Discretisations (``SamplingParams.method``):
     small: near ``T̃ = 0`` the ``u_hat`` update is ``-g T̃ Ts`` with
     ``g ≈ K_b + K_Z1 Z_b + K_Z3 Z_b² / δ`` (``Z_b = ‖Ẑ‖ + Z_M``), and with a
     one-sample delay the loop ``z² - z + g m Ts`` needs ``g m Ts < 1`` for an
-    actuator slope ``m`` (:func:`pwlcomp.design.critical_gain`). With the
+    actuator slope ``m`` (:func:`pwlcomp.inner_loop.critical_gain`). With the
     paper's ``δ = 0.01`` that fails beyond ``Ts ≈ 0.1 ms``;
     :func:`pwlcomp.design.design_for_sampling` chooses ``δ`` from ``Ts``.
 ``"capped"``
@@ -35,7 +35,7 @@ Discretisations (``SamplingParams.method``):
     secant gain is ``g_s``) is taken with the step ``min(Ts, cap / g_s)``:
     its gain per sample never exceeds ``cap``. It assumes an upper bound
     ``m_max`` on the actuator's slope (the config's actuator model) and uses
-    ``cap = CAP_MARGIN · critical_gain(delay) / m_max``; it keeps the paper's
+    ``cap = MARGIN · critical_gain(delay) / m_max``; it keeps the paper's
     ``δ``. It costs a second evaluation of ``nn_derivatives`` per sample.
 
 The plant between samples (``T`` and ``T_d`` held over the interval, see
@@ -56,12 +56,24 @@ from ._jit import jitable
 from .actuator_kernels import inverse_output
 from .blocks import filter_output, filter_rate, inverse_rate_scale, pi_output, plant_accel
 from .compensator import G, nn_derivatives_into, nn_gains, nn_initial_state, nn_state_names
+from .inner_loop import MARGIN, critical_gain
 from .nonlinearity import check_inverse_kernel
+from .rivals import (
+    adaptive_bounds,
+    adaptive_initial_state,
+    adaptive_inverse_output,
+    adaptive_knots,
+    adaptive_rate,
+    adaptive_rates_into,
+    adaptive_state_names,
+    nominal_slope,
+    torque_loop_gain,
+    torque_loop_rate,
+)
 
 __all__ = [
     "CP",
     "LAYOUT",
-    "CAP_MARGIN",
     "LINEAR",
     "PWL",
     "INVERSE",
@@ -75,58 +87,28 @@ __all__ = [
     "plant_step",
     "plant_substeps",
     "controller_arrays",
-    "critical_gain",
     "capped_gain",
+    "torque_loop_update",
+    "adaptive_update_into",
 ]
 
-LINEAR, PWL, INVERSE, NN = 0, 1, 2, 3
+LINEAR, PWL, INVERSE, NN, TORQUE_LOOP, ADAPTIVE = 0, 1, 2, 3, 4, 5
 #: the mode codes of the compiled code
-MODE_CODE = {"linear": LINEAR, "pwl": PWL, "inverse": INVERSE, "nn": NN}
-#: the capped method's margin: the cap is this share of the delayed loop's
-#: critical gain per sample (0.7: damping ratio 0.19 at the steepest slope with
-#: one sample of delay; 0.5-0.6 left the 1 ms sine above 1 %, 0.9 broke the dead
-#: zone; measured on the paper's, the six-segment and a dead-zone loop)
-CAP_MARGIN = 0.7
+MODE_CODE = {"linear": LINEAR, "pwl": PWL, "inverse": INVERSE, "nn": NN,
+             "torque_loop": TORQUE_LOOP, "adaptive_inverse": ADAPTIVE}
 
 #: the float64 parameters of :func:`controller_step`, by name
 CP = IntEnum("CP", ["Ts", "Kp", "Ki", "robust_gain", "pi_delta", "pole", "gain", "cap",
-                    "inv_scale"], start=0)
+                    "inv_scale", "K_T", "m0", "gamma", "m_lo", "m_hi", "T_lo", "T_hi"], start=0)
 #: the int64 layout of :func:`controller_step`, by name (indices into the state; -1: absent)
-LAYOUT = IntEnum("LAYOUT", ["mode", "z", "nn", "L", "inv_kind"], start=0)
-
-
-def critical_gain(delay: int) -> float:
-    """The largest stable gain per sample ``a*`` of the delayed inner torque loop.
-
-    Forward Euler of ``u̇_hat = -g T̃`` with ``T̃ = T_des - m u_applied``, the
-    updated ``u_hat`` as the command and ``delay`` samples before it acts gives
-    the characteristic polynomial ``z^(d+1) - z^d + a`` with ``a = g m Ts``.
-    A root reaches the unit circle where ``a = z^d (1 - z)`` is real and
-    positive: at ``z = exp(jπ/(2d+1))``, so the loop is stable for
-    ``0 < a < a* = 2 sin(π / (2 (2d + 1)))``: 2 without delay, 1 with one
-    sample, 0.618 with two.
-
-    Parameters
-    ----------
-    delay : int
-        Samples of delay, ``>= 0``.
-
-    Returns
-    -------
-    float
-
-    Examples
-    --------
-    >>> [round(critical_gain(d), 4) for d in (0, 1, 2)]
-    [2.0, 1.0, 0.618]
-    """
-    return 2.0 * math.sin(math.pi / (2.0 * (2 * int(delay) + 1)))
+LAYOUT = IntEnum("LAYOUT", ["mode", "z", "nn", "L", "inv_kind", "rival", "n_theta", "n_hist"],
+                 start=0)
 
 
 def capped_gain(actuator, delay: int) -> float:
     """The capped method's largest gain per sample ``cap`` (in 1/slope units).
 
-    ``CAP_MARGIN · critical_gain(delay) / m_max`` with ``m_max`` the
+    ``MARGIN · critical_gain(delay) / m_max`` with ``m_max`` the
     actuator model's steepest segment slope.
 
     Parameters
@@ -144,7 +126,7 @@ def capped_gain(actuator, delay: int) -> float:
     if not m_max > 0:
         raise ValueError(f"the 'capped' method needs an actuator with a positive slope, got "
                          f"{actuator!r}")
-    return CAP_MARGIN * critical_gain(delay) / m_max
+    return MARGIN * critical_gain(delay) / m_max
 
 
 @jitable
@@ -194,6 +176,36 @@ def nn_update_into(xn, xc, e, w_d, T_des, dT_des, T, L, gains, Ts, cap, scratch)
 
 
 @jitable
+def torque_loop_update(u, T_des, dT_des, T, cp):
+    """The torque loop's step: forward Euler of :func:`pwlcomp.rivals.torque_loop_rate`."""
+    return u + cp[CP.Ts] * torque_loop_rate(T_des, cp[CP.inv_scale] * dT_des, T, cp[CP.K_T],
+                                            cp[CP.m0], cp[CP.T_lo], cp[CP.T_hi])
+
+
+@jitable
+def adaptive_update_into(xn, xc, T_des, T, knots, cp, n, n_hist, scratch):
+    """The adaptive inverse's step; its state ``[θ̂ (n), P (n²), u_{k-1} ... u_{k-n_hist}]``.
+
+    The measured ``T`` is the actuator output over the previous interval,
+    produced by the command issued ``n_hist = delay + 1`` samples ago: that
+    command is the regressor's ``u`` (the controller remembers what it sent).
+    ``θ̂, P`` move one Euler step of :func:`pwlcomp.rivals.adaptive_rates_into`;
+    the command is the inverse with the updated estimates. Returns ``u``.
+    """
+    m = n + n * n
+    adaptive_rates_into(scratch, xc, xc[m + n_hist - 1], T, knots, cp[CP.gamma], cp[CP.m_lo],
+                        cp[CP.m_hi])
+    for i in range(m):
+        xn[i] = xc[i] + cp[CP.Ts] * scratch[i]
+    u = adaptive_inverse_output(min(max(T_des, cp[CP.T_lo]), cp[CP.T_hi]), xn[:n], knots,
+                                cp[CP.m_lo], cp[CP.m_hi])
+    for i in range(n_hist - 1, 0, -1):
+        xn[m + i] = xc[m + i - 1]
+    xn[m] = u
+    return u
+
+
+@jitable
 def controller_step(x, xn, w_d, w, T, cp, layout, gains, inv_knots, inv_values, inv_slopes,
                     inv_params, scratch):
     """One sample of the digital controller: the new state into ``xn``; ``(u, T_des)``.
@@ -214,7 +226,8 @@ def controller_step(x, xn, w_d, w, T, cp, layout, gains, inv_knots, inv_values, 
         :func:`pwlcomp.compensator.nn_gains`.
     inv_knots, inv_values, inv_slopes, inv_params : ndarray
         The fixed inverse's :class:`~pwlcomp.actuator_kernels.InverseKernel`
-        (mode inverse).
+        (mode inverse); ``inv_knots`` holds the adaptive inverse's breakpoints
+        in mode adaptive_inverse.
     scratch : ndarray
         Work array, at least the compensator state's length.
 
@@ -237,6 +250,14 @@ def controller_step(x, xn, w_d, w, T, cp, layout, gains, inv_knots, inv_values, 
         a = layout[LAYOUT.nn]
         u = nn_update_into(xn[a:], x[a:], e, w_d, T_des, dT_des, T, layout[LAYOUT.L], gains,
                            Ts, cp[CP.cap], scratch)
+    elif mode == TORQUE_LOOP:
+        a = layout[LAYOUT.rival]
+        xn[a] = torque_loop_update(x[a], T_des, dT_des, T, cp)
+        u = xn[a]
+    elif mode == ADAPTIVE:
+        a = layout[LAYOUT.rival]
+        u = adaptive_update_into(xn[a:], x[a:], T_des, T, inv_knots, cp, layout[LAYOUT.n_theta],
+                                 layout[LAYOUT.n_hist], scratch)
     elif mode == INVERSE:
         u = inverse_output(layout[LAYOUT.inv_kind], T_des, cp[CP.inv_scale] * dT_des,
                            inv_knots, inv_values, inv_slopes, inv_params)
@@ -286,7 +307,7 @@ def plant_step(w, T, T_d, M, B, fc, fv, vs, Ts, n_sub):
     return w
 
 
-def controller_arrays(cfg, mode: str):
+def controller_arrays(cfg, mode: str, inverse_model=None):
     """``(cp, layout, gains, inverse kernel, x0, names)`` of the digital controller.
 
     The parameters of :func:`controller_step` for ``cfg`` (with ``sampling``
@@ -299,36 +320,55 @@ def controller_arrays(cfg, mode: str):
         With ``sampling`` set.
     mode : str
         One of :data:`pwlcomp.MODES`.
+    inverse_model : Nonlinearity, optional
+        Mode ``"inverse"``: the assumed model; the true actuator by default.
 
     Returns
     -------
     tuple
     """
     s, pi, fl, comp = cfg.sampling, cfg.pi, cfg.filter, cfg.compensator
-    filtered = mode == "nn" or (mode == "inverse" and cfg.actuator.inverse_needs_rate)
+    filtered = mode in ("nn", "torque_loop") or (mode == "inverse"
+                                                 and cfg.actuator.inverse_needs_rate)
     names = ["xi"] + (["z"] if filtered else [])
     x0 = [0.0] * len(names)
+    layout_nn = rival = -1
+    n_theta, n_hist = 1, 1
+    rv = {"K_T": 1.0, "m0": 1.0, "gamma": 1.0, "m_lo": 1.0, "m_hi": 1.0}
     if mode == "nn":
-        nn0 = nn_initial_state(comp)
         layout_nn = len(names)
         names += nn_state_names(comp.hidden)
-        x0 += list(nn0)
-    else:
-        layout_nn = -1
-    inv = check_inverse_kernel(cfg.actuator) if mode == "inverse" else None
+        x0 += list(nn_initial_state(comp))
+    elif mode == "torque_loop":
+        rival = len(names)
+        names += ["u"]
+        x0 += [0.0]
+        rv.update(K_T=torque_loop_gain(cfg), m0=nominal_slope(cfg))
+    elif mode == "adaptive_inverse":
+        rival = len(names)
+        n_theta, n_hist = len(adaptive_knots(cfg)) + 1, s.delay + 1
+        names += adaptive_state_names(n_theta) + [f"u_sent[{i}]" for i in range(n_hist)]
+        x0 += list(adaptive_initial_state(cfg)) + [0.0] * n_hist
+        lo, hi = adaptive_bounds(cfg)
+        rv.update(gamma=adaptive_rate(cfg), m_lo=lo, m_hi=hi)
+    model = cfg.actuator if inverse_model is None else inverse_model
+    inv = check_inverse_kernel(model) if mode == "inverse" else None
     cap = capped_gain(cfg.actuator, s.delay) if s.method == "capped" else 0.0
+    T_lo, T_hi = cfg.actuator.output_range
     cp = np.empty(len(CP))
     for name, v in {"Ts": s.Ts, "Kp": pi.Kp, "Ki": pi.Ki, "robust_gain": pi.robust_gain,
                     "pi_delta": pi.delta, "pole": fl.pole, "gain": fl.gain, "cap": cap,
-                    "inv_scale": inverse_rate_scale(fl)}.items():
+                    "inv_scale": inverse_rate_scale(fl), "T_lo": T_lo, "T_hi": T_hi,
+                    **rv}.items():
         cp[CP[name]] = v
     layout = np.array([0] * len(LAYOUT), dtype=np.int64)
-    layout[LAYOUT.mode] = MODE_CODE[mode]
-    layout[LAYOUT.z] = 1 if filtered else -1
-    layout[LAYOUT.nn] = layout_nn
-    layout[LAYOUT.L] = comp.hidden
-    layout[LAYOUT.inv_kind] = 0 if inv is None else inv.kind
+    for name, v in {"mode": MODE_CODE[mode], "z": 1 if filtered else -1, "nn": layout_nn,
+                    "L": comp.hidden, "inv_kind": 0 if inv is None else inv.kind,
+                    "rival": rival, "n_theta": n_theta, "n_hist": n_hist}.items():
+        layout[LAYOUT[name]] = v
     gains = nn_gains(comp, T_range=cfg.actuator.output_range)
-    if inv is None:
-        inv = (0, np.zeros(0), np.zeros(0), np.ones(1), np.zeros(2))
+    if inv is None:  # the map data: the adaptive inverse's breakpoints, or unused
+        knots = adaptive_knots(cfg) if mode == "adaptive_inverse" else np.zeros(0)
+        inv = (0, np.ascontiguousarray(knots, dtype=float), np.zeros(0), np.ones(1),
+               np.zeros(2))
     return cp, layout, gains, tuple(inv[1:]), np.array(x0, dtype=float), names

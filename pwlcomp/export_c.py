@@ -41,6 +41,8 @@ from .params import as_config
 __all__ = ["export_c", "c_source", "compile_c", "CController", "drive", "HEADER", "SOURCE",
            "CFLAGS"]
 
+#: the modes whose controller can be exported
+EXPORTED_MODES = ("nn", "inverse", "pwl", "linear")
 #: the file names written by :func:`export_c`
 HEADER, SOURCE = "pwlcomp_controller.h", "pwlcomp_controller.c"
 
@@ -304,6 +306,10 @@ def c_source(config, mode: str = "nn") -> tuple[str, str]:
 
     cfg = as_config(config)
     check_mode(mode)
+    if mode not in EXPORTED_MODES:
+        raise ValueError(f"export_c writes the controllers of modes {', '.join(EXPORTED_MODES)}; "
+                         f"got mode {mode!r} (its discrete step runs in the sampled loop, but "
+                         "has no C counterpart yet)")
     if cfg.sampling is None:
         raise ValueError("config.sampling must be set to export the controller (its Ts is "
                          "baked in): use pwlcomp.design_for_sampling(config, Ts) or a "
@@ -395,7 +401,7 @@ def export_c(config, out_dir, *, mode: str = "nn") -> list[Path]:
     ['pwlcomp_controller.h', 'pwlcomp_controller.c']
     """
     _v.choice("mode", mode, MODES)
-    header, source = c_source(config, mode)
+    header, source = c_source(config, mode)  # (refuses the modes it cannot write)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     return [atomic_write_text(out / HEADER, header), atomic_write_text(out / SOURCE, source)]

@@ -60,7 +60,7 @@ import control as ct
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import _jit, actuator_kernels, blocks, compensator, references
+from . import _jit, actuator_kernels, blocks, compensator, references, rivals
 from ._jit import HAVE_NUMBA
 from .actuator_kernels import STATIC_MAP, actuator_output, actuator_rate, inverse_output
 from .blocks import (
@@ -76,6 +76,16 @@ from .compensator import nn_derivatives, nn_gains, nn_state_size
 from .loop import closed_loop
 from .nonlinearity import IDEAL, check_inverse_kernel
 from .references import compiled_kernel, reference_kernel
+from .rivals import (
+    adaptive_bounds,
+    adaptive_inverse_output,
+    adaptive_knots,
+    adaptive_rate,
+    adaptive_rates_into,
+    nominal_slope,
+    torque_loop_gain,
+    torque_loop_rate,
+)
 from .solver import (
     IMPLICIT_METHODS,
     STEPS_PER_SECOND,
@@ -94,8 +104,9 @@ else:  # pragma: no cover - numba is a dependency; without it this runs as numpy
 
 __all__ = ["simulate_fused", "pack", "FusedLoop", "warm_up", "IP", "FP"]
 
-LINEAR, PWL, INVERSE, NN = 0, 1, 2, 3
-_MODE_CODE = {"linear": LINEAR, "pwl": PWL, "inverse": INVERSE, "nn": NN}
+LINEAR, PWL, INVERSE, NN, TORQUE_LOOP, ADAPTIVE = 0, 1, 2, 3, 4, 5
+_MODE_CODE = {"linear": LINEAR, "pwl": PWL, "inverse": INVERSE, "nn": NN,
+              "torque_loop": TORQUE_LOOP, "adaptive_inverse": ADAPTIVE}
 #: reference code meaning "w_d, dw_d are passed in by the Python wrapper"
 EXTERNAL = -1
 #: the Python-evaluated signals ``ext = [w_d, dw_d, T_d, n_w, n_T]``
@@ -103,12 +114,13 @@ N_EXT = 5
 
 #: the int64 entries of FusedLoop.ip, by name: flags, then state indices (-1: absent)
 IP = IntEnum("IP", ["mode", "ref", "act_kind", "act_memory", "inv_kind", "L", "feedforward",
-                    "w", "xi", "z", "nn", "m"], start=0)
+                    "w", "xi", "z", "nn", "m", "rival", "n_theta"], start=0)
 #: the float64 entries of FusedLoop.fp, by name: the plant, the plant model of f̂,
 #: PI, filter, the time of an actuator change and the inverse's rate scale
 FP = IntEnum("FP", ["M", "B", "fc", "fv", "vs", "M_hat", "B_hat", "fc_hat", "fv_hat", "vs_hat",
                     "Kp", "Ki", "robust_gain", "delta", "pole", "gain", "t_change",
-                    "inv_scale"], start=0)
+                    "inv_scale", "K_T", "m0", "gamma", "m_lo", "m_hi", "T_lo", "T_hi"],
+            start=0)
 
 _SQRT_EPS = math.sqrt(np.finfo(float).eps)
 
@@ -143,6 +155,7 @@ class FusedLoop(NamedTuple):
     inv_slopes: np.ndarray
     inv_params: np.ndarray
     gains: np.ndarray       #: nn_gains()
+    knots: np.ndarray       #: the adaptive inverse's known breakpoints
 
 
 # --------------------------------------------------------------------------
@@ -173,6 +186,12 @@ def _signals(t_sig, x, ext, p):
         dT_des = filter_output(x[ip[IP.z]], T_des, fp[FP.pole], fp[FP.gain])
     if mode == NN:
         u = x[ip[IP.nn]]                       # u = u_hat
+    elif mode == TORQUE_LOOP:
+        u = x[ip[IP.rival]]
+    elif mode == ADAPTIVE:
+        a = ip[IP.rival]
+        u = adaptive_inverse_output(min(max(T_des, fp[FP.T_lo]), fp[FP.T_hi]),
+                                    x[a:a + ip[IP.n_theta]], p.knots, fp[FP.m_lo], fp[FP.m_hi])
     elif mode == INVERSE:
         u = inverse_output(ip[IP.inv_kind], T_des, fp[FP.inv_scale] * dT_des, p.inv_knots,
                            p.inv_values, p.inv_slopes, p.inv_params)
@@ -215,6 +234,15 @@ def _rhs(t, x, ext, t_hi, p):
         a = ip[IP.nn]
         b = a + nn_state_size(L)
         dx[a:b] = nn_derivatives(x[a:b], e, w_d, T_des, dT_des, T + ext[4], L, p.gains)
+    elif ip[IP.mode] == TORQUE_LOOP:
+        dx[ip[IP.rival]] = torque_loop_rate(T_des, fp[FP.inv_scale] * dT_des, T + ext[4],
+                                            fp[FP.K_T], fp[FP.m0], fp[FP.T_lo], fp[FP.T_hi])
+    elif ip[IP.mode] == ADAPTIVE:
+        a = ip[IP.rival]
+        n = ip[IP.n_theta]
+        b = a + n + n * n
+        adaptive_rates_into(dx[a:b], x[a:b], u, T + ext[4], p.knots, fp[FP.gamma],
+                            fp[FP.m_lo], fp[FP.m_hi])
     if ip[IP.act_memory] == 1:
         dx[ip[IP.m]] = _actuator(t_sig, x, u, p, True)
     return dx
@@ -265,7 +293,7 @@ _cache_checked = False
 def _kernel_digest() -> str:
     """A hash of every module whose kernels are compiled into this one."""
     h = hashlib.sha256()
-    for mod in (_jit, actuator_kernels, blocks, compensator, references):
+    for mod in (_jit, actuator_kernels, blocks, compensator, references, rivals):
         h.update(Path(mod.__file__).read_bytes())
     if HAVE_NUMBA:
         import numba  # noqa: PLC0415
@@ -312,7 +340,8 @@ def _farray(a) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(a, dtype=float).reshape(-1))
 
 
-def pack(cfg, mode: str, ref, state_labels, actuator_change=None) -> FusedLoop:
+def pack(cfg, mode: str, ref, state_labels, actuator_change=None,
+         inverse_model=None) -> FusedLoop:
     """The typed arrays the compiled loop reads, for ``cfg`` in ``mode``.
 
     ``state_labels`` are those of ``closed_loop(cfg, mode)``: the state indices
@@ -334,6 +363,9 @@ def pack(cfg, mode: str, ref, state_labels, actuator_change=None) -> FusedLoop:
         The loop's state names.
     actuator_change : ActuatorChange, optional
         A mid-run actuator change.
+    inverse_model : Nonlinearity, optional
+        The fixed inverse's assumed model (mode inverse); the true actuator
+        by default.
 
     Returns
     -------
@@ -349,16 +381,20 @@ def pack(cfg, mode: str, ref, state_labels, actuator_change=None) -> FusedLoop:
         nl, actuator_change = IDEAL, None
     act = nl.kernel()
     act2 = act if actuator_change is None else actuator_change.actuator.kernel()
-    inv = (check_inverse_kernel(nl) if mode == "inverse"  # blocks.inverse_actuator(cfg.actuator)
+    model = cfg.actuator if inverse_model is None else inverse_model
+    inv = (check_inverse_kernel(model) if mode == "inverse"  # blocks.inverse_actuator(model)
            else act._replace(kind=STATIC_MAP, params=np.zeros(2)))
     kernel = compiled_kernel(ref)
     ref_code, rp = (EXTERNAL, (0.0, 0.0)) if kernel is None else kernel
+    rv = _rival_params(cfg, mode)
     ip = _by_name(IP, {
         "mode": _MODE_CODE[mode], "ref": ref_code, "act_kind": act.kind,
         "act_memory": int(nl.nstates > 0), "inv_kind": inv.kind,
         "L": cfg.compensator.hidden, "feedforward": int(cfg.pi.feedforward),
         "w": index("plant_w"), "xi": index("pi_xi"), "z": index("filter_z"),
         "nn": index("nn_u_hat"), "m": index("actuator_m"),
+        "rival": max(index("torque_loop_u"), index("adaptive_theta[0]")),
+        "n_theta": len(rv["knots"]) + 1,
     }, np.int64)
     fc, fv, vs = _friction_args(cfg.plant)
     pl, pi, fl = cfg.plant, cfg.pi, cfg.filter
@@ -370,11 +406,25 @@ def pack(cfg, mode: str, ref, state_labels, actuator_change=None) -> FusedLoop:
         "pole": fl.pole, "gain": fl.gain,
         "t_change": math.inf if actuator_change is None else float(actuator_change.time),
         "inv_scale": inverse_rate_scale(fl),
+        "K_T": rv["K_T"], "m0": rv["m0"], "gamma": rv["gamma"], "m_lo": rv["m_lo"],
+        "m_hi": rv["m_hi"], "T_lo": cfg.actuator.output_range[0],
+        "T_hi": cfg.actuator.output_range[1],
     }, float)
     gains = nn_gains(cfg.compensator, T_range=cfg.actuator.output_range)
     return FusedLoop(ip, fp, _farray(rp), *(_farray(a) for a in act[1:]),
                      *(_farray(a) for a in act2[1:]), *(_farray(a) for a in inv[1:]),
-                     _farray(gains))
+                     _farray(gains), _farray(rv["knots"]))
+
+
+def _rival_params(cfg, mode):
+    """The rival compensators' parameters (placeholders for the other modes)."""
+    out = {"K_T": 1.0, "m0": 1.0, "gamma": 1.0, "m_lo": 1.0, "m_hi": 1.0, "knots": ()}
+    if mode == "torque_loop":
+        out.update(K_T=torque_loop_gain(cfg), m0=nominal_slope(cfg))
+    elif mode == "adaptive_inverse":
+        lo, hi = adaptive_bounds(cfg)
+        out.update(gamma=adaptive_rate(cfg), m_lo=lo, m_hi=hi, knots=adaptive_knots(cfg))
+    return out
 
 
 def _external(ref, disturbance, noise):
@@ -415,7 +465,8 @@ def _segments(t, *signals):
 
 
 def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np.inf,
-                   guard=None, disturbance=None, noise=None, actuator_change=None):
+                   guard=None, disturbance=None, noise=None, actuator_change=None,
+                   inverse_model=None):
     """Simulate ``closed_loop(cfg, mode, ref)`` through the compiled loop.
 
     Called by :func:`pwlcomp.simulate` with ``backend="fused"`` (arguments
@@ -432,8 +483,8 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np
         guard = RunGuard(int(STEPS_PER_SECOND * max(float(t[-1]), 5.0)))
     # the block diagram validates the arguments and fixes labels, layout and x0
     loop = closed_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
-                       actuator_change=actuator_change)
-    p = pack(cfg, mode, ref, loop.state_labels, actuator_change)
+                       actuator_change=actuator_change, inverse_model=inverse_model)
+    p = pack(cfg, mode, ref, loop.state_labels, actuator_change, inverse_model)
     t = np.asarray(t, dtype=float)
     ext_fn = _external(ref, disturbance, noise)
     zeros = np.zeros(N_EXT)

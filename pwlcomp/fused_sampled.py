@@ -113,7 +113,7 @@ def _kernel_tuple(nl):
 
 
 def simulate_sampled_fused(cfg, mode, ref, t, *, disturbance=None, noise=None,
-                           actuator_change=None, **_solver):
+                           actuator_change=None, inverse_model=None, **_solver):
     """Simulate ``sampled_loop(cfg, mode, ref)`` through the compiled loop.
 
     Parameters
@@ -128,6 +128,8 @@ def simulate_sampled_fused(cfg, mode, ref, t, *, disturbance=None, noise=None,
         The sample instants.
     disturbance, noise, actuator_change
         Faults, read at the sample instants.
+    inverse_model : Nonlinearity, optional
+        The fixed inverse's assumed model (mode inverse).
     **_solver
         The continuous solver's settings; a sampled loop needs none.
 
@@ -142,10 +144,10 @@ def simulate_sampled_fused(cfg, mode, ref, t, *, disturbance=None, noise=None,
         If the loop diverges, or a Python signal fails.
     """
     loop = sampled_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
-                        actuator_change=actuator_change)
+                        actuator_change=actuator_change, inverse_model=inverse_model)
     t = np.ascontiguousarray(t, dtype=float)
     s = cfg.sampling
-    cp, layout, gains, inv, xc0, names = controller_arrays(cfg, mode)
+    cp, layout, gains, inv, xc0, names = controller_arrays(cfg, mode, inverse_model)
     nl = IDEAL if mode == "linear" else cfg.actuator
     change = None if mode == "linear" else actuator_change
     memory = nl.nstates > 0
@@ -167,7 +169,7 @@ def simulate_sampled_fused(cfg, mode, ref, t, *, disturbance=None, noise=None,
                           *inv, plant, n_sub, a1, a2,
                           math.inf if change is None else float(change.time), memory, m0, T0,
                           s.delay, s.w_quantum, s.T_quantum)
-    X = _assemble(labels, names, s.delay, memory, Xc, D, P)
+    X = _assemble(labels, names, _PREFIX.get(mode, ""), s.delay, memory, Xc, D, P)
     n_out = min(n, len(t))
     resp = ct.TimeResponseData(
         t[:n_out], Y[:n_out].T, X[:, :n_out], np.zeros((0, n_out)), params=None,
@@ -182,12 +184,16 @@ def simulate_sampled_fused(cfg, mode, ref, t, *, disturbance=None, noise=None,
     return resp
 
 
-def _assemble(labels, ctrl_names, delay, memory, Xc, D, P):
+#: the block name of each compensator (its states' prefix in the interconnection)
+_PREFIX = {"nn": "nn_", "torque_loop": "torque_loop_", "adaptive_inverse": "adaptive_"}
+
+
+def _assemble(labels, ctrl_names, comp_prefix, delay, memory, Xc, D, P):
     """The state history in the interconnection's order (``labels``)."""
     cols = {}
     prefix = {"xi": "pi_", "z": "filter_"}
     for i, name in enumerate(ctrl_names):
-        cols[prefix.get(name, "nn_") + name] = Xc[:, i]
+        cols[prefix.get(name, comp_prefix) + name] = Xc[:, i]
     for i in range(delay):
         cols[f"delay_u[{i}]"] = D[:, i]
     cols["plant_w"], cols["plant_T_held"] = P[:, 0], P[:, 1]

@@ -15,6 +15,8 @@ Modes:
 ``"pwl"``      PI with the uncompensated actuator ``T = P(T_des)``
 ``"inverse"``  PI plus a fixed inverse ``u = P̂⁻¹(T_des)`` of an assumed model
 ``"nn"``       PI plus the NN compensator (Fig. 5)
+``"torque_loop"``       PI plus the rival torque loop (:mod:`pwlcomp.rivals`)
+``"adaptive_inverse"``  PI plus the rival adaptive inverse (:mod:`pwlcomp.rivals`)
 """
 
 from __future__ import annotations
@@ -36,11 +38,16 @@ from .faults import ActuatorChange, MeasurementNoise
 from .nonlinearity import Nonlinearity
 from .params import PaperConfig, as_config
 from .references import make_reference
+from .rivals import adaptive_inverse_compensator, torque_loop_compensator
 from .sampled import sampled_loop
 
-__all__ = ["MODES", "LOOP_OUTPUTS", "closed_loop", "check_mode"]
+__all__ = ["MODES", "PAPER_MODES", "MEASURES_T", "LOOP_OUTPUTS", "closed_loop", "check_mode"]
 
-MODES = ("linear", "pwl", "inverse", "nn")
+MODES = ("linear", "pwl", "inverse", "nn", "torque_loop", "adaptive_inverse")
+#: the modes of the paper (its figures and the reproduction)
+PAPER_MODES = ("linear", "pwl", "inverse", "nn")
+#: the compensators that measure the actuator output T (sensor noise reaches them)
+MEASURES_T = ("nn", "torque_loop", "adaptive_inverse")
 #: outputs of every closed loop, in this order
 LOOP_OUTPUTS = ("w", "w_d", "e", "T_des", "u", "T")
 
@@ -76,7 +83,7 @@ def closed_loop(
     ----------
     config : PaperConfig, optional
         All parameters; the paper's by default.
-    mode : {'linear', 'pwl', 'inverse', 'nn'}
+    mode : {'linear', 'pwl', 'inverse', 'nn', 'torque_loop', 'adaptive_inverse'}
         Which loop (see the module docstring).
     reference : None, 'sine', 'square', Reference or callable, optional
         ``None``: the loop's external input is ``w_d`` (and ``dw_d`` when the
@@ -132,7 +139,8 @@ def closed_loop(
         actuator_change.check_compatible(cfg.actuator)
     if cfg.sampled:  # the digital controller on the continuous plant
         return sampled_loop(cfg, mode, reference, disturbance=disturbance, noise=noise,
-                            actuator_change=actuator_change, name=name)
+                            actuator_change=actuator_change, inverse_model=inverse_model,
+                            name=name)
     chg = actuator_change
 
     # Every signal has one name across the blocks, so interconnect wires the
@@ -157,11 +165,18 @@ def closed_loop(
                    actuator(cfg.actuator, change=chg)]
         if model.inverse_needs_rate:  # backlash's inverse needs the direction of T_des
             blocks.append(derivative_filter(cfg.filter))
-    else:  # nn
-        nn = nn_compensator(cfg.compensator, T_range=cfg.actuator.output_range)
+    else:  # a compensator that measures T: nn, torque_loop, adaptive_inverse
+        if mode == "nn":
+            comp = nn_compensator(cfg.compensator, T_range=cfg.actuator.output_range)
+            blocks.append(derivative_filter(cfg.filter))
+        elif mode == "torque_loop":
+            comp = torque_loop_compensator(cfg)
+            blocks.append(derivative_filter(cfg.filter))
+        else:
+            comp = adaptive_inverse_compensator(cfg)
         if noise:  # the compensator measures T + n_T
-            nn.update_names(inputs=["e", "w_d", "T_des", "dT_des", "T_m"])
-        blocks += [derivative_filter(cfg.filter), nn, actuator(cfg.actuator, change=chg)]
+            comp.update_names(inputs=[("T_m" if n == "T" else n) for n in comp.input_labels])
+        blocks += [comp, actuator(cfg.actuator, change=chg)]
 
     ignore_in, ignore_out = [], []
     if disturbance is None:
@@ -172,7 +187,7 @@ def closed_loop(
     if noise:
         blocks.append(signal_source(noise, ["n_w", "n_T"], "noise"))
         blocks.append(ct.summing_junction(inputs=["w", "n_w"], output="w_m", name="sensor_w"))
-        if mode == "nn":
+        if mode in MEASURES_T:
             blocks.append(ct.summing_junction(inputs=["T", "n_T"], output="T_m",
                                               name="sensor_T"))
         else:

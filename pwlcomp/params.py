@@ -21,6 +21,8 @@ __all__ = [
     "CompensatorParams",
     "PaperConfig",
     "SamplingParams",
+    "TorqueLoopParams",
+    "AdaptiveInverseParams",
     "SAMPLING_METHODS",
     "MAX_DELAY",
     "as_config",
@@ -205,6 +207,84 @@ class CompensatorParams:
         _set(self, "seed", _v.integer("CompensatorParams.seed", self.seed, minimum=0))
 
 
+@dataclass(frozen=True)
+class TorqueLoopParams:
+    """The rival compensator ``"torque_loop"``: integral action on the torque error.
+
+    ``u̇ = K_T (T_des - T) + (dT_des/dt) / m₀`` (:mod:`pwlcomp.rivals`): the
+    simplest compensator that uses the measured actuator output.
+
+    Parameters
+    ----------
+    gain : float, optional
+        ``K_T > 0`` (1/s). ``None``: the rule of
+        :func:`pwlcomp.rivals.torque_loop_gain` (an inner-loop bandwidth
+        ``bandwidth_factor`` times the plant's ``B/M`` on the flattest segment).
+    nominal_slope : float, optional
+        ``m₀ > 0`` of the feed-forward; ``None``: the geometric mean of the
+        actuator model's smallest and largest positive slopes.
+    bandwidth_factor : float
+        ``> 0``, the factor of the rule.
+    """
+
+    gain: float | None = None
+    nominal_slope: float | None = None
+    bandwidth_factor: float = 20.0
+
+    def __post_init__(self):
+        for name in ("gain", "nominal_slope"):
+            v = getattr(self, name)
+            if v is not None:
+                _set(self, name, _v.real(f"TorqueLoopParams.{name}", v, positive=True))
+        _set(self, "bandwidth_factor", _v.real("TorqueLoopParams.bandwidth_factor",
+                                               self.bandwidth_factor, positive=True))
+
+
+@dataclass(frozen=True)
+class AdaptiveInverseParams:
+    """The rival compensator ``"adaptive_inverse"``: known breakpoints, adapted slopes.
+
+    The inverse of the actuator model with the configured actuator's
+    breakpoints and slope estimates ``θ̂`` adapted online by a normalised
+    least-squares law with projection onto ``[slope_min, slope_max]``
+    (:mod:`pwlcomp.rivals`).
+
+    Parameters
+    ----------
+    gain : float
+        ``γ > 0`` (1/s): the rate of the normalised least-squares law (it
+        adapts at about ``γ`` per second; 2000 brings the paper's loop to 3 %
+        of PI alone's deviation, 500 to 6 %, 100 to 12 %). A sampled loop
+        caps it at ``0.7 / Ts`` (:func:`pwlcomp.rivals.adaptive_rate`).
+    slope_min, slope_max : float, optional
+        The projection's bounds, ``0 < slope_min < slope_max``; ``None``: half
+        the actuator model's smallest positive slope and twice its largest.
+    initial_slope : float, optional
+        Every estimate's initial value, within the bounds; ``None``: the
+        geometric mean of the bounds.
+    """
+
+    gain: float = 2000.0
+    slope_min: float | None = None
+    slope_max: float | None = None
+    initial_slope: float | None = None
+
+    def __post_init__(self):
+        _set(self, "gain", _v.real("AdaptiveInverseParams.gain", self.gain, positive=True))
+        for name in ("slope_min", "slope_max", "initial_slope"):
+            v = getattr(self, name)
+            if v is not None:
+                _set(self, name, _v.real(f"AdaptiveInverseParams.{name}", v, positive=True))
+        lo, hi = self.slope_min, self.slope_max
+        if lo is not None and hi is not None and not lo < hi:
+            raise ValueError(f"AdaptiveInverseParams.slope_min must be < slope_max, got "
+                             f"slope_min = {lo!r} >= slope_max = {hi!r}")
+        m0 = self.initial_slope
+        if m0 is not None and ((lo is not None and m0 < lo) or (hi is not None and m0 > hi)):
+            raise ValueError(f"AdaptiveInverseParams.initial_slope must lie in [slope_min, "
+                             f"slope_max] = [{lo!r}, {hi!r}], got {m0!r}")
+
+
 #: the discretisations of the digital controller (:mod:`pwlcomp.discrete`)
 SAMPLING_METHODS = ("euler", "capped")
 
@@ -292,6 +372,8 @@ class PaperConfig:
     actuator: Nonlinearity = field(default_factory=_paper_actuator)
     compensator: CompensatorParams = field(default_factory=CompensatorParams)
     sampling: SamplingParams | None = None
+    torque_loop: TorqueLoopParams = field(default_factory=TorqueLoopParams)
+    adaptive_inverse: AdaptiveInverseParams = field(default_factory=AdaptiveInverseParams)
 
     def __post_init__(self):
         for f, kind in (
@@ -299,6 +381,8 @@ class PaperConfig:
             ("pi", PIParams),
             ("filter", FilterParams),
             ("compensator", CompensatorParams),
+            ("torque_loop", TorqueLoopParams),
+            ("adaptive_inverse", AdaptiveInverseParams),
         ):
             _v.instance(f"PaperConfig.{f}", getattr(self, f), kind)
         check_actuator("PaperConfig.actuator", self.actuator)

@@ -51,6 +51,7 @@ from .compensator import NN_INPUTS, nn_compensator
 from .discrete import (
     CP,
     LAYOUT,
+    adaptive_update_into,
     controller_arrays,
     filter_update,
     nn_update_into,
@@ -58,6 +59,7 @@ from .discrete import (
     plant_step,
     plant_substeps,
     quantize,
+    torque_loop_update,
 )
 from .faults import ActuatorChange
 from .nonlinearity import IDEAL
@@ -68,6 +70,8 @@ from .solver import DIVERGENCE_LIMIT, SimulationError
 __all__ = ["sampled_loop", "sample_grid", "simulate_sampled_blocks", "check_sampled_response",
            "LOOP_STATES", "DIVERGED"]
 
+#: the compensators that measure the actuator output (as in :mod:`pwlcomp.loop`)
+MEASURES_T = ("nn", "torque_loop", "adaptive_inverse")
 #: the states of the sampled plant block (then the actuator's own, e.g. ``m``)
 LOOP_STATES = ("w", "T_held")
 #: the message of a sampled run that left the numbers
@@ -207,6 +211,36 @@ def _nn_block(cfg, measured_T, name="nn"):
     return sys
 
 
+def _rival_block(cfg, mode, measured_T):
+    """A rival compensator's discrete step (:mod:`pwlcomp.rivals`); output: its command."""
+    cp, layout, _, inv, x0, names = controller_arrays(cfg, mode)
+    a = int(layout[LAYOUT.rival])
+    n, n_hist, knots = int(layout[LAYOUT.n_theta]), int(layout[LAYOUT.n_hist]), inv[0]
+    Ts = cfg.sampling.Ts
+    if mode == "torque_loop":
+        inputs = ["T_des", "dT_des", measured_T]
+
+        def step(x, u):
+            nxt = torque_loop_update(x[0], u[0], u[1], u[2], cp)
+            return np.array([nxt]), nxt
+    else:
+        inputs = ["T_des", measured_T]
+
+        def step(x, u):
+            x = np.asarray(x, dtype=float)
+            xn = np.empty(x.shape[0])
+            u_k = adaptive_update_into(xn, x, u[0], u[1], knots, cp, n, n_hist,
+                                       np.empty(x.shape[0]))
+            return xn, u_k
+
+    name = "torque_loop" if mode == "torque_loop" else "adaptive"
+    sys = ct.nlsys(lambda t, x, u, params: step(x, u)[0],
+                   lambda t, x, u, params: np.array([step(x, u)[1]]),
+                   inputs=inputs, outputs=["u"], states=names[a:], name=name, dt=Ts)
+    sys.x0 = np.array(x0[a:], dtype=float)
+    return sys
+
+
 def _delay_block(delay: int, Ts: float, signal: str, name="delay"):
     """``u_app[k] = u[k - delay]`` (zero before), as ``delay`` states; none for 0."""
     if delay == 0:
@@ -233,7 +267,8 @@ def _sensor(inputs, output, q, Ts, name):
 
 
 def sampled_loop(config: PaperConfig, mode: str = "nn", reference=None, *, disturbance=None,
-                 noise=None, actuator_change=None, name: str | None = None):
+                 noise=None, actuator_change=None, inverse_model=None,
+                 name: str | None = None):
     """The sampled-data loop as a discrete-time ``control.interconnect`` (``dt = Ts``).
 
     Called by :func:`pwlcomp.closed_loop` when ``config.sampling`` is set
@@ -254,6 +289,8 @@ def sampled_loop(config: PaperConfig, mode: str = "nn", reference=None, *, distu
         Added to the measurements at ``t_k``, before quantisation.
     actuator_change : ActuatorChange, optional
         From the first sample at or after ``actuator_change.time`` on.
+    inverse_model : Nonlinearity, optional
+        Mode ``"inverse"``: the assumed model; the true actuator by default.
     name : str, optional
         Name of the system (default ``"sampled_<mode>"``).
 
@@ -278,12 +315,19 @@ def sampled_loop(config: PaperConfig, mode: str = "nn", reference=None, *, distu
     if mode == "linear":
         actuator, actuator_change = IDEAL, None
     elif mode == "inverse":
-        blocks.append(inverse_actuator(cfg.actuator, filter=cfg.filter, dt=Ts))
-        if cfg.actuator.inverse_needs_rate:
+        model = cfg.actuator if inverse_model is None else inverse_model
+        blocks.append(inverse_actuator(model, filter=cfg.filter, dt=Ts))
+        if model.inverse_needs_rate:
             blocks.append(_filter_block(cfg))
         u_signal = "u"
     elif mode == "nn":
         blocks += [_filter_block(cfg), _nn_block(cfg, "T_m")]
+        u_signal = "u"
+    elif mode == "torque_loop":
+        blocks += [_filter_block(cfg), _rival_block(cfg, mode, "T_m")]
+        u_signal = "u"
+    elif mode == "adaptive_inverse":
+        blocks.append(_rival_block(cfg, mode, "T_m"))
         u_signal = "u"
     blocks += [_delay_block(s.delay, Ts, u_signal), _sampled_plant(cfg, actuator,
                                                                     actuator_change)]
@@ -292,7 +336,7 @@ def sampled_loop(config: PaperConfig, mode: str = "nn", reference=None, *, distu
                           "sensor_w"))
     blocks.append(ct.summing_junction(inputs=["w_d", "-w_m"], output="e", name="error", dt=Ts))
     ignore_in, ignore_out = [], []
-    if mode == "nn":
+    if mode in MEASURES_T:
         blocks.append(_sensor(["T_held", "n_T"] if noisy else ["T_held"], "T_m", s.T_quantum,
                               Ts, "sensor_T"))
     else:
@@ -325,7 +369,7 @@ def sampled_loop(config: PaperConfig, mode: str = "nn", reference=None, *, distu
 
 
 def simulate_sampled_blocks(cfg, mode, ref, t, *, disturbance=None, noise=None,
-                            actuator_change=None, **_solver):
+                            actuator_change=None, inverse_model=None, **_solver):
     """The ``"blocks"`` backend of a sampled loop: ``control.input_output_response``.
 
     Parameters
@@ -338,8 +382,8 @@ def simulate_sampled_blocks(cfg, mode, ref, t, *, disturbance=None, noise=None,
         The reference (checked by :func:`pwlcomp.simulate`).
     t : numpy.ndarray
         The sample instants (:func:`sample_grid`).
-    disturbance, noise, actuator_change
-        Faults, as in :func:`sampled_loop`.
+    disturbance, noise, actuator_change, inverse_model
+        As in :func:`sampled_loop`.
     **_solver
         The continuous solver's settings; a sampled loop needs none.
 
@@ -348,7 +392,7 @@ def simulate_sampled_blocks(cfg, mode, ref, t, *, disturbance=None, noise=None,
     control.TimeResponseData
     """
     sys = sampled_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
-                       actuator_change=actuator_change)
+                       actuator_change=actuator_change, inverse_model=inverse_model)
     parts, x, k = [], np.array(sys.x0, dtype=float), 0
     while k < len(t) - 1:           # in chunks, so that a diverging run stops where it left
         seg = t[k:k + CHUNK + 1]    # the limits (as the fused loop does), before overflowing

@@ -232,6 +232,7 @@ def simulate(
     disturbance=None,
     noise=None,
     actuator_change=None,
+    inverse_model=None,
     on_unbounded: str = "warn",
     max_steps: int | None = None,
 ):
@@ -276,6 +277,9 @@ def simulate(
         Seeded sensor noise on ``w`` and ``T``.
     actuator_change : ActuatorChange, optional
         The actuator changes mid-run (wear).
+    inverse_model : Nonlinearity, optional
+        Mode ``"inverse"``: the assumed actuator model the fixed inverse
+        inverts (e.g. one with a slope error); the true actuator by default.
     on_unbounded : {'warn', 'raise', 'ignore'}
         What to do with a run that finishes but whose ``max |w|`` exceeds
         ``BOUND_FACTOR * linear_bound(...) + BOUND_FLOOR``: the most the
@@ -343,7 +347,7 @@ def simulate(
             warnings.simplefilter("always")
             resp = run(cfg, mode, ref_run, t, rtol=rtol, atol=atol, method=method,
                        max_step=max_step, guard=guard, disturbance=dist_run, noise=noise,
-                       actuator_change=actuator_change)
+                       actuator_change=actuator_change, inverse_model=inverse_model)
     except SimulationError as exc:
         t_fail = exc.t
         if math.isnan(t_fail) and watched:  # raised inside a callable: say when
@@ -378,10 +382,10 @@ def _grid(cfg, duration, dt):
 
 
 def _simulate_blocks(cfg, mode, ref, t, *, rtol, atol, method, max_step, guard,
-                     disturbance=None, noise=None, actuator_change=None):
+                     disturbance=None, noise=None, actuator_change=None, inverse_model=None):
     """The ``"blocks"`` backend: ``closed_loop`` through ``control.input_output_response``."""
     sys = closed_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
-                      actuator_change=actuator_change)
+                      actuator_change=actuator_change, inverse_model=inverse_model)
     kwargs = {"rtol": rtol, "atol": atol, "max_step": max_step, "events": guard}
     try:
         with warnings.catch_warnings():

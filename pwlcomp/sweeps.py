@@ -24,12 +24,13 @@ import numpy as np
 from . import _validate as _v
 from .loop import check_mode
 from .measure import metrics, ratio
-from .nonlinearity import relative_factors
-from .params import PaperConfig, as_config
+from .nonlinearity import PiecewiseLinear, relative_factors
+from .params import PaperConfig, PlantParams, as_config
 from .simulation import simulate
 from .solver import SimulationError
 
-__all__ = ["sweep", "run_config", "monte_carlo", "draw_configs", "summarize"]
+__all__ = ["sweep", "run_config", "monte_carlo", "draw_configs", "summarize", "random_configs",
+           "RANDOM_SEED"]
 
 _METRIC_KEYS = ("rms_error", "max_error", "rms_deviation", "max_deviation",
                 "rms_actuator_deviation")
@@ -235,6 +236,46 @@ def draw_configs(config: PaperConfig | None = None, n: int = 100, *, spread_M=0.
         plant = replace(cfg.plant, M=float(cfg.plant.M * fM), B=float(cfg.plant.B * fB))
         act = cfg.actuator.perturbed(rng, sS, sb)
         out.append(replace(cfg, plant=plant, actuator=act))
+    return out
+
+
+#: the seed of the reliability suite's 20 random loops (tests, ``pwlcomp bench``)
+RANDOM_SEED = 20240607
+
+
+def random_configs(n: int = 20, seed: int = RANDOM_SEED) -> list[PaperConfig]:
+    """``n`` random plants and actuators around the paper's loop (the reliability suite's).
+
+    Plant ``M`` uniform in [0.005, 0.05] (the paper's 0.015 / 3 to x 3.3), ``B``
+    in [0.3, 2] (tutorial 03's lightly damped 0.4 to twice the paper's 0.951);
+    2 to 6 breakpoints uniform in ±1.2 B, at least 0.04 B apart (the sine's
+    demand ``T_des`` is about ±B, so they all lie where the loop operates);
+    slopes uniform in [0.3, 3]; the paper's PI, filter and compensator.
+
+    Parameters
+    ----------
+    n : int
+        How many.
+    seed : int
+        Seed of ``numpy.random.default_rng``; the same seed gives the same loops.
+
+    Returns
+    -------
+    list of PaperConfig
+    """
+    n = _v.integer("n", n, minimum=1)
+    rng = np.random.default_rng(_v.integer("seed", seed, minimum=0))
+    out = []
+    for _ in range(n):
+        M, B = float(rng.uniform(0.005, 0.05)), float(rng.uniform(0.3, 2.0))
+        k = int(rng.integers(2, 7))
+        while True:
+            b = np.sort(rng.uniform(-1.2 * B, 1.2 * B, k))
+            if np.all(np.diff(b) >= 0.04 * B):
+                break
+        slopes = rng.uniform(0.3, 3.0, k + 1)
+        act = PiecewiseLinear(tuple(map(float, b)), tuple(map(float, slopes)))
+        out.append(replace(PaperConfig(), plant=PlantParams(M=M, B=B), actuator=act))
     return out
 
 

@@ -61,7 +61,7 @@ def test_python_m_pwlcomp_is_the_same_command():
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.run([sys.executable, "-m", "pwlcomp", "simulate", "--help"], cwd=ROOT,
                           env=env, capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0 and "--mode {linear,pwl,inverse,nn}" in proc.stdout
+    assert proc.returncode == 0 and "--mode {linear,pwl,inverse,nn,torque_loop," in proc.stdout
     proc = subprocess.run([sys.executable, "-m", "pwlcomp", "simulate", "--duration", "-1"],
                           cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2

@@ -32,6 +32,7 @@ from pwlcomp.config import load_config
 from pwlcomp.faults import MeasurementNoise
 from pwlcomp.nonlinearity import Nonlinearity
 from pwlcomp.reproduction import fault_scenarios
+from pwlcomp.sweeps import random_configs
 
 SimulationError, UnboundedRunWarning = solver.SimulationError, solver.UnboundedRunWarning
 BACKENDS = ("fused", "blocks")
@@ -295,34 +296,16 @@ def test_noise_late_first_query_and_bounded_memory():
 # ---------------------------------------------------------------------------
 # the acceptance test: 20 seeded random actuators on random plants
 # ---------------------------------------------------------------------------
-def _random_loop(rng):
-    """Plant M in [0.005, 0.05] (the paper's 0.015 / 3 to x 3.3), B in [0.3, 2] (tutorial
-    03's lightly damped 0.4 to twice the paper's 0.951); 2 to 6 breakpoints uniform in
-    ±1.2 B, at least 0.04 B apart (the sine's demand T_des is about ±B, so they all lie
-    where the loop operates); slopes uniform in [0.3, 3]."""
-    M, B = float(rng.uniform(0.005, 0.05)), float(rng.uniform(0.3, 2.0))
-    k = int(rng.integers(2, 7))
-    while True:
-        b = np.sort(rng.uniform(-1.2 * B, 1.2 * B, k))
-        if np.all(np.diff(b) >= 0.04 * B):
-            break
-    slopes = rng.uniform(0.3, 3.0, k + 1)
-    act = pc.PiecewiseLinear(tuple(map(float, b)), tuple(map(float, slopes)))
-    return dataclasses.replace(pc.PaperConfig(), plant=pc.PlantParams(M=M, B=B), actuator=act)
-
-
 def test_random_actuators_on_random_plants():
     """All bounded; at least 95 % cut the deviation from the linear loop by 80 % or more.
 
     Bounded: the run finishes, passes simulate's check and max |w_nn - w_linear| <= 1
     (the reference amplitude: monte_carlo's criterion). Both references per loop.
     """
-    rng = np.random.default_rng(20240607)
     ratios, failures = [], []
     with warnings.catch_warnings():
         warnings.simplefilter("error", UnboundedRunWarning)  # a flagged run fails the test
-        for i in range(20):
-            cfg = _random_loop(rng)
+        for i, cfg in enumerate(random_configs(20)):
             for ref in ("sine", "square"):
                 lin = pc.simulate(cfg, "linear", ref, 20.0)
                 pwl = pc.metrics(pc.simulate(cfg, "pwl", ref, 20.0), lin)

@@ -172,7 +172,7 @@ def test_design_rule_on_other_loops(actuator):
 
 
 def test_critical_gain_is_where_a_root_reaches_the_unit_circle():
-    from pwlcomp.discrete import critical_gain
+    from pwlcomp.inner_loop import critical_gain
 
     for d in (0, 1, 2, 3):
         a = critical_gain(d)

@@ -41,7 +41,7 @@ import numpy as np
 
 from ..analysis import eq49_bound, theorem2
 from ..faults import ActuatorChange, MeasurementNoise, StepDisturbance
-from ..loop import MODES
+from ..loop import PAPER_MODES
 from ..measure import metrics, ratio, rms
 from ..params import PaperConfig, as_config
 from ..plots import output
@@ -248,7 +248,7 @@ def _main_runs(cfg, run):
     responses, runs = {}, []
     for ref in REFERENCES:
         base = run(cfg, "linear", ref, "(main)")
-        for mode in MODES:
+        for mode in PAPER_MODES:
             resp = run(cfg, mode, ref, "(main)")
             responses[ref, mode] = resp
             runs.append(_row(resp, base, ref, mode))

@@ -1,0 +1,51 @@
+"""The sampled inner torque loop's stability limit, shared by every discrete design.
+
+Forward Euler of a compensator whose command moves against the torque error
+``T̃ = T_des - m u_applied`` with gain ``g`` (the NN's ``v2``, the torque
+loop's ``K_T``), the updated state as the command and ``d`` samples of delay,
+closes the loop ``z^(d+1) - z^d + a`` with ``a = g m Ts``
+(:func:`critical_gain`). Every sample-time rule of pwlcomp keeps ``a`` at
+:data:`MARGIN` of the critical value on the actuator's steepest slope.
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["critical_gain", "MARGIN"]
+
+#: the designed gain per sample, as a share of the critical one. 0.7: damping
+#: ratio 0.19 at the steepest slope with one sample of delay; accuracy improves
+#: as the gain rises right up to instability, and the sine broke down at
+#: 1-1.5 x critical, the square at 0.9-1.2 and a dead zone at 0.9; 0.6 left the
+#: paper's 1 ms sine at 0.98 % (too close to the 1 % target), 0.5 at 1.28 %
+#: (measured on the paper's, the six-segment and a dead-zone loop)
+MARGIN = 0.7
+
+
+def critical_gain(delay: int) -> float:
+    """The largest stable gain per sample ``a*`` of the delayed inner torque loop.
+
+    Forward Euler of ``u̇_hat = -g T̃`` with ``T̃ = T_des - m u_applied``, the
+    updated ``u_hat`` as the command and ``delay`` samples before it acts gives
+    the characteristic polynomial ``z^(d+1) - z^d + a`` with ``a = g m Ts``.
+    A root reaches the unit circle where ``a = z^d (1 - z)`` is real and
+    positive: at ``z = exp(jπ/(2d+1))``, so the loop is stable for
+    ``0 < a < a* = 2 sin(π / (2 (2d + 1)))``: 2 without delay, 1 with one
+    sample, 0.618 with two.
+
+    Parameters
+    ----------
+    delay : int
+        Samples of delay, ``>= 0``.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> [round(critical_gain(d), 4) for d in (0, 1, 2)]
+    [2.0, 1.0, 0.618]
+    """
+    return 2.0 * math.sin(math.pi / (2.0 * (2 * int(delay) + 1)))

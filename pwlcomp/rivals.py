@@ -1,0 +1,411 @@
+"""Two rival compensators: is the network worth it?
+
+Both sit where the NN compensator sits (between the PI output ``T_des`` and
+the actuator) and, like it, use the measured actuator output ``T``. Their
+equations are the kernels below (one place each), called by the blocks, the
+fused backend and the digital controller.
+
+``"torque_loop"``, integral action on the torque error::
+
+    u̇ = K_T (T_c - T) + (dT_des/dt) / m₀,      T_c = clip(T_des, T_lo, T_hi)
+
+``dT_des/dt`` is the derivative filter's output rescaled to a unit-slope
+derivative (``pole/gain`` times it). With the actuator on a segment of slope
+``m`` the torque error obeys ``d(T_c - T)/dt = -K_T m (T_c - T) + (1 - m/m₀)
+dT_des/dt``: a first-order inner loop of bandwidth ``K_T m`` whose feed-forward
+is exact where ``m = m₀``. The rule (:func:`torque_loop_gain`): ``K_T m_min =
+bandwidth_factor · B/M``, an inner loop that factor faster than the plant on
+the flattest segment. It assumes the actuator is static and increasing, and
+knows nothing else of it.
+
+``"adaptive_inverse"``, the parametric adaptive inverse of a piecewise-linear
+actuator in the style of Tao and Kokotović (*Adaptive Control of Systems with
+Actuator and Sensor Nonlinearities*, Wiley 1996, ch. 4-5: an inverse of the
+nonlinearity's parametrised model, the parameters updated by a
+gradient/Lyapunov law with projection). The breakpoints are known, the slopes
+are not. With the regressor ``φ_j(u) = clip(u, a_j, b_j) - clip(0, a_j, b_j)``
+(the signed length of ``[0, u]`` in segment ``j = [a_j, b_j]``) the actuator
+is linear in its slopes: ``T = P(u) = θᵀφ(u)``. The command is the inverse of
+the estimated map, ``u = P̂⁻¹(T_c)`` (:func:`adaptive_inverse_output`), and
+the estimates follow the normalised gradient of the squared prediction error
+of the *measured* output,
+
+    ε = T - θ̂ᵀφ(u),      θ̂̇ = Proj(γ φ(u) ε / (1 + φᵀφ)),
+
+projected onto ``[m_min, m_max]`` componentwise (a component at a bound does not
+move outward). With ``θ̃ = θ - θ̂``, ``ε = θ̃ᵀφ`` and ``V = θ̃ᵀθ̃ / (2γ)`` gives
+``V̇ = -ε² / (1 + φᵀφ) <= 0`` (the projection only removes outward terms, which
+cannot raise ``V`` when the true slopes lie in the box): the estimates never
+move away from the true slopes, and they converge to them on the segments ``u``
+keeps visiting (persistent excitation). It assumes: a static, continuous,
+increasing map with ``P(0) = 0``, known breakpoints, true slopes inside
+``[m_min, m_max]``; a dead zone (slope 0) or a saturation violates the last,
+a backlash the first (its one "segment" is its slope: the inverse then ignores
+the play).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import jitable
+from .actuator_kernels import pwl_map
+from .inner_loop import MARGIN, critical_gain
+from .params import AdaptiveInverseParams, PaperConfig
+
+__all__ = [
+    "torque_loop_rate",
+    "torque_loop_gain",
+    "nominal_slope",
+    "adaptive_regressor",
+    "adaptive_map_values",
+    "adaptive_inverse_output",
+    "adaptive_rates_into",
+    "adaptive_bounds",
+    "adaptive_initial_state",
+    "adaptive_knots",
+    "adaptive_rate",
+    "adaptive_state_names",
+    "torque_loop_compensator",
+    "adaptive_inverse_compensator",
+]
+
+
+# --------------------------------------------------------------------------
+# torque loop
+# --------------------------------------------------------------------------
+@jitable
+def torque_loop_rate(T_des, dT_des_rate, T, K_T, m0, T_lo, T_hi):
+    """``u̇ = K_T (clip(T_des) - T) + dT_des_rate / m₀`` (``dT_des_rate``: ``dT_des/dt``)."""
+    T_c = min(max(T_des, T_lo), T_hi)
+    return K_T * (T_c - T) + dT_des_rate / m0
+
+
+def _positive_slopes(actuator) -> list[float]:
+    slopes = [m for m in actuator.segment_slopes() if m > 0]
+    if not slopes:
+        raise ValueError(f"the rival compensators need an actuator with a positive slope, got "
+                         f"{actuator!r}")
+    return slopes
+
+
+def nominal_slope(config: PaperConfig) -> float:
+    """``m₀`` of the torque loop: configured, or ``sqrt(m_min m_max)`` of the positive slopes.
+
+    Parameters
+    ----------
+    config : PaperConfig
+
+    Returns
+    -------
+    float
+    """
+    p = config.torque_loop
+    if p.nominal_slope is not None:
+        return p.nominal_slope
+    s = _positive_slopes(config.actuator)
+    return math.sqrt(min(s) * max(s))
+
+
+def torque_loop_gain(config: PaperConfig) -> float:
+    """``K_T``: configured, or ``bandwidth_factor · (B/M) / m_min`` (the module's rule).
+
+    ``m_min`` is the actuator model's smallest positive slope and ``B`` includes
+    the viscous friction. (The paper's loop: 20 · 63.4 / 0.5 = 2536 s⁻¹.) In a
+    sampled loop it is capped so that the delayed inner loop's gain per sample
+    ``K_T m_max Ts`` stays at 0.7 of critical, the rule of
+    :func:`pwlcomp.design.design_for_sampling` (350 s⁻¹ at 1 ms, delay 1).
+
+    Parameters
+    ----------
+    config : PaperConfig
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> round(torque_loop_gain(PaperConfig()))
+    2536
+    """
+    p = config.torque_loop
+    if p.gain is not None:
+        K_T = p.gain
+    else:
+        B = config.plant.B + (config.plant.friction.viscous if config.plant.friction else 0.0)
+        rate = max(B, 1e-3 * config.plant.M) / config.plant.M   # (B = 0: a slow reference)
+        K_T = p.bandwidth_factor * rate / min(_positive_slopes(config.actuator))
+    s = config.sampling
+    if s is not None:  # the delayed inner loop's gain per sample, as design_for_sampling
+        K_T = min(K_T, MARGIN * critical_gain(s.delay) / (max(_positive_slopes(
+            config.actuator)) * s.Ts))
+    return K_T
+
+
+# --------------------------------------------------------------------------
+# adaptive inverse
+# --------------------------------------------------------------------------
+def adaptive_rate(config: PaperConfig) -> float:
+    """``γ``: ``AdaptiveInverseParams.gain``, capped at ``0.7 / Ts`` in a sampled loop.
+
+    Forward Euler of the normalised law moves ``θ̂`` by at most ``Ts γ`` of
+    the prediction error per sample along ``Pφ``; below 1 it cannot overshoot.
+
+    Parameters
+    ----------
+    config : PaperConfig
+
+    Returns
+    -------
+    float
+    """
+    g = config.adaptive_inverse.gain
+    return g if config.sampling is None else min(g, MARGIN / config.sampling.Ts)
+
+
+def adaptive_knots(config: PaperConfig) -> np.ndarray:
+    """The known breakpoints of the actuator model (``u``-edges between its segments).
+
+    Parameters
+    ----------
+    config : PaperConfig
+
+    Returns
+    -------
+    numpy.ndarray
+    """
+    edges = [hi for _, hi, _ in config.actuator.segments[:-1]]
+    return np.array(edges, dtype=float)
+
+
+def adaptive_bounds(config: PaperConfig) -> tuple[float, float]:
+    """``(m_min, m_max)`` of the projection: configured, or half/twice the model's slopes.
+
+    Parameters
+    ----------
+    config : PaperConfig
+
+    Returns
+    -------
+    (float, float)
+
+    Raises
+    ------
+    ValueError
+        If the bounds that result do not satisfy ``0 < m_min < m_max``.
+    """
+    p: AdaptiveInverseParams = config.adaptive_inverse
+    s = _positive_slopes(config.actuator)
+    lo = 0.5 * min(s) if p.slope_min is None else p.slope_min
+    hi = 2.0 * max(s) if p.slope_max is None else p.slope_max
+    if not 0 < lo < hi:
+        raise ValueError(f"AdaptiveInverseParams: the slope bounds must satisfy 0 < slope_min < "
+                         f"slope_max, got {lo!r}, {hi!r}")
+    return lo, hi
+
+
+def adaptive_initial_state(config: PaperConfig) -> np.ndarray:
+    """``[θ̂₀, P₀]``: ``initial_slope`` (or ``sqrt(m_min m_max)``) on every segment, ``P₀ = I``.
+
+    Parameters
+    ----------
+    config : PaperConfig
+
+    Returns
+    -------
+    numpy.ndarray
+    """
+    lo, hi = adaptive_bounds(config)
+    m0 = config.adaptive_inverse.initial_slope
+    m0 = math.sqrt(lo * hi) if m0 is None else m0
+    if not lo <= m0 <= hi:
+        raise ValueError(f"AdaptiveInverseParams.initial_slope = {m0!r} is outside the bounds "
+                         f"[{lo!r}, {hi!r}]")
+    n = len(adaptive_knots(config)) + 1
+    return np.concatenate((np.full(n, m0), np.eye(n).ravel()))
+
+
+@jitable
+def adaptive_regressor(u, knots, out):
+    """``φ(u)`` into ``out``: the signed length of ``[0, u]`` within each segment."""
+    K = knots.shape[0]
+    for j in range(K + 1):
+        a = -np.inf if j == 0 else knots[j - 1]
+        b = np.inf if j == K else knots[j]
+        out[j] = min(max(u, a), b) - min(max(0.0, a), b)
+    return out
+
+
+@jitable
+def adaptive_map_values(knots, theta, out):
+    """``P̂`` at the knots, into ``out``: the integral from 0 of the estimated slopes."""
+    K = knots.shape[0]
+    j0 = np.searchsorted(knots, 0.0, side="right")     # segment j0 holds u = 0+
+    for i in range(j0, K):
+        out[i] = (theta[j0] * knots[i] if i == j0
+                  else out[i - 1] + theta[i] * (knots[i] - knots[i - 1]))
+    for i in range(j0 - 1, -1, -1):
+        out[i] = (theta[j0] * knots[i] if i == j0 - 1
+                  else out[i + 1] - theta[i + 1] * (knots[i + 1] - knots[i]))
+    return out
+
+
+@jitable
+def adaptive_inverse_output(T_c, theta, knots, m_lo, m_hi):
+    """``u = P̂⁻¹(T_c)``: the inverse of the estimated map, estimates clipped into the box."""
+    n = theta.shape[0]
+    tc = np.empty(n)
+    inv = np.empty(n)
+    for j in range(n):
+        tc[j] = min(max(theta[j], m_lo), m_hi)
+        inv[j] = 1.0 / tc[j]
+    values = adaptive_map_values(knots, tc, np.empty(knots.shape[0]))
+    return pwl_map(T_c, values, knots, inv)
+
+
+@jitable
+def adaptive_rates_into(out, state, u, T, knots, gamma, m_lo, m_hi):
+    """``d/dt [θ̂, P]`` into ``out``: least squares with projection (module docstring).
+
+    ``state = [θ̂ (n), P (n x n, row-major)]``.
+    """
+    n = knots.shape[0] + 1
+    theta = state[:n]
+    phi = adaptive_regressor(u, knots, np.empty(n))
+    Pphi = np.zeros(n)
+    for i in range(n):
+        for j in range(n):
+            Pphi[i] += state[n + i * n + j] * phi[j]
+    pred = 0.0
+    norm = 1.0
+    for j in range(n):
+        pred += theta[j] * phi[j]
+        norm += phi[j] * Pphi[j]
+    eps = T - pred
+    for i in range(n):
+        out[i] = gamma * Pphi[i] * eps / norm    # τ = γ P φ ε / (1 + φᵀPφ)
+    active = False
+    for j in range(n):                           # the P-weighted projection, bound by bound
+        if (theta[j] <= m_lo and out[j] < 0.0) or (theta[j] >= m_hi and out[j] > 0.0):
+            active = True
+            c = out[j] / state[n + j * n + j]
+            for i in range(n):
+                out[i] -= state[n + i * n + j] * c
+    for i in range(n):
+        for j in range(n):
+            out[n + i * n + j] = 0.0 if active else -gamma * Pphi[i] * Pphi[j] / norm
+    return out
+
+
+def adaptive_state_names(n: int) -> list[str]:
+    """``['theta[0]', ..., 'theta[n-1]', 'P[0,0]', ..., 'P[n-1,n-1]']``.
+
+    Parameters
+    ----------
+    n : int
+        Number of segments.
+
+    Returns
+    -------
+    list of str
+    """
+    return [f"theta[{j}]" for j in range(n)] + [f"P[{i},{j}]" for i in range(n)
+                                                 for j in range(n)]
+
+
+# --------------------------------------------------------------------------
+# the blocks
+# --------------------------------------------------------------------------
+def torque_loop_compensator(config: PaperConfig, name: str = "torque_loop"):
+    """The torque loop as a ``control.NonlinearIOSystem`` (continuous time).
+
+    ::
+
+        T_des ──▶┌──────────────────────────────┐
+        dT_des ─▶│ u̇ = K_T (T_c - T) + Ṫ_des/m₀ │──▶ u
+        T ──────▶└──────────────────────────────┘
+
+    Parameters
+    ----------
+    config : PaperConfig
+        Its ``torque_loop`` settings, actuator model (``m₀``, ``K_T``'s rule
+        and the output range) and derivative filter (``dT_des`` is rescaled
+        to ``dT_des/dt`` by ``pole/gain``).
+    name : str
+        Block name (its state is ``<name>_u`` in an interconnection).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``T_des, dT_des, T``; output ``u``; state ``u``.
+    """
+    import control as ct  # noqa: PLC0415 - blocks only
+
+    from .blocks import inverse_rate_scale  # noqa: PLC0415
+
+    K_T, m0 = torque_loop_gain(config), nominal_slope(config)
+    scale = inverse_rate_scale(config.filter)
+    lo, hi = config.actuator.output_range
+
+    def updfcn(t, x, u, params):
+        return np.array([torque_loop_rate(u[0], scale * u[1], u[2], K_T, m0, lo, hi)])
+
+    def outfcn(t, x, u, params):
+        return np.array([x[0]])
+
+    sys = ct.NonlinearIOSystem(updfcn, outfcn, inputs=["T_des", "dT_des", "T"], outputs=["u"],
+                               states=["u"], name=name)
+    sys.x0 = np.zeros(1)
+    return sys
+
+
+def adaptive_inverse_compensator(config: PaperConfig, name: str = "adaptive"):
+    """The adaptive inverse as a ``control.NonlinearIOSystem`` (continuous time).
+
+    ::
+
+        T_des ──▶┌──────────────────────────────────┐
+        T ──────▶│ u = P̂⁻¹(T_c; θ̂),  θ̂̇ = Proj(...)  │──▶ u
+                 └──────────────────────────────────┘
+
+    Parameters
+    ----------
+    config : PaperConfig
+        Its ``adaptive_inverse`` settings and the actuator model (its
+        breakpoints, its output range, the default bounds).
+    name : str
+        Block name (states ``<name>_theta[j]``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``T_des, T``; output ``u``; states ``theta[j]`` and ``P[i,j]``.
+    """
+    import control as ct  # noqa: PLC0415 - blocks only
+
+    knots = adaptive_knots(config)
+    n = len(knots) + 1
+    m_lo, m_hi = adaptive_bounds(config)
+    gamma = adaptive_rate(config)
+    lo, hi = config.actuator.output_range
+
+    def command(x, u):
+        return adaptive_inverse_output(min(max(u[0], lo), hi), np.asarray(x[:n], dtype=float),
+                                       knots, m_lo, m_hi)
+
+    def updfcn(t, x, u, params):
+        x = np.asarray(x, dtype=float)
+        return adaptive_rates_into(np.empty(x.shape[0]), x, command(x, u), u[1], knots,
+                                   gamma, m_lo, m_hi)
+
+    def outfcn(t, x, u, params):
+        return np.array([command(x, u)])
+
+    x0 = adaptive_initial_state(config)
+    sys = ct.NonlinearIOSystem(updfcn, outfcn, inputs=["T_des", "T"], outputs=["u"],
+                               states=adaptive_state_names(n), name=name)
+    sys.x0 = x0
+    return sys
