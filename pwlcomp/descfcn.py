@@ -1,20 +1,33 @@
 """Closed-form describing functions of the actuator models.
 
 Pure functions of plain numbers and arrays: the static maps are given by the
-kernel arrays ``(knots, values, slopes)`` of
-:meth:`pwlcomp.PiecewiseLinear.kernel_arrays` (the same arrays
-:func:`pwlcomp.nonlinearity.pwl_map` evaluates), the backlash by its half
-width and slope. No pwlcomp class is needed, so an actuator class can offer
-python-control's describing-function interface with one-line methods::
+kernel arrays ``(knots, values, slopes)`` of an
+:class:`~pwlcomp.actuator_kernels.ActuatorKernel` of kind ``STATIC_MAP`` (the
+same arrays :func:`~pwlcomp.actuator_kernels.pwl_map` evaluates), the
+backlash by the half width and slope of a ``PLAY`` kernel. The functions of
+the last section (:func:`actuator_describing_function`,
+:func:`actuator_mean_output`, :func:`biased_describing_function`) take an
+actuator, ask it for its :meth:`~pwlcomp.Nonlinearity.kernel` and dispatch on
+the kernel's kind; :class:`pwlcomp.Nonlinearity` offers python-control's
+describing-function interface with one-line methods on top of them::
 
-    def describing_function(self, A):          # on PiecewiseLinear & co.
-        return pwl_describing_function(*self.kernel_arrays(), A)
-
-    def describing_function(self, A):          # on Backlash
-        return backlash_describing_function(self.width / 2, self.slope, A)
+    def describing_function(self, A):          # on every pwlcomp actuator
+        return actuator_describing_function(self, A)
 
 ``control.describing_function(F, A)`` calls ``F.describing_function(A)``
-whenever ``F`` has that method (python-control 0.10.2, ``descfcn.py``).
+whenever ``F`` has that method (python-control 0.10.2, ``descfcn.py``), so
+``ct.describing_function``, ``ct.describing_function_response`` and
+``ct.describing_function_plot`` take a pwlcomp actuator directly. A kernel
+kind without a closed form raises ``NotImplementedError``, on which
+python-control falls back to its numerical integral. That numerical path
+(``try_method=False``) calls the actuator: fine for a static map; a
+:class:`~pwlcomp.Backlash` refuses a call (its memory is an ODE state, never
+a Python attribute), and python-control's own
+``friction_backlash_nonlinearity`` is the memoryful play to integrate instead
+(``slope * F(u)`` with ``b = width``; the tests do so).
+
+This module sits below :mod:`pwlcomp.nonlinearity` (it imports only the
+kernels and the validators), so the actuator classes can call it.
 
 The mathematics
 ---------------
@@ -43,8 +56,10 @@ paper's) the output also has a DC part, the *mean output*; python-control's
 :func:`pwl_mean_output` return it.
 
 The domain question: these maps are defined on all of ℝ (the outer segments
-extend linearly), so no finite bias is "outside the domain"; a NaN or
-infinite bias (or amplitude) is refused.
+extend linearly), so no finite bias is "outside the domain" (the documented
+answer: a bias beyond the outer knots sees the outer segments); a NaN or
+infinite bias, and an amplitude that is ``<= 0`` or not finite, is a
+``ValueError`` naming the argument.
 """
 
 from __future__ import annotations
@@ -52,21 +67,23 @@ from __future__ import annotations
 import math
 import numbers
 
-import control as ct
 import numpy as np
 
 from . import _validate as _v
-from .nonlinearity import backlash_output, pwl_map
+from .actuator_kernels import PLAY, STATIC_MAP
 
 __all__ = [
     "pwl_describing_function",
     "pwl_mean_output",
-    "biased_describing_function",
+    "pwl_biased_describing_function",
     "incremental_dc_gain",
     "zero_mean_bias",
     "backlash_describing_function",
     "actuator_describing_function",
-    "DescribingFunctionAdapter",
+    "actuator_mean_output",
+    "biased_describing_function",
+    "actuator_zero_mean_bias",
+    "check_kernel_arrays",
 ]
 
 
@@ -98,8 +115,17 @@ def _bias(value) -> np.ndarray:
     return _real_array("bias", value, positive=False)
 
 
-def _kernel(knots, values, slopes):
-    """Check ``(knots, values, slopes)`` and return them as float arrays."""
+def check_kernel_arrays(knots, values, slopes):
+    """Check ``(knots, values, slopes)`` and return them as float arrays.
+
+    Raises
+    ------
+    TypeError
+        For non-numeric sequences.
+    ValueError
+        For mismatched lengths, knots that do not increase strictly, or values
+        that make the map discontinuous.
+    """
     c = np.asarray(_v.real_sequence("knots", knots), dtype=float)
     v = np.asarray(_v.real_sequence("values", values), dtype=float)
     m = np.asarray(_v.real_sequence("slopes", slopes, min_length=1), dtype=float)
@@ -237,7 +263,7 @@ def pwl_describing_function(knots, values, slopes, amplitude) -> float | np.ndar
     >>> bool(np.isclose(pwl_describing_function((-1, 1), (-1, 1), (0, 1, 0), a), ref))
     True
     """
-    c, _, m = _kernel(knots, values, slopes)
+    c, _, m = check_kernel_arrays(knots, values, slopes)
     A = _amplitude(amplitude)
     return _out(_n1(c, m, A, np.zeros_like(A)), A.ndim == 0)
 
@@ -272,7 +298,7 @@ def pwl_mean_output(knots, values, slopes, amplitude, bias=0.0) -> float | np.nd
     >>> round(pwl_mean_output((-0.6, 0, 0.7), (-0.42, 0, 0.7), (0.5, 0.7, 1, 2), 2.0), 4)
     0.5901
     """
-    c, v, m = _kernel(knots, values, slopes)
+    c, v, m = check_kernel_arrays(knots, values, slopes)
     A, b = np.broadcast_arrays(_amplitude(amplitude), _bias(bias))
     return _out(_mean(c, v, m, A, b), A.ndim == 0)
 
@@ -310,12 +336,12 @@ def incremental_dc_gain(knots, values, slopes, amplitude,
     >>> round(incremental_dc_gain((-1, 1), (-1, 1), (0, 1, 0), 2.0), 12)
     0.333333333333
     """
-    c, _, m = _kernel(knots, values, slopes)
+    c, _, m = check_kernel_arrays(knots, values, slopes)
     A, b = np.broadcast_arrays(_amplitude(amplitude), _bias(bias))
     return _out(_dmean(c, m, A, b), A.ndim == 0)
 
 
-def biased_describing_function(knots, values, slopes, amplitude, bias) -> tuple:
+def pwl_biased_describing_function(knots, values, slopes, amplitude, bias) -> tuple:
     """Dual-input describing function ``(N0, N1)`` for ``u = bias + A sin θ``.
 
     ``N1 = b1 / A`` is the first-harmonic gain with the bias present, and
@@ -354,17 +380,17 @@ def biased_describing_function(knots, values, slopes, amplitude, bias) -> tuple:
     --------
     A linear map has ``N0 = N1 = slope``:
 
-    >>> biased_describing_function((), (), (2.0,), 1.0, 0.3)
+    >>> pwl_biased_describing_function((), (), (2.0,), 1.0, 0.3)
     (2.0, 2.0)
 
     A unit saturation driven around 0.5 by a sinusoid of amplitude 1 clips
     on top only: the mean output is 0.391, so ``N0 = 0.391 / 0.5``:
 
-    >>> n0, n1 = biased_describing_function((-1, 1), (-1, 1), (0, 1, 0), 1.0, 0.5)
+    >>> n0, n1 = pwl_biased_describing_function((-1, 1), (-1, 1), (0, 1, 0), 1.0, 0.5)
     >>> round(n0, 6), round(n1, 6)
     (0.782004, 0.804499)
     """
-    c, v, m = _kernel(knots, values, slopes)
+    c, v, m = check_kernel_arrays(knots, values, slopes)
     A, b = np.broadcast_arrays(_amplitude(amplitude), _bias(bias))
     n1 = _n1(c, m, A, b)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -419,7 +445,7 @@ def zero_mean_bias(knots, values, slopes, amplitude, dc_gain: float = math.inf) 
     """
     from scipy.optimize import brentq
 
-    c, v, m = _kernel(knots, values, slopes)
+    c, v, m = check_kernel_arrays(knots, values, slopes)
     A = float(_v.real("amplitude", amplitude, positive=True))
     g0 = _v.real("dc_gain", dc_gain, nonnegative=True, finite=False)
     if math.isinf(g0):
@@ -515,24 +541,40 @@ def backlash_describing_function(half_width: float, slope: float,
 
 
 # --------------------------------------------------------------------------
-# dispatch on a pwlcomp actuator, and a python-control adapter
+# a pwlcomp actuator: ask its kernel, dispatch on the kind
 # --------------------------------------------------------------------------
-def _is_play(nl) -> bool:
-    return hasattr(nl, "kernel_params") and hasattr(nl, "width")
+def _kernel_of(actuator):
+    """``actuator.kernel()``; a clear TypeError for an object without one."""
+    kernel = getattr(actuator, "kernel", None)
+    if not callable(kernel):
+        raise TypeError(f"actuator must be a pwlcomp Nonlinearity (an object with kernel()), "
+                        f"got {actuator!r}")
+    return kernel()
+
+
+def _no_closed_form(actuator, k, what):
+    # NotImplementedError: python-control's describing_function then falls back
+    # to its numerical integral (for a memoryless actuator)
+    return NotImplementedError(f"{type(actuator).__name__}: no closed-form {what} for "
+                               f"kernel kind {k.kind!r}")
 
 
 def actuator_describing_function(actuator, amplitude) -> complex | np.ndarray:
     """The closed-form describing function of a pwlcomp actuator.
 
-    Asks the object, not its type: a static map offers ``kernel_arrays()``,
-    a backlash ``kernel_params()`` (``(half_width, slope, time_constant)``).
+    Asks the actuator for its kernel and dispatches on the kind: a static
+    map's first-harmonic gain (:func:`pwl_describing_function`, real) or a
+    play's (:func:`backlash_describing_function`, with its phase lag). This
+    is what :meth:`pwlcomp.Nonlinearity.describing_function` returns, and so
+    what ``control.describing_function(actuator, A)`` returns.
 
     Parameters
     ----------
     actuator : pwlcomp.Nonlinearity
-        ``PiecewiseLinear``, ``DeadZone``, ``Saturation`` or ``Backlash``.
+        Any actuator (``PiecewiseLinear``, ``DeadZone``, ``Saturation``,
+        ``Backlash`` or a new kind with one of these kernels).
     amplitude : float or array_like
-        ``A > 0``.
+        ``A > 0``, finite.
 
     Returns
     -------
@@ -542,9 +584,11 @@ def actuator_describing_function(actuator, amplitude) -> complex | np.ndarray:
     Raises
     ------
     TypeError
-        If the actuator offers neither interface.
+        If ``actuator`` has no ``kernel()``.
+    NotImplementedError
+        For a kernel kind without a closed form.
     ValueError
-        For a bad amplitude.
+        For an amplitude that is ``<= 0`` or not finite.
 
     Examples
     --------
@@ -554,81 +598,145 @@ def actuator_describing_function(actuator, amplitude) -> complex | np.ndarray:
     >>> actuator_describing_function(Backlash(1.0), 0.4)
     0j
     """
-    if _is_play(actuator):
-        hw, slope, _ = actuator.kernel_params()
-        return backlash_describing_function(hw, slope, amplitude)
-    if hasattr(actuator, "kernel_arrays"):
-        n = pwl_describing_function(*actuator.kernel_arrays(), amplitude)
+    k = _kernel_of(actuator)
+    if k.kind == PLAY:
+        return backlash_describing_function(k.params[0], k.params[1], amplitude)
+    if k.kind == STATIC_MAP:
+        n = pwl_describing_function(k.knots, k.values, k.slopes, amplitude)
         return complex(n) if np.ndim(n) == 0 else np.asarray(n, dtype=complex)
-    raise TypeError(
-        f"actuator must offer kernel_arrays() (a static map) or kernel_params() "
-        f"(a backlash), got {actuator!r}"
-    )
+    raise _no_closed_form(actuator, k, "describing function")
 
 
-class DescribingFunctionAdapter(ct.DescribingFunctionNonlinearity):
-    """A pwlcomp actuator as a python-control describing-function nonlinearity.
+def actuator_mean_output(actuator, amplitude, bias=0.0) -> float | np.ndarray:
+    """Mean (DC) output of a pwlcomp actuator driven by ``u = bias + A sin θ``.
 
-    ``control.describing_function``, ``describing_function_response`` and
-    ``describing_function_plot`` then use the closed forms of this module.
-    A static map is memoryless (``_isstatic()`` is True); a backlash keeps its
-    output as memory in the adapter, updated by each call exactly as
-    python-control's ``friction_backlash_nonlinearity`` does (the exact play
-    operator, not pwlcomp's ODE relaxation with its time constant).
+    A static map: :func:`pwl_mean_output`. A play (backlash) is
+    shift-equivariant: the bias moves its band with it, so its periodic
+    output is ``slope · bias`` plus the zero-mean output of ``A sin θ``; the
+    mean is ``slope · bias`` for every amplitude above the half width. Below
+    it the output holds whatever value it had (anywhere in its play); the
+    centre of those values, ``slope · bias``, is returned.
 
     Parameters
     ----------
     actuator : pwlcomp.Nonlinearity
-        ``PiecewiseLinear``, ``DeadZone``, ``Saturation`` or ``Backlash``.
+    amplitude : float or array_like
+        ``A > 0``, finite.
+    bias : float or array_like
+        ``b``, finite (every finite bias is inside the domain: the maps are
+        defined on all of ℝ); broadcast against ``amplitude``.
+
+    Returns
+    -------
+    float or numpy.ndarray
 
     Raises
     ------
-    TypeError
-        For an object that is neither a static map nor a backlash.
+    TypeError, NotImplementedError, ValueError
+        As :func:`actuator_describing_function`; also for a non-finite bias.
 
     Examples
     --------
-    >>> import control as ct
-    >>> from pwlcomp import PiecewiseLinear
-    >>> F = DescribingFunctionAdapter(PiecewiseLinear.from_paper())
-    >>> F(1.0)
-    1.3
-    >>> np.round(ct.describing_function(F, [0.5, 2.0]), 6)
-    array([0.85    +0.j, 1.069436+0.j])
+    >>> from pwlcomp import Backlash, PiecewiseLinear
+    >>> round(actuator_mean_output(PiecewiseLinear.from_paper(), 2.0), 4)
+    0.5901
+    >>> actuator_mean_output(Backlash(0.4, slope=2.0), 1.0, 0.25)
+    0.5
     """
+    k = _kernel_of(actuator)
+    if k.kind == PLAY:
+        A, b = np.broadcast_arrays(_amplitude(amplitude), _bias(bias))
+        return _out(k.params[1] * b, A.ndim == 0)
+    if k.kind == STATIC_MAP:
+        return pwl_mean_output(k.knots, k.values, k.slopes, amplitude, bias)
+    raise _no_closed_form(actuator, k, "mean output")
 
-    def __init__(self, actuator):
-        super().__init__()
-        self.actuator = actuator
-        if _is_play(actuator):
-            hw, slope, _ = actuator.kernel_params()
-            self._play = (float(hw), float(slope))
-            self.memory = float(getattr(actuator, "initial_output", 0.0))
-        elif hasattr(actuator, "kernel_arrays"):
-            self._play = None
-            self._kernel = _kernel(*actuator.kernel_arrays())
-        else:
-            raise TypeError(
-                f"actuator must offer kernel_arrays() (a static map) or kernel_params() "
-                f"(a backlash), got {actuator!r}"
-            )
 
-    def __call__(self, x):
-        """The actuator output for input ``x`` (a backlash updates its memory)."""
-        x = float(np.squeeze(x))
-        if self._play is None:
-            c, v, m = self._kernel
-            return float(pwl_map(x, c, v, m))
-        hw, slope = self._play
-        self.memory = float(backlash_output(self.memory, x, hw, slope))
-        return self.memory
+def biased_describing_function(nl, bias, amplitude) -> tuple:
+    """Dual-input describing function ``(N0, N1)`` of an actuator for ``u = bias + A sin θ``.
 
-    def _isstatic(self):
-        return self._play is None
+    ``N0`` is the DC gain (mean output / bias; at ``bias = 0`` its
+    derivative, see :func:`pwl_biased_describing_function`), ``N1`` the
+    first-harmonic gain with the bias present. A static map's ``N1`` is real;
+    a play's is complex (:func:`backlash_describing_function`) and does not
+    depend on the bias, and its ``N0`` is its slope.
 
-    def describing_function(self, A):
-        """Closed-form describing function at amplitude ``A`` (complex)."""
-        return actuator_describing_function(self.actuator, A)
+    Note the argument order, the issue's: ``(nl, bias, amplitude)``. The
+    method :meth:`pwlcomp.Nonlinearity.biased_describing_function` takes
+    ``(A, bias)``, like ``describing_function(A)`` and ``mean_output(A, bias)``.
 
-    def __repr__(self):
-        return f"DescribingFunctionAdapter({self.actuator!r})"
+    Parameters
+    ----------
+    nl : pwlcomp.Nonlinearity
+        The actuator.
+    bias : float or array_like
+        ``b``, finite; broadcast against ``amplitude``.
+    amplitude : float or array_like
+        ``A > 0``, finite.
+
+    Returns
+    -------
+    N0, N1 : float (complex for N1 of a play) or numpy.ndarray
+
+    Raises
+    ------
+    TypeError, NotImplementedError, ValueError
+        As :func:`actuator_mean_output`.
+
+    Examples
+    --------
+    The paper's map driven around ``b = 0.5`` with ``A = 2`` leans on its
+    steep right side: the DC gain is well above the first-harmonic gain.
+
+    >>> from pwlcomp import PiecewiseLinear
+    >>> n0, n1 = biased_describing_function(PiecewiseLinear.from_paper(), 0.5, 2.0)
+    >>> round(n0, 4), round(n1, 4)
+    (2.3978, 1.3)
+    """
+    k = _kernel_of(nl)
+    if k.kind == PLAY:
+        A, _ = np.broadcast_arrays(_amplitude(amplitude), _bias(bias))
+        n1 = backlash_describing_function(k.params[0], k.params[1], A)
+        return _out(np.full(A.shape, k.params[1]), A.ndim == 0), n1
+    if k.kind == STATIC_MAP:
+        return pwl_biased_describing_function(k.knots, k.values, k.slopes, amplitude, bias)
+    raise _no_closed_form(nl, k, "biased describing function")
+
+
+def actuator_zero_mean_bias(actuator, amplitude, dc_gain: float = math.inf) -> float:
+    """The bias at which an oscillation of amplitude ``A`` balances at DC (any actuator).
+
+    :func:`zero_mean_bias` for a static map; 0 for a play, whose mean output
+    ``slope · b`` balances ``b + G(0) slope b = 0`` only at ``b = 0``.
+
+    Parameters
+    ----------
+    actuator : pwlcomp.Nonlinearity
+    amplitude : float
+        ``A > 0``.
+    dc_gain : float
+        ``G(0) >= 0``; ``math.inf`` for an integrator.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    TypeError, NotImplementedError, ValueError
+        As :func:`zero_mean_bias` and :func:`actuator_describing_function`.
+
+    Examples
+    --------
+    >>> from pwlcomp import Backlash
+    >>> actuator_zero_mean_bias(Backlash(0.2), 1.0)
+    0.0
+    """
+    k = _kernel_of(actuator)
+    if k.kind == PLAY:
+        _v.real("amplitude", amplitude, positive=True)
+        _v.real("dc_gain", dc_gain, nonnegative=True, finite=False)
+        return 0.0
+    if k.kind == STATIC_MAP:
+        return zero_mean_bias(k.knots, k.values, k.slopes, amplitude, dc_gain)
+    raise _no_closed_form(actuator, k, "DC balance")

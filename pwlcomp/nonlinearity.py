@@ -184,6 +184,73 @@ class Nonlinearity:
         out.update({f.name: getattr(self, f.name) for f in fields(self)})  # type: ignore[arg-type]
         return {k: list(v) if isinstance(v, tuple) else v for k, v in out.items()}
 
+    # -- describing functions and sector (python-control's interface) -------
+    # Generic: each asks the kernel and dispatches on its kind (pwlcomp.descfcn,
+    # pwlcomp.sectors), so a new actuator kind with one of the kernels gets them.
+    def describing_function(self, A):
+        """Closed-form describing function ``N(A)`` (complex), python-control's method.
+
+        ``control.describing_function(actuator, A)`` calls it, so
+        ``describing_function_response`` and ``describing_function_plot``
+        take a pwlcomp actuator directly. See
+        :func:`pwlcomp.descfcn.actuator_describing_function`.
+
+        Raises
+        ------
+        ValueError
+            For an amplitude ``<= 0`` or not finite.
+        NotImplementedError
+            For a kernel kind without a closed form (python-control then
+            integrates numerically).
+        """
+        from .descfcn import actuator_describing_function
+
+        return actuator_describing_function(self, A)
+
+    def mean_output(self, A, bias=0.0):
+        """Mean (DC) output for the input ``bias + A sin θ``.
+
+        See :func:`pwlcomp.descfcn.actuator_mean_output`; every finite bias is
+        in the domain (the maps extend linearly), a non-finite one is a
+        ``ValueError``.
+        """
+        from .descfcn import actuator_mean_output
+
+        return actuator_mean_output(self, A, bias)
+
+    def biased_describing_function(self, A, bias):
+        """``(N0, N1)``, the dual-input describing function for ``bias + A sin θ``.
+
+        See :func:`pwlcomp.descfcn.biased_describing_function` (which takes
+        ``(nl, bias, amplitude)``: mind the order).
+        """
+        from .descfcn import biased_describing_function
+
+        return biased_describing_function(self, bias, A)
+
+    def sector(self) -> tuple[float, float]:
+        """``(k1, k2)`` with ``k1 <= P(σ)/σ <= k2`` for ``σ ≠ 0`` (a static map).
+
+        See :func:`pwlcomp.sectors.map_sector`.
+
+        Raises
+        ------
+        TypeError
+            For an actuator with memory (a play): it lies in no sector.
+        ValueError
+            For a map without one (identically zero, ``P(σ)/σ < 0``
+            somewhere, ``P(0) != 0``).
+        """
+        k = self.kernel()
+        if k.kind != STATIC_MAP:
+            raise TypeError(
+                f"{type(self).__name__} has memory: its output depends on its state, so it "
+                "lies in no sector (the circle and Popov criteria need a static map; "
+                "pwlcomp.predict_limit_cycles handles it)")
+        from .sectors import map_sector
+
+        return map_sector(k.knots, k.values, k.slopes)
+
 
 def check_actuator(name: str, value) -> Nonlinearity:
     """Return ``value`` if it is an actuator both backends can simulate identically.

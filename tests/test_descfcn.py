@@ -23,17 +23,19 @@ import numpy as np
 import pytest
 
 import pwlcomp as pc
+from pwlcomp.actuator_kernels import STATIC_MAP, ActuatorKernel, as_arrays, backlash_output, pwl_map
 from pwlcomp.descfcn import (
-    DescribingFunctionAdapter,
     actuator_describing_function,
+    actuator_mean_output,
+    actuator_zero_mean_bias,
     backlash_describing_function,
     biased_describing_function,
     incremental_dc_gain,
+    pwl_biased_describing_function,
     pwl_describing_function,
     pwl_mean_output,
     zero_mean_bias,
 )
-from pwlcomp.nonlinearity import backlash_output, pwl_map
 
 NQ = 2**16
 TH = 2.0 * np.pi * np.arange(NQ) / NQ
@@ -91,7 +93,7 @@ def test_biased_describing_function_and_mean_match_numerical_integral(name, bias
     kv = nl.kernel_arrays()
     for A in (0.05, 0.3, 0.8, 1.9, 40.0):
         mean, b1, _ = _numerical(nl, A, bias)
-        n0, n1 = biased_describing_function(*kv, A, bias)
+        n0, n1 = pwl_biased_describing_function(*kv, A, bias)
         assert n1 == pytest.approx(b1, abs=TOL), (A, bias)
         assert pwl_mean_output(*kv, A, bias) == pytest.approx(mean, abs=TOL * max(1, A))
         if bias != 0.0:
@@ -105,7 +107,7 @@ def test_n0_at_zero_bias_is_the_derivative_of_the_mean(name):
     # amplitudes away from every |knot|: where A = |knot| the mean is only C¹ in
     # the bias and a central difference is off by O(sqrt h)
     for A in (0.13, 0.77, 3.1):
-        n0, _ = biased_describing_function(*kv, A, 0.0)
+        n0, _ = pwl_biased_describing_function(*kv, A, 0.0)
         fd = (pwl_mean_output(*kv, A, h) - pwl_mean_output(*kv, A, -h)) / (2 * h)
         assert n0 == pytest.approx(fd, abs=1e-7)
         assert incremental_dc_gain(*kv, A, 0.0) == n0
@@ -113,8 +115,8 @@ def test_n0_at_zero_bias_is_the_derivative_of_the_mean(name):
 
 def test_n0_is_continuous_at_zero_bias_for_an_odd_map():
     kv = MAPS["saturation_sym"].kernel_arrays()
-    n0_zero, _ = biased_describing_function(*kv, 2.0, 0.0)
-    n0_small, _ = biased_describing_function(*kv, 2.0, 1e-6)
+    n0_zero, _ = pwl_biased_describing_function(*kv, 2.0, 0.0)
+    n0_small, _ = pwl_biased_describing_function(*kv, 2.0, 1e-6)
     assert abs(pwl_mean_output(*kv, 2.0, 0.0)) < 1e-15
     assert n0_zero == pytest.approx(n0_small, abs=1e-9)
     assert n0_zero == pytest.approx(1 / 3, abs=1e-12)  # 1/3 of the time inside the limits
@@ -228,60 +230,184 @@ def test_backlash_slope_scales_the_describing_function():
     assert backlash_describing_function(0.0, 2.0, 1.0) == pytest.approx(2.0 + 0j)
 
 
-# ---------------------------------------------------- python-control adapter
-def test_adapter_hands_python_control_the_closed_form():
-    nl = MAPS["paper"]
-    F = DescribingFunctionAdapter(nl)
-    amps = [0.2, 0.7, 2.0, 9.0]
-    np.testing.assert_array_equal(ct.describing_function(F, amps),
-                                  pwl_describing_function(*nl.kernel_arrays(), amps))
-    numeric = ct.describing_function(F, amps, num_points=20000, try_method=False)
-    np.testing.assert_allclose(numeric, pwl_describing_function(*nl.kernel_arrays(), amps),
-                               atol=1e-6)
-    assert F._isstatic() and F(1.0) == nl(1.0)
+# ------------------------------- python-control's interface on every actuator
+PLAYS = {
+    "backlash": pc.Backlash(1.0),
+    "backlash_steep": pc.Backlash(0.4, slope=2.5, initial_output=0.3),
+}
+ACTUATORS = {**MAPS, **PLAYS}
 
 
-def test_backlash_adapter_is_a_play_with_memory():
+def _numerical_any(act, A, bias=0.0):
+    """``mean, b1/A, a1/A`` by the 2**16-angle rule: the map itself, or the exact play."""
+    k = act.kernel()
+    if k.kind == STATIC_MAP:
+        return _harmonics(pwl_map(bias + A * SIN, k.knots, k.values, k.slopes), A)
+    h, m = k.params[0], k.params[1]
+    if A <= h:  # never in contact after the first touch: the output holds (at the centre)
+        return _harmonics(np.full(NQ, m * bias), A)
+    u = bias + A * SIN  # the play is shift-equivariant: its band moves with the bias
+    rising = (TH < 0.5 * np.pi) | (TH >= 1.5 * np.pi)
+    return _harmonics(np.where(rising, np.maximum(m * (bias - A + h), m * (u - h)),
+                               np.minimum(m * (bias + A - h), m * (u + h))), A)
+
+
+def _act_amplitudes(act):
+    k = act.kernel()
+    if k.kind == STATIC_MAP:
+        return _amplitudes(act)
+    h = k.params[0]
+    return [0.5 * h, h * (1 + 1e-9), 1.01 * h, 1.5 * h, 3.7 * h, 50 * h]
+
+
+@pytest.mark.parametrize("name", ACTUATORS)
+def test_ct_describing_function_is_the_closed_form_within_1e8_of_the_integral(name):
+    act = ACTUATORS[name]
+    amps = _act_amplitudes(act)
+    got = ct.describing_function(act, amps)  # python-control asks act.describing_function
+    np.testing.assert_array_equal(got, actuator_describing_function(act, amps))
+    np.testing.assert_array_equal(got, act.describing_function(np.asarray(amps)))
+    worst = 0.0
+    for A, n in zip(amps, got, strict=True):
+        _, b1, a1 = _numerical_any(act, A)
+        worst = max(worst, abs(n - complex(b1, a1)))
+    assert worst < TOL  # measured: 4e-10 (maps), 1.2e-9 (plays) at 2**16 angles
+
+
+@pytest.mark.parametrize("name", ACTUATORS)
+def test_isstatic_is_the_kernel_kind(name):
+    act = ACTUATORS[name]
+    assert act._isstatic() is (act.kernel().kind == STATIC_MAP) is (act.nstates == 0)
+
+
+@pytest.mark.parametrize("name", MAPS)
+def test_python_controls_numerical_path_calls_a_static_actuator(name):
+    # try_method=False: python-control integrates act(u) itself (4000 points,
+    # O(h²) ~ 1e-6 on the kinks)
+    act = MAPS[name]
+    amps = [0.2, 0.7, 2.0]
+    numeric = ct.describing_function(act, amps, num_points=4000, try_method=False)
+    np.testing.assert_allclose(numeric, act.describing_function(np.asarray(amps)), atol=1e-5)
+
+
+def test_python_controls_numerical_path_refuses_a_backlash_and_friction_backlash_is_its_play():
     bl = pc.Backlash(1.0, slope=2.0)
-    F = DescribingFunctionAdapter(bl)
-    assert not F._isstatic()
-    assert [F(x) for x in (0.0, 0.4, 1.0, 0.8, -0.2, -1.0)] == [0.0, 0.0, 1.0, 1.0, 0.6, -1.0]
-    F2 = DescribingFunctionAdapter(bl)
+    with pytest.raises(TypeError, match=r"Backlash has memory"):
+        ct.describing_function(bl, 1.0, try_method=False)
+    # python-control's memoryful play (b = total width), times the slope
+    F = ct.friction_backlash_nonlinearity(1.0)
     for A in (0.6, 1.0, 2.5):  # one amplitude per call (see the test above)
-        numeric = ct.describing_function(F2, A, num_points=4000, try_method=False)
-        assert numeric.item() == pytest.approx(backlash_describing_function(0.5, 2, A),
-                                                 abs=1e-5)
-    assert ct.describing_function(F2, 1.0) == backlash_describing_function(0.5, 2.0, 1.0)
+        numeric = 2.0 * ct.describing_function(F, A, num_points=4000, try_method=False)
+        assert numeric.item() == pytest.approx(bl.describing_function(A), abs=1e-5)
 
 
-def test_adapter_works_with_describing_function_response_and_plot():
+@pytest.mark.parametrize("name", ACTUATORS)
+@pytest.mark.parametrize("bias", [-1.3, 0.0, 0.65])
+def test_mean_output_and_biased_df_of_every_actuator(name, bias):
+    act = ACTUATORS[name]
+    for A in (0.3, 1.9):
+        mean, b1, a1 = _numerical_any(act, A, bias)
+        n0, n1 = biased_describing_function(act, bias, A)  # the issue's order
+        assert (n0, n1) == act.biased_describing_function(A, bias)  # the method's
+        assert complex(n1) == pytest.approx(complex(b1, a1), abs=TOL)
+        assert act.mean_output(A, bias) == actuator_mean_output(act, A, bias)
+        assert act.mean_output(A, bias) == pytest.approx(mean, abs=TOL * max(1, A))
+        if bias != 0.0:
+            assert n0 == pytest.approx(mean / bias, abs=TOL / abs(bias))
+
+
+def test_a_play_is_shift_equivariant():
+    bl = PLAYS["backlash_steep"]
+    n0, n1 = biased_describing_function(bl, 0.7, 1.0)
+    assert n0 == 2.5 and n1 == bl.describing_function(1.0)
+    assert bl.mean_output(0.1, 0.7) == pytest.approx(2.5 * 0.7)  # A below the half width
+    assert actuator_zero_mean_bias(bl, 1.0) == 0.0
+
+
+def test_describing_function_response_and_plot_take_pwlcomp_actuators():
+    import matplotlib
+
+    matplotlib.use("Agg")
     # python-control's own example loop: H = 8 / (s³ + 2s² + 2s + 1) with a unit
-    # saturation; the adapter must find the same intersection as python-control
+    # saturation; the pwlcomp Saturation must give python-control's intersection
     H = ct.tf([8], [1, 2, 2, 1])
     amps = np.linspace(1, 5, 30)
     omega = np.linspace(0.5, 3, 400)
-    ours = ct.describing_function_response(H, DescribingFunctionAdapter(MAPS["saturation_sym"]),
-                                           amps, omega)
+    ours = ct.describing_function_response(H, MAPS["saturation_sym"], amps, omega)
     ref = ct.describing_function_response(H, ct.saturation_nonlinearity(1.0), amps, omega)
     assert len(ours.intersections) == len(ref.intersections) == 1
     np.testing.assert_allclose(ours.intersections, ref.intersections, rtol=1e-6)
     # by hand: Im H(jw) = 0 at w = sqrt 2 where H = -8/3, so N(A) = 3/8
     a, w = ours.intersections[0]
     assert w == pytest.approx(math.sqrt(2), rel=1e-4)
-    assert pwl_describing_function(*MAPS["saturation_sym"].kernel_arrays(), a) == \
-        pytest.approx(3 / 8, abs=1e-4)
+    assert MAPS["saturation_sym"].describing_function(a).real == pytest.approx(3 / 8, abs=1e-4)
     cplt = ct.describing_function_plot(ours)
     assert len(cplt.lines) == 2
+    # and the four-argument form with a backlash, python-control's own plot path
+    bl = pc.Backlash(0.2)
+    cplt = ct.describing_function_plot(H, bl, 0.1 * (1 + np.logspace(-3, 2, 100)),
+                                       np.logspace(-1, 1, 400))
+    ref = ct.describing_function_response(H, ct.friction_backlash_nonlinearity(0.2),
+                                          0.1 * (1 + np.logspace(-3, 2, 100)),
+                                          np.logspace(-1, 1, 400))
+    assert len(cplt.lines) == 2 and len(ref.intersections) >= 1
 
 
-def test_actuator_describing_function_dispatches_on_the_interface():
+class _ZeroMap(pc.Nonlinearity):
+    """A new actuator kind: only a kernel (zero slope everywhere)."""
+
+    def kernel(self):
+        return ActuatorKernel(STATIC_MAP, *as_arrays((), (), (0.0,), ()))
+
+
+class _Ramp(pc.Nonlinearity):
+    """A new actuator kind: only a kernel (P = max(u, 0) + 0.5 u)."""
+
+    def kernel(self):
+        return ActuatorKernel(STATIC_MAP, *as_arrays((0.0,), (0.0,), (0.5, 1.5), ()))
+
+
+class _Unknown(_Ramp):
+    """A kernel kind without a closed form."""
+
+    def kernel(self):
+        return super().kernel()._replace(kind=7)
+
+
+def test_a_new_actuator_kind_gets_the_interface_from_the_base_class():
+    r = _Ramp()
+    A = 1.3
+    _, b1, _ = _numerical_any(r, A)
+    assert r.describing_function(A) == pytest.approx(b1, abs=TOL)  # (0.5 + 1.5) / 2 = 1
+    assert r.sector() == (0.5, 1.5)
+    assert r.mean_output(A) == pytest.approx(A / math.pi, abs=1e-15)  # 1·A·g0(0)
+    # an unknown kind: NotImplementedError, on which python-control integrates
+    with pytest.raises(NotImplementedError, match=r"no closed-form describing function "
+                                                  r"for kernel kind 7"):
+        _Unknown().describing_function(1.0)
+    numeric = ct.describing_function(_Unknown(), [A], num_points=4000)
+    assert numeric[0] == pytest.approx(r.describing_function(A), abs=1e-5)
+
+
+def test_actuator_functions_ask_the_kernel():
     assert actuator_describing_function(MAPS["dead_zone"], 0.1) == 0j
     assert actuator_describing_function(pc.Backlash(0.4, slope=2.0), 1.0) == \
         backlash_describing_function(0.2, 2.0, 1.0)
-    with pytest.raises(TypeError, match="kernel_arrays"):
-        actuator_describing_function(object(), 1.0)
-    with pytest.raises(TypeError, match="kernel_arrays"):
-        DescribingFunctionAdapter(lambda x: x)
+    for f in (actuator_describing_function, actuator_mean_output, actuator_zero_mean_bias):
+        with pytest.raises(TypeError, match=r"actuator must be a pwlcomp Nonlinearity "
+                                            r"\(an object with kernel\(\)\), got <object"):
+            f(object(), 1.0)
+    with pytest.raises(TypeError, match=r"actuator must be a pwlcomp Nonlinearity"):
+        biased_describing_function(lambda x: x, 0.0, 1.0)
+
+
+@pytest.mark.parametrize("act, exc, match", [
+    (pc.Backlash(0.2), TypeError, r"Backlash has memory: .* lies in no sector"),
+    (_ZeroMap(), ValueError, r"identically zero \(slope 0 everywhere\)"),
+])
+def test_no_sector(act, exc, match):
+    with pytest.raises(exc, match=match):
+        act.sector()
 
 
 # ------------------------------------------------------------- bad input
@@ -304,7 +430,7 @@ def test_bad_amplitude(amp, exc, match):
     with pytest.raises(exc, match=match):
         backlash_describing_function(0.1, 1.0, amp)
     with pytest.raises(exc, match=match):
-        biased_describing_function(*PAPER_KV, amp, 0.0)
+        pwl_biased_describing_function(*PAPER_KV, amp, 0.0)
 
 
 @pytest.mark.parametrize("bias, match", [
@@ -314,14 +440,14 @@ def test_bad_amplitude(amp, exc, match):
 ])
 def test_bad_bias(bias, match):
     with pytest.raises(ValueError, match=match):
-        biased_describing_function(*PAPER_KV, 1.0, bias)
+        pwl_biased_describing_function(*PAPER_KV, 1.0, bias)
     with pytest.raises(ValueError, match=match):
         pwl_mean_output(*PAPER_KV, 1.0, bias)
 
 
 def test_any_finite_bias_is_inside_the_domain():
     # the maps are defined on all of R: a huge bias is just the outer segment
-    n0, n1 = biased_describing_function(*PAPER_KV, 1.0, 1e6)
+    n0, n1 = pwl_biased_describing_function(*PAPER_KV, 1.0, 1e6)
     assert n1 == pytest.approx(2.0) and n0 == pytest.approx(2.0, rel=1e-5)
 
 

@@ -18,13 +18,14 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 
 import control as ct
 import numpy as np
 import pytest
 
 import pwlcomp as pc
-from pwlcomp.descfcn import DescribingFunctionAdapter
+from pwlcomp.actuator_kernels import STATIC_MAP, ActuatorKernel, as_arrays
 from pwlcomp.stability import (
     absolute_stability,
     actuator_sector,
@@ -107,7 +108,7 @@ def test_flat_segments_give_a_zero_lower_bound(act, m_min, m_max, zero):
 
 def test_backlash_has_no_sector():
     s = actuator_sector(pc.Backlash(0.2))
-    assert s["static"] is False and s["m_min"] is None and "not a static map" in s["note"]
+    assert s["static"] is False and s["m_min"] is None and "has memory" in s["note"]
     r = absolute_stability(_with(pc.Backlash(0.2)))
     assert r["circle"]["holds"] is None and r["popov"]["holds"] is None
     assert r["guaranteed_sector"] is None
@@ -237,17 +238,17 @@ def test_popov_infimum_agrees_with_a_dense_frequency_grid():
 def test_failing_popov_with_the_paper_map_still_settles_and_df_says_why():
     # the integrator biases an oscillation onto the map's soft side: the
     # first-harmonic gain at zero mean output stays <= 0.865 < 1.161
-    from pwlcomp.descfcn import biased_describing_function, zero_mean_bias
+    from pwlcomp.descfcn import pwl_biased_describing_function, zero_mean_bias
 
     kv = PAPER.actuator.kernel_arrays()
-    n_eff = [biased_describing_function(*kv, a, zero_mean_bias(*kv, a))[1]
+    n_eff = [pwl_biased_describing_function(*kv, a, zero_mean_bias(*kv, a))[1]
              for a in np.logspace(-2, 4, 61)]
     assert max(n_eff) < 0.866 < _hurwitz_limit(PAPER, TWO_LAGS)
     assert predict_limit_cycles(actuator_lag=TWO_LAGS) == []
     # python-control's analysis with the unbiased N(A) (0.85 -> 1.25) sees an
     # unstable cycle at A = 4.14, a threshold past which the loop would diverge
     G = loop_transfer_function(actuator_lag=TWO_LAGS)
-    resp = ct.describing_function_response(G, DescribingFunctionAdapter(PAPER.actuator),
+    resp = ct.describing_function_response(G, PAPER.actuator,
                                            np.logspace(-2, 3, 100), np.logspace(-2, 2, 1000),
                                            warn_nyquist=False)
     ((a_unbiased, _),) = resp.intersections
@@ -295,11 +296,24 @@ def test_predicted_limit_cycle_matches_a_long_simulation(cfg, lag, t_final):
     assert abs(osc["bias"]) < 1e-3 * osc["amplitude"]  # odd maps, play: no bias
 
 
+def test_backlash_without_a_lag_is_the_known_frequency_miss():
+    # the honest miss (limit_cycles' docstring): G = (Kp s + Ki)/(M s²) does not
+    # filter the play's harmonics; measured: amplitude -6.7 %, frequency -24.5 %
+    # (the same with time_constant 1e-4: the method's miss, not the model's)
+    (lc,) = predict_limit_cycles(PLAY)
+    assert lc["stable"] and lc["frequency"] == pytest.approx(5.5285, abs=1e-3)
+    sim = simulate_lure(PLAY, t_final=40.0, xi0=0.3, n_points=8001, rtol=1e-7, atol=1e-9)
+    osc = oscillation(sim.time, sim.outputs[1], settle=0.6)
+    assert abs(osc["drift"]) < 1e-3 and osc["cycles"] >= 5
+    assert osc["amplitude"] / lc["amplitude"] - 1 == pytest.approx(-0.067, abs=0.01)
+    assert osc["frequency"] / lc["frequency"] - 1 == pytest.approx(-0.245, abs=0.01)
+
+
 def test_backlash_intersection_agrees_with_python_control():
     G = loop_transfer_function(PLAY, actuator_lag=0.05)
     (ours,) = limit_cycles(G, PLAY.actuator)
     amps = 0.1 * (1 + np.logspace(-3, 2, 200))
-    resp = ct.describing_function_response(G, DescribingFunctionAdapter(PLAY.actuator), amps,
+    resp = ct.describing_function_response(G, PLAY.actuator, amps,
                                            np.logspace(-1, 3, 2000), warn_nyquist=False)
     ((a, w),) = resp.intersections
     assert ours["amplitude"] == pytest.approx(a, rel=1e-4)
@@ -345,6 +359,24 @@ def test_lure_loop_from_pwlcomp_blocks_matches_simulate_lure():
                              rtol=1e-10, atol=1e-12)
         assert ours.state_labels == sys.state_labels
         np.testing.assert_allclose(ours.outputs, ref.outputs, atol=1e-6)
+
+
+@pytest.mark.parametrize("cfg", [PAPER, PLAY, _with(pc.DeadZone(-0.15, 0.2))],
+                         ids=["paper", "backlash", "dead_zone"])
+def test_without_lags_the_lure_loop_is_the_houses_pwl_loop(cfg):
+    # pwlcomp.closed_loop(cfg, "pwl") from the same state at w_d = 0
+    sys = pc.closed_loop(cfg, "pwl")
+    t = np.linspace(0.0, 2.0, 201)
+    x0 = np.array(sys.x0, dtype=float)
+    x0[sys.state_labels.index("pi_xi")] = 0.3
+    x0[sys.state_labels.index("plant_w")] = -0.2
+    ref = ct.input_output_response(sys, t, 0.0, x0, solve_ivp_method="LSODA",
+                                   solve_ivp_kwargs=dict(rtol=1e-10, atol=1e-12))
+    ours = simulate_lure(cfg, t_final=2.0, xi0=0.3, w0=-0.2, n_points=201,
+                         rtol=1e-10, atol=1e-12)
+    for name in ("w", "T_des", "T"):
+        np.testing.assert_allclose(ours.outputs[["w", "T_des", "T"].index(name)],
+                                   ref.outputs[sys.output_labels.index(name)], atol=1e-6)
 
 
 def test_simulation_result_plots():
@@ -395,7 +427,7 @@ def test_bad_config_and_loops():
         popov_criterion(ct.tf([1], [1, 1]), -1, 1.0)
     with pytest.raises(TypeError, match=r"open_lower must be True or False, got 1"):
         popov_criterion(ct.tf([1], [1, 1]), 0.0, 1.0, open_lower=1)
-    with pytest.raises(TypeError, match=r"actuator must be a static map or a backlash"):
+    with pytest.raises(TypeError, match=r"actuator must be a Nonlinearity, got <object"):
         limit_cycles(ct.tf([1], [1, 1]), object())
     with pytest.raises(ValueError, match=r"amplitudes must have at least 2 elements, got 1"):
         predict_limit_cycles(amplitudes=[1.0])
@@ -409,6 +441,34 @@ def test_bad_config_and_loops():
 def test_maps_without_a_sector(kv, match):
     with pytest.raises(ValueError, match=match):
         map_sector(*kv)
+
+
+class _ZeroMap(pc.Nonlinearity):
+    """An actuator that passes nothing: slope 0 everywhere, no sector."""
+
+    def kernel(self):
+        return ActuatorKernel(STATIC_MAP, *as_arrays((), (), (0.0,), ()))
+
+
+def test_a_configuration_without_a_sector_has_a_documented_answer():
+    # a map that is zero everywhere (a custom kind: the stock ones refuse slope 0
+    # everywhere) and a backlash: holds None with the reason, never an exception
+    for cfg, why in ((_with(_ZeroMap()), r"no sector, .*identically zero"),
+                     (PLAY, r"Backlash has memory")):
+        r = absolute_stability(cfg)
+        assert r["sector"]["m_min"] is None and r["guaranteed_sector"] is None
+        for v in (r["circle"], r["popov"]):
+            assert v["holds"] is None and re.search(why, v["reason"])
+        json.dumps(r, allow_nan=False)
+    assert predict_limit_cycles(_with(_ZeroMap())) == []  # N = 0: the loop is open
+    with pytest.raises(ValueError, match=r"identically zero"):
+        _ZeroMap().sector()
+
+
+def test_a_sampled_configuration_is_analysed_as_continuous_with_a_note():
+    cfg = dataclasses.replace(PAPER, sampling=pc.SamplingParams(Ts=0.001))
+    notes = absolute_stability(cfg)["notes"]
+    assert any("sampled (Ts = 0.001 s)" in n for n in notes)
 
 
 def test_a_linear_loop_unstable_at_the_lower_bound_fails_with_a_reason():
