@@ -486,3 +486,53 @@ def test_bad_zero_mean_bias_arguments():
 def test_zero_mean_bias_on_a_half_line_of_zeros_is_its_finite_end():
     # P = max(u, 0): every b <= -A balances; the finite end -A is returned
     assert zero_mean_bias((0.0,), (0.0,), (0.0, 1.0), 0.5) == -0.5
+
+
+# ------------------------------------ bad input through the actuator interface
+_ENTRY = {
+    "method": lambda act, a, b: act.describing_function(a),
+    "ct": lambda act, a, b: ct.describing_function(act, a),
+    "mean_output": lambda act, a, b: act.mean_output(a, b),
+    "biased_method": lambda act, a, b: act.biased_describing_function(a, b),
+    "biased_module": lambda act, a, b: biased_describing_function(act, b, a),
+}
+
+
+@pytest.mark.parametrize("entry", _ENTRY)
+@pytest.mark.parametrize("name", ["paper", "dead_zone", "backlash"])
+@pytest.mark.parametrize("amp, bias, match", [
+    (0.0, 0.0, r"amplitude must be > 0, got 0\.0"),
+    (-2.0, 0.0, r"amplitude must be > 0, got -2\.0"),
+    (math.nan, 0.0, r"amplitude must be finite, got nan"),
+    (math.inf, 0.0, r"amplitude must be finite, got inf"),
+    # (python-control hands the method one amplitude at a time: no index there)
+    ([1.0, -1.0], 0.0, r"amplitude(\[1\])? must be (finite and )?> 0, got -1\.0"),
+])
+def test_bad_amplitude_everywhere(entry, name, amp, bias, match):
+    with pytest.raises(ValueError, match=match):
+        _ENTRY[entry](ACTUATORS[name], amp, bias)
+
+
+@pytest.mark.parametrize("entry", ["mean_output", "biased_method", "biased_module"])
+@pytest.mark.parametrize("name", ["paper", "saturation_asym", "backlash"])
+@pytest.mark.parametrize("bias, match", [
+    (math.nan, r"bias must be finite, got nan"),
+    (-math.inf, r"bias must be finite, got -inf"),
+    ([0.0, math.inf], r"bias\[1\] must be finite, got inf"),
+])
+def test_bad_bias_everywhere(entry, name, bias, match):
+    with pytest.raises(ValueError, match=match):
+        _ENTRY[entry](ACTUATORS[name], 1.0, bias)
+
+
+@pytest.mark.parametrize("name", ACTUATORS)
+def test_a_bias_beyond_the_knots_is_in_the_domain(name):
+    # the documented answer: the outer segments extend linearly (a play moves
+    # its band), so a bias of 1e6 sees the outer slope (the play's slope)
+    act = ACTUATORS[name]
+    k = act.kernel()
+    outer = k.slopes[-1] if k.kind == STATIC_MAP else k.params[1]
+    n0, n1 = act.biased_describing_function(1.0, 1e6)
+    assert n0 == pytest.approx(outer, rel=1e-5, abs=1e-5)  # a flat end: P(b)/b -> 0
+    assert complex(n1) == pytest.approx(outer if k.kind == STATIC_MAP
+                                        else act.describing_function(1.0), abs=1e-12)
