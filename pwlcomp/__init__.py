@@ -17,6 +17,7 @@ from .blocks import (
 from .bounds import linear_bound
 from .compensator import nn_compensator, nn_initial_state, nn_state_names
 from .config import ConfigError, dumps_config, load_config, loads_config
+from .descfcn import biased_describing_function
 from .design import design_for_sampling
 from .faults import ActuatorChange, MeasurementNoise, StepDisturbance
 from .loop import LOOP_OUTPUTS, MODES, closed_loop
@@ -34,6 +35,7 @@ from .params import (
 from .references import FunctionReference, Reference, Sine, Square
 from .simulation import simulate, time_grid
 from .solver import PwlcompWarning, SimulationError, UnboundedRunWarning
+from .stability import absolute_stability, predict_limit_cycles
 from .sweeps import draw_configs, monte_carlo, sweep
 
 __version__ = "0.1.0"
@@ -84,6 +86,9 @@ __all__ = [
     "draw_configs",
     "analyze",
     "theorem2",
+    "absolute_stability",
+    "predict_limit_cycles",
+    "biased_describing_function",
     "ConfigError",
     "load_config",
     "loads_config",

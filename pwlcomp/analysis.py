@@ -55,10 +55,14 @@ import control as ct
 import numpy as np
 
 from . import _validate as _v
+from ._freqpoly import omega_scale
 from .blocks import actuator as actuator_block
 from .blocks import pi_controller
 from .blocks import plant as plant_block
 from .bounds import ideal_torque_bound
+from .circle_popov import absolute_stability
+from .limit_cycles import phase_crossovers, predict_limit_cycles
+from .lure import loop_transfer_function, numden
 from .nonlinearity import PiecewiseLinear
 from .params import PaperConfig, PIParams, as_config
 
@@ -70,6 +74,9 @@ __all__ = [
     "eq49_bound",
     "eq50_bound",
     "theorem2_warnings",
+    "sector_report",
+    "limit_cycle_report",
+    "beyond_linearisation_text",
 ]
 
 
@@ -387,9 +394,11 @@ def analyze(config: PaperConfig | None = None, *, theta_d: float = 1.0,
         left to right, each with its ``u_low``/``u_high`` (``±inf`` at the
         ends); ``origin_linearization``: the slope ``control.linearize``
         reports for the true actuator at ``u = 0`` (``None`` for an actuator
-        with memory); ``theorem2``: see
-        :func:`theorem2`. Values may be ``inf``/``nan`` (written as JSON
-        ``null``).
+        with memory); ``theorem2``: see :func:`theorem2`; ``sector``: the
+        absolute-stability verdicts, :func:`sector_report`;
+        ``limit_cycles``: the describing-function prediction,
+        :func:`limit_cycle_report`. Values may be ``inf``/``nan`` (written as
+        JSON ``null``).
 
     Examples
     --------
@@ -413,4 +422,157 @@ def analyze(config: PaperConfig | None = None, *, theta_d: float = 1.0,
         "segments": segments,
         "origin_linearization": origin,
         "theorem2": theorem2(cfg, theta_d=theta_d, eps_N=eps_N),
+        "sector": sector_report(cfg),
+        "limit_cycles": limit_cycle_report(cfg),
     }
+
+
+def sector_report(config: PaperConfig | None = None) -> dict:
+    """The ``sector`` object of ``pwlcomp analyze``: is the loop stable for every map?
+
+    :func:`pwlcomp.stability.absolute_stability` of the PI-only loop (no
+    added lag), flattened: the actuator's sector next to the verdicts.
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The configuration (paper's by default).
+
+    Returns
+    -------
+    dict (JSON-ready; ``None`` for infinite or not applicable)
+        ``m_min``, ``m_max`` (the sector of ``P(u)/u``; ``None`` without
+        one: a backlash, a map that is zero everywhere), ``slope_min``,
+        ``slope_max``, ``static``, ``open_sector``, ``zero_interval``,
+        ``note``; ``circle``, ``popov`` (each with ``holds``: True, False, or
+        ``None`` where the criterion does not apply, then a ``reason``);
+        ``guaranteed_sector`` (``{"lower", "upper", "lower_open"}``, upper
+        ``None`` = unbounded; ``None`` when nothing is guaranteed);
+        ``popov_from_zero``; ``notes``.
+
+    Examples
+    --------
+    >>> s = sector_report()
+    >>> s["m_min"], s["m_max"], s["circle"]["holds"], s["popov"]["holds"]
+    (0.5, 2.0, True, True)
+    >>> s["guaranteed_sector"]
+    {'lower': 0.5, 'upper': None, 'lower_open': False}
+    """
+    r = absolute_stability(as_config(config))
+    out = dict(r["sector"])
+    out.update({k: r[k] for k in ("circle", "popov", "guaranteed_sector", "popov_from_zero",
+                                  "notes")})
+    return out
+
+
+def limit_cycle_report(config: PaperConfig | None = None) -> dict:
+    """The ``limit_cycles`` object of ``pwlcomp analyze``: cycles predicted, and why (not).
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The configuration (paper's by default).
+
+    Returns
+    -------
+    dict (JSON-ready)
+        ``predicted``: :func:`pwlcomp.stability.predict_limit_cycles` (a list,
+        empty when none is predicted); ``phase_crossovers`` (rad/s, where
+        ``G(jω)`` is real and negative); ``phase_range_deg`` (the range of
+        ``arg G(jω)`` over 10 decades around the loop's poles and zeros);
+        ``note``: the reason in one sentence.
+
+    Examples
+    --------
+    >>> r = limit_cycle_report()
+    >>> r["predicted"], r["phase_crossovers"], [round(p, 1) for p in r["phase_range_deg"]]
+    ([], [], [-90.0, -27.0])
+    """
+    cfg = as_config(config)
+    G = loop_transfer_function(cfg)
+    cycles = predict_limit_cycles(cfg)
+    crossings = phase_crossovers(G)
+    num, den = numden(G)
+    w = omega_scale(num, den) * np.logspace(-5.0, 5.0, 2001)
+    phase = np.degrees(np.unwrap(np.angle(G(1j * w))))
+    if cycles:
+        stable = sum(d["stable"] for d in cycles)
+        note = f"{len(cycles)} predicted ({stable} stable by Loeb's criterion)"
+    elif cfg.actuator._isstatic() and not crossings:
+        note = ("none: a static map's describing function is real and positive, so a cycle "
+                "needs G(jω) on the negative real axis, and the phase of G stays in "
+                f"[{phase.min():.1f}°, {phase.max():.1f}°], never -180°")
+    elif cfg.actuator._isstatic():
+        note = ("none: at the phase crossover(s) the first-harmonic gain (at the bias the "
+                "integrator sets) never reaches -1/G(jω)")
+    else:
+        note = ("none: the curve -1/N(A) of the actuator with memory never meets G(jω) "
+                f"(the phase of G stays in [{phase.min():.1f}°, {phase.max():.1f}°]; a "
+                "backlash's -1/N(A) has its phase in [-180°, -90°))")
+    return {"predicted": cycles, "phase_crossovers": crossings,
+            "phase_range_deg": [float(phase.min()), float(phase.max())], "note": note}
+
+
+def _g(x, spec=".4g") -> str:
+    return "inf" if x is None or x == math.inf else format(x, spec)
+
+
+def _verdict(d: dict, sector: str) -> str:
+    if d["holds"] is None:
+        return f"does not apply: {d['reason']}"
+    where = "" if d.get("frequency") is None else f" at w = {d['frequency']:.4g} rad/s"
+    q = "" if d.get("q") in (None, 0.0) else f"q = {d['q']:.4g}, "
+    if d["holds"]:
+        return f"holds on {sector} ({q}margin {d['margin']:.4g}{where})"
+    if d.get("margin") is None:
+        return f"fails: {d['reason']}"
+    return f"fails on {sector} (best {q}margin {d['margin']:.4g}{where})"
+
+
+def beyond_linearisation_text(result: dict) -> str:
+    """The text of ``pwlcomp analyze`` for its ``sector`` and ``limit_cycles`` objects.
+
+    Parameters
+    ----------
+    result : dict
+        From :func:`analyze`.
+
+    Returns
+    -------
+    str
+        A few lines, no final newline.
+
+    Examples
+    --------
+    >>> print(beyond_linearisation_text(analyze()))  # doctest: +ELLIPSIS
+    Beyond linearisation (the PI-only loop, every static map in the sector):
+      sector of P(u)/u: [0.5, 2] (segment slopes 0.5 .. 2)
+      circle criterion: holds on [0.5, 2] (margin 0.6667)
+      Popov criterion: holds on [0.5, 2] (margin 0.6667)
+      guaranteed globally stable for every static map in [0.5, inf)
+    Limit cycles (describing function at the bias the integrator sets):
+      none: a static map's describing function is real and positive, ...
+    """
+    s, lc = result["sector"], result["limit_cycles"]
+    lines = ["Beyond linearisation (the PI-only loop, every static map in the sector):"]
+    if s["m_min"] is None:
+        lines.append(f"  sector: none ({s['note']})")
+    else:
+        sector = f"[{s['m_min']:.4g}, {s['m_max']:.4g}]"
+        lines.append(f"  sector of P(u)/u: {sector} (segment slopes {s['slope_min']:.4g} .. "
+                     f"{s['slope_max']:.4g})" + (f"; {s['note']}" if s["note"] else ""))
+        lines.append(f"  circle criterion: {_verdict(s['circle'], sector)}")
+        lines.append(f"  Popov criterion: {_verdict(s['popov'], sector)}")
+        gs = s["guaranteed_sector"]
+        if gs is not None:
+            lo = "(" if gs["lower_open"] else "["
+            lines.append(f"  guaranteed globally stable for every static map in {lo}"
+                         f"{gs['lower']:.4g}, {_g(gs['upper'])})")
+    lines += [f"  note: {n}" for n in s["notes"]]
+    lines.append("Limit cycles (describing function at the bias the integrator sets):")
+    lines.append(f"  {lc['note']}")
+    for d in lc["predicted"]:
+        lines.append(f"  A = {d['amplitude']:.4g} around {d['bias']:.4g}, w = "
+                     f"{d['frequency']:.4g} rad/s (period {d['period']:.4g} s): "
+                     f"{'stable' if d['stable'] else 'unstable'}")
+    return "\n".join(lines)

@@ -140,14 +140,19 @@ def build_parser() -> argparse.ArgumentParser:
     common(p)
 
     p = sub.add_parser(
-        "analyze", help="linearised PI loop per actuator segment; Theorem 2 gains",
+        "analyze", help="linearised PI loop per actuator segment; sector stability; limit "
+                        "cycles; Theorem 2 gains",
         description="For every segment slope m of the actuator, linearise the PI-only loop "
                     "(python-control linearize) and report its closed-loop poles, damping, "
                     "gain and phase margins, bandwidth and step response; check Theorem 2's "
                     "gain conditions (a warning on stderr for each one violated) and "
-                    "evaluate the bounds of Eqs. (49) and (50). In --json output null means "
-                    "infinite or undefined (e.g. an infinite gain margin: the phase never "
-                    "crosses -180 degrees).",
+                    "evaluate the bounds of Eqs. (49) and (50). Beyond linearisation: the "
+                    "actuator's sector and the circle and Popov verdicts for every static map "
+                    "in it (the 'sector' object: m_min, m_max, circle, popov, "
+                    "guaranteed_sector), and the limit cycles the describing function "
+                    "predicts ('limit_cycles'). In --json output null means infinite or "
+                    "undefined (e.g. an infinite gain margin: the phase never crosses -180 "
+                    "degrees; an unbounded guaranteed sector; no sector at all).",
         epilog=_EPILOG)
     p.add_argument("--json", action="store_true", help="print the analysis as JSON")
     p.add_argument("--plot", metavar="FILE.png", type=_figure_path,
@@ -246,7 +251,7 @@ def _fmt(x, spec=".4g"):
 
 def _cmd_analyze(args) -> int:
     from ._io import json_text, save_figure
-    from .analysis import analyze, theorem2_warnings
+    from .analysis import analyze, beyond_linearisation_text, theorem2_warnings
     from .plots import analysis_figure
 
     cfg = _load(args)
@@ -283,6 +288,7 @@ def _cmd_analyze(args) -> int:
     print(f"Eq. (49) bound |T~| <= {th['bound_T_tilde']:.4g} N·m;  "
           f"Eq. (50) bound |Z~|_F <= {th['bound_Z_tilde']:.4g}")
     print("  assumed: " + "; ".join(th["assumptions"][1:]))
+    print("\n" + beyond_linearisation_text(res))
     if args.plot is not None:
         print(f"wrote: {args.plot}")
     return 0

@@ -206,3 +206,36 @@ def test_ideal_torque_bound_bounds_the_linear_loops_T(paper_run, reference):
     assert np.max(np.abs(T)) <= bound
     # any bound on |T| for |w_d| <= 1 is at least the steady state T = B w_d of w_d = 1
     assert bound >= 0.951
+
+
+# ------------------------------------------------ beyond linearisation
+@pytest.mark.parametrize("actuator", [
+    pc.PiecewiseLinear.from_paper(), DeadZone(-0.15, 0.2), pc.Saturation(-0.5, 0.8),
+    pc.Backlash(0.2), OTHER.actuator,
+], ids=["paper", "dead_zone", "saturation", "backlash", "other"])
+def test_analyze_has_json_ready_sector_and_limit_cycles(actuator):
+    import json
+
+    from pwlcomp._io import to_jsonable
+
+    res = analyze(dataclasses.replace(pc.PaperConfig(), actuator=actuator))
+    s, lc = res["sector"], res["limit_cycles"]
+    assert {"m_min", "m_max", "circle", "popov", "guaranteed_sector"} <= set(s)
+    assert {"predicted", "phase_crossovers", "phase_range_deg", "note"} <= set(lc)
+    assert to_jsonable(s) == s  # already plain data: floats, None for unbounded
+    json.dumps(to_jsonable(res), allow_nan=False)
+    # the paper's plant and gains: G stays in (-90°, 0°], no actuator gives a cycle
+    assert lc["predicted"] == [] and lc["note"].startswith("none:")
+    if actuator.nstates:
+        assert s["m_min"] is None and s["popov"]["holds"] is None
+    else:
+        assert (s["m_min"], s["m_max"]) == actuator.sector()
+
+
+def test_the_sector_verdicts_are_absolute_stabilitys():
+    from pwlcomp.stability import absolute_stability
+
+    r = absolute_stability(OTHER)
+    s = analyze(OTHER)["sector"]
+    assert s["circle"] == r["circle"] and s["popov"] == r["popov"]
+    assert s["guaranteed_sector"] == r["guaranteed_sector"]

@@ -238,6 +238,69 @@ def test_analyze_text_plot_and_warnings(capsys, tmp_path):
     assert plot.read_bytes()[:8] == PNG
 
 
+def test_analyze_json_sector_and_limit_cycles_of_the_paper(capsys):
+    status, out, err = _run(capsys, "analyze", "--json")
+    assert status == 0 and err == ""
+    doc = _strict_json(out)  # every number JSON-safe: inf / nan are null
+    s = doc["sector"]
+    assert {"m_min", "m_max", "circle", "popov", "guaranteed_sector"} <= set(s)
+    assert (s["m_min"], s["m_max"]) == (0.5, 2.0)
+    assert s["circle"]["holds"] is True and s["popov"]["holds"] is True
+    assert s["guaranteed_sector"] == {"lower": 0.5, "upper": None, "lower_open": False}
+    lc = doc["limit_cycles"]
+    assert lc["predicted"] == [] and lc["phase_crossovers"] == []
+    assert -90.0 <= lc["phase_range_deg"][0] and lc["phase_range_deg"][1] < 0.0
+    assert "never -180°" in lc["note"]
+
+
+def _analyze_config(capsys, tmp_path, toml, *extra):
+    path = tmp_path / "cfg.toml"
+    path.write_text(toml, encoding="utf-8")
+    status, out, err = _run(capsys, "analyze", "--config", str(path), *extra)
+    assert status == 0 and err == "", err
+    return out
+
+
+def test_analyze_a_backlash_loop_that_limit_cycles(capsys, tmp_path):
+    # a frictionless inertia with gear play: no sector, one stable cycle
+    toml = '[plant]\nB = 0.0\n[actuator]\nkind = "Backlash"\nwidth = 0.2\n'
+    doc = _strict_json(_analyze_config(capsys, tmp_path, toml, "--json"))
+    s = doc["sector"]
+    assert s["m_min"] is None and s["m_max"] is None and s["static"] is False
+    assert s["circle"]["holds"] is None and "has memory" in s["circle"]["reason"]
+    assert s["guaranteed_sector"] is None
+    (cyc,) = doc["limit_cycles"]["predicted"]
+    assert cyc["stable"] is True
+    assert cyc["amplitude"] == pytest.approx(0.1227, abs=1e-4)
+    assert cyc["frequency"] == pytest.approx(5.528, abs=1e-3)
+    text = _analyze_config(capsys, tmp_path, toml)
+    assert "sector: none (Backlash has memory" in text
+    assert "A = 0.1227 around 0, w = 5.528 rad/s (period 1.137 s): stable" in text
+
+
+@pytest.mark.parametrize("toml, circle, popov, guaranteed, words", [
+    # a heavy plant with a slow proportional part: Re G(0) = (Kp B - Ki M)/B² << 0,
+    # the circle fails on [0.5, 2] while Popov's multiplier proves it
+    ("[plant]\nM = 1.0\nB = 0.1\n[pi]\nKp = 0.01\n", False, True,
+     {"lower": 0.5, "upper": None, "lower_open": False},
+     ["circle criterion: fails on [0.5, 2]", "Popov criterion: holds on [0.5, 2] (q = "]),
+    ('[actuator]\nkind = "DeadZone"\nleft = -0.15\nright = 0.2\n', None, False, None,
+     ["circle criterion: does not apply", "every PI state in it is an equilibrium"]),
+    ('[actuator]\nkind = "Saturation"\nlower = -0.5\nupper = 0.5\n', None, True,
+     {"lower": 0.0, "upper": None, "lower_open": True},
+     ["guaranteed globally stable for every static map in (0, inf)"]),
+], ids=["circle_fails", "dead_zone", "saturation"])
+def test_analyze_sector_verdicts(capsys, tmp_path, toml, circle, popov, guaranteed, words):
+    doc = _strict_json(_analyze_config(capsys, tmp_path, toml, "--json"))
+    s = doc["sector"]
+    assert s["circle"]["holds"] is circle and s["popov"]["holds"] is popov
+    assert s["guaranteed_sector"] == guaranteed
+    assert doc["limit_cycles"]["predicted"] == []
+    text = _analyze_config(capsys, tmp_path, toml)
+    for w in words:
+        assert w in text
+
+
 # ---------------------------------------------------------------------------
 # reproduce
 # ---------------------------------------------------------------------------
