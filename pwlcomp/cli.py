@@ -176,6 +176,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="write the Bode plots and step responses")
     common(p, backend=False)
 
+    _add_digital_drive(sub, common)
+    return parser
+
+
+def _add_digital_drive(sub, common) -> None:
+    """The ``deploy`` and ``export-c`` subcommands (the digital drive)."""
+    from .loop import MODES
+
     p = sub.add_parser(
         "deploy", help="the compensator on a digital drive: which sample time, which settings",
         description="For each sample time and both references, simulate the sampled loop "
@@ -213,7 +221,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", type=_folder, required=True,
                    help="output folder, created if needed")
     common(p, backend=False)
-    return parser
 
 
 # ---------------------------------------------------------------------------

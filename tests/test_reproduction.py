@@ -17,6 +17,7 @@ import pwlcomp as pc
 from pwlcomp import _io
 from pwlcomp._io import atomic_write_text, json_text, save_figure, to_jsonable
 from pwlcomp.bounds import BOUND_FACTOR
+from pwlcomp.loop import PAPER_MODES
 from pwlcomp.plots import analysis_figure, run_figure
 from pwlcomp.reproduction import document, metrics_document, reproduce, settings, write_reproduction
 from pwlcomp.reproduction import runs as report
@@ -48,7 +49,7 @@ RUN_KEYS = {"reference", "mode", "rms_error", "max_error", "rms_deviation", "max
 
 def test_runs_cover_both_references_and_all_modes(rep):
     assert [(r["reference"], r["mode"]) for r in rep.runs] == [
-        (ref, m) for ref in ("sine", "square") for m in pc.MODES]
+        (ref, m) for ref in ("sine", "square") for m in PAPER_MODES]
     for r in rep.runs:
         assert RUN_KEYS <= set(r)
         assert all(math.isfinite(r[k]) for k in RUN_KEYS - {"reference", "mode"})
@@ -63,7 +64,7 @@ def test_runs_cover_both_references_and_all_modes(rep):
 def test_rows_agree_with_metrics_of_the_responses(rep):
     for ref in ("sine", "square"):
         base = rep.responses[ref, "linear"]
-        for mode in pc.MODES:
+        for mode in PAPER_MODES:
             row = next(r for r in rep.runs if (r["reference"], r["mode"]) == (ref, mode))
             m = pc.metrics(rep.responses[ref, mode], base)
             assert {k: row[k] for k in m} == m
