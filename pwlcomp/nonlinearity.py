@@ -74,6 +74,18 @@ class Nonlinearity:
     plainly what is missing. Static models have ``nstates == 0``; a model with
     memory (backlash) has ``nstates > 0`` states, named by :attr:`state_names`,
     which are ODE states of its block (never Python attributes).
+
+    The base class takes no parameters; a subclass is usually a frozen,
+    validated dataclass (:class:`PiecewiseLinear`, :class:`DeadZone`,
+    :class:`Saturation`, :class:`Backlash`), whose fields
+    :meth:`to_dict` and the TOML files of :mod:`pwlcomp.config` use.
+
+    Examples
+    --------
+    >>> from pwlcomp import DeadZone
+    >>> dz = DeadZone(-0.15, 0.2)
+    >>> isinstance(dz, Nonlinearity), dz.nstates, dz.segment_slopes()
+    (True, 0, (1.0, 0.0, 1.0))
     """
 
     #: number of states of the actuator block (its memory)
@@ -83,7 +95,19 @@ class Nonlinearity:
 
     # -- what both backends need ----------------------------------------
     def kernel(self) -> ActuatorKernel:
-        """The :class:`ActuatorKernel` that both backends evaluate."""
+        """The :class:`ActuatorKernel` that both backends evaluate.
+
+        Returns
+        -------
+        ActuatorKernel
+            A static piecewise-linear map or a play (see
+            :mod:`pwlcomp.actuator_kernels`).
+
+        Raises
+        ------
+        NotImplementedError
+            In the base class: a subclass must provide it.
+        """
         raise NotImplementedError(
             f"{type(self).__name__} must provide kernel() -> pwlcomp.nonlinearity."
             "ActuatorKernel (a piecewise-linear map or a play) to be simulated")
@@ -93,6 +117,17 @@ class Nonlinearity:
 
         By default the exact inverse of a static map whose slopes are all
         positive: the map with knots and values swapped and slopes inverted.
+
+        Returns
+        -------
+        InverseKernel
+
+        Raises
+        ------
+        TypeError
+            If the model has no inverse: its kernel is not a static map, or a
+            slope is not positive (subclasses such as :class:`DeadZone` and
+            :class:`Saturation` override this with a right-inverse).
         """
         k = self.kernel()
         if k.kind != STATIC_MAP or not np.all(k.slopes > 0):
@@ -104,7 +139,13 @@ class Nonlinearity:
     inverse_needs_rate = False
 
     def initial_state(self) -> np.ndarray:
-        """The block's initial state (``nstates`` values)."""
+        """The block's initial state (``nstates`` values).
+
+        Returns
+        -------
+        numpy.ndarray
+            Zeros in the base class (an empty array for a static model).
+        """
         return np.zeros(self.nstates)
 
     @property
@@ -131,31 +172,108 @@ class Nonlinearity:
         return [(edges[j], edges[j + 1], float(m)) for j, m in enumerate(k.slopes)]
 
     def segment_slopes(self) -> tuple[float, ...]:
-        """The slope of every segment (the gains the linear loop can see)."""
+        """The slope of every segment (the gains the linear loop can see).
+
+        Returns
+        -------
+        tuple of float
+            Left to right, one per entry of :attr:`segments`.
+        """
         return tuple(float(m) for _, _, m in self.segments)
 
     def rest_output_bound(self) -> float:
-        """Largest ``|T|`` the actuator can hold with ``u = 0`` (0 for a static map)."""
+        """Largest ``|T|`` the actuator can hold with ``u = 0`` (0 for a static map).
+
+        Returns
+        -------
+        float
+            ``0.0`` in the base class (``P(0) = 0``).
+        """
         return 0.0
 
     # -- copies ------------------------------------------------------------
     def scaled(self, scale: float) -> Nonlinearity:
-        """A copy with every slope multiplied by ``scale`` (worn gearing)."""
+        """A copy with every slope multiplied by ``scale`` (worn gearing).
+
+        Parameters
+        ----------
+        scale : float
+            The factor on every slope, ``> 0``.
+
+        Returns
+        -------
+        Nonlinearity
+            The scaled copy.
+
+        Raises
+        ------
+        TypeError
+            In the base class (and in :class:`DeadZone`, :class:`Saturation`):
+            the model cannot be scaled.
+        """
         raise TypeError(f"{type(self).__name__} cannot be scaled (ActuatorChange.scaled); "
                         "give the changed actuator explicitly")
 
     def perturbed(self, rng, spread_slopes: float, spread_breakpoints: float) -> Nonlinearity:
-        """A Monte Carlo draw around this actuator (see :func:`pwlcomp.draw_configs`)."""
+        """A Monte Carlo draw around this actuator (see :func:`pwlcomp.draw_configs`).
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The source of the draw.
+        spread_slopes : float
+            Relative half-width of the factor on each slope, in ``[0, 1)``.
+        spread_breakpoints : float
+            Relative half-width of the factor on each breakpoint (or width).
+
+        Returns
+        -------
+        Nonlinearity
+            A new model of the same kind.
+
+        Raises
+        ------
+        TypeError
+            In the base class: the model does not support draws.
+        """
         raise TypeError(f"cannot draw around an actuator of type {type(self).__name__}")
 
     def compatible_with(self, other: Nonlinearity) -> bool:
-        """Whether ``other`` can replace this one mid-run (same kind of kernel and states)."""
+        """Whether ``other`` can replace this one mid-run (same kind of kernel and states).
+
+        Parameters
+        ----------
+        other : Nonlinearity
+            The candidate replacement (an :class:`~pwlcomp.ActuatorChange`).
+
+        Returns
+        -------
+        bool
+            True if both kernels are of the same kind and the state names agree.
+        """
         return (self.kernel().kind == other.kernel().kind
                 and self.state_names == other.state_names)
 
     # -- evaluation -------------------------------------------------------
     def __call__(self, u):
-        """``T = P(u)``: a float for a scalar, an array for an array (static models)."""
+        """``T = P(u)``: a float for a scalar, an array for an array (static models).
+
+        Parameters
+        ----------
+        u : float or array_like
+            Input(s), real numbers.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            ``P(u)``.
+
+        Raises
+        ------
+        TypeError
+            For a model with memory (its output depends on its state), or a
+            ``u`` that is not real (a string, ``None``, a bool).
+        """
         if self.nstates:
             raise TypeError(f"{type(self).__name__} has memory: use a simulation "
                             "(its output depends on its state)")
@@ -167,7 +285,21 @@ class Nonlinearity:
         return self.nstates == 0
 
     def to_dict(self) -> dict:
-        """Plain-data form (for JSON reports and TOML round trips)."""
+        """Plain-data form (for JSON reports and TOML round trips).
+
+        Returns
+        -------
+        dict
+            ``{"kind": <class name>, <field>: <value>, ...}`` over the
+            dataclass fields, tuples as lists. (It reads the dataclass fields,
+            so a subclass that is not a dataclass must override it.)
+
+        Examples
+        --------
+        >>> from pwlcomp import DeadZone
+        >>> DeadZone(-0.15, 0.2).to_dict()
+        {'kind': 'DeadZone', 'left': -0.15, 'right': 0.2, 'slope_left': 1.0, 'slope_right': 1.0}
+        """
         out = {"kind": type(self).__name__}
         out.update({f.name: getattr(self, f.name) for f in fields(self)})  # type: ignore[arg-type]
         return {k: list(v) if isinstance(v, tuple) else v for k, v in out.items()}
@@ -181,6 +313,18 @@ def check_actuator(name: str, value) -> Nonlinearity:
     of parameters), and a subclass must not override ``__call__`` without
     overriding ``kernel`` too: both backends compute from the kernel, so such an
     override would be silently ignored.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the error message.
+    value : object
+        The candidate actuator.
+
+    Returns
+    -------
+    Nonlinearity
+        ``value`` itself.
 
     Raises
     ------
@@ -232,7 +376,22 @@ def _check_kernel_shape(where, k, n_params) -> None:
 
 
 def check_inverse_kernel(model: Nonlinearity) -> InverseKernel:
-    """``model.inverse_kernel()``, checked like :func:`check_actuator` checks a kernel."""
+    """``model.inverse_kernel()``, checked like :func:`check_actuator` checks a kernel.
+
+    Parameters
+    ----------
+    model : Nonlinearity
+        The assumed actuator model of mode ``"inverse"``.
+
+    Returns
+    -------
+    InverseKernel
+
+    Raises
+    ------
+    TypeError
+        If the model has no inverse, or its inverse kernel is malformed.
+    """
     k = model.inverse_kernel()
     if not isinstance(k, InverseKernel):
         raise TypeError(f"{type(model).__name__}.inverse_kernel() must return an "
@@ -259,6 +418,7 @@ def relative_factors(rng, spread, size):
     Parameters
     ----------
     rng : numpy.random.Generator
+        The source of the draw (``size`` uniform numbers are taken from it).
     spread : float
         Half-width of the relative spread, in ``[0, 1)``.
     size : int
@@ -267,6 +427,7 @@ def relative_factors(rng, spread, size):
     Returns
     -------
     numpy.ndarray
+        ``size`` factors in ``[1 - spread, 1 + spread)``.
     """
     return 1.0 + spread * rng.uniform(-1.0, 1.0, size=size)
 
@@ -315,23 +476,74 @@ class _PiecewiseMap(Nonlinearity):
 
     # -- the interface ---------------------------------------------------
     def kernel(self) -> ActuatorKernel:
+        """The static map: knots at the breakpoints, ``P`` there, the slopes.
+
+        Returns
+        -------
+        ActuatorKernel
+            Of kind :data:`~pwlcomp.actuator_kernels.STATIC_MAP`.
+        """
         return ActuatorKernel(STATIC_MAP, *_arrays(self._b, self._values, self._s, ()))
 
     def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(knots, values, slopes)`` as float arrays, for :func:`pwl_map`."""
+        """``(knots, values, slopes)`` as float arrays, for :func:`pwl_map`.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            The breakpoints, ``P`` at the breakpoints, and the slopes.
+        """
         k = self.kernel()
         return k.knots, k.values, k.slopes
 
     # -- evaluation --------------------------------------------------------
     def inverse(self, T):
-        """The exact inverse ``u = P^{-1}(T)`` (a right-inverse for subclasses)."""
+        """The exact inverse ``u = P^{-1}(T)`` (a right-inverse for subclasses).
+
+        Parameters
+        ----------
+        T : float or array_like
+            Output(s) to invert.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            ``u``, a float for a scalar ``T``.
+
+        Raises
+        ------
+        TypeError
+            If ``T`` is not real.
+        """
         arr = _real_array("T", T)
         k = self.inverse_kernel()
         out = inverse_map(arr, k.knots, k.values, k.slopes, k.params[0], k.params[1])
         return float(out) if arr.ndim == 0 else np.asarray(out, dtype=float)
 
     def slope(self, u):
-        """``dP/du``; at a breakpoint the slope of the segment to its right."""
+        """``dP/du``; at a breakpoint the slope of the segment to its right.
+
+        Parameters
+        ----------
+        u : float or array_like
+            Input(s).
+
+        Returns
+        -------
+        float or numpy.ndarray
+            The slope(s), a float for a scalar ``u``.
+
+        Raises
+        ------
+        TypeError
+            If ``u`` is not real.
+
+        Examples
+        --------
+        >>> p = PiecewiseLinear.from_paper()
+        >>> p.slope(0.0), p.slope(-0.1), p.slope([0.7, 1.0]).tolist()
+        (1.0, 0.7, [2.0, 2.0])
+        """
         u_arr = _real_array("u", u)
         j = np.searchsorted(np.array(self._b, dtype=float), u_arr, side="right")
         out = np.array(self._s, dtype=float)[j]
@@ -407,6 +619,14 @@ class PiecewiseLinear(_PiecewiseMap):
         Returns
         -------
         PiecewiseLinear
+            Breakpoints ``(ul, 0, ur)``, slopes ``(ml2, ml1, mr1, mr2)``.
+
+        Raises
+        ------
+        TypeError
+            If a value is not a real number.
+        ValueError
+            If ``ur <= 0``, ``ul >= 0``, or a slope is not positive.
         """
         ur = _v.real("ur", ur)
         ul = _v.real("ul", ul)
@@ -417,6 +637,23 @@ class PiecewiseLinear(_PiecewiseMap):
         return cls((ul, 0.0, ur), (ml2, ml1, mr1, mr2))
 
     def scaled(self, scale: float) -> PiecewiseLinear:
+        """A copy with every slope multiplied by ``scale`` (worn gearing).
+
+        Parameters
+        ----------
+        scale : float
+            The factor on every slope, ``> 0``.
+
+        Returns
+        -------
+        PiecewiseLinear
+            Same breakpoints, scaled slopes.
+
+        Raises
+        ------
+        TypeError, ValueError
+            If ``scale`` is not a positive real number.
+        """
         scale = _v.real("scale", scale, positive=True)
         return PiecewiseLinear(self.breakpoints, [m * scale for m in self.slopes])
 
@@ -425,6 +662,24 @@ class PiecewiseLinear(_PiecewiseMap):
 
         Signs are kept (a breakpoint at 0 stays at 0); a draw whose breakpoints
         would change order is drawn again.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The source of the draw.
+        spread_slopes, spread_breakpoints : float
+            Relative half-widths of the factors, in ``[0, 1)``.
+        max_tries : int
+            How many draws to try before giving up.
+
+        Returns
+        -------
+        PiecewiseLinear
+
+        Raises
+        ------
+        ValueError
+            If no draw out of ``max_tries`` keeps the breakpoints in order.
         """
         for _ in range(max_tries):
             b = tuple(np.asarray(self.breakpoints)
@@ -465,6 +720,12 @@ class DeadZone(_PiecewiseMap):
     slope_left, slope_right : float
         Slopes outside the zone, ``> 0``.
 
+    Raises
+    ------
+    TypeError, ValueError
+        For a value that is not a finite real, or out of range (the message
+        names the field).
+
     Examples
     --------
     >>> dz = DeadZone(-0.15, 0.2)
@@ -488,12 +749,33 @@ class DeadZone(_PiecewiseMap):
                     prefix="DeadZone.")
 
     def inverse_kernel(self) -> InverseKernel:
-        """The right-inverse: a jump from ``left`` to ``right`` as ``T`` crosses 0."""
+        """The right-inverse: a jump from ``left`` to ``right`` as ``T`` crosses 0.
+
+        Returns
+        -------
+        InverseKernel
+            ``u = right + T/slope_right`` for ``T > 0``, ``left +
+            T/slope_left`` for ``T < 0``, 0 at ``T = 0``.
+        """
         return InverseKernel(STATIC_MAP, *_arrays(
             (0.0,), (0.0,), (1.0 / self.slope_left, 1.0 / self.slope_right),
             (self.left, self.right)))
 
     def perturbed(self, rng, spread_slopes, spread_breakpoints):
+        """The edges and the two slopes, each scaled by its own factor in ``1 ± spread``.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The source of the draw.
+        spread_slopes, spread_breakpoints : float
+            Relative half-widths of the factors on the slopes and on the edges,
+            in ``[0, 1)``.
+
+        Returns
+        -------
+        DeadZone
+        """
         fb = relative_factors(rng, spread_breakpoints, 2)
         fs = relative_factors(rng, spread_slopes, 2)
         return replace(self, left=float(self.left * fb[0]), right=float(self.right * fb[1]),
@@ -514,6 +796,11 @@ class Saturation(_PiecewiseMap):
     lower, upper : float
         The limits, ``lower < 0 < upper``.
 
+    Raises
+    ------
+    TypeError, ValueError
+        For a limit that is not a finite real, or on the wrong side of zero.
+
     Examples
     --------
     >>> float(Saturation(-0.5, 0.5)(2.0))
@@ -531,12 +818,31 @@ class Saturation(_PiecewiseMap):
                     prefix="Saturation.")
 
     def inverse_kernel(self) -> InverseKernel:
-        """The map itself: the identity inside the limits, the demand clipped outside."""
+        """The map itself: the identity inside the limits, the demand clipped outside.
+
+        Returns
+        -------
+        InverseKernel
+        """
         knots, values, slopes = self.kernel_arrays()
         return InverseKernel(STATIC_MAP, *_arrays(knots, values, slopes, (0.0, 0.0)))
 
     def perturbed(self, rng, spread_slopes, spread_breakpoints):
-        """The limits drawn (no slope to draw: unit slope between them)."""
+        """The limits drawn (no slope to draw: unit slope between them).
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The source of the draw.
+        spread_slopes : float
+            Unused: a saturation's slope is 1.
+        spread_breakpoints : float
+            Relative half-width of the factor on each limit, in ``[0, 1)``.
+
+        Returns
+        -------
+        Saturation
+        """
         fb = relative_factors(rng, spread_breakpoints, 2)
         return replace(self, lower=float(self.lower * fb[0]), upper=float(self.upper * fb[1]))
 
@@ -564,6 +870,13 @@ class Backlash(Nonlinearity):
         The memory at ``t = 0``; must lie in the play at ``u = 0``.
     time_constant : float
         ``> 0``: how fast the memory follows once in contact (s).
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a value that is not a finite real or not positive, or an
+        ``initial_output`` outside the play (``|initial_output| >
+        slope * width / 2``).
 
     Examples
     --------
@@ -597,29 +910,88 @@ class Backlash(Nonlinearity):
 
     # -- the interface ---------------------------------------------------
     def kernel(self) -> ActuatorKernel:
+        """A play: ``params = (width / 2, slope, time_constant)``.
+
+        Returns
+        -------
+        ActuatorKernel
+            Of kind :data:`~pwlcomp.actuator_kernels.PLAY`.
+        """
         return ActuatorKernel(PLAY, *_arrays((), (), (self.slope,),
                                              (self.width / 2, self.slope, self.time_constant)))
 
     def inverse_kernel(self) -> InverseKernel:
         """The right-inverse ``T/slope + (width/2) sgn(rate)``, smoothed by
-        :data:`BACKLASH_INVERSE_DELTA`."""
+        :data:`BACKLASH_INVERSE_DELTA`.
+
+        Returns
+        -------
+        InverseKernel
+            Of kind :data:`~pwlcomp.actuator_kernels.PLAY`, ``params =
+            (width / 2, slope, BACKLASH_INVERSE_DELTA)``.
+        """
         return InverseKernel(PLAY, *_arrays((), (), (self.slope,),
                                             (self.width / 2, self.slope,
                                              BACKLASH_INVERSE_DELTA)))
 
     def initial_state(self) -> np.ndarray:
+        """The memory at ``t = 0``.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``[initial_output]``.
+        """
         return np.array([self.initial_output])
 
     def rest_output_bound(self) -> float:
+        """The output a backlash holds at rest: ``|initial_output|``.
+
+        Returns
+        -------
+        float
+        """
         return abs(self.initial_output)
 
     def scaled(self, scale: float) -> Backlash:
+        """A copy whose slope is multiplied by ``scale`` (the width is kept).
+
+        Parameters
+        ----------
+        scale : float
+            The factor on the slope, ``> 0``.
+
+        Returns
+        -------
+        Backlash
+
+        Raises
+        ------
+        TypeError, ValueError
+            If ``scale`` is not a positive real, or the initial output no
+            longer lies in the play of the scaled copy.
+        """
         scale = _v.real("scale", scale, positive=True)
         return Backlash(self.width, self.slope * scale, self.initial_output,
                         self.time_constant)
 
     def perturbed(self, rng, spread_slopes, spread_breakpoints):
-        """The width plays the part of the breakpoints."""
+        """Width and slope drawn; the width plays the part of the breakpoints.
+
+        The initial output is clipped into the drawn play.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The source of the draw.
+        spread_slopes, spread_breakpoints : float
+            Relative half-widths of the factors on the slope and on the width,
+            in ``[0, 1)``.
+
+        Returns
+        -------
+        Backlash
+        """
         fb = relative_factors(rng, spread_breakpoints, 1)
         fs = relative_factors(rng, spread_slopes, 1)
         width, slope = float(self.width * fb[0]), float(self.slope * fs[0])
@@ -628,17 +1000,80 @@ class Backlash(Nonlinearity):
 
     # -- evaluation --------------------------------------------------------
     def output(self, memory, u):
-        """``T`` for memory ``m`` and input ``u``."""
+        """``T`` for memory ``m`` and input ``u``.
+
+        Parameters
+        ----------
+        memory : float
+            The memory ``m`` (the block's state).
+        u : float
+            The input.
+
+        Returns
+        -------
+        float
+            :func:`~pwlcomp.actuator_kernels.backlash_output`.
+
+        Raises
+        ------
+        TypeError, ValueError
+            If an argument is not a finite real.
+        """
         return float(backlash_output(_v.real("memory", memory), _v.real("u", u),
                                      self.width / 2, self.slope))
 
     def rate(self, memory, u):
-        """``dm/dt``."""
+        """``dm/dt`` for memory ``m`` and input ``u``.
+
+        Parameters
+        ----------
+        memory : float
+            The memory ``m``.
+        u : float
+            The input.
+
+        Returns
+        -------
+        float
+            :func:`~pwlcomp.actuator_kernels.backlash_rate`: 0 inside the play.
+
+        Raises
+        ------
+        TypeError, ValueError
+            If an argument is not a finite real.
+        """
         return float(backlash_rate(_v.real("memory", memory), _v.real("u", u),
                                    self.width / 2, self.slope, self.time_constant))
 
     def inverse(self, T, rate=0.0, delta=0.0):
-        """Right-inverse ``T/slope + (width/2) sgn(rate)`` (needs the direction)."""
+        """Right-inverse ``T/slope + (width/2) sgn(rate)`` (needs the direction).
+
+        Parameters
+        ----------
+        T : float
+            The demanded output.
+        rate : float
+            ``dT/dt``: its sign says which side of the play must be in contact
+            (0 gives ``T/slope``, the middle of the play, with the exact sign).
+        delta : float
+            Width of the smooth sign ``tanh(rate / delta)``, ``>= 0``; 0 is the
+            exact sign.
+
+        Returns
+        -------
+        float
+            ``u``.
+
+        Raises
+        ------
+        TypeError, ValueError
+            If an argument is not a finite real, or ``delta < 0``.
+
+        Examples
+        --------
+        >>> Backlash(0.1, slope=2.0).inverse(1.0, rate=1.0)
+        0.55
+        """
         return float(backlash_inverse(_v.real("T", T), _v.real("rate", rate),
                                       self.width / 2, self.slope,
                                       _v.real("delta", delta, nonnegative=True)))
