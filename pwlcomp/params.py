@@ -47,6 +47,18 @@ class Friction:
     velocity_scale : float
         ``vs > 0``: the velocity over which the Coulomb term changes sign; the
         ``tanh`` keeps the right-hand side smooth for the ODE solver.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a value that is not a finite real, or negative (``velocity_scale``:
+        not positive); the message names the field.
+
+    Examples
+    --------
+    >>> f = Friction(coulomb=0.02, viscous=0.1)
+    >>> f.velocity_scale, PlantParams(friction=f).friction.coulomb
+    (0.01, 0.02)
     """
 
     coulomb: float = 0.0
@@ -65,7 +77,23 @@ class Friction:
 
 @dataclass(frozen=True)
 class PlantParams:
-    """Velocity servo ``M dw/dt + B w + T_f(w) + T_d = T`` (Eq. 7, ``w`` = θ̇)."""
+    """Velocity servo ``M dw/dt + B w + T_f(w) + T_d = T`` (Eq. 7, ``w`` = θ̇).
+
+    Parameters
+    ----------
+    M : float
+        Inertia, ``> 0`` (paper: 0.015).
+    B : float
+        Viscous damping, ``>= 0`` (paper: 0.951).
+    friction : Friction or None
+        The friction ``T_f``; ``None`` (the default) is none.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a value that is not a finite real or out of range, or a
+        ``friction`` that is neither a :class:`Friction` nor ``None``.
+    """
 
     M: float = 0.015
     B: float = 0.951
@@ -95,8 +123,14 @@ class PIParams:
         ``f_M + τ_M >= 0`` of the robustifying term ``v_1`` of Eq. (11);
         ``T_des`` gains ``robust_gain * sgn(e)``. Zero (off) by default.
     delta : float
-        Width of the smooth sign ``tanh(e / delta)`` in ``v_1``; 0 is the
-        exact sign.
+        Width of the smooth sign ``tanh(e / delta)`` in ``v_1``, ``>= 0``; 0 is
+        the exact sign.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a gain that is not a finite real or is negative, or a
+        ``feedforward`` that is not a bool.
     """
 
     Kp: float = 0.3
@@ -124,6 +158,18 @@ class FilterParams:
     The paper writes ``s/(s+100)`` (``gain = 1``), which is the derivative
     scaled by ``1/pole`` at low frequency; ``gain = pole`` gives a unit-slope
     derivative. pwlcomp keeps the literal form as the default and reports both.
+
+    Parameters
+    ----------
+    pole : float
+        The filter's pole (rad/s), ``> 0``; 100 by default.
+    gain : float
+        Its gain, ``> 0``; 1 by default (the paper's literal ``s/(s+100)``).
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a value that is not a finite, positive real.
     """
 
     pole: float = 100.0
@@ -168,6 +214,13 @@ class CompensatorParams:
         T_hi) - T`` with the actuator's ``output_range``. No effect for
         actuators with an unbounded range (the paper's); it keeps ``u_hat``
         and the weights bounded under saturation (README, "Beyond the paper").
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a value of the wrong type (``hidden`` and ``seed`` are ints, the
+        switches bools) or out of range: ``1 <= hidden <= MAX_HIDDEN``,
+        ``S, Q > 0``, every other gain and ``delta >= 0``, ``seed >= 0``.
     """
 
     hidden: int = 8
@@ -210,6 +263,27 @@ def _paper_actuator() -> PiecewiseLinear:
 class PaperConfig:
     """Everything a closed loop needs; the defaults are the paper's Section 5.
 
+    Parameters
+    ----------
+    plant : PlantParams
+        The servo of Eq. (7).
+    pi : PIParams
+        The PI law of Eq. (10).
+    filter : FilterParams
+        The filter that produces ``dT_des``.
+    actuator : Nonlinearity
+        The actuator ``T = P(u)``; by default the paper's four-segment map
+        :meth:`PiecewiseLinear.from_paper() <pwlcomp.PiecewiseLinear.from_paper>`.
+    compensator : CompensatorParams
+        The NN compensator.
+
+    Raises
+    ------
+    TypeError
+        If a part is not of its type (the actuator: not a simulable
+        :class:`~pwlcomp.Nonlinearity`, see
+        :func:`~pwlcomp.nonlinearity.check_actuator`).
+
     Examples
     --------
     >>> cfg = PaperConfig()
@@ -236,7 +310,15 @@ class PaperConfig:
         check_actuator("PaperConfig.actuator", self.actuator)
 
     def to_dict(self) -> dict:
-        """Every parameter as plain data (JSON-ready)."""
+        """Every parameter as plain data (JSON-ready).
+
+        Returns
+        -------
+        dict
+            ``{"plant", "pi", "filter", "actuator", "compensator"}``, each a
+            dict of its fields (``plant["friction"]`` a dict or ``None``; the
+            actuator's from :meth:`~pwlcomp.Nonlinearity.to_dict`).
+        """
         out = {}
         for f in fields(self):
             value = getattr(self, f.name)
@@ -250,12 +332,14 @@ def as_config(config, name: str = "config") -> PaperConfig:
     Parameters
     ----------
     config : PaperConfig or None
+        The configuration to check.
     name : str
         The argument's name, for the error message.
 
     Returns
     -------
     PaperConfig
+        ``config``, or ``PaperConfig()`` for ``None``.
 
     Raises
     ------
