@@ -41,13 +41,46 @@ __all__ = [
 # --------------------------------------------------------------------------
 @jitable
 def friction_torque(w, coulomb, viscous, vs):
-    """``T_f(w) = Fc tanh(w / vs) + Fv w`` (smooth Coulomb + viscous)."""
+    """``T_f(w) = Fc tanh(w / vs) + Fv w`` (smooth Coulomb + viscous).
+
+    Parameters
+    ----------
+    w : float
+        Velocity.
+    coulomb, viscous, vs : float
+        ``Fc``, ``Fv`` and the velocity scale of :class:`~pwlcomp.Friction`.
+
+    Returns
+    -------
+    float
+        The friction torque.
+    """
     return coulomb * np.tanh(w / vs) + viscous * w
 
 
 @jitable
 def plant_accel(w, T, T_d, M, B, coulomb, viscous, vs):
-    """``dw/dt`` from ``M dw/dt + B w + T_f(w) + T_d = T`` (Eq. 7)."""
+    """``dw/dt`` from ``M dw/dt + B w + T_f(w) + T_d = T`` (Eq. 7).
+
+    Parameters
+    ----------
+    w : float
+        Velocity (the plant's state).
+    T : float
+        Actuator torque.
+    T_d : float
+        Load disturbance.
+    M, B : float
+        Inertia and damping (:class:`~pwlcomp.PlantParams`).
+    coulomb, viscous, vs : float
+        Friction parameters, as for :func:`friction_torque` (zeros and 1 for
+        no friction).
+
+    Returns
+    -------
+    float
+        ``(T - B w - T_f(w) - T_d) / M``.
+    """
     return (T - B * w - friction_torque(w, coulomb, viscous, vs) - T_d) / M
 
 
@@ -57,6 +90,24 @@ def pi_output(xi, e, Kp, Ki, robust_gain, delta):
 
     ``xi`` is the integral of ``e``; the sign is ``tanh(e / delta)``
     (exact for ``delta == 0``). The feedforward ``f̂`` is added by the caller.
+
+    Parameters
+    ----------
+    xi : float
+        The integral of ``e`` (the PI block's state).
+    e : float
+        Tracking error.
+    Kp, Ki : float
+        PI gains.
+    robust_gain : float
+        Gain of the sign term (0: none).
+    delta : float
+        Width of the smooth sign, ``>= 0``.
+
+    Returns
+    -------
+    float
+        ``T_des`` without feedforward.
     """
     out = Kp * e + Ki * xi
     if robust_gain > 0.0:
@@ -69,19 +120,64 @@ def pi_output(xi, e, Kp, Ki, robust_gain, delta):
 
 @jitable
 def filter_output(z, T_des, pole, gain):
-    """Output of ``gain s/(s+pole)`` realised as ``ż = T_des - pole z``."""
+    """Output of ``gain s/(s+pole)`` realised as ``ż = T_des - pole z``.
+
+    Parameters
+    ----------
+    z : float
+        The filter's state.
+    T_des : float
+        Its input.
+    pole, gain : float
+        As in :class:`~pwlcomp.FilterParams`.
+
+    Returns
+    -------
+    float
+        ``dT_des = gain (T_des - pole z)``.
+    """
     return gain * (T_des - pole * z)
 
 
 @jitable
 def filter_rate(z, T_des, pole):
-    """State equation of the derivative filter: ``ż = T_des - pole z``."""
+    """State equation of the derivative filter: ``ż = T_des - pole z``.
+
+    Parameters
+    ----------
+    z : float
+        The filter's state.
+    T_des : float
+        Its input.
+    pole : float
+        The filter's pole.
+
+    Returns
+    -------
+    float
+        ``ż``.
+    """
     return T_des - pole * z
 
 
 @jitable
 def feedforward_torque(w_d, dw_d, M, B, coulomb, viscous, vs):
-    """``f̂ = M ẇ_d + B w_d + T_f(w_d)`` of Eq. (9), from a plant model."""
+    """``f̂ = M ẇ_d + B w_d + T_f(w_d)`` of Eq. (9), from a plant model.
+
+    Parameters
+    ----------
+    w_d, dw_d : float
+        Reference velocity and its derivative.
+    M, B : float
+        The model's inertia and damping.
+    coulomb, viscous, vs : float
+        The model's friction, as for :func:`friction_torque`.
+
+    Returns
+    -------
+    float
+        ``f̂``.
+    """
     return M * dw_d + B * w_d + friction_torque(w_d, coulomb, viscous, vs)
 
 
@@ -114,6 +210,11 @@ def plant(params: PlantParams | None = None, name: str = "plant"):
     control.NonlinearIOSystem
         Inputs ``T, T_d``; output ``w``; state ``w``.
 
+    Raises
+    ------
+    TypeError
+        If ``params`` is not a :class:`~pwlcomp.PlantParams`.
+
     Examples
     --------
     >>> sys = plant()
@@ -142,7 +243,7 @@ def pi_controller(
     plant_model: PlantParams | None = None,
     name: str = "pi",
 ):
-    """PI tracking law ``T_des = Kp e + Ki ∫e [+ f̂] [- v1]`` (Eqs. 10, 11).
+    """PI tracking law ``T_des = Kp e + Ki ∫e [+ f̂] [+ robust_gain sgn(e)]`` (Eqs. 10, 11).
 
     ::
 
@@ -164,6 +265,13 @@ def pi_controller(
     -------
     control.NonlinearIOSystem
         Input ``e`` (and ``w_d, dw_d``); output ``T_des``; state ``xi`` (∫e).
+
+    Raises
+    ------
+    TypeError
+        If ``params`` or ``plant_model`` is of the wrong type.
+    ValueError
+        If ``params.feedforward`` is set and ``plant_model`` is ``None``.
     """
     p = _check(params, PIParams, "params")
     Kp, Ki, rg, dl = p.Kp, p.Ki, p.robust_gain, p.delta
@@ -203,10 +311,28 @@ def derivative_filter(params: FilterParams | None = None, name: str = "filter"):
     rad/s; with the paper's literal ``gain = 1`` it is that derivative divided
     by ``pole``.
 
+    Parameters
+    ----------
+    params : FilterParams, optional
+        ``pole`` and ``gain``; the paper's ``s/(s+100)`` by default.
+    name : str
+        Block name.
+
     Returns
     -------
     control.NonlinearIOSystem
         Input ``T_des``; output ``dT_des``; state ``z``.
+
+    Raises
+    ------
+    TypeError
+        If ``params`` is not a :class:`~pwlcomp.FilterParams`.
+
+    Examples
+    --------
+    >>> sys = derivative_filter()
+    >>> float(sys.output(0, [0.0], [1.0])[0])   # a step of T_des: gain * T_des at first
+    1.0
     """
     p = _check(params, FilterParams, "params")
     pole, gain = p.pole, p.gain
@@ -236,9 +362,10 @@ def actuator(
 
         u ──▶┌ P(·) ┐──▶ T
 
-    Both backends compute the actuator from its :meth:`Nonlinearity.kernel`
-    through :func:`~pwlcomp.nonlinearity.actuator_output` and
-    :func:`~pwlcomp.nonlinearity.actuator_rate`.
+    Both backends compute the actuator from its :meth:`Nonlinearity.kernel
+    <pwlcomp.Nonlinearity.kernel>` through
+    :func:`~pwlcomp.actuator_kernels.actuator_output` and
+    :func:`~pwlcomp.actuator_kernels.actuator_rate`.
 
     Parameters
     ----------
@@ -255,7 +382,16 @@ def actuator(
     Returns
     -------
     control.NonlinearIOSystem
-        Input ``u``; output ``T``; the model's states (``m`` for backlash).
+        Input ``u`` (or the name given as ``input``); output ``T``; the
+        model's states (``m`` for backlash).
+
+    Raises
+    ------
+    TypeError
+        If ``nonlinearity`` is not a simulable :class:`~pwlcomp.Nonlinearity`.
+    ValueError
+        If ``change.actuator`` cannot replace the actuator mid-run (another
+        kind of kernel or other states).
 
     Examples
     --------
@@ -319,6 +455,12 @@ def inverse_actuator(
         Input ``T_des`` (and ``dT_des`` when the inverse needs the rate);
         output ``u``.
 
+    Raises
+    ------
+    TypeError
+        If ``model`` is not a simulable actuator or has no inverse, or
+        ``filter`` is not a :class:`~pwlcomp.FilterParams`.
+
     Examples
     --------
     >>> from pwlcomp import PiecewiseLinear
@@ -354,6 +496,7 @@ def inverse_rate_scale(fp: FilterParams) -> float:
     Returns
     -------
     float
+        The factor on the filter's output.
     """
     return fp.pole / fp.gain
 
@@ -365,6 +508,28 @@ def signal_source(
 
     Evaluating a signal inside the loop keeps its edges sharp: the solver sees
     the true discontinuity instead of a linear interpolation between samples.
+
+    Parameters
+    ----------
+    func : callable
+        ``t -> values``, one value per output (a sequence or array of
+        ``len(outputs)`` numbers); a pure function of ``t``, since the solver
+        evaluates it at trial times in any order.
+    outputs : sequence of str
+        The output signals' names.
+    name : str
+        Block name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        No input and no state; the outputs ``outputs``.
+
+    Examples
+    --------
+    >>> src = signal_source(lambda t: (t, 2.0 * t), ["a", "b"], "src")
+    >>> src.output(1.5, [], []).tolist()
+    [1.5, 3.0]
     """
     outputs = list(outputs)
 
