@@ -45,13 +45,42 @@ N_XNN = 6
 
 @jitable
 def nn_state_size(L):
-    """Entries of the compensator state for ``L`` hidden nodes: ``u_hat``, V, W."""
+    """Entries of the compensator state for ``L`` hidden nodes: ``u_hat``, V, W.
+
+    Parameters
+    ----------
+    L : int
+        Number of hidden nodes.
+
+    Returns
+    -------
+    int
+        ``1 + 6 L + (L + 1)`` (58 for the paper's ``L = 8``).
+    """
     return 1 + N_XNN * L + L + 1
 
 
 @jitable
 def smooth_sign(x, delta):
-    """``tanh(x / delta)``, or the exact ``sign(x)`` when ``delta == 0``."""
+    """``tanh(x / delta)``, or the exact ``sign(x)`` when ``delta == 0``.
+
+    Parameters
+    ----------
+    x : float
+        The argument.
+    delta : float
+        Width of the smoothing, ``>= 0``.
+
+    Returns
+    -------
+    float
+        In ``[-1, 1]``.
+
+    Examples
+    --------
+    >>> float(smooth_sign(-2.0, 0.0)), round(float(smooth_sign(0.01, 0.01)), 4)
+    (-1.0, 0.7616)
+    """
     if delta > 0.0:
         return np.tanh(x / delta)
     return np.sign(x)
@@ -63,6 +92,26 @@ def nn_gains(p: CompensatorParams, T_range=None) -> np.ndarray:
     ``T_range = (T_lo, T_hi)`` is the actuator's achievable output range
     (``Nonlinearity.output_range``); with ``p.anti_windup`` the compensator
     asks for ``clip(T_des, T_lo, T_hi)`` instead of an unreachable ``T_des``.
+
+    Parameters
+    ----------
+    p : CompensatorParams
+        The gains and switches.
+    T_range : (float, float), optional
+        The actuator's output range; ignored (unbounded) when ``None`` or
+        when ``p.anti_windup`` is off.
+
+    Returns
+    -------
+    numpy.ndarray
+        13 floats: ``S, Q, k, Kb, KZ1, KZ2, KZ3, ZM, delta``, ``use_nn`` and
+        ``use_robust`` as 1.0/0.0, and ``T_lo, T_hi``.
+
+    Examples
+    --------
+    >>> g = nn_gains(CompensatorParams(), T_range=(-0.5, 0.5))
+    >>> g.shape, g[-2:].tolist()
+    ((13,), [-0.5, 0.5])
     """
     lo, hi = (-np.inf, np.inf) if T_range is None or not p.anti_windup else T_range
     return np.array(
@@ -87,6 +136,12 @@ def nn_derivatives(xc, e, w_d, T_des, dT_des, T, L, gains):
         Number of hidden nodes.
     gains : ndarray
         From :func:`nn_gains`.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``d/dt xc``, of the shape of ``xc``: ``φ̂`` of Eq. (27) first, then the
+        tuning law (33) for ``V`` and ``W`` (zero when ``use_nn`` is off).
     """
     S = gains[0]
     Q = gains[1]
@@ -133,7 +188,24 @@ def nn_derivatives(xc, e, w_d, T_des, dT_des, T, L, gains):
 
 
 def nn_state_names(hidden: int) -> list[str]:
-    """``['u_hat', 'V[0,0]', ..., 'V[5,L-1]', 'W[0]', ..., 'W[L]']``."""
+    """``['u_hat', 'V[0,0]', ..., 'V[5,L-1]', 'W[0]', ..., 'W[L]']``.
+
+    Parameters
+    ----------
+    hidden : int
+        Number of hidden nodes ``L``.
+
+    Returns
+    -------
+    list of str
+        :func:`nn_state_size` names, in the order of the state vector.
+
+    Examples
+    --------
+    >>> names = nn_state_names(2)
+    >>> len(names), names[:3], names[-1]
+    (16, ['u_hat', 'V[0,0]', 'V[0,1]'], 'W[2]')
+    """
     names = ["u_hat"]
     names += [f"V[{i},{j}]" for i in range(N_XNN) for j in range(hidden)]
     names += [f"W[{k}]" for k in range(hidden + 1)]
@@ -141,7 +213,25 @@ def nn_state_names(hidden: int) -> list[str]:
 
 
 def nn_initial_state(p: CompensatorParams) -> np.ndarray:
-    """``u_hat = 0``, ``V ~ U[-1, 1]`` from ``default_rng(seed)``, ``W = 0``."""
+    """``u_hat = 0``, ``V ~ U[-1, 1]`` from ``default_rng(seed)``, ``W = 0``.
+
+    Parameters
+    ----------
+    p : CompensatorParams
+        ``hidden`` and ``seed`` are used.
+
+    Returns
+    -------
+    numpy.ndarray
+        The initial compensator state, in the order of
+        :func:`nn_state_names` (the same for the same seed).
+
+    Examples
+    --------
+    >>> x0 = nn_initial_state(CompensatorParams(hidden=2))
+    >>> x0.shape, float(x0[0]), bool(abs(x0[1:13]).max() <= 1), x0[13:].tolist()
+    ((16,), 0.0, True, [0.0, 0.0, 0.0])
+    """
     L = p.hidden
     V0 = np.random.default_rng(p.seed).uniform(-1.0, 1.0, size=(N_XNN, L))
     return np.concatenate(([0.0], V0.ravel(), np.zeros(L + 1)))
@@ -168,6 +258,11 @@ def nn_compensator(
         Inputs ``e, w_d, T_des, dT_des, T``; output ``u``; states ``u_hat``,
         ``V[i,j]``, ``W[k]``. The attribute ``x0`` holds the initial state of
         :func:`nn_initial_state`.
+
+    Raises
+    ------
+    TypeError
+        If ``params`` is not a :class:`~pwlcomp.CompensatorParams`.
 
     Examples
     --------
