@@ -44,10 +44,17 @@ def check_mode(mode) -> str:
     Parameters
     ----------
     mode : str
+        The candidate mode.
 
     Returns
     -------
     str
+        ``mode``.
+
+    Raises
+    ------
+    ValueError
+        For anything not in :data:`MODES` (the message lists them).
     """
     return _v.choice("mode", mode, MODES)
 
@@ -105,7 +112,7 @@ def closed_loop(
     ValueError
         For an unknown mode or reference.
     TypeError
-        For a wrong config, model or disturbance type.
+        For a wrong config, model, disturbance, noise or actuator-change type.
 
     Examples
     --------
@@ -210,6 +217,12 @@ def initial_state(sys) -> np.ndarray:
     -------
     numpy.ndarray
         ``sys.nstates`` values, in the order of ``sys.state_labels``.
+
+    Raises
+    ------
+    ValueError
+        If the blocks' initial states do not add up to ``sys.nstates`` (a
+        block whose ``x0`` has the wrong length).
 
     Examples
     --------
