@@ -25,7 +25,30 @@ _N_PARAMS = {SINE: 2, SQUARE: 2}
 
 @jitable
 def reference_kernel(code, rp, t):
-    """``(w_d, dw_d)`` of a built-in reference (``code``: 0 sine, 1 square)."""
+    """``(w_d, dw_d)`` of a built-in reference (``code``: 0 sine, 1 square).
+
+    Parameters
+    ----------
+    code : int
+        0: the sine ``rp[0] sin(rp[1] t)``; any other code: the square wave of
+        amplitude ``rp[0]`` and period ``rp[1]`` (:func:`compiled_kernel`
+        admits only 0 and 1).
+    rp : tuple of float or numpy.ndarray
+        The two parameters: ``(amplitude, frequency)`` or ``(amplitude,
+        period)``.
+    t : float
+        Time (s).
+
+    Returns
+    -------
+    (float, float)
+        ``w_d(t)`` and its derivative (0 for the square wave, between jumps).
+
+    Examples
+    --------
+    >>> [float(v) for v in reference_kernel(1, (2.0, 10.0), 6.0)]
+    [-2.0, 0.0]
+    """
     if code == 0:
         return rp[0] * np.sin(rp[1] * t), rp[0] * rp[1] * np.cos(rp[1] * t)
     phase = t - rp[1] * np.floor(t / rp[1])
@@ -33,23 +56,77 @@ def reference_kernel(code, rp, t):
 
 
 class Reference:
-    """A reference: ``ref(t) -> (w_d, dw_d)``; ``breaks(t_end)`` lists its jumps."""
+    """A reference: ``ref(t) -> (w_d, dw_d)``; ``breaks(t_end)`` lists its jumps.
+
+    The base class of :class:`Sine`, :class:`Square` and
+    :class:`FunctionReference`; it takes no parameters. A subclass provides
+    ``__call__`` (a pure function of ``t``: the solver calls it at trial times
+    in any order) and, if its signal jumps, :meth:`breaks`, so that the fused
+    backend integrates up to each jump instead of across it. ``kernel``
+    (class attribute) is ``None`` for a reference evaluated in Python.
+    """
 
     #: (code, params) for the compiled kernel, or None for a Python callable
     kernel: tuple[int, tuple[float, ...]] | None = None
     name = "custom"
 
     def __call__(self, t: float) -> tuple[float, float]:
+        """``(w_d, dw_d)`` at time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        (float, float)
+            The desired velocity and its derivative.
+
+        Raises
+        ------
+        NotImplementedError
+            In the base class.
+        """
         raise NotImplementedError
 
     def breaks(self, t_end: float) -> list[float]:
-        """Times in ``(0, t_end)`` where the reference jumps (none by default)."""
+        """Times in ``(0, t_end)`` where the reference jumps (none by default).
+
+        Parameters
+        ----------
+        t_end : float
+            End of the run (s).
+
+        Returns
+        -------
+        list of float
+            Increasing jump times; empty for a continuous reference.
+        """
         return []
 
 
 @dataclass(frozen=True)
 class Sine(Reference):
-    """``w_d = amplitude · sin(frequency · t)`` (frequency in rad/s)."""
+    """``w_d = amplitude · sin(frequency · t)`` (frequency in rad/s).
+
+    Parameters
+    ----------
+    amplitude : float
+        Any finite real (1 by default, the paper's ``sin t``).
+    frequency : float
+        In rad/s, ``> 0`` (1 by default).
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a value that is not a finite real, or a frequency ``<= 0``.
+
+    Examples
+    --------
+    >>> Sine(2.0, 0.5)(0.0)
+    (0.0, 1.0)
+    """
 
     amplitude: float = 1.0
     frequency: float = 1.0
@@ -71,13 +148,44 @@ class Sine(Reference):
         return SINE, (self.amplitude, self.frequency)
 
     def __call__(self, t):
+        """``(amplitude sin(frequency t), amplitude frequency cos(frequency t))``.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        (float, float)
+            ``w_d`` and ``dw_d``.
+        """
         v, d = reference_kernel(SINE, self.kernel[1], t)
         return float(v), float(d)
 
 
 @dataclass(frozen=True)
 class Square(Reference):
-    """``+amplitude`` for the first half of each ``period``, ``-amplitude`` after."""
+    """``+amplitude`` for the first half of each ``period``, ``-amplitude`` after.
+
+    Parameters
+    ----------
+    amplitude : float
+        Any finite real (1 by default).
+    period : float
+        In s, ``> 0`` (10 by default: jumps at 5, 10, 15 s).
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a value that is not a finite real, or a period ``<= 0``.
+
+    Examples
+    --------
+    >>> sq = Square()
+    >>> sq(0.0), sq(5.0), sq.breaks(20.0)
+    ((1.0, 0.0), (-1.0, 0.0), [5.0, 10.0, 15.0])
+    """
 
     amplitude: float = 1.0
     period: float = 10.0
@@ -99,10 +207,34 @@ class Square(Reference):
         return SQUARE, (self.amplitude, self.period)
 
     def __call__(self, t):
+        """``(±amplitude, 0)``: ``+`` on ``[k period, (k + 1/2) period)``.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        (float, float)
+            ``w_d`` and ``dw_d = 0``.
+        """
         v, d = reference_kernel(SQUARE, self.kernel[1], t)
         return float(v), float(d)
 
     def breaks(self, t_end):
+        """Every half period in ``(0, t_end)``.
+
+        Parameters
+        ----------
+        t_end : float
+            End of the run (s).
+
+        Returns
+        -------
+        list of float
+            The jump times.
+        """
         half = 0.5 * self.period
         n = math.ceil(t_end / half)
         return [k * half for k in range(1, n) if k * half < t_end]
@@ -116,6 +248,31 @@ class FunctionReference(Reference):
     so does a ``TypeError``/``ValueError`` raised by the callable (named as
     such). It is tried at ``t = 0`` on construction. Inside
     :func:`pwlcomp.simulate` any failure mid-run is a ``SimulationError``.
+
+    Parameters
+    ----------
+    func : callable
+        ``t -> w_d``, returning a real number (or a one-element array).
+    derivative : callable, optional
+        ``t -> dw_d``; by default a central difference of ``func`` with step
+        ``1e-6 max(1, |t|)``.
+    name : str
+        Its name in responses and reports (``resp.reference``).
+
+    Raises
+    ------
+    TypeError
+        If ``func`` or ``derivative`` is not callable, ``name`` is not a
+        string, or ``func(0.0)`` does not return a real number.
+    ValueError
+        If ``func(0.0)`` is not finite or raises (whatever it raised).
+
+    Examples
+    --------
+    >>> ref = FunctionReference(lambda t: 3.0 * t, name="ramp")
+    >>> w_d, dw_d = ref(2.0)
+    >>> w_d, round(dw_d, 6)
+    (6.0, 3.0)
     """
 
     def __init__(self, func: Callable[[float], float], derivative=None, name="custom"):
@@ -148,6 +305,23 @@ class FunctionReference(Reference):
         return f
 
     def __call__(self, t):
+        """``(func(t), derivative(t))``, each value checked.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        (float, float)
+            ``w_d`` and ``dw_d``.
+
+        Raises
+        ------
+        TypeError, ValueError
+            If a value is not a finite real, or the callable raises one of these.
+        """
         v = self._value(t)
         if self.derivative is not None:
             return v, self._value(t, self.derivative)
@@ -207,6 +381,17 @@ def compiled_kernel(ref) -> tuple[int, tuple[float, ...]] | None:
 
 def make_reference(spec) -> Reference:
     """``'sine'``, ``'square'``, a :class:`Reference` or a callable -> Reference.
+
+    Parameters
+    ----------
+    spec : str, Reference or callable
+        ``'sine'`` (:class:`Sine` ``()``), ``'square'`` (:class:`Square`
+        ``()``), a reference (returned as it is) or ``t -> w_d`` (wrapped in a
+        :class:`FunctionReference`).
+
+    Returns
+    -------
+    Reference
 
     Raises
     ------
