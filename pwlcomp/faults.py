@@ -35,7 +35,26 @@ _KEEP = 8  # chunks kept in memory per MeasurementNoise
 
 @dataclass(frozen=True)
 class StepDisturbance:
-    """``T_d(t) = magnitude`` for ``t >= time``, else 0 (a callable ``t -> T_d``)."""
+    """``T_d(t) = magnitude`` for ``t >= time``, else 0 (a callable ``t -> T_d``).
+
+    Parameters
+    ----------
+    time : float
+        When the step happens (s), ``>= 0``; 0 by default.
+    magnitude : float
+        The load torque from then on (N·m), any finite real; 0.1 by default.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a value that is not a finite real, or a negative ``time``.
+
+    Examples
+    --------
+    >>> d = StepDisturbance(time=8.0, magnitude=0.3)
+    >>> d(7.9), d(8.0), d.breaks(20.0)
+    (0.0, 0.3, [8.0])
+    """
 
     time: float = 0.0
     magnitude: float = 0.1
@@ -47,15 +66,68 @@ class StepDisturbance:
                            _v.real("StepDisturbance.magnitude", self.magnitude))
 
     def __call__(self, t: float) -> float:
+        """``T_d`` at time ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        float
+            ``magnitude`` for ``t >= time``, else 0.
+        """
         return self.magnitude if t >= self.time else 0.0
 
     def breaks(self, t_end: float) -> list[float]:
+        """The step's time, if it falls inside the run.
+
+        Parameters
+        ----------
+        t_end : float
+            End of the run (s).
+
+        Returns
+        -------
+        list of float
+            ``[time]`` if ``0 < time < t_end``, else empty.
+        """
         return [self.time] if 0.0 < self.time < t_end else []
 
 
 @dataclass(frozen=True)
 class MeasurementNoise:
-    """Seeded noise of standard deviations ``w_std`` and ``T_std`` on the measurements."""
+    """Seeded noise of standard deviations ``w_std`` and ``T_std`` on the measurements.
+
+    A callable ``t -> (n_w, n_T)``: standard normal samples every
+    ``sample_time`` seconds, joined linearly, scaled by the two deviations
+    (see the module docstring for how the samples are drawn).
+
+    Parameters
+    ----------
+    w_std : float
+        Standard deviation of the noise on the measured velocity (rad/s),
+        ``>= 0``; 0 by default.
+    T_std : float
+        Standard deviation of the noise on the measured actuator output
+        (N·m), ``>= 0``; 0 by default.
+    seed : int
+        Seed of the samples, ``>= 0``.
+    sample_time : float
+        Spacing of the samples (s), ``> 0``; 0.01 by default.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a value of the wrong type or out of range.
+
+    Examples
+    --------
+    >>> noise = MeasurementNoise(w_std=0.01, seed=3)
+    >>> noise(1.234) == noise(1.234), noise(1.234)[1] == 0.0   # T_std = 0: no noise on T
+    (True, True)
+    """
 
     w_std: float = 0.0
     T_std: float = 0.0
@@ -93,7 +165,18 @@ class MeasurementNoise:
         return self._chunk(c)[:, i]
 
     def __call__(self, t: float) -> tuple[float, float]:
-        """``(n_w, n_T)`` at time ``t >= 0``."""
+        """``(n_w, n_T)`` at time ``t >= 0``.
+
+        Parameters
+        ----------
+        t : float
+            Time (s); a negative time is treated as 0.
+
+        Returns
+        -------
+        (float, float)
+            The noise on ``w`` and on ``T``: a pure function of ``t``.
+        """
         s = max(t, 0.0) / self.sample_time
         k = int(math.floor(s))
         frac = s - k
@@ -103,7 +186,29 @@ class MeasurementNoise:
 
 @dataclass(frozen=True)
 class ActuatorChange:
-    """At ``time`` the actuator becomes ``actuator`` (same kind: static or backlash)."""
+    """At ``time`` the actuator becomes ``actuator`` (same kind: static or backlash).
+
+    Parameters
+    ----------
+    time : float
+        When the change happens (s), ``>= 0``.
+    actuator : Nonlinearity
+        The actuator from then on; :meth:`check_compatible` (called when the
+        loop is built) checks it can replace the configured one.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a ``time`` that is not a finite real ``>= 0``, or an ``actuator``
+        that is not a simulable :class:`~pwlcomp.Nonlinearity`.
+
+    Examples
+    --------
+    >>> from pwlcomp import PiecewiseLinear
+    >>> wear = ActuatorChange.scaled(PiecewiseLinear.from_paper(), 8.0, 0.6)
+    >>> wear.time, wear.actuator.slopes
+    (8.0, (0.3, 0.42, 0.6, 1.2))
+    """
 
     time: float
     actuator: Nonlinearity
@@ -134,7 +239,9 @@ class ActuatorChange:
         Raises
         ------
         TypeError
-            If the actuator cannot be scaled.
+            If the actuator cannot be scaled (or is not an actuator).
+        ValueError
+            For a ``scale <= 0`` or a negative ``time``.
         """
         return cls(time, check_actuator("actuator", actuator).scaled(scale))
 
@@ -146,6 +253,11 @@ class ActuatorChange:
         ----------
         actuator : Nonlinearity
             The configured actuator.
+
+        Raises
+        ------
+        ValueError
+            If the two actuators differ in kernel kind or states.
         """
         if not actuator.compatible_with(self.actuator):
             raise ValueError(
@@ -154,4 +266,16 @@ class ActuatorChange:
                 f"{type(actuator).__name__}")
 
     def breaks(self, t_end: float) -> list[float]:
+        """The change's time, if it falls inside the run.
+
+        Parameters
+        ----------
+        t_end : float
+            End of the run (s).
+
+        Returns
+        -------
+        list of float
+            ``[time]`` if ``0 < time < t_end``, else empty.
+        """
         return [self.time] if 0.0 < self.time < t_end else []
