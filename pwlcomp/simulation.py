@@ -197,11 +197,31 @@ def _count_breaks(ref, t_end) -> int:
 def time_grid(duration, dt=DEFAULT_DT) -> np.ndarray:
     """The output grid ``0, dt, ..., duration`` (the same for every mode).
 
+    Parameters
+    ----------
+    duration : float
+        End of the grid (s), ``> 0``.
+    dt : float
+        Spacing (s), ``0 < dt <= duration``; :data:`~pwlcomp.solver.DEFAULT_DT`
+        by default.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``n + 1`` times from 0 to ``duration`` with ``n = round(duration /
+        dt)`` (at least 1): the spacing is ``duration / n``, which is ``dt``
+        when ``duration`` is a multiple of it.
+
     Raises
     ------
     ValueError, TypeError
         For a non-positive or non-finite ``duration`` or ``dt``, ``dt >
         duration``, or more than :data:`MAX_SAMPLES` samples.
+
+    Examples
+    --------
+    >>> time_grid(1.0, 0.25).tolist()
+    [0.0, 0.25, 0.5, 0.75, 1.0]
     """
     duration = _v.real("duration", duration, positive=True)
     dt = _v.real("dt", dt, positive=True)
@@ -249,15 +269,17 @@ def simulate(
     duration : float
         Simulated time in seconds, > 0 (at most :data:`MAX_SAMPLES` samples).
     rtol, atol : float, optional
-        Solver tolerances; :data:`DEFAULT_RTOL` / :data:`DEFAULT_ATOL`
-        (``0 < rtol < 1``, ``atol > 0``).
+        Solver tolerances; :data:`~pwlcomp.solver.DEFAULT_RTOL` /
+        :data:`~pwlcomp.solver.DEFAULT_ATOL` (``0 < rtol < 1``, ``atol > 0``).
     method : str
-        ``solve_ivp`` method, one of :data:`SOLVE_IVP_METHODS` (LSODA by
-        default, see the module docstring).
+        ``solve_ivp`` method, one of :data:`~pwlcomp.solver.SOLVE_IVP_METHODS`
+        (LSODA by default, see the module docstring).
     dt : float
-        Output grid spacing (s).
+        Output grid spacing (s), :data:`~pwlcomp.solver.DEFAULT_DT` by
+        default (see :func:`time_grid`).
     max_step : float
-        Largest solver step (s).
+        Largest solver step (s), :data:`~pwlcomp.solver.DEFAULT_MAX_STEP` by
+        default.
     backend : {'fused', 'blocks'}
         ``'fused'`` (default): the same loop as one numba-compiled right-hand
         side (:mod:`pwlcomp.fused`), about 50 times faster on the nn loop; the
@@ -274,14 +296,15 @@ def simulate(
         The actuator changes mid-run (wear).
     on_unbounded : {'warn', 'raise', 'ignore'}
         What to do with a run that finishes but whose ``max |w|`` exceeds
-        ``BOUND_FACTOR * linear_bound(...) + BOUND_FLOOR``: the most the
+        :data:`~pwlcomp.bounds.BOUND_FACTOR` ``* linear_bound(...) +``
+        :data:`~pwlcomp.bounds.BOUND_FLOOR`: the most the
         linear PI loop could produce for this reference, disturbance and noise,
         with the ideal actuator or with any single slope of the actuator.
         ``'warn'`` (default): an :class:`UnboundedRunWarning`; ``'raise'``: a
         :class:`SimulationError`; ``'ignore'``: nothing. Either way the
         response records ``bounded``, ``max_abs_w``, ``w_bound`` and ``w_limit``.
     max_steps : int, optional
-        Solver step budget; by default :data:`STEPS_PER_SECOND` per simulated
+        Solver step budget; by default :data:`~pwlcomp.solver.STEPS_PER_SECOND` per simulated
         second (at least 5 times that). A run that needs more (a chattering or
         absurdly stiff loop) raises :class:`SimulationError`.
 
@@ -300,7 +323,7 @@ def simulate(
         For bad arguments (each names the parameter).
     SimulationError
         If the solver fails, a state becomes non-finite or reaches
-        :data:`DIVERGENCE_LIMIT`, the step budget runs out, a Python reference
+        :data:`~pwlcomp.solver.DIVERGENCE_LIMIT`, the step budget runs out, a Python reference
         or disturbance fails mid-run, or (``on_unbounded='raise'``) the run is
         unbounded. Its message names the mode, the time reached and the cause.
 
