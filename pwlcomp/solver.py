@@ -65,6 +65,11 @@ DEFAULT_MAX_STEP = 0.05
 class SimulationError(RuntimeError):
     """The solver failed or the state left the finite numbers.
 
+    The one exception a failed run raises (see :func:`pwlcomp.simulate`). The
+    attributes ``mode``, ``t`` and ``solver_message`` hold the parameters; the
+    message reads ``simulation of mode 'nn' failed at t = 3.2 s: ...``. It
+    pickles with them (a process pool hands it back whole).
+
     Parameters
     ----------
     mode : str
@@ -74,7 +79,10 @@ class SimulationError(RuntimeError):
     solver_message : str
         What went wrong.
 
-    Attributes ``mode``, ``t`` and ``solver_message`` hold them.
+    Examples
+    --------
+    >>> str(SimulationError("nn", 3.2, "diverged"))
+    "simulation of mode 'nn' failed at t = 3.2 s: diverged"
     """
 
     def __init__(self, mode, t, solver_message):
@@ -109,6 +117,7 @@ def check_method(method) -> str:
     Returns
     -------
     str
+        ``method``.
 
     Raises
     ------
@@ -152,6 +161,21 @@ class RunGuard:
         self.t_prev, self.t_stop = 0.0, None
 
     def __call__(self, t, x):
+        """The event's value at ``(t, x)``; it crosses zero when the run must stop.
+
+        Parameters
+        ----------
+        t : float
+            Time of the accepted step.
+        x : numpy.ndarray
+            The state there.
+
+        Returns
+        -------
+        float
+            ``DIVERGENCE_LIMIT - max |x|``, and once the step budget is spent,
+            at most ``t_stop - t``.
+        """
         margin = DIVERGENCE_LIMIT - float(np.max(np.abs(x)))
         if self.t_stop is None:
             self.steps += 1
@@ -175,6 +199,13 @@ def check_response(resp, mode: str, t, guard: RunGuard | None = None) -> None:
         The time grid it was asked for.
     guard : RunGuard, optional
         The run's guard: a spent step budget is an error too.
+
+    Raises
+    ------
+    SimulationError
+        If a state ends at or beyond half of :data:`DIVERGENCE_LIMIT` (the
+        guard stopped it), the step budget was spent, the solver failed or
+        stopped short of ``t[-1]``, or a state or output is not finite.
     """
     reached = float(resp.time[-1]) if len(resp.time) else 0.0
     states = np.asarray(resp.states)
