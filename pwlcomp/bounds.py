@@ -60,6 +60,24 @@ def l1_norm(num, den) -> float:
     drive, so ``l1_norm * max|input|`` bounds the output of the linear system.
     Returns ``inf`` for an unstable or marginally stable ``H``.
 
+    Parameters
+    ----------
+    num : (float, float)
+        ``(b1, b0)``, the numerator's coefficients, highest power first.
+    den : (float, float, float)
+        ``(a2, a1, a0)``, the denominator's, ``a2 > 0``.
+
+    Returns
+    -------
+    float
+        The L1 norm (``inf`` if ``H`` is not asymptotically stable, or has an
+        integrator that ``num`` does not cancel).
+
+    Raises
+    ------
+    ValueError
+        If ``a2 <= 0``.
+
     Examples
     --------
     >>> round(l1_norm((0.0, 2.0), (1.0, 3.0, 2.0)), 12)   # 2/((s+1)(s+2)) >= 0: H(0)
@@ -165,7 +183,7 @@ def linear_bound(config: PaperConfig, w_d_max: float, *, torque_max: float = 0.0
     ``H_m: w_d → w`` and ``G_m``: plant-input torque ``→ w`` (:func:`l1_norm`).
     The maximum over the slopes is returned. A nonlinear loop whose slopes stay
     in that set is not bound by it in theory, but a healthy one stays close
-    (README, "Reliability"), which is what :func:`simulate`'s check uses.
+    (README, "Reliability"), which is what :func:`~pwlcomp.simulate`'s check uses.
 
     Parameters
     ----------
@@ -179,7 +197,7 @@ def linear_bound(config: PaperConfig, w_d_max: float, *, torque_max: float = 0.0
     demand_max : float
         Bound on torques added to ``T_des`` (feedforward ``f̂``, ``v1``).
     actuators : sequence of Nonlinearity
-        More actuators whose slopes count (an :class:`ActuatorChange`).
+        More actuators whose slopes count (an :class:`~pwlcomp.ActuatorChange`).
     ideal_only : bool
         Only the ideal actuator (mode ``'linear'``).
 
@@ -231,6 +249,12 @@ def ideal_torque_bound(config: PaperConfig | None = None, theta_d: float = 1.0) 
     float
         The bound ``T_M`` (``inf`` if the ideal loop is not stable).
 
+    Raises
+    ------
+    TypeError, ValueError
+        For a ``config`` that is not a :class:`~pwlcomp.PaperConfig` (or
+        ``None``), or a ``theta_d`` that is not a positive real.
+
     Examples
     --------
     >>> round(ideal_torque_bound(), 4)
@@ -263,10 +287,24 @@ def check_bounded(resp, cfg, mode, ref, disturbance, noise, change, on_unbounded
         Its loop (``'linear'`` counts the ideal actuator only).
     ref : Reference
         Its reference (for the feedforward's size).
-    disturbance, noise, change
-        Its faults (``None`` when absent).
+    disturbance : callable or None
+        Its load disturbance ``t -> T_d`` (with ``breaks``).
+    noise : MeasurementNoise or None
+        Its sensor noise.
+    change : ActuatorChange or None
+        Its actuator change (the new actuator's slopes count too).
     on_unbounded : {'warn', 'raise', 'ignore'}
         What to do with an unbounded run.
+
+    Raises
+    ------
+    SimulationError
+        With ``on_unbounded='raise'``, for an unbounded run.
+
+    Warns
+    -----
+    UnboundedRunWarning
+        With ``on_unbounded='warn'``, for an unbounded run.
     """
     t = np.asarray(resp.time, dtype=float)
     w = np.abs(np.asarray(resp.outputs["w"], dtype=float))
