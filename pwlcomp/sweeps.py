@@ -44,6 +44,36 @@ def run_config(config: PaperConfig, modes: Sequence[str], reference, duration: f
     run that fails with :class:`~pwlcomp.SimulationError` gives NaN metrics
     and its message under ``"error"`` instead of raising. This is the worker
     of :func:`sweep` (a top-level function, so that it pickles).
+
+    Parameters
+    ----------
+    config : PaperConfig
+        The configuration.
+    modes : sequence of str
+        The modes to compare with its mode-linear run.
+    reference : str, Reference or callable
+        As in :func:`pwlcomp.simulate`.
+    duration : float
+        Simulated seconds per run.
+    simulate_kwargs : dict
+        Keywords for every :func:`pwlcomp.simulate` call (a plain dict here,
+        not ``**``: this function is called with positional data).
+    t_min : float, optional
+        Passed to :func:`pwlcomp.metrics`.
+    errors : {'raise', 'record'}
+        What a :class:`~pwlcomp.SimulationError` does: propagate, or become a
+        row of NaN metrics with an ``"error"`` message. If the linear
+        baseline fails, every mode fails with its error.
+
+    Returns
+    -------
+    dict of str to dict
+        ``{mode: metrics}`` for each of ``modes``.
+
+    Raises
+    ------
+    SimulationError
+        If a run fails and ``errors == 'raise'``.
     """
     def failed(exc):
         if errors != "record":
@@ -219,7 +249,41 @@ def draw_configs(config: PaperConfig | None = None, n: int = 100, *, spread_M=0.
     Each of ``M``, ``B``, every slope and every breakpoint is multiplied by its
     own factor ``1 + spread * U[-1, 1]`` (spreads in ``[0, 1)``), from
     ``numpy.random.default_rng(seed)``; the PI, filter and compensator are
-    kept. Same seed, same draws.
+    kept. Same seed, same draws. The actuator is drawn by its
+    :meth:`~pwlcomp.Nonlinearity.perturbed` (a backlash's width plays the
+    part of the breakpoints; a saturation has no slope to draw).
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The nominal configuration; the paper's by default.
+    n : int
+        Number of draws, ``>= 1``.
+    spread_M, spread_B : float
+        Relative half-widths of the factors on ``M`` and ``B``, in ``[0, 1)``.
+    spread_slopes, spread_breakpoints : float
+        Relative half-widths of the factors on the actuator's slopes and
+        breakpoints, in ``[0, 1)``.
+    seed : int
+        Seed of the draws, ``>= 0``.
+
+    Returns
+    -------
+    list of PaperConfig
+        ``n`` configurations, in the order drawn.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For an argument of the wrong type or out of range, or an actuator that
+        does not support draws (or whose breakpoints a spread this wide cannot
+        keep in order).
+
+    Examples
+    --------
+    >>> configs = draw_configs(n=2, seed=1)
+    >>> len(configs), configs == draw_configs(n=2, seed=1), configs[0].pi == PaperConfig().pi
+    (2, True, True)
     """
     cfg = as_config(config)
     n = _v.integer("n", n, minimum=1)
@@ -270,12 +334,24 @@ def monte_carlo(
         Relative half-widths in ``[0, 1)`` of the uniform factors.
     seed : int
         Seed of the draws.
-    reference, duration, executor, progress, t_min, **simulate_kwargs
+    reference : 'sine', 'square' or Reference
         As in :func:`sweep`.
+    duration : float
+        Simulated seconds per run.
     bound : float
         A draw is *bounded* when its nn run finishes and ``max |w - w_linear|``
         stays ``<= bound`` (default 1.0, the amplitude of the default
         references: a deviation that large means the tracking is lost).
+    executor : concurrent.futures.Executor, optional
+        Where the runs go (see :func:`sweep`); ``None``: this process.
+    progress : bool
+        Show a tqdm progress bar.
+    t_min : float, optional
+        Passed to :func:`pwlcomp.metrics`.
+    **simulate_kwargs
+        Any keyword of :func:`pwlcomp.simulate` (``backend``, ``rtol``, ...).
+        A failed run never stops the study: it is a draw that is not bounded,
+        with its ``error``.
 
     Returns
     -------
@@ -286,6 +362,11 @@ def monte_carlo(
     summary : dict
         ``n``, ``n_bounded``, ``fraction_bounded``, and ``median_ratio`` and
         ``p95_ratio`` over the bounded draws (NaN if there are none).
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a bad argument (checked before any run starts).
 
     Examples
     --------
@@ -316,7 +397,27 @@ def monte_carlo(
 
 
 def summarize(table: Sequence[dict]) -> dict:
-    """Median and 95th percentile of ``ratio`` over bounded rows; fraction bounded."""
+    """Median and 95th percentile of ``ratio`` over bounded rows; fraction bounded.
+
+    Parameters
+    ----------
+    table : sequence of dict
+        Rows with ``ratio`` (float) and ``bounded`` (bool), as
+        :func:`monte_carlo` makes them.
+
+    Returns
+    -------
+    dict
+        ``n``, ``n_bounded``, ``fraction_bounded`` (NaN for an empty table),
+        ``median_ratio`` and ``p95_ratio`` over the bounded rows with a finite
+        ratio (NaN if there are none).
+
+    Examples
+    --------
+    >>> summarize([{"ratio": 0.1, "bounded": True}, {"ratio": 0.3, "bounded": True},
+    ...            {"ratio": 5.0, "bounded": False}])["median_ratio"]
+    0.2
+    """
     n = len(table)
     ratios = np.array([r["ratio"] for r in table if r["bounded"]], dtype=float)
     ratios = ratios[np.isfinite(ratios)]
