@@ -94,7 +94,7 @@ def segment_loops(config: PaperConfig | None, slope: float):
     Raises
     ------
     TypeError, ValueError
-        For a wrong config or a non-positive slope.
+        For a wrong config or a negative (or non-finite) slope.
 
     Examples
     --------
@@ -152,7 +152,14 @@ def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
         crosses -180°), ``phase_margin_deg``, ``phase_crossover`` and
         ``gain_crossover`` (rad/s; ``nan`` when there is none); ``bandwidth``
         (rad/s, -3 dB of the closed loop); ``step`` (``ct.step_info`` of
-        ``w_d -> w``: rise/settling times in s, overshoot in %, ...).
+        ``w_d -> w``: rise/settling times in s, overshoot in %, ...). A flat
+        segment (``slope = 0``) has only its poles, ``stable`` and a ``note``
+        (the loop is open); the other figures are ``nan`` or empty.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a wrong config or a negative (or non-finite) slope.
 
     Examples
     --------
