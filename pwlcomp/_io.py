@@ -84,6 +84,18 @@ def to_jsonable(obj):
     JSON has no infinity or NaN; ``None`` (``null``) stands for "infinite or
     undefined" (an infinite gain margin, a crossover that does not exist).
 
+    Parameters
+    ----------
+    obj : object
+        Dicts (keys become strings), lists, tuples and arrays (become lists)
+        are converted recursively; numpy bools, integers and floats become
+        Python ones; anything else is returned as it is.
+
+    Returns
+    -------
+    object
+        The converted data.
+
     Examples
     --------
     >>> to_jsonable({"gm": float("inf"), "p": (np.float64(1.5), 2)})
@@ -129,6 +141,21 @@ def json_text(obj) -> str:
 def save_figure(fig, path, dpi: int = 110) -> Path:
     """Render ``fig`` in the format of ``path``'s suffix and write it atomically.
 
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or os.PathLike
+        Target file; its suffix (``.png``, ``.svg``, ``.pdf``, ...) is the
+        format, and its folder must exist.
+    dpi : int
+        Resolution of raster formats.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
     Raises
     ------
     ValueError
@@ -142,6 +169,20 @@ def save_figure(fig, path, dpi: int = 110) -> Path:
 
 def figure_bytes(fig, fmt: str = "png", dpi: int = 110) -> bytes:
     """``fig`` rendered in memory (nothing is written).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    fmt : str
+        A format matplotlib knows (``"png"``, ``"svg"``, ``"pdf"``, ...).
+    dpi : int
+        Resolution of raster formats.
+
+    Returns
+    -------
+    bytes
+        The file's content.
 
     Raises
     ------
