@@ -73,13 +73,24 @@ _TABLES = {
 class ConfigError(ValueError):
     """A configuration file cannot be used.
 
-    Attributes
+    A ``ValueError``; the attributes ``path``, ``key`` and ``problem`` hold the
+    parameters, and the message is ``"<path>: <key>: <problem>"`` (without
+    the key when it is ``None``).
+
+    Parameters
     ----------
     path : str
         The file (``"<string>"`` for :func:`loads_config`).
     key : str or None
         The dotted key at fault (``"pi.Kp"``, ``"actuator.slopes[2]"``), or
         ``None`` when the file as a whole is unreadable or malformed.
+    problem : str
+        What is wrong with it.
+
+    Examples
+    --------
+    >>> str(ConfigError("servo.toml", "pi.Kp", "must be >= 0, got -1"))
+    'servo.toml: pi.Kp: must be >= 0, got -1'
     """
 
     def __init__(self, path: str, key: str | None, problem: str):
