@@ -69,8 +69,15 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
         ``rms_deviation`` per mode (``pwl``, ``inverse``, ``nn``), ``ratio_nn_pwl``,
         ``max_abs_u_nn``, ``max_abs_T_nn``; bounded actuators (saturation) also have
         ``max_abs_u_no_anti_windup`` (``None`` with ``diverged_no_anti_windup``
-        set when that run was stopped as divergent). ``responses``: the runs,
-        keyed ``(row index, mode)``, for :func:`figure`.
+        set when that run was stopped as divergent) and ``limits``.
+        ``responses``: the runs, keyed ``(row index, mode)``, for
+        :func:`~pwlcomp.reproduction.figures.beyond_figure`.
+
+    Raises
+    ------
+    pwlcomp.SimulationError
+        If a run fails (other than the saturation runs without anti-windup,
+        which are recorded as divergent).
     """
     cfg = as_config(config)
     if run is None:

@@ -21,7 +21,19 @@ __all__ = ["Claim", "Evidence", "CLAIMS", "check_claims", "claim_text", "fmt"]
 
 
 class Evidence(NamedTuple):
-    """The runs a claim is judged on (rows of :func:`pwlcomp.reproduce`)."""
+    """The runs a claim is judged on (rows of :func:`pwlcomp.reproduction.reproduce`).
+
+    Parameters
+    ----------
+    by : dict
+        ``(reference, mode) -> row`` of the main runs.
+    kb_sweep : list of dict
+        The K_b sweep rows.
+    gain_scale : list of dict
+        Per reference, the PI gain scale search.
+    theorem2 : dict
+        :func:`pwlcomp.analysis.theorem2` of the configuration.
+    """
 
     by: dict            #: (reference, mode) -> row of the main runs
     kb_sweep: list      #: the K_b sweep rows
@@ -65,10 +77,12 @@ class Claim:
         Parameters
         ----------
         ev : Evidence
+            The runs to judge the claim on.
 
         Returns
         -------
         dict
+            ``measured`` is plain data; ``holds`` a bool.
         """
         measured = self.measure(ev)
         return {"id": self.id, "claim": self.claim, "paper": self.paper,
@@ -77,11 +91,12 @@ class Claim:
 
 
 def fmt(x, digits=4) -> str:
-    """A number for a report: ``—`` for None, ``∞``/``n/a`` for inf/nan.
+    """A number for a report: ``—`` for None, ``∞`` for inf, ``n/a`` for nan and -inf.
 
     Parameters
     ----------
     x : float or None
+        The number.
     digits : int
         Significant digits.
 
@@ -316,6 +331,7 @@ def check_claims(ev: Evidence) -> list[dict]:
     Parameters
     ----------
     ev : Evidence
+        The runs to judge the claims on.
 
     Returns
     -------
@@ -331,10 +347,12 @@ def claim_text(record: dict) -> str:
     Parameters
     ----------
     record : dict
+        One record of :func:`check_claims`.
 
     Returns
     -------
     str
+        The :attr:`Claim.wording` of its claim, applied to ``measured``.
     """
     by_id = {c.id: c for c in CLAIMS}
     return by_id[record["id"]].wording(record["measured"])

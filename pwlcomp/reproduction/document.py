@@ -29,17 +29,17 @@ __all__ = ["write_reproduction", "metrics_document", "summary_table", "report_ma
 def write_reproduction(rep: Reproduction, out) -> list[Path]:
     """Write the figures, ``metrics.json`` and ``report.md`` into ``out``.
 
-    Parameters
-    ----------
-    rep : Reproduction
-        From :func:`reproduce`.
-    out : str or os.PathLike
-        Folder (created if needed).
-
     Every file is rendered in memory first and only then written, each to a
     temporary name that is renamed into place: a failure while rendering
     writes nothing, and a failure while writing leaves every file either
     complete or as it was (never half written, no temporary file left).
+
+    Parameters
+    ----------
+    rep : Reproduction
+        From :func:`~pwlcomp.reproduction.reproduce`.
+    out : str or os.PathLike
+        Folder (created if needed).
 
     Returns
     -------
@@ -75,20 +75,24 @@ def write_reproduction(rep: Reproduction, out) -> list[Path]:
 
 
 def metrics_document(rep: Reproduction) -> dict:
-    """The content of ``metrics.json`` (before :func:`to_jsonable`).
+    """The content of ``metrics.json`` (before :func:`~pwlcomp._io.to_jsonable`).
 
     Parameters
     ----------
     rep : Reproduction
+        From :func:`~pwlcomp.reproduction.reproduce`.
 
     Returns
     -------
     dict
-        Keys: ``config`` (:meth:`PaperConfig.to_dict`), ``run_settings``,
-        ``runs``, ``kb_sweep``, ``gain_scale``, ``ablation``, ``theorem2``,
-        ``claims`` (each ``{"id", "claim", "paper", "criterion", "measured",
-        "holds"}``), ``faults`` (per fault and reference) and ``weak_spot``
-        (the compensator without v2).
+        Keys: ``config`` (:meth:`PaperConfig.to_dict
+        <pwlcomp.PaperConfig.to_dict>`), ``run_settings``, ``runs``,
+        ``kb_sweep``, ``gain_scale``, ``ablation``, ``theorem2``, ``claims``
+        (each ``{"id", "claim", "paper", "criterion", "measured", "holds"}``),
+        ``faults`` (``{"criterion", "holds", "rows"}``: per fault and
+        reference), ``weak_spot`` (``{"bound_factor", "rows"}``: the
+        compensator without v2) and ``beyond_the_paper`` (the rows of
+        :func:`~pwlcomp.reproduction.beyond.study`).
     """
     from .. import __version__  # noqa: PLC0415 - the package's own version
 
@@ -120,15 +124,17 @@ _FAULT_CRITERION = (
 
 
 def summary_table(rep: Reproduction) -> str:
-    """The short terminal table: runs, then one line per claim.
+    """The short terminal table: runs, then one line per claim and per fault run.
 
     Parameters
     ----------
     rep : Reproduction
+        From :func:`~pwlcomp.reproduction.reproduce`.
 
     Returns
     -------
     str
+        Plain text, one line per row (what ``pwlcomp reproduce`` prints).
     """
     lines = [f"{'reference':9s} {'mode':8s} {'rms_error':>10s} {'rms_dev':>10s} "
              f"{'rms_T_dev':>10s}"]
@@ -148,9 +154,13 @@ def summary_table(rep: Reproduction) -> str:
 def report_markdown(rep: Reproduction) -> str:
     """``report.md``: setup, runs table, claim by claim, K_b sweep, ablation.
 
+    Then, when the reproduction has them, the faults, the weak spot, beyond
+    the paper, and the list of figures.
+
     Parameters
     ----------
     rep : Reproduction
+        From :func:`~pwlcomp.reproduction.reproduce`.
 
     Returns
     -------

@@ -69,7 +69,10 @@ __all__ = ["Reproduction", "reproduce", "fault_scenarios"]
 class Reproduction:
     """Everything :func:`reproduce` measured (see :func:`write_reproduction`).
 
-    Attributes
+    :func:`reproduce` makes it; its fields are plain data except the
+    responses. The fields are also its attributes.
+
+    Parameters
     ----------
     config : PaperConfig
         The configuration of the main runs.
@@ -94,6 +97,10 @@ class Reproduction:
         :func:`pwlcomp.analysis.theorem2` of the configuration.
     claims : list of dict
         ``{"id", "claim", "paper", "criterion", "measured", "holds"}``.
+    simulations : int
+        Number of simulations run.
+    seconds : float
+        Wall-clock time of :func:`reproduce`.
     faults : list of dict
         Per fault and reference (see :func:`fault_scenarios`): bounded-ness,
         deviations from the same-fault linear loop, recovery.
@@ -103,12 +110,8 @@ class Reproduction:
     fault_responses : dict
         ``(fault, reference, mode) -> TimeResponseData`` of the fault runs.
     beyond : dict
-        :func:`pwlcomp.beyond.study` on the configuration's loop: dead zone,
-        backlash and saturation instead of the configured actuator.
-    simulations : int
-        Number of simulations run.
-    seconds : float
-        Wall-clock time of :func:`reproduce`.
+        :func:`pwlcomp.reproduction.beyond.study` on the configuration's loop:
+        dead zone, backlash and saturation instead of the configured actuator.
     """
 
     config: PaperConfig
@@ -327,9 +330,10 @@ def _boundedness(resp, base) -> dict:
 def fault_scenarios(config: PaperConfig, duration: float) -> list[dict]:
     """The report's faults: name, description, start time and ``simulate`` keywords.
 
-    A step of :data:`FAULT_STEP` N·m and actuator wear (slopes × :data:`FAULT_WEAR`)
-    start at ``FAULT_TIME * duration``; sensor noise (:data:`FAULT_NOISE`) runs
-    throughout. Wear is left out for actuators that :meth:`ActuatorChange.scaled`
+    A step of :data:`~.settings.FAULT_STEP` N·m and actuator wear (slopes ×
+    :data:`~.settings.FAULT_WEAR`) start at ``FAULT_TIME * duration``; sensor
+    noise (:data:`~.settings.FAULT_NOISE`) runs throughout. Wear is left out for
+    actuators that :meth:`ActuatorChange.scaled <pwlcomp.ActuatorChange.scaled>`
     cannot scale (dead zone, saturation).
 
     Parameters
