@@ -295,7 +295,7 @@ def actuator_output(kind, m, u, knots, values, slopes, params):
     Parameters
     ----------
     kind : int
-        :data:`STATIC_MAP` or :data:`PLAY` (:attr:`ActuatorKernel.kind`).
+        :data:`STATIC_MAP` or :data:`PLAY` (``ActuatorKernel.kind``).
     m : float
         The memory of a play; ignored by a static map.
     u : float
@@ -345,7 +345,7 @@ def inverse_output(kind, T_des, rate, knots, values, slopes, params):
     Parameters
     ----------
     kind : int
-        :data:`STATIC_MAP` or :data:`PLAY` (:attr:`InverseKernel.kind`).
+        :data:`STATIC_MAP` or :data:`PLAY` (``InverseKernel.kind``).
     T_des : float
         The demanded actuator output.
     rate : float

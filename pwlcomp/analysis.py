@@ -42,7 +42,7 @@ fixed as follows (and every value is returned, so a reader can redo them):
   it assumes ``T ≈ T_des``.
 * ``ε_N`` (assumed): 0, the value most favourable to the paper (any ``ε_N > 0``
   only raises both bounds).
-* ``Z_M`` (assumed): :attr:`CompensatorParams.ZM`, the value the robustifying
+* ``Z_M`` (assumed): ``CompensatorParams.ZM``, the value the robustifying
   term ``v2`` uses (the paper does not state one).
 * ``Θ_d``: the reference amplitude, 1 for the built-in references.
 """

@@ -39,7 +39,7 @@ __all__ = [
     "BOUND_FLOOR",
 ]
 
-#: max |w| beyond BOUND_FACTOR x linear_bound(...) (+ BOUND_FLOOR) flags a run as
+#: ``max |w|`` beyond BOUND_FACTOR x linear_bound(...) (+ BOUND_FLOOR) flags a run as
 #: unbounded. Measured (README, "Reliability"): 244 healthy runs (every mode, the
 #: paper's and tutorial 03's loops, dead zone, saturation, backlash, friction,
 #: feedforward, the three faults, 20 random actuators, the full design over the

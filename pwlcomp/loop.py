@@ -10,11 +10,13 @@
 
 Modes:
 
+=============  ============================================================
 ``"linear"``   PI with an ideal actuator ``T = T_des`` (the paper's "without
                nonlinearity")
 ``"pwl"``      PI with the uncompensated actuator ``T = P(T_des)``
 ``"inverse"``  PI plus a fixed inverse ``u = P̂⁻¹(T_des)`` of an assumed model
 ``"nn"``       PI plus the NN compensator (Fig. 5)
+=============  ============================================================
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from .references import make_reference
 
 __all__ = ["MODES", "LOOP_OUTPUTS", "closed_loop", "initial_state", "check_mode"]
 
+#: the loops :func:`closed_loop` builds (see the module docstring)
 MODES = ("linear", "pwl", "inverse", "nn")
 #: outputs of every closed loop, in this order
 LOOP_OUTPUTS = ("w", "w_d", "e", "T_des", "u", "T")

@@ -28,7 +28,7 @@ from ..solver import SimulationError
 __all__ = ["CASES", "study"]
 
 #: (label, reference, actuator) — the saturation limits are ones the loop actually
-#: reaches: |T_des| peaks near 0.65 on the sine and near 1 on the square wave
+#: reaches: ``|T_des|`` peaks near 0.65 on the sine and near 1 on the square wave
 CASES = (
     ("dead zone [-0.15, 0.2]", "sine", DeadZone(-0.15, 0.2)),
     ("dead zone [-0.15, 0.2]", "square", DeadZone(-0.15, 0.2)),

@@ -321,7 +321,7 @@ _CLAIM_6 = Claim(
     _words_6)
 
 
-#: the claims checked by :func:`pwlcomp.reproduce`, in the report's order
+#: the claims checked by :func:`pwlcomp.reproduction.reproduce`, in the report's order
 CLAIMS = (_CLAIM_1, _CLAIM_2, _CLAIM_3, _CLAIM_4, _CLAIM_5, _CLAIM_6)
 
 
@@ -352,7 +352,7 @@ def claim_text(record: dict) -> str:
     Returns
     -------
     str
-        The :attr:`Claim.wording` of its claim, applied to ``measured``.
+        The ``wording`` of its :class:`Claim`, applied to ``measured``.
     """
     by_id = {c.id: c for c in CLAIMS}
     return by_id[record["id"]].wording(record["measured"])

@@ -24,7 +24,7 @@ RATIO_TARGET = 0.05
 MUCH_HIGHER = 2.0
 #: the K_b sweep multiplies the configured K_b by these factors
 KB_FACTORS = (1.0, 10.0, 100.0, 1000.0)
-#: claim (5): the largest K_b must at least halve the steady |T~|
+#: claim (5): the largest K_b must at least halve the steady ``|T~|``
 KB_SHRINK = 0.5
 #: a step or wear fault starts at this fraction of the run (8 s of 20 s: mid
 #: half-period of the square wave, whose edges are at 5, 10, 15 s)
@@ -39,7 +39,7 @@ FAULT_NOISE = {"w_std": 0.01, "T_std": 0.01, "seed": 0, "sample_time": 0.05}
 #: faults: the compensator must stay bounded and remove at least this share of
 #: PI-alone's deviation (the robustness criterion of the reliability issue)
 RECOVERY_TARGET = 0.8
-#: a no-v2 run is "growing" when the peak |w - w_linear| of its last quarter
+#: a no-v2 run is "growing" when the peak ``|w - w_linear|`` of its last quarter
 #: exceeds this many times that of its second quarter
 GROWTH = 1.5
 #: gain-scale search range and bisection steps (log-scale; 8 steps over a
