@@ -30,7 +30,7 @@ the paper's value::
 
 An ``[actuator]`` table replaces the paper's actuator as a whole, so it must
 give every field of its kind that has no default (``breakpoints`` and
-``slopes`` for a PiecewiseLinear).
+``slopes`` for a PiecewiseLinear). The fifth table::
 
     [compensator]           # CompensatorParams
     Kb = 0.4
