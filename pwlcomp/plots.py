@@ -45,11 +45,14 @@ def output(resp, name) -> np.ndarray:
     Parameters
     ----------
     resp : control.TimeResponseData
+        A run (from :func:`pwlcomp.simulate`).
     name : str
+        An output signal's name (``"w"``, ``"T"``, ...).
 
     Returns
     -------
     numpy.ndarray
+        The signal on the run's time grid.
     """
     return np.asarray(resp.outputs[name], dtype=float)
 
@@ -60,12 +63,15 @@ def new_figure(nrows, height=6.2):
     Parameters
     ----------
     nrows : int
+        Number of panels.
     height : float
-        Inches.
+        Figure height in inches (the width is 9 inches).
 
     Returns
     -------
     (matplotlib.figure.Figure, numpy.ndarray of Axes)
+        The figure (constrained layout, not attached to pyplot) and its
+        panels, top to bottom, with a grid and the last one's time label.
     """
     from matplotlib.figure import Figure  # noqa: PLC0415 - only when drawing
 
