@@ -47,10 +47,12 @@ def ratio(a, b) -> float:
     Parameters
     ----------
     a, b : float
+        Numerator and denominator, ``>= 0`` (or NaN).
 
     Returns
     -------
     float
+        ``a / b`` with the edge cases above.
 
     Examples
     --------

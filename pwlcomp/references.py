@@ -346,10 +346,12 @@ def compiled_kernel(ref) -> tuple[int, tuple[float, ...]] | None:
     Parameters
     ----------
     ref : Reference or callable
+        The reference (anything without a ``kernel`` attribute gives ``None``).
 
     Returns
     -------
     tuple or None
+        ``(code, params)`` with ``params`` a tuple of floats, or ``None``.
 
     Raises
     ------
