@@ -263,9 +263,11 @@ class FunctionReference(Reference):
     ------
     TypeError
         If ``func`` or ``derivative`` is not callable, ``name`` is not a
-        string, or ``func(0.0)`` does not return a real number.
+        string, or ``func(0.0)`` does not return a real number (or raises a
+        ``TypeError`` itself).
     ValueError
-        If ``func(0.0)`` is not finite or raises (whatever it raised).
+        If ``func(0.0)`` is not finite, or raises anything but a
+        ``TypeError`` (named in the message).
 
     Examples
     --------
