@@ -374,6 +374,25 @@ def actuator_sample(kind, m, u, knots, values, slopes, params, Ts):
     too, so its output ``clamp(m, band(u))`` is constant over the interval
     and its memory relaxes exactly: ``m_next = T + (m - T) exp(-Ts / tau)``
     (the solution of ``dm/dt = (T - m)/tau`` with ``T`` fixed).
+
+    Parameters
+    ----------
+    kind : int
+        :data:`STATIC_MAP` or :data:`PLAY`.
+    m : float
+        The memory at the start of the interval (ignored by a static map).
+    u : float
+        The input, held over the interval.
+    knots, values, slopes, params : numpy.ndarray
+        The rest of the :class:`ActuatorKernel`.
+    Ts : float
+        Length of the interval (s).
+
+    Returns
+    -------
+    (float, float)
+        ``T`` over the interval and the memory at its end (``m`` unchanged for
+        a static map).
     """
     T = actuator_output(kind, m, u, knots, values, slopes, params)
     if kind == PLAY:

@@ -525,6 +525,10 @@ def signal_source(
         The output signals' names.
     name : str
         Block name.
+    dt : float
+        python-control's time base: ``0`` (the default) for a continuous-time
+        block, a sample time for a discrete-time one (a sampled loop's
+        reference), whose output is then ``func`` at the sample instants.
 
     Returns
     -------

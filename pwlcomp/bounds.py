@@ -192,6 +192,12 @@ def discrete_l1_norm(num, den, *, max_samples: int = 5_000_000) -> float:
     Returns
     -------
     float
+        The L1 norm (``inf`` as above).
+
+    Raises
+    ------
+    ValueError
+        If the system is not causal or ``den[0] == 0``.
 
     Examples
     --------

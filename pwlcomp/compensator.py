@@ -143,6 +143,24 @@ def nn_derivatives_into(out, xc, e, w_d, T_des, dT_des, T, L, gains):
     Plain loops over scalars, in a fixed order, with ``math`` functions: the
     same operations, bit for bit, interpreted, compiled by numba, or in the
     exported C (:mod:`pwlcomp.export_c`).
+
+    Parameters
+    ----------
+    out : numpy.ndarray
+        Where the derivative is written, of the shape of ``xc``.
+    xc : numpy.ndarray
+        Compensator state, as for :func:`nn_derivatives`.
+    e, w_d, T_des, dT_des, T : float
+        The compensator's inputs, as for :func:`nn_derivatives`.
+    L : int
+        Number of hidden nodes.
+    gains : numpy.ndarray
+        From :func:`nn_gains`.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``out``.
     """
     S = gains[G.S]
     Q = gains[G.Q]

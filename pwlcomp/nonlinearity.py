@@ -649,7 +649,12 @@ class PiecewiseLinear(_PiecewiseMap):
         return cls((ul, 0.0, ur), (ml2, ml1, mr1, mr2))
 
     def describe(self) -> str:
-        """``breakpoints [...], slopes [...]``."""
+        """A short text for reports: ``breakpoints [...], slopes [...]``.
+
+        Returns
+        -------
+        str
+        """
         return f"breakpoints {list(self.breakpoints)}, slopes {list(self.slopes)}"
 
     def scaled(self, scale: float) -> PiecewiseLinear:

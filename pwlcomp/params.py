@@ -343,6 +343,9 @@ class PaperConfig:
         :meth:`PiecewiseLinear.from_paper() <pwlcomp.PiecewiseLinear.from_paper>`.
     compensator : CompensatorParams
         The NN compensator.
+    sampling : SamplingParams or None
+        ``None`` (the default): the paper's continuous loop; set, a sampled
+        (digital) controller (see :class:`SamplingParams`).
 
     Raises
     ------
@@ -350,6 +353,10 @@ class PaperConfig:
         If a part is not of its type (the actuator: not a simulable
         :class:`~pwlcomp.Nonlinearity`, see
         :func:`~pwlcomp.nonlinearity.check_actuator`).
+    ValueError
+        With ``sampling`` set: if ``pi.feedforward`` is on (a sampled loop has
+        no ``dw_d/dt``) or ``filter.pole * sampling.Ts >= 2`` (the forward
+        Euler filter would be unstable).
 
     Examples
     --------

@@ -27,7 +27,8 @@ true velocity), ``w_d``, ``e = w_d - w_m`` (the measured error), ``T_des``,
 ``[t_k, t_{k+1})``.
 
 Two backends run it: ``"blocks"`` (``control.input_output_response`` on the
-discrete interconnection) and ``"fused"`` (:func:`simulate_sampled_fused`, a
+discrete interconnection) and ``"fused"``
+(:func:`~pwlcomp.fused_sampled.simulate_sampled_fused`, a
 compiled loop over the samples). Both call the same kernels.
 """
 
