@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import enum
 import importlib
 import inspect
 import textwrap
@@ -123,6 +124,8 @@ def _signature_names(obj, kind, owner) -> list[str] | None:
     for a class whose construction is not its own (an exception or warning that
     only inherits ``BaseException``'s)."""
     if kind == "class":
+        if issubclass(obj, enum.Enum):  # members, not constructor arguments
+            return None
         if issubclass(obj, BaseException) and "__init__" not in vars(obj):
             return None
         sig = inspect.signature(obj)
