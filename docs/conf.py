@@ -84,6 +84,10 @@ numpydoc_xref_param_type = False
 
 # -- myst / myst-nb -----------------------------------------------------------
 nb_execution_mode = "off"           # render the saved outputs, never execute
+# $...$ in the notebooks (tutorial 04) is math: the browser typesets it with MathJax from
+# Sphinx's default CDN; for a site viewed offline, build with
+# -D mathjax_path=file:///.../mathjax/es5/tex-mml-chtml.js (a local MathJax 3).
+myst_enable_extensions = ["dollarmath"]
 myst_heading_anchors = 3
 
 # -- HTML ---------------------------------------------------------------------
