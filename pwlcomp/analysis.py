@@ -42,7 +42,7 @@ fixed as follows (and every value is returned, so a reader can redo them):
   it assumes ``T ≈ T_des``.
 * ``ε_N`` (assumed): 0, the value most favourable to the paper (any ``ε_N > 0``
   only raises both bounds).
-* ``Z_M`` (assumed): :attr:`CompensatorParams.ZM`, the value the robustifying
+* ``Z_M`` (assumed): ``CompensatorParams.ZM``, the value the robustifying
   term ``v2`` uses (the paper does not state one).
 * ``Θ_d``: the reference amplitude, 1 for the built-in references.
 """
@@ -101,7 +101,7 @@ def segment_loops(config: PaperConfig | None, slope: float):
     Raises
     ------
     TypeError, ValueError
-        For a wrong config or a non-positive slope.
+        For a wrong config or a negative (or non-finite) slope.
 
     Examples
     --------
@@ -159,7 +159,14 @@ def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
         crosses -180°), ``phase_margin_deg``, ``phase_crossover`` and
         ``gain_crossover`` (rad/s; ``nan`` when there is none); ``bandwidth``
         (rad/s, -3 dB of the closed loop); ``step`` (``ct.step_info`` of
-        ``w_d -> w``: rise/settling times in s, overshoot in %, ...).
+        ``w_d -> w``: rise/settling times in s, overshoot in %, ...). A flat
+        segment (``slope = 0``) has only its poles, ``stable`` and a ``note``
+        (the loop is open); the other figures are ``nan`` or empty.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a wrong config or a negative (or non-finite) slope.
 
     Examples
     --------

@@ -50,13 +50,42 @@ N_XNN = 6
 
 @jitable
 def nn_state_size(L):
-    """Entries of the compensator state for ``L`` hidden nodes: ``u_hat``, V, W."""
+    """Entries of the compensator state for ``L`` hidden nodes: ``u_hat``, V, W.
+
+    Parameters
+    ----------
+    L : int
+        Number of hidden nodes.
+
+    Returns
+    -------
+    int
+        ``1 + 6 L + (L + 1)`` (58 for the paper's ``L = 8``).
+    """
     return 1 + N_XNN * L + L + 1
 
 
 @jitable
 def smooth_sign(x, delta):
-    """``tanh(x / delta)``, or the exact ``sign(x)`` (0 at 0) when ``delta == 0``."""
+    """``tanh(x / delta)``, or the exact ``sign(x)`` (0 at 0) when ``delta == 0``.
+
+    Parameters
+    ----------
+    x : float
+        The argument.
+    delta : float
+        Width of the smoothing, ``>= 0``.
+
+    Returns
+    -------
+    float
+        In ``[-1, 1]``.
+
+    Examples
+    --------
+    >>> float(smooth_sign(-2.0, 0.0)), round(float(smooth_sign(0.01, 0.01)), 4)
+    (-1.0, 0.7616)
+    """
     if delta > 0.0:
         return math.tanh(x / delta)
     if x > 0.0:
@@ -81,12 +110,21 @@ def nn_gains(p: CompensatorParams, T_range=None) -> np.ndarray:
     T_range : (float, float), optional
         The actuator's achievable output range (``Nonlinearity.output_range``);
         with ``p.anti_windup`` the compensator asks for ``clip(T_des, T_lo,
-        T_hi)`` instead of an unreachable ``T_des``. Unbounded by default.
+        T_hi)`` instead of an unreachable ``T_des``. Unbounded by default (and
+        ignored when ``p.anti_windup`` is off).
 
     Returns
     -------
     numpy.ndarray
-        ``len(G)`` floats.
+        ``len(G)`` floats, in the order of :data:`G`: ``S, Q, k, Kb, KZ1, KZ2,
+        KZ3, ZM, delta``, ``use_nn`` and ``use_robust`` as 1.0/0.0, and ``T_lo,
+        T_hi``.
+
+    Examples
+    --------
+    >>> g = nn_gains(CompensatorParams(), T_range=(-0.5, 0.5))
+    >>> g.shape, g[-2:].tolist()
+    ((13,), [-0.5, 0.5])
     """
     lo, hi = (-np.inf, np.inf) if T_range is None or not p.anti_windup else T_range
     values = {"S": p.S, "Q": p.Q, "k": p.k, "Kb": p.Kb, "KZ1": p.KZ1, "KZ2": p.KZ2,
@@ -105,6 +143,24 @@ def nn_derivatives_into(out, xc, e, w_d, T_des, dT_des, T, L, gains):
     Plain loops over scalars, in a fixed order, with ``math`` functions: the
     same operations, bit for bit, interpreted, compiled by numba, or in the
     exported C (:mod:`pwlcomp.export_c`).
+
+    Parameters
+    ----------
+    out : numpy.ndarray
+        Where the derivative is written, of the shape of ``xc``.
+    xc : numpy.ndarray
+        Compensator state, as for :func:`nn_derivatives`.
+    e, w_d, T_des, dT_des, T : float
+        The compensator's inputs, as for :func:`nn_derivatives`.
+    L : int
+        Number of hidden nodes.
+    gains : numpy.ndarray
+        From :func:`nn_gains`.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``out``.
     """
     S = gains[G.S]
     Q = gains[G.Q]
@@ -169,13 +225,32 @@ def nn_derivatives(xc, e, w_d, T_des, dT_des, T, L, gains):
     Returns
     -------
     numpy.ndarray
-        The derivative of every state, same layout as ``xc``.
+        The derivative of every state, same layout as ``xc``: ``φ̂`` of
+        Eq. (27) first, then the tuning law (33) for ``V`` and ``W`` (zero
+        when ``use_nn`` is off).
     """
     return nn_derivatives_into(np.empty(xc.shape[0]), xc, e, w_d, T_des, dT_des, T, L, gains)
 
 
 def nn_state_names(hidden: int) -> list[str]:
-    """``['u_hat', 'V[0,0]', ..., 'V[5,L-1]', 'W[0]', ..., 'W[L]']``."""
+    """``['u_hat', 'V[0,0]', ..., 'V[5,L-1]', 'W[0]', ..., 'W[L]']``.
+
+    Parameters
+    ----------
+    hidden : int
+        Number of hidden nodes ``L``.
+
+    Returns
+    -------
+    list of str
+        :func:`nn_state_size` names, in the order of the state vector.
+
+    Examples
+    --------
+    >>> names = nn_state_names(2)
+    >>> len(names), names[:3], names[-1]
+    (16, ['u_hat', 'V[0,0]', 'V[0,1]'], 'W[2]')
+    """
     names = ["u_hat"]
     names += [f"V[{i},{j}]" for i in range(N_XNN) for j in range(hidden)]
     names += [f"W[{k}]" for k in range(hidden + 1)]
@@ -183,7 +258,25 @@ def nn_state_names(hidden: int) -> list[str]:
 
 
 def nn_initial_state(p: CompensatorParams) -> np.ndarray:
-    """``u_hat = 0``, ``V ~ U[-1, 1]`` from ``default_rng(seed)``, ``W = 0``."""
+    """``u_hat = 0``, ``V ~ U[-1, 1]`` from ``default_rng(seed)``, ``W = 0``.
+
+    Parameters
+    ----------
+    p : CompensatorParams
+        ``hidden`` and ``seed`` are used.
+
+    Returns
+    -------
+    numpy.ndarray
+        The initial compensator state, in the order of
+        :func:`nn_state_names` (the same for the same seed).
+
+    Examples
+    --------
+    >>> x0 = nn_initial_state(CompensatorParams(hidden=2))
+    >>> x0.shape, float(x0[0]), bool(abs(x0[1:13]).max() <= 1), x0[13:].tolist()
+    ((16,), 0.0, True, [0.0, 0.0, 0.0])
+    """
     L = p.hidden
     V0 = np.random.default_rng(p.seed).uniform(-1.0, 1.0, size=(N_XNN, L))
     return np.concatenate(([0.0], V0.ravel(), np.zeros(L + 1)))
@@ -210,6 +303,11 @@ def nn_compensator(
         Inputs ``e, w_d, T_des, dT_des, T``; output ``u``; states ``u_hat``,
         ``V[i,j]``, ``W[k]``. The attribute ``x0`` holds the initial state of
         :func:`nn_initial_state`.
+
+    Raises
+    ------
+    TypeError
+        If ``params`` is not a :class:`~pwlcomp.CompensatorParams`.
 
     Examples
     --------

@@ -30,7 +30,7 @@ the paper's value::
 
 An ``[actuator]`` table replaces the paper's actuator as a whole, so it must
 give every field of its kind that has no default (``breakpoints`` and
-``slopes`` for a PiecewiseLinear).
+``slopes`` for a PiecewiseLinear). The fifth table::
 
     [compensator]           # CompensatorParams
     Kb = 0.4
@@ -92,13 +92,24 @@ _TABLES = {
 class ConfigError(ValueError):
     """A configuration file cannot be used.
 
-    Attributes
+    A ``ValueError``; the attributes ``path``, ``key`` and ``problem`` hold the
+    parameters, and the message is ``"<path>: <key>: <problem>"`` (without
+    the key when it is ``None``).
+
+    Parameters
     ----------
     path : str
         The file (``"<string>"`` for :func:`loads_config`).
     key : str or None
         The dotted key at fault (``"pi.Kp"``, ``"actuator.slopes[2]"``), or
         ``None`` when the file as a whole is unreadable or malformed.
+    problem : str
+        What is wrong with it.
+
+    Examples
+    --------
+    >>> str(ConfigError("servo.toml", "pi.Kp", "must be >= 0, got -1"))
+    'servo.toml: pi.Kp: must be >= 0, got -1'
     """
 
     def __init__(self, path: str, key: str | None, problem: str):

@@ -10,13 +10,17 @@
 
 Modes:
 
-``"linear"``   PI with an ideal actuator ``T = T_des`` (the paper's "without
-               nonlinearity")
-``"pwl"``      PI with the uncompensated actuator ``T = P(T_des)``
-``"inverse"``  PI plus a fixed inverse ``u = P̂⁻¹(T_des)`` of an assumed model
-``"nn"``       PI plus the NN compensator (Fig. 5)
+======================  ===================================================
+``"linear"``            PI with an ideal actuator ``T = T_des`` (the paper's
+                        "without nonlinearity")
+``"pwl"``               PI with the uncompensated actuator ``T = P(T_des)``
+``"inverse"``           PI plus a fixed inverse ``u = P̂⁻¹(T_des)`` of an
+                        assumed model
+``"nn"``                PI plus the NN compensator (Fig. 5)
 ``"torque_loop"``       PI plus the rival torque loop (:mod:`pwlcomp.rivals`)
-``"adaptive_inverse"``  PI plus the rival adaptive inverse (:mod:`pwlcomp.rivals`)
+``"adaptive_inverse"``  PI plus the rival adaptive inverse
+                        (:mod:`pwlcomp.rivals`)
+======================  ===================================================
 """
 
 from __future__ import annotations
@@ -43,6 +47,7 @@ from .sampled import sampled_loop
 
 __all__ = ["MODES", "PAPER_MODES", "MEASURES_T", "LOOP_OUTPUTS", "closed_loop", "check_mode"]
 
+#: the loops :func:`closed_loop` builds (see the module docstring)
 MODES = ("linear", "pwl", "inverse", "nn", "torque_loop", "adaptive_inverse")
 #: the modes of the paper (its figures and the reproduction)
 PAPER_MODES = ("linear", "pwl", "inverse", "nn")
@@ -58,10 +63,17 @@ def check_mode(mode) -> str:
     Parameters
     ----------
     mode : str
+        The candidate mode.
 
     Returns
     -------
     str
+        ``mode``.
+
+    Raises
+    ------
+    ValueError
+        For anything not in :data:`MODES` (the message lists them).
     """
     return _v.choice("mode", mode, MODES)
 
@@ -119,7 +131,7 @@ def closed_loop(
     ValueError
         For an unknown mode or reference.
     TypeError
-        For a wrong config, model or disturbance type.
+        For a wrong config, model, disturbance, noise or actuator-change type.
 
     Examples
     --------
