@@ -182,7 +182,7 @@ def limit_cycles(G, actuator, *, amplitudes=None) -> list[dict]:
         integrator in ``G`` makes it the bias of zero mean output).
     amplitudes : sequence of float, optional
         The amplitude grid searched (then refined); by default 600
-        log-spaced values over 7 decades from 1e-3 times the largest |knot|
+        log-spaced values over 7 decades from 1e-3 times the largest ``|knot|``
         (over 10 decades just above the half width for a backlash).
 
     Returns

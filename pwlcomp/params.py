@@ -278,6 +278,11 @@ class TorqueLoopParams:
         actuator model's smallest and largest positive slopes.
     bandwidth_factor : float
         ``> 0``, the factor of the rule.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a value that is not a positive finite real.
     """
 
     gain: float | None = None
@@ -315,6 +320,12 @@ class AdaptiveInverseParams:
     initial_slope : float, optional
         Every estimate's initial value, within the bounds; ``None``: the
         geometric mean of the bounds.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a value that is not a positive finite real, bounds with
+        ``slope_min >= slope_max``, or an initial slope outside them.
     """
 
     gain: float = 2000.0
@@ -426,6 +437,10 @@ class PaperConfig:
     sampling : SamplingParams or None
         ``None`` (the default): the paper's continuous loop; set, a sampled
         (digital) controller (see :class:`SamplingParams`).
+    torque_loop : TorqueLoopParams
+        The rival compensator of mode ``"torque_loop"``.
+    adaptive_inverse : AdaptiveInverseParams
+        The rival compensator of mode ``"adaptive_inverse"``.
 
     Raises
     ------

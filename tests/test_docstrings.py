@@ -37,33 +37,21 @@ import pytest
 
 import pwlcomp
 
+
 #: modules whose ``__all__`` is checked besides ``pwlcomp.__all__``
-MODULES = (
-    "pwlcomp.actuator_kernels",
-    "pwlcomp.analysis",
-    "pwlcomp.blocks",
-    "pwlcomp.bounds",
-    "pwlcomp.compensator",
-    "pwlcomp.config",
-    "pwlcomp.faults",
-    "pwlcomp.loop",
-    "pwlcomp.measure",
-    "pwlcomp.nonlinearity",
-    "pwlcomp.params",
-    "pwlcomp.plots",
-    "pwlcomp.references",
-    "pwlcomp.simulation",
-    "pwlcomp.solver",
-    "pwlcomp.sweeps",
-    "pwlcomp._io",
-    "pwlcomp.reproduction",
-    "pwlcomp.reproduction.beyond",
-    "pwlcomp.reproduction.claims",
-    "pwlcomp.reproduction.document",
-    "pwlcomp.reproduction.figures",
-    "pwlcomp.reproduction.runs",
-    "pwlcomp.reproduction.settings",
-)
+def _all_modules() -> tuple[str, ...]:
+    """Every module of the package (a new module is checked without being listed)."""
+    import pkgutil
+
+    import pwlcomp
+
+    names = [m.name for m in pkgutil.walk_packages(pwlcomp.__path__, "pwlcomp.")
+             if m.name != "pwlcomp.__main__"]
+    return tuple(sorted(names))
+
+
+#: the modules whose ``__all__`` is checked: all of them
+MODULES = _all_modules()
 
 
 # --------------------------------------------------------------------------

@@ -145,7 +145,7 @@ def _type_tests(path: Path):
 
 def test_actuator_kinds_are_asked_not_tested():
     offenders = {str(p.relative_to(PACKAGE)): _type_tests(p) for p in SOURCES
-                 if p.name != "nonlinearity.py"}
+                 if "nonlinearity" not in p.relative_to(PACKAGE).parts[:1]}
     assert {k: v for k, v in offenders.items() if v} == {}
 
 

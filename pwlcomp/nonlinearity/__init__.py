@@ -1,0 +1,47 @@
+"""Actuator models: the interface every actuator provides, and every kind of actuator.
+
+:class:`Nonlinearity` spells out what the rest of pwlcomp asks an actuator
+(python-control's ``DescribingFunctionNonlinearity`` is the model): the
+compiled-kernel data (:meth:`~Nonlinearity.kernel`), its block's states, its
+inverse model, its linear segments and slopes, a worn copy and a Monte Carlo
+draw. Callers ask; they never test the type. A new actuator kind is one class
+in this package (plus its tests) as long as its output is a piecewise-linear map or a
+play (backlash); a genuinely new kind of kernel adds one branch to
+:func:`~pwlcomp.actuator_kernels.actuator_output` /
+:func:`~pwlcomp.actuator_kernels.actuator_rate`, which both backends call.
+
+``PiecewiseLinear`` is the paper's actuator characteristic ``T = P(u)``
+(Eq. 5) generalised to any number of segments. Its evaluation is the kernel
+:func:`~pwlcomp.actuator_kernels.pwl_map`, shared by the block-diagram and the
+fused backends (:mod:`pwlcomp.actuator_kernels` holds every actuator kernel).
+
+::
+
+          T
+          |        / slope m_K
+          |      /
+          |    / m_1           P is continuous, P(0) = 0, and linear
+     -----+--/--------- u      between consecutive breakpoints
+         /|
+   m_0 /  |
+
+The package: :mod:`~pwlcomp.nonlinearity.base` (the interface and its checks),
+:mod:`~pwlcomp.nonlinearity.maps` (the static piecewise-linear maps) and
+:mod:`~pwlcomp.nonlinearity.backlash`.
+"""
+
+from .backlash import Backlash
+from .base import Nonlinearity, check_actuator, check_inverse_kernel, relative_factors
+from .maps import IDEAL, DeadZone, PiecewiseLinear, Saturation
+
+__all__ = [
+    "Nonlinearity",
+    "PiecewiseLinear",
+    "DeadZone",
+    "Saturation",
+    "Backlash",
+    "IDEAL",
+    "check_actuator",
+    "check_inverse_kernel",
+    "relative_factors",
+]
