@@ -222,6 +222,29 @@ def _add_digital_drive(sub, common) -> None:
                    help="output folder, created if needed")
     common(p, backend=False)
 
+    p = sub.add_parser(
+        "bench", help="the leaderboard: every compensator on every case",
+        description="Run every compensator (PI alone, PI with matched gains, fixed inverses, "
+                    "the adaptive inverse, the torque loop, the paper's NN and its ablations) "
+                    "on every case (the configured actuator, a six-segment servo, dead zone, "
+                    "backlash, saturation, wear, sensor noise, a step load, 20 random loops), "
+                    "in continuous time and at 1 kHz with one sample of delay; write "
+                    "leaderboard.md, leaderboard.json, leaderboard.png and adaptation.png into "
+                    "DIR.",
+        epilog=_EPILOG)
+    p.add_argument("--quick", action="store_true",
+                   help="a subset of the cases (about a minute on two cores)")
+    p.add_argument("--compensators", metavar="NAME", nargs="+",
+                   help="only these compensators (quote names with spaces)")
+    p.add_argument("--cases", metavar="NAME", nargs="+",
+                   help="only these cases (quote names with spaces)")
+    p.add_argument("--workers", metavar="N", type=_samples, default=0,
+                   help="worker processes (default: 0 = all cores)")
+    p.add_argument("--out", metavar="DIR", type=_folder, default=Path("results/bench"),
+                   help="output folder, created if needed (default: %(default)s)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    common(p, backend=False)
+
 
 # ---------------------------------------------------------------------------
 # the commands
@@ -409,8 +432,57 @@ def _cmd_export_c(args) -> int:
     return 0
 
 
+def _cmd_bench(args) -> int:
+    from concurrent.futures import ProcessPoolExecutor
+
+    from ._io import atomic_write_bytes, figure_bytes, json_text
+    from .bench import (
+        COMPENSATORS,
+        adaptation_figure,
+        cases,
+        leaderboard,
+        leaderboard_figure,
+        leaderboard_markdown,
+    )
+
+    cfg = _load(args)
+    for name in args.compensators or ():
+        if name not in COMPENSATORS:
+            raise UsageError(f"argument --compensators: unknown compensator {name!r}; use one "
+                             f"of {', '.join(map(repr, COMPENSATORS))}")
+    known = [c["case"] for c in cases(cfg, quick=args.quick)]
+    for name in args.cases or ():
+        if name not in known:
+            raise UsageError(f"argument --cases: unknown case {name!r}; use one of "
+                             f"{', '.join(map(repr, known))}")
+    _prepare_folder(args.out, "--out")
+    workers = args.workers or (os.cpu_count() or 1)
+    kwargs = dict(quick=args.quick, compensators=args.compensators, only_cases=args.cases,
+                  progress=not args.quiet)
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            res = leaderboard(cfg, executor=pool, **kwargs)
+    else:
+        res = leaderboard(cfg, **kwargs)
+    files = {"leaderboard.md": leaderboard_markdown(res).encode(),
+             "leaderboard.json": json_text(res).encode(),
+             "leaderboard.png": figure_bytes(leaderboard_figure(res))}
+    if "adaptive inverse" in res["compensators"]:
+        files["adaptation.png"] = figure_bytes(adaptation_figure(cfg))
+    paths = _write(lambda: [atomic_write_bytes(args.out / n, b) for n, b in files.items()],
+                   args.out, "--out")
+    for sampling in res["samplings"]:
+        top = [g for g in res["ranking"] if g["sampling"] == sampling]
+        print(f"{sampling}: " + ", ".join(f"{g['compensator']} {100 * g['median_ratio']:.3g} %"
+                                          for g in top[:4]) + " ... (median ratio to PI alone)")
+    print(f"{len(res['rows'])} rows in {res['seconds']:.1f} s on {workers} worker(s); wrote:")
+    for p in paths:
+        print(f"  {p}")
+    return 0
+
+
 _COMMANDS = {"reproduce": _cmd_reproduce, "simulate": _cmd_simulate, "analyze": _cmd_analyze,
-             "deploy": _cmd_deploy, "export-c": _cmd_export_c}
+             "deploy": _cmd_deploy, "export-c": _cmd_export_c, "bench": _cmd_bench}
 
 
 def main(argv=None) -> int:

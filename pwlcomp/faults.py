@@ -164,6 +164,31 @@ class MeasurementNoise:
         c, i = divmod(k, _CHUNK)
         return self._chunk(c)[:, i]
 
+    def standard_samples(self, t_end: float) -> np.ndarray:
+        """The standard-normal samples behind the noise on ``[0, t_end]``, shape ``(2, K)``.
+
+        Row 0 for ``w``, row 1 for ``T``; sample ``k`` is at ``k sample_time``
+        (one past ``t_end`` included), exactly the values :meth:`__call__`
+        interpolates, so compiled code can evaluate the same noise.
+
+        Parameters
+        ----------
+        t_end : float
+            The last time needed (s).
+
+        Returns
+        -------
+        numpy.ndarray
+        """
+        K = int(math.floor(max(float(t_end), 0.0) / self.sample_time)) + 2
+        out = np.empty((2, K))
+        for c in range(K // _CHUNK + 1):
+            lo, hi = c * _CHUNK, min((c + 1) * _CHUNK, K)
+            if lo < hi:
+                out[:, lo:hi] = np.random.default_rng([self.seed, c]).standard_normal(
+                    (2, _CHUNK))[:, :hi - lo]
+        return out
+
     def __call__(self, t: float) -> tuple[float, float]:
         """``(n_w, n_T)`` at time ``t >= 0``.
 

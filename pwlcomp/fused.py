@@ -15,7 +15,7 @@ there is no second copy of an equation.
 
 ::
 
-    ext = [w_d, dw_d, T_d, n_w, n_T] ──┐   (Python: callables, disturbance, noise)
+    ext = [w_d, dw_d, T_d, 0, 0] ──┐   (Python: callables, disturbance)
     x ──▶ _signals ──▶ (w, w_d, dw_d, e, T_des, dT_des, u, T)
               │                      │
               └──▶ _rhs = dx/dt ◀────┘ ──▶ _jac (finite differences, compiled)
@@ -27,7 +27,7 @@ there is no second copy of an equation.
   kernel modules is kept next to it and a change there drops the cache
   (:func:`_check_cache`): an edited kernel can never run stale here.
 * The built-in references are evaluated inside the compiled code; a Python
-  callable reference, a disturbance or sensor noise is evaluated by a thin
+  callable reference or a disturbance is evaluated by a thin
   Python wrapper that passes ``ext`` in.
 * The run is integrated piecewise between the ``breaks()`` of the reference,
   the disturbance and an actuator change, each signal held at its left value
@@ -114,12 +114,13 @@ N_EXT = 5
 
 #: the int64 entries of FusedLoop.ip, by name: flags, then state indices (-1: absent)
 IP = IntEnum("IP", ["mode", "ref", "act_kind", "act_memory", "inv_kind", "L", "feedforward",
-                    "w", "xi", "z", "nn", "m", "rival", "n_theta"], start=0)
+                    "w", "xi", "z", "nn", "m", "rival", "n_theta", "noise"], start=0)
 #: the float64 entries of FusedLoop.fp, by name: the plant, the plant model of f̂,
 #: PI, filter, the time of an actuator change and the inverse's rate scale
 FP = IntEnum("FP", ["M", "B", "fc", "fv", "vs", "M_hat", "B_hat", "fc_hat", "fv_hat", "vs_hat",
                     "Kp", "Ki", "robust_gain", "delta", "pole", "gain", "t_change",
-                    "inv_scale", "K_T", "m0", "gamma", "m_lo", "m_hi", "T_lo", "T_hi"],
+                    "inv_scale", "K_T", "m0", "gamma", "m_lo", "m_hi", "T_lo", "T_hi",
+                    "noise_dt", "noise_w_std", "noise_T_std"],
             start=0)
 
 _SQRT_EPS = math.sqrt(np.finfo(float).eps)
@@ -156,6 +157,7 @@ class FusedLoop(NamedTuple):
     inv_params: np.ndarray
     gains: np.ndarray       #: nn_gains()
     knots: np.ndarray       #: the adaptive inverse's known breakpoints
+    noise: np.ndarray       #: MeasurementNoise.standard_samples (2, K), or (2, 1) unused
 
 
 # --------------------------------------------------------------------------
@@ -175,7 +177,8 @@ def _signals(t_sig, x, ext, p):
         w_d, dw_d = ext[0], ext[1]
     else:
         w_d, dw_d = reference_kernel(ip[IP.ref], p.rp, t_sig)
-    e = w_d - (w + ext[3])                     # error junction on w_m = w + n_w
+    n_w = ext[3] + _noise(t_sig, p, 0)
+    e = w_d - (w + n_w)                        # error junction on w_m = w + n_w
     T_des = pi_output(x[ip[IP.xi]], e, fp[FP.Kp], fp[FP.Ki], fp[FP.robust_gain],
                       fp[FP.delta])
     if ip[IP.feedforward] == 1:
@@ -202,6 +205,19 @@ def _signals(t_sig, x, ext, p):
 
 
 @njit(cache=True)
+def _noise(t, p, which):
+    """Sensor noise ``n_w`` (``which = 0``) or ``n_T`` (1) at ``t``: MeasurementNoise.__call__."""
+    if p.ip[IP.noise] == 0:
+        return 0.0
+    fp = p.fp
+    s = max(t, 0.0) / fp[FP.noise_dt]
+    k = int(math.floor(s))
+    frac = s - k
+    z = p.noise[which, k] * (1.0 - frac) + p.noise[which, k + 1] * frac
+    return (fp[FP.noise_w_std] if which == 0 else fp[FP.noise_T_std]) * z
+
+
+@njit(cache=True)
 def _actuator(t_sig, x, u, p, rate):
     """The actuator's output ``T`` (``rate=False``) or its memory's ``dm/dt`` (``True``),
     from its kernel before or after an ActuatorChange."""
@@ -222,6 +238,7 @@ def _rhs(t, x, ext, t_hi, p):
     ip, fp = p.ip, p.fp
     t_sig = min(t, t_hi)
     w, w_d, dw_d, e, T_des, dT_des, u, T = _signals(t_sig, x, ext, p)
+    T_m = T + ext[4] + _noise(t_sig, p, 1)     # the compensators measure T + n_T
     dx = np.zeros_like(x)
     dx[ip[IP.w]] = plant_accel(w, T, ext[2], fp[FP.M], fp[FP.B], fp[FP.fc], fp[FP.fv],
                                fp[FP.vs])
@@ -233,15 +250,15 @@ def _rhs(t, x, ext, t_hi, p):
         L = ip[IP.L]
         a = ip[IP.nn]
         b = a + nn_state_size(L)
-        dx[a:b] = nn_derivatives(x[a:b], e, w_d, T_des, dT_des, T + ext[4], L, p.gains)
+        dx[a:b] = nn_derivatives(x[a:b], e, w_d, T_des, dT_des, T_m, L, p.gains)
     elif ip[IP.mode] == TORQUE_LOOP:
-        dx[ip[IP.rival]] = torque_loop_rate(T_des, fp[FP.inv_scale] * dT_des, T + ext[4],
+        dx[ip[IP.rival]] = torque_loop_rate(T_des, fp[FP.inv_scale] * dT_des, T_m,
                                             fp[FP.K_T], fp[FP.m0], fp[FP.T_lo], fp[FP.T_hi])
     elif ip[IP.mode] == ADAPTIVE:
         a = ip[IP.rival]
         n = ip[IP.n_theta]
         b = a + n + n * n
-        adaptive_rates_into(dx[a:b], x[a:b], u, T + ext[4], p.knots, fp[FP.gamma],
+        adaptive_rates_into(dx[a:b], x[a:b], u, T_m, p.knots, fp[FP.gamma],
                             fp[FP.m_lo], fp[FP.m_hi])
     if ip[IP.act_memory] == 1:
         dx[ip[IP.m]] = _actuator(t_sig, x, u, p, True)
@@ -286,7 +303,7 @@ def _outputs(ts, XT, EXTT, p):
 # --------------------------------------------------------------------------
 # the compiled cache must follow the kernels
 # --------------------------------------------------------------------------
-_COMPILED = (_signals, _actuator, _rhs, _jac, _outputs)
+_COMPILED = (_signals, _noise, _actuator, _rhs, _jac, _outputs)
 _cache_checked = False
 
 
@@ -341,7 +358,7 @@ def _farray(a) -> np.ndarray:
 
 
 def pack(cfg, mode: str, ref, state_labels, actuator_change=None,
-         inverse_model=None) -> FusedLoop:
+         inverse_model=None, noise=None, t_end: float = 0.0) -> FusedLoop:
     """The typed arrays the compiled loop reads, for ``cfg`` in ``mode``.
 
     ``state_labels`` are those of ``closed_loop(cfg, mode)``: the state indices
@@ -366,6 +383,10 @@ def pack(cfg, mode: str, ref, state_labels, actuator_change=None,
     inverse_model : Nonlinearity, optional
         The fixed inverse's assumed model (mode inverse); the true actuator
         by default.
+    noise : MeasurementNoise, optional
+        Sensor noise, evaluated in the compiled code from its samples.
+    t_end : float
+        The run's end (s): how many noise samples are needed.
 
     Returns
     -------
@@ -394,7 +415,7 @@ def pack(cfg, mode: str, ref, state_labels, actuator_change=None,
         "w": index("plant_w"), "xi": index("pi_xi"), "z": index("filter_z"),
         "nn": index("nn_u_hat"), "m": index("actuator_m"),
         "rival": max(index("torque_loop_u"), index("adaptive_theta[0]")),
-        "n_theta": len(rv["knots"]) + 1,
+        "n_theta": len(rv["knots"]) + 1, "noise": int(noise is not None),
     }, np.int64)
     fc, fv, vs = _friction_args(cfg.plant)
     pl, pi, fl = cfg.plant, cfg.pi, cfg.filter
@@ -409,11 +430,16 @@ def pack(cfg, mode: str, ref, state_labels, actuator_change=None,
         "K_T": rv["K_T"], "m0": rv["m0"], "gamma": rv["gamma"], "m_lo": rv["m_lo"],
         "m_hi": rv["m_hi"], "T_lo": cfg.actuator.output_range[0],
         "T_hi": cfg.actuator.output_range[1],
+        "noise_dt": 1.0 if noise is None else noise.sample_time,
+        "noise_w_std": 0.0 if noise is None else noise.w_std,
+        "noise_T_std": 0.0 if noise is None else noise.T_std,
     }, float)
     gains = nn_gains(cfg.compensator, T_range=cfg.actuator.output_range)
+    z = (np.zeros((2, 2)) if noise is None
+         else np.ascontiguousarray(noise.standard_samples(t_end), dtype=float))
     return FusedLoop(ip, fp, _farray(rp), *(_farray(a) for a in act[1:]),
                      *(_farray(a) for a in act2[1:]), *(_farray(a) for a in inv[1:]),
-                     _farray(gains), _farray(rv["knots"]))
+                     _farray(gains), _farray(rv["knots"]), z)
 
 
 def _rival_params(cfg, mode):
@@ -427,10 +453,13 @@ def _rival_params(cfg, mode):
     return out
 
 
-def _external(ref, disturbance, noise):
-    """``ext(t) -> [w_d, dw_d, T_d, n_w, n_T]`` evaluated in Python, or None if unneeded."""
+def _external(ref, disturbance):
+    """``ext(t) -> [w_d, dw_d, T_d, 0, 0]`` evaluated in Python, or None if unneeded.
+
+    (The last two, the sensor noise, are evaluated in the compiled code.)
+    """
     ref_py = compiled_kernel(ref) is None
-    if not ref_py and disturbance is None and noise is None:
+    if not ref_py and disturbance is None:
         return None
 
     def ext(t):
@@ -439,8 +468,6 @@ def _external(ref, disturbance, noise):
             out[0:2] = np.asarray(ref(t), dtype=float).reshape(2)
         if disturbance is not None:
             out[2] = np.asarray(disturbance(t), dtype=float).reshape(1)[0]
-        if noise is not None:
-            out[3:5] = np.asarray(noise(t), dtype=float).reshape(2)
         return out
 
     return ext
@@ -484,9 +511,10 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np
     # the block diagram validates the arguments and fixes labels, layout and x0
     loop = closed_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
                        actuator_change=actuator_change, inverse_model=inverse_model)
-    p = pack(cfg, mode, ref, loop.state_labels, actuator_change, inverse_model)
+    p = pack(cfg, mode, ref, loop.state_labels, actuator_change, inverse_model, noise,
+             float(t[-1]))
     t = np.asarray(t, dtype=float)
-    ext_fn = _external(ref, disturbance, noise)
+    ext_fn = _external(ref, disturbance)
     zeros = np.zeros(N_EXT)
     use_jac = HAVE_NUMBA and isinstance(method, str) and method in IMPLICIT_METHODS
     edges, owned = _segments(t, ref, disturbance,

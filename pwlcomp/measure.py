@@ -12,7 +12,7 @@ import numpy as np
 
 from . import _validate as _v
 
-__all__ = ["metrics", "rms", "ratio", "total_variation"]
+__all__ = ["metrics", "rms", "ratio", "total_variation", "smallest_scale"]
 
 
 def rms(x) -> float:
@@ -65,6 +65,52 @@ def ratio(a, b) -> float:
     if b == 0.0:
         return 0.0 if a == 0.0 else math.inf
     return a / b
+
+
+def smallest_scale(error_at, target: float, lo: float, hi: float, steps: int) -> dict:
+    """The smallest scale ``s`` in ``[lo, hi]`` with ``error_at(s) <= target``, by log-bisection.
+
+    Assumes ``error_at`` decreases with ``s`` (a PI gain scale against the
+    tracking error it leaves). ``error_at(lo)`` is known to exceed ``target``
+    (the caller checked); ``error_at(hi)`` is evaluated first.
+
+    Parameters
+    ----------
+    error_at : callable
+        ``s -> error``.
+    target : float
+        The error to reach.
+    lo, hi : float
+        The search range, ``0 < lo < hi``.
+    steps : int
+        Bisection steps (each halves the bracket on a log scale).
+
+    Returns
+    -------
+    dict
+        ``reached`` (bool), ``scale`` (``None`` if not reached),
+        ``scale_interval`` ``[lo, hi]`` (``[hi, None]`` if not reached) and
+        ``rms_error_at_scale`` (the error at ``scale``, or at ``hi``).
+
+    Examples
+    --------
+    >>> r = smallest_scale(lambda s: 1.0 / s, 0.25, 1.0, 16.0, 8)
+    >>> r["reached"], round(r["scale"], 2)
+    (True, 4.0)
+    """
+    e_hi = error_at(hi)
+    if e_hi > target:
+        return {"reached": False, "scale": None, "scale_interval": [hi, None],
+                "rms_error_at_scale": e_hi}
+    e_at = e_hi
+    for _ in range(steps):
+        mid = math.sqrt(lo * hi)
+        e = error_at(mid)
+        if e <= target:
+            hi, e_at = mid, e
+        else:
+            lo = mid
+    return {"reached": True, "scale": hi, "scale_interval": [lo, hi], "rms_error_at_scale": e_at}
 
 
 def total_variation(x, duration: float) -> float:

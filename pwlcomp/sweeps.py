@@ -30,7 +30,7 @@ from .simulation import simulate
 from .solver import SimulationError
 
 __all__ = ["sweep", "run_config", "monte_carlo", "draw_configs", "summarize", "random_configs",
-           "RANDOM_SEED"]
+           "map_jobs", "RANDOM_SEED"]
 
 _METRIC_KEYS = ("rms_error", "max_error", "rms_deviation", "max_deviation",
                 "rms_actuator_deviation")
@@ -107,27 +107,54 @@ def _progress_bar(total: int, enabled: bool, desc: str):
     return tqdm(total=total, desc=desc, unit="run")
 
 
-def _map(configs, modes, reference, duration, simulate_kwargs, t_min, errors, executor,
-         progress, desc):
-    """``run_config`` over the configs, in order, serially or on ``executor``."""
-    configs = _check_configs(configs)
+def map_jobs(func, jobs: Sequence, *, executor: Executor | None = None,
+             progress: bool = False, desc: str = "") -> list:
+    """``[func(job) for job in jobs]``, serially or on ``executor``, in the jobs' order.
+
+    The engine of :func:`sweep`, :func:`monte_carlo` and ``pwlcomp bench``.
+    ``func`` must be a top-level function and each job plain data, so that
+    they pickle to worker processes. If one job raises, the others are
+    cancelled and the exception propagates.
+
+    Parameters
+    ----------
+    func : callable
+        ``func(job) -> result``.
+    jobs : sequence
+        The jobs.
+    executor : concurrent.futures.Executor, optional
+        Where they run (``None``: this process).
+    progress : bool
+        Show a tqdm progress bar (none if tqdm is not installed).
+    desc : str
+        The bar's label.
+
+    Returns
+    -------
+    list
+        The results, in the order of ``jobs``.
+
+    Raises
+    ------
+    TypeError
+        If ``executor`` is not an Executor.
+    """
     if executor is not None and not isinstance(executor, Executor):
         # dask's ClientExecutor is an Executor; anything else with submit() is refused
         raise TypeError(
             f"executor must be a concurrent.futures.Executor or None, got {executor!r}"
         )
-    args = (tuple(modes), reference, duration, dict(simulate_kwargs), t_min, errors)
-    results = [None] * len(configs)
-    bar = _progress_bar(len(configs), progress, desc)
+    jobs = list(jobs)
+    results = [None] * len(jobs)
+    bar = _progress_bar(len(jobs), progress, desc)
     try:
         if executor is None:
-            for i, c in enumerate(configs):
-                results[i] = run_config(c, *args)
+            for i, job in enumerate(jobs):
+                results[i] = func(job)
                 if bar is not None:
                     bar.update(1)
         else:
-            futures = {executor.submit(run_config, c, *args): i
-                       for i, c in enumerate(configs)}
+            futures = {executor.submit(func, job): i for i, job in enumerate(jobs)}
             try:
                 for fut in as_completed(futures):
                     results[futures[fut]] = fut.result()
@@ -141,6 +168,20 @@ def _map(configs, modes, reference, duration, simulate_kwargs, t_min, errors, ex
         if bar is not None:
             bar.close()
     return results
+
+
+def _run_config_job(job):
+    config, args = job
+    return run_config(config, *args)
+
+
+def _map(configs, modes, reference, duration, simulate_kwargs, t_min, errors, executor,
+         progress, desc):
+    """``run_config`` over the configs, in order, serially or on ``executor``."""
+    configs = _check_configs(configs)
+    args = (tuple(modes), reference, duration, dict(simulate_kwargs), t_min, errors)
+    return map_jobs(_run_config_job, [(c, args) for c in configs], executor=executor,
+                    progress=progress, desc=desc)
 
 
 def sweep(

@@ -32,7 +32,6 @@ beyond-the-paper actuators.
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -42,7 +41,7 @@ import numpy as np
 from ..analysis import eq49_bound, theorem2
 from ..faults import ActuatorChange, MeasurementNoise, StepDisturbance
 from ..loop import PAPER_MODES
-from ..measure import metrics, ratio, rms
+from ..measure import metrics, ratio, rms, smallest_scale
 from ..params import PaperConfig, as_config
 from ..plots import output
 from ..references import make_reference
@@ -419,18 +418,5 @@ def _gain_scale(cfg, ref, target, at_one, run) -> dict:
     if at_one <= target:
         out.update(scale=1.0, scale_interval=[1.0, 1.0], rms_error_at_scale=at_one)
         return out
-    e_hi = err(hi)
-    if e_hi > target:
-        out.update(reached=False, scale=None, scale_interval=[hi, None],
-                   rms_error_at_scale=e_hi)
-        return out
-    e_at = e_hi
-    for _ in range(SCALE_STEPS):
-        mid = math.sqrt(lo * hi)
-        e = err(mid)
-        if e <= target:
-            hi, e_at = mid, e
-        else:
-            lo = mid
-    out.update(scale=hi, scale_interval=[lo, hi], rms_error_at_scale=e_at)
+    out.update(smallest_scale(err, target, lo, hi, SCALE_STEPS))
     return out
