@@ -8,7 +8,7 @@ finite-difference Jacobian). Here the same loop is one numba function that
 (:func:`~pwlcomp.actuator_kernels.actuator_output` for the actuator maps and the
 backlash, :func:`~pwlcomp.actuator_kernels.inverse_output`,
 :func:`~pwlcomp.blocks.plant_accel`, :func:`~pwlcomp.blocks.pi_output`,
-:func:`~pwlcomp.blocks.filter_output`, :func:`~pwlcomp.compensator.nn_derivatives`,
+:func:`~pwlcomp.blocks.filter_output`, :func:`~pwlcomp.compensator.nn_derivatives_into`,
 :func:`~pwlcomp.blocks.filter_rate`, :func:`~pwlcomp.blocks.feedforward_torque`,
 :func:`~pwlcomp.references.reference_kernel`): this module only wires them, so
 there is no second copy of an equation.
@@ -72,7 +72,7 @@ from .blocks import (
     pi_output,
     plant_accel,
 )
-from .compensator import nn_derivatives, nn_gains, nn_state_size
+from .compensator import nn_derivatives_into, nn_gains, nn_state_size
 from .loop import closed_loop
 from .nonlinearity import IDEAL, check_inverse_kernel
 from .references import compiled_kernel, reference_kernel
@@ -87,6 +87,7 @@ from .rivals import (
     torque_loop_rate,
 )
 from .solver import (
+    DIVERGENCE_LIMIT,
     IMPLICIT_METHODS,
     STEPS_PER_SECOND,
     RunGuard,
@@ -233,13 +234,15 @@ def _actuator(t_sig, x, u, p, rate):
 
 
 @njit(cache=True)
-def _rhs(t, x, ext, t_hi, p):
-    """``dx/dt``; piecewise signals are read at ``min(t, t_hi)`` (left value at an edge)."""
+def _rhs_into(t, x, ext, t_hi, p, dx):
+    """``dx/dt`` written into ``dx`` (no allocation); piecewise signals are read at
+    ``min(t, t_hi)`` (left value at an edge)."""
     ip, fp = p.ip, p.fp
     t_sig = min(t, t_hi)
     w, w_d, dw_d, e, T_des, dT_des, u, T = _signals(t_sig, x, ext, p)
     T_m = T + ext[4] + _noise(t_sig, p, 1)     # the compensators measure T + n_T
-    dx = np.zeros_like(x)
+    for i in range(dx.shape[0]):
+        dx[i] = 0.0
     dx[ip[IP.w]] = plant_accel(w, T, ext[2], fp[FP.M], fp[FP.B], fp[FP.fc], fp[FP.fv],
                                fp[FP.vs])
     dx[ip[IP.xi]] = e                          # PI integrator: xi' = e
@@ -250,7 +253,7 @@ def _rhs(t, x, ext, t_hi, p):
         L = ip[IP.L]
         a = ip[IP.nn]
         b = a + nn_state_size(L)
-        dx[a:b] = nn_derivatives(x[a:b], e, w_d, T_des, dT_des, T_m, L, p.gains)
+        nn_derivatives_into(dx[a:b], x[a:b], e, w_d, T_des, dT_des, T_m, L, p.gains)
     elif ip[IP.mode] == TORQUE_LOOP:
         dx[ip[IP.rival]] = torque_loop_rate(T_des, fp[FP.inv_scale] * dT_des, T_m,
                                             fp[FP.K_T], fp[FP.m0], fp[FP.T_lo], fp[FP.T_hi])
@@ -266,19 +269,503 @@ def _rhs(t, x, ext, t_hi, p):
 
 
 @njit(cache=True)
+def _rhs(t, x, ext, t_hi, p):
+    """``dx/dt`` (:func:`_rhs_into` into a new array)."""
+    return _rhs_into(t, x, ext, t_hi, p, np.empty(x.shape[0]))
+
+
+@njit(cache=True)
+def _jac_columns(t, x, ext, t_hi, p, f0, JT, xp, f1, skip_lo, skip_hi):
+    """Forward differences of :func:`_rhs_into`: ``JT[j]`` is the Jacobian's column j,
+    for every ``j`` outside ``[skip_lo, skip_hi)`` (those columns are left as they are).
+
+    ``f0`` holds ``dx/dt`` at ``x``; ``xp`` and ``f1`` are work arrays. Every
+    column costs one evaluation: the loop's Jacobian has no structurally
+    orthogonal columns to group (``u_hat``'s rate reads every weight through
+    the network's output, and every weight's rate reads every other through
+    ``‖Ẑ‖_F``: ``benchmarks/bench_backends.py`` checks the pattern).
+    """
+    n = x.shape[0]
+    for i in range(n):
+        xp[i] = x[i]
+    for j in range(n):
+        if skip_lo <= j < skip_hi:
+            continue
+        xj = x[j]
+        xp[j] = xj + _SQRT_EPS * max(abs(xj), 1.0)
+        h = xp[j] - xj                         # the increment actually represented
+        _rhs_into(t, xp, ext, t_hi, p, f1)
+        for i in range(n):
+            JT[j, i] = (f1[i] - f0[i]) / h
+        xp[j] = xj
+
+
+@njit(cache=True)
+def _weight_columns(p):
+    """``(lo, hi)``: the state indices of the NN weights V, W (empty if no NN).
+
+    The weights are the slow states: their rates scale with ``|T̃|`` and they
+    enter the other rates smoothly, so their Jacobian columns change slowly
+    while those of the loop's own states jump at every kink of the actuator
+    (:func:`_integrate` refreshes those first).
+    """
+    if p.ip[IP.mode] != NN:
+        return 0, 0
+    a = p.ip[IP.nn]
+    return a + 1, a + nn_state_size(p.ip[IP.L])
+
+
+@njit(cache=True)
 def _jac(t, x, ext, t_hi, p):
     """Forward-difference Jacobian of :func:`_rhs`, all columns in compiled code."""
     n = x.shape[0]
     f0 = _rhs(t, x, ext, t_hi, p)
-    J = np.empty((n, n))
-    xp = x.copy()
-    for j in range(n):
-        xj = x[j]
-        xp[j] = xj + _SQRT_EPS * max(abs(xj), 1.0)
-        h = xp[j] - xj                         # the increment actually represented
-        J[:, j] = (_rhs(t, xp, ext, t_hi, p) - f0) / h
-        xp[j] = xj
-    return J
+    JT = np.empty((n, n))
+    _jac_columns(t, x, ext, t_hi, p, f0, JT, np.empty(n), np.empty(n), 0, 0)
+    return JT.T.copy()
+
+
+# --------------------------------------------------------------------------
+# the compiled integrator: variable-order BDF (NDF) over every segment
+# --------------------------------------------------------------------------
+#: highest order of the BDF/NDF formulas
+_MAX_ORDER = 5
+#: Newton iterations per attempt (as scipy's BDF)
+_NEWTON_MAXITER = 4
+#: the NDF coefficients (Shampine & Reichelt, "The MATLAB ODE suite", 1997),
+#: as in scipy.integrate.BDF: kappa, gamma_k = sum 1/j, alpha = (1 - kappa) gamma
+_KAPPA = np.array([0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0])
+_GAMMA = np.concatenate(([0.0], np.cumsum(1.0 / np.arange(1, _MAX_ORDER + 1))))
+_ALPHA = (1.0 - _KAPPA) * _GAMMA
+_ERROR_CONST = _KAPPA * _GAMMA + 1.0 / np.arange(1, _MAX_ORDER + 2)
+#: the LU of the iteration matrix is kept while h/alpha changes by less than this
+#: share (LSODA's CCMAX), the correction scaled by 2/(1 + ratio) meanwhile
+_LU_KEEP = 0.3
+#: step factor after Newton failed with a fresh Jacobian (scipy: 0.5, LSODA: 0.25)
+_NEWTON_CUT = 0.5
+#: ... and the most the step may grow at its next change (scipy: 10)
+_GROW_AFTER_FAIL = 10.0
+#: the weights' Jacobian columns are refreshed once this many steps old (LSODA's MSBP)
+_JAC_AGE = 20
+#: what _integrate reports in ``info`` (float64 entries, by name)
+_INFO = IntEnum("_INFO", ["status", "t", "n_out", "steps", "t_prev", "t_stop", "nfev",
+                          "njev", "npjev", "nlu", "nrej", "nfail"], start=0)
+#: _integrate's status: finished, a state reached DIVERGENCE_LIMIT, step budget
+#: spent, step size underflow (the solver could not go on)
+_OK, _DIVERGED, _BUDGET, _FAILED = 0, 1, 2, 3
+
+try:  # LAPACK's dgetrf as numba's own np.linalg binds it (a cacheable external call)
+    from numba import types as _nbtypes
+    from numba.np.linalg import _LAPACK
+
+    _GETRF = _LAPACK().numba_xxgetrf(_nbtypes.float64)
+    _HAVE_GETRF = True
+except Exception:  # pragma: no cover - another numba: the plain loops below
+    _GETRF = None
+    _HAVE_GETRF = False
+
+
+@njit(cache=True)
+def _lu_factor(F, ipiv):
+    """LU with partial pivoting of the matrix whose transpose ``F`` holds (in place).
+
+    ``F`` is C-ordered, so it is the matrix in Fortran order: LAPACK's dgetrf
+    factors it directly; ``ipiv`` gets its 1-based pivots. False if singular.
+    """
+    n = F.shape[0]
+    if _HAVE_GETRF:
+        return _GETRF(ord("d"), n, n, F.ctypes, n, ipiv.ctypes) == 0
+    A = F.T  # pragma: no cover - the same algorithm, in loops
+    for k in range(n):
+        q = k
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > abs(A[q, k]):
+                q = i
+        ipiv[k] = q + 1
+        if A[q, k] == 0.0:
+            return False
+        if q != k:
+            for j in range(n):
+                A[k, j], A[q, j] = A[q, j], A[k, j]
+        for i in range(k + 1, n):
+            A[i, k] /= A[k, k]
+            for j in range(k + 1, n):
+                A[i, j] -= A[i, k] * A[k, j]
+    return True
+
+
+@njit(cache=True)
+def _lu_solve(F, ipiv, b):
+    """Solve in place with the factors of :func:`_lu_factor` (``F[j, i]`` is entry (i, j))."""
+    n = F.shape[0]
+    for k in range(n):
+        q = ipiv[k] - 1
+        if q != k:
+            b[k], b[q] = b[q], b[k]
+    for j in range(n):                  # unit lower triangle, by columns
+        bj = b[j]
+        if bj != 0.0:
+            for i in range(j + 1, n):
+                b[i] -= F[j, i] * bj
+    for j in range(n - 1, -1, -1):      # upper triangle, by columns
+        b[j] /= F[j, j]
+        bj = b[j]
+        for i in range(j):
+            b[i] -= F[j, i] * bj
+
+
+@njit(cache=True)
+def _max_norm(v, scale):
+    """``max |v_i| / scale_i`` (LSODA's weighted max norm); NaN stays NaN."""
+    m = 0.0
+    for i in range(v.shape[0]):
+        r = abs(v[i]) / scale[i]
+        if not r <= m:
+            m = r
+    return m
+
+
+@njit(cache=True)
+def _rescale(D, order, factor, R, tmp):
+    """Change the step of the difference array ``D`` by ``factor`` (scipy's change_D)."""
+    # R = compute_R(order, factor) @ compute_R(order, 1), as scipy.integrate.BDF
+    k = order + 1
+    U = np.empty((k, k))
+    for which in range(2):
+        M = R if which == 0 else U
+        fac = factor if which == 0 else 1.0
+        for j in range(k):
+            M[0, j] = 1.0
+        for i in range(1, k):
+            M[i, 0] = 0.0
+            for j in range(1, k):
+                M[i, j] = M[i - 1, j] * (i - 1 - fac * j) / i
+    RU = np.empty((k, k))
+    for i in range(k):
+        for j in range(k):
+            s = 0.0
+            for m in range(k):
+                s += R[i, m] * U[m, j]
+            RU[i, j] = s
+    n = D.shape[1]
+    for j in range(k):
+        for c in range(n):
+            s = 0.0
+            for m in range(k):
+                s += RU[m, j] * D[m, c]
+            tmp[j, c] = s
+    for j in range(k):
+        for c in range(n):
+            D[j, c] = tmp[j, c]
+
+
+@njit(cache=True)
+def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, max_step,
+               max_steps, info):
+    """Integrate the loop over every segment ``[edges[k], edges[k+1]]``; fill ``X``.
+
+    A variable-order (1 to 5), quasi-constant step BDF with the NDF
+    modification: scipy.integrate.BDF's algorithm (difference array, Newton
+    iteration, error estimate, order and step selection), compiled with the
+    right-hand side so that no step goes back to Python. Differences from
+    scipy's: the error is measured in LSODA's weighted *max* norm (so that the
+    one velocity among the 61 states is held to ``rtol`` as LSODA holds it),
+    and the LU of ``I - h/alpha J`` is kept while ``h/alpha`` changes by less
+    than :data:`_LU_KEEP` (as LSODA does). The Jacobian (forward differences
+    of :func:`_rhs_into`) is re-evaluated only when Newton fails to converge,
+    and it is carried across segment edges; each segment restarts at order 1.
+
+    Segment ``k`` reads its piecewise signals up to ``t_his[k]`` and its
+    Python-evaluated signals from ``ext_seg[k]`` (constant over it); it owns
+    the output samples ``seg_lo[k]:seg_hi[k]`` of ``t``. The run guard is
+    :class:`~pwlcomp.solver.RunGuard`'s, compiled: a state reaching
+    :data:`~pwlcomp.solver.DIVERGENCE_LIMIT` stops it, and so does step
+    ``max_steps + 1``. ``info`` gets the outcome (by :data:`_INFO`).
+    """
+    n = x0.shape[0]
+    K = _MAX_ORDER
+    D = np.zeros((K + 3, n))
+    R = np.empty((K + 1, K + 1))
+    tmp = np.empty((K + 1, n))
+    JT = np.empty((n, n))
+    F = np.empty((n, n))
+    ipiv = np.zeros(n, np.int32)
+    x = x0.copy()
+    f = np.empty(n)
+    f1 = np.empty(n)
+    y = np.empty(n)
+    y_pred = np.empty(n)
+    psi = np.empty(n)
+    d = np.empty(n)
+    dy = np.empty(n)
+    scale = np.empty(n)
+    newton_tol = max(10.0 * np.finfo(np.float64).eps / rtol, min(0.03, math.sqrt(rtol)))
+    nfev = njev = npjev = nlu = nrej = nfail = 0
+    steps = 0
+    t_prev = edges[0]
+    refresh = 2                         # 0: keep J, 1: the fast columns, 2: all
+    grow_max = 10.0
+    jac_age = 0
+    w_lo, w_hi = _weight_columns(p)
+    have_lu = False
+    c_lu = 1.0
+    status = _OK
+    t_cur = edges[0]
+    n_out = 0
+    for seg in range(edges.shape[0] - 1):
+        a, b = edges[seg], edges[seg + 1]
+        t_hi = t_his[seg]
+        ext = ext_seg[seg]
+        k_out = seg_lo[seg]
+        while k_out < seg_hi[seg] and t[k_out] <= a:
+            for i in range(n):
+                X[i, k_out] = x[i]
+            k_out += 1
+        n_out = k_out
+        t_cur = a
+        if b <= a:
+            continue
+        # restart at order 1, with scipy's select_initial_step (RMS norms)
+        _rhs_into(a, x, ext, t_hi, p, f)
+        nfev += 1
+        d0 = d1 = 0.0
+        for i in range(n):
+            scale[i] = atol + rtol * abs(x[i])
+            d0 += (x[i] / scale[i]) ** 2
+            d1 += (f[i] / scale[i]) ** 2
+        d0, d1 = math.sqrt(d0 / n), math.sqrt(d1 / n)
+        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+        h0 = min(h0, b - a)
+        for i in range(n):
+            y[i] = x[i] + h0 * f[i]
+        _rhs_into(a + h0, y, ext, t_hi, p, f1)
+        nfev += 1
+        d2 = 0.0
+        for i in range(n):
+            d2 += ((f1[i] - f[i]) / scale[i]) ** 2
+        d2 = math.sqrt(d2 / n) / h0
+        if d1 <= 1e-15 and d2 <= 1e-15:
+            h1 = max(1e-6, h0 * 1e-3)
+        else:
+            h1 = (0.01 / max(d1, d2)) ** 0.5
+        h_abs = min(100.0 * h0, h1, b - a, max_step)
+        for i in range(n):
+            D[0, i] = x[i]
+            D[1, i] = f[i] * h_abs
+        order = 1
+        n_equal = 0
+        current_jac = False
+        have_lu = False
+        t_cur = a
+        while t_cur < b:
+            min_step = 10.0 * (np.nextafter(t_cur, np.inf) - t_cur)
+            if h_abs > max_step:
+                _rescale(D, order, max_step / h_abs, R, tmp)
+                h_abs = max_step
+                n_equal = 0
+            elif h_abs < min_step:
+                _rescale(D, order, min_step / h_abs, R, tmp)
+                h_abs = min_step
+                n_equal = 0
+            accepted = False
+            err = 0.0
+            n_iter = 0
+            h = h_abs
+            t_new = t_cur
+            while not accepted:
+                if h_abs < min_step:
+                    status = _FAILED
+                    break
+                t_new = t_cur + h_abs
+                if t_new >= b:
+                    t_new = b
+                    _rescale(D, order, (t_new - t_cur) / h_abs, R, tmp)
+                    n_equal = 0
+                h = t_new - t_cur
+                h_abs = h
+                for i in range(n):
+                    s = 0.0
+                    for k in range(order + 1):
+                        s += D[k, i]
+                    y_pred[i] = s
+                    s = 0.0
+                    for k in range(1, order + 1):
+                        s += D[k, i] * _GAMMA[k]
+                    psi[i] = s / _ALPHA[order]
+                    scale[i] = atol + rtol * abs(y_pred[i])
+                c = h / _ALPHA[order]
+                converged = False
+                while True:
+                    if refresh > 0:             # Jacobian columns: all, or the fast ones
+                        _rhs_into(t_new, y_pred, ext, t_hi, p, f)
+                        if refresh == 2 or w_lo == w_hi:
+                            _jac_columns(t_new, y_pred, ext, t_hi, p, f, JT, y, f1, 0, 0)
+                            nfev += n + 1
+                            njev += 1
+                            jac_age = 0
+                        else:
+                            _jac_columns(t_new, y_pred, ext, t_hi, p, f, JT, y, f1, w_lo, w_hi)
+                            nfev += n - (w_hi - w_lo) + 1
+                            npjev += 1
+                        refresh = 0
+                        current_jac = True
+                        have_lu = False
+                    if not have_lu or abs(c / c_lu - 1.0) > _LU_KEEP:
+                        for j in range(n):
+                            for i in range(n):
+                                F[j, i] = -c * JT[j, i]
+                            F[j, j] += 1.0
+                        nlu += 1
+                        have_lu = _lu_factor(F, ipiv)
+                        c_lu = c
+                        if not have_lu:     # singular: a smaller step
+                            break
+                    corr = 2.0 / (1.0 + c / c_lu)
+                    for i in range(n):
+                        y[i] = y_pred[i]
+                        d[i] = 0.0
+                    dy_norm_old = -1.0
+                    rate = -1.0
+                    for it in range(_NEWTON_MAXITER):
+                        n_iter = it + 1
+                        _rhs_into(t_new, y, ext, t_hi, p, f)
+                        nfev += 1
+                        finite = True
+                        for i in range(n):
+                            if not math.isfinite(f[i]):
+                                finite = False
+                            dy[i] = c * f[i] - psi[i] - d[i]
+                        if not finite:
+                            break
+                        _lu_solve(F, ipiv, dy)
+                        if corr != 1.0:
+                            for i in range(n):
+                                dy[i] *= corr
+                        dy_norm = _max_norm(dy, scale)
+                        if not dy_norm < np.inf:
+                            break
+                        if dy_norm_old >= 0.0:
+                            rate = dy_norm / dy_norm_old
+                        if rate >= 0.0 and (rate >= 1.0 or rate ** (_NEWTON_MAXITER - it)
+                                            / (1.0 - rate) * dy_norm > newton_tol):
+                            break
+                        for i in range(n):
+                            y[i] += dy[i]
+                            d[i] += dy[i]
+                        if dy_norm == 0.0 or (rate >= 0.0
+                                              and rate / (1.0 - rate) * dy_norm < newton_tol):
+                            converged = True
+                            break
+                        dy_norm_old = dy_norm
+                    if converged or current_jac:
+                        break
+                    # a fresh Jacobian, then try again: the loop's own columns, and
+                    # the weights' too once they are _JAC_AGE accepted steps old
+                    refresh = 2 if jac_age >= _JAC_AGE else 1
+                if not converged:
+                    nrej += 1
+                    nfail += 1
+                    h_abs *= _NEWTON_CUT
+                    _rescale(D, order, _NEWTON_CUT, R, tmp)
+                    n_equal = 0
+                    grow_max = _GROW_AFTER_FAIL
+                    continue
+                for i in range(n):
+                    scale[i] = atol + rtol * abs(y[i])
+                    dy[i] = _ERROR_CONST[order] * d[i]
+                err = _max_norm(dy, scale)
+                if not err <= 1.0:
+                    nrej += 1
+                    safety = 0.9 * (2 * _NEWTON_MAXITER + 1) / (2 * _NEWTON_MAXITER + n_iter)
+                    factor = 0.2 if not err < np.inf else max(
+                        0.2, safety * err ** (-1.0 / (order + 1)))
+                    h_abs *= factor
+                    _rescale(D, order, factor, R, tmp)
+                    n_equal = 0
+                else:
+                    accepted = True
+            if status != _OK:
+                break
+            # an accepted step: the guard first (it sees every accepted step)
+            steps += 1
+            if steps > max_steps:
+                info[_INFO.t_stop] = t_prev + 0.5 * (t_new - t_prev)
+                status = _BUDGET
+                break
+            t_prev = t_new
+            big = 0.0
+            for i in range(n):
+                v = abs(y[i])
+                if not v <= big:
+                    big = v
+            for i in range(n):
+                D[order + 2, i] = d[i] - D[order + 1, i]
+                D[order + 1, i] = d[i]
+            for k in range(order, -1, -1):
+                for i in range(n):
+                    D[k, i] += D[k + 1, i]
+            # dense output at the samples in (t_cur, t_new]
+            while k_out < seg_hi[seg] and t[k_out] <= t_new:
+                s_k = t[k_out]
+                for i in range(n):
+                    X[i, k_out] = D[0, i]
+                prod = 1.0
+                for k in range(order):
+                    prod *= (s_k - (t_new - h * k)) / (h * (1 + k))
+                    for i in range(n):
+                        X[i, k_out] += D[k + 1, i] * prod
+                k_out += 1
+            n_out = k_out
+            t_cur = t_new
+            current_jac = False
+            jac_age += 1
+            if not big < DIVERGENCE_LIMIT:
+                status = _DIVERGED
+                break
+            n_equal += 1
+            if n_equal < order + 1:
+                continue
+            # order and step for the next step (scipy's rule)
+            safety = 0.9 * (2 * _NEWTON_MAXITER + 1) / (2 * _NEWTON_MAXITER + n_iter)
+            em = ep = np.inf
+            if order > 1:
+                for i in range(n):
+                    dy[i] = _ERROR_CONST[order - 1] * D[order, i]
+                em = _max_norm(dy, scale)
+            if order < K:
+                for i in range(n):
+                    dy[i] = _ERROR_CONST[order + 1] * D[order + 2, i]
+                ep = _max_norm(dy, scale)
+            f_m = em ** (-1.0 / order) if em > 0.0 else np.inf
+            f_0 = err ** (-1.0 / (order + 1)) if err > 0.0 else np.inf
+            f_p = ep ** (-1.0 / (order + 2)) if ep > 0.0 else np.inf
+            best, change = f_0, 0
+            if f_m > best:
+                best, change = f_m, -1
+            if f_p > best:
+                best, change = f_p, 1
+            order += change
+            factor = min(grow_max, safety * best)
+            grow_max = 10.0
+            h_abs *= factor
+            _rescale(D, order, factor, R, tmp)
+            n_equal = 0
+        if status != _OK:
+            break
+        for i in range(n):
+            x[i] = D[0, i]                      # the state at b
+    info[_INFO.status] = status
+    info[_INFO.t] = t_cur
+    info[_INFO.n_out] = n_out
+    info[_INFO.steps] = steps
+    info[_INFO.t_prev] = t_prev
+    info[_INFO.nfev] = nfev
+    info[_INFO.njev] = njev
+    info[_INFO.nlu] = nlu
+    info[_INFO.nrej] = nrej
+    info[_INFO.npjev] = npjev
+    info[_INFO.nfail] = nfail
+    return status
 
 
 @njit(cache=True)
@@ -303,7 +790,9 @@ def _outputs(ts, XT, EXTT, p):
 # --------------------------------------------------------------------------
 # the compiled cache must follow the kernels
 # --------------------------------------------------------------------------
-_COMPILED = (_signals, _noise, _actuator, _rhs, _jac, _outputs)
+_COMPILED = (_signals, _noise, _actuator, _rhs_into, _rhs, _jac_columns, _weight_columns,
+             _jac, _lu_factor,
+             _lu_solve, _max_norm, _rescale, _integrate, _outputs)
 _cache_checked = False
 
 
@@ -491,14 +980,41 @@ def _segments(t, *signals):
     return edges, owned
 
 
-def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np.inf,
+class _SampleBreaks:
+    """The noise's sample times as breaks: the compiled noise is piecewise linear
+    between them, so each is an edge of the compiled integrator's segments."""
+
+    def __init__(self, dt):
+        self.dt = float(dt)
+
+    def breaks(self, t_end):
+        return list(self.dt * np.arange(1, math.ceil(t_end / self.dt)))
+
+
+def _piecewise_constant(sig) -> bool:
+    """True for a Python signal known to be constant between its ``breaks``
+    (a :class:`~pwlcomp.StepDisturbance`, possibly inside simulate's guard)."""
+    from .faults import StepDisturbance  # noqa: PLC0415 - faults imports the loop
+
+    while hasattr(sig, "inner"):             # simulate's checking wrappers
+        sig = sig.inner
+    return isinstance(sig, StepDisturbance)
+
+
+def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method=None, max_step=np.inf,
                    guard=None, disturbance=None, noise=None, actuator_change=None,
-                   inverse_model=None):
+                   inverse_model=None, stats=None):
     """Simulate ``closed_loop(cfg, mode, ref)`` through the compiled loop.
 
     Called by :func:`pwlcomp.simulate` with ``backend="fused"`` (arguments
     already checked there). Returns a ``control.TimeResponseData`` with the
     same outputs, states, labels and time grid as the ``"blocks"`` backend.
+
+    ``method=None`` (the default) integrates with the compiled BDF
+    (:func:`_integrate`: no step returns to Python) whenever every signal is
+    compiled in or constant between its breaks; otherwise, and for a named
+    ``solve_ivp`` method, ``solve_ivp`` integrates the compiled right-hand side
+    (LSODA for ``None``). ``stats``, a dict, receives the solver's counts.
 
     Raises
     ------
@@ -515,14 +1031,84 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np
              float(t[-1]))
     t = np.asarray(t, dtype=float)
     ext_fn = _external(ref, disturbance)
+    change = actuator_change if mode != "linear" else None
+    compiled = (HAVE_NUMBA and method is None and compiled_kernel(ref) is not None
+                and (disturbance is None or _piecewise_constant(disturbance)))
+    if compiled:
+        edges, owned = _segments(t, ref, disturbance, change,
+                                 None if noise is None else _SampleBreaks(noise.sample_time))
+        X, reached, message = _run_compiled(loop, p, t, edges, owned, ext_fn, mode, rtol,
+                                            atol, max_step, guard, stats)
+    else:
+        edges, owned = _segments(t, ref, disturbance, change)
+        X, reached, message = _run_solve_ivp(loop, p, t, edges, owned, ext_fn, mode,
+                                             method or "LSODA", rtol, atol, max_step, guard)
+    ts, X = t[:reached], X[:, :reached]
+    if ext_fn is None:
+        EXTT = np.zeros((reached, N_EXT))
+    else:   # the outputs see the signals at the grid time, as the blocks do
+        try:
+            EXTT = np.array([ext_fn(s) for s in ts]).reshape(reached, N_EXT)
+        except (ValueError, TypeError) as exc:
+            raise SimulationError(mode, float("nan"), str(exc)) from exc
+    Y = _outputs(ts, np.ascontiguousarray(X.T), EXTT, p)
+    resp = ct.TimeResponseData(
+        ts, Y, X, np.zeros((0, reached)), params=None, issiso=loop.issiso(),
+        output_labels=loop.output_labels, input_labels=loop.input_labels,
+        state_labels=loop.state_labels, sysname=loop.name,
+        title="Input/output response for " + loop.name,
+        transpose=False, return_x=False, squeeze=None, success=message is None,
+        message=message,
+    )
+    check_response(resp, mode, t, guard)
+    return resp
+
+
+def _run_compiled(loop, p, t, edges, owned, ext_fn, mode, rtol, atol, max_step, guard, stats):
+    """The whole run in :func:`_integrate`; ``(X, samples reached, failure message)``."""
+    n_seg = len(edges) - 1
+    edges_a = np.asarray(edges, dtype=float)
+    t_his = np.array([edges[k + 1] if k == n_seg - 1 else np.nextafter(edges[k + 1], edges[k])
+                      for k in range(n_seg)])
+    try:  # a step disturbance is constant over each segment: read it at the start
+        ext_seg = (np.zeros((n_seg, N_EXT)) if ext_fn is None
+                   else np.array([ext_fn(a) for a in edges[:-1]]).reshape(n_seg, N_EXT))
+    except (ValueError, TypeError) as exc:
+        raise SimulationError(mode, float("nan"), str(exc)) from exc
+    lo = np.array([o[0] if len(o) else 0 for o in owned], dtype=np.int64)
+    hi = np.array([o[-1] + 1 if len(o) else 0 for o in owned], dtype=np.int64)
+    X = np.empty((loop.nstates, len(t)))
+    info = np.zeros(len(_INFO))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        status = _integrate(np.array(loop.x0, dtype=float), edges_a, t_his, ext_seg, t, lo, hi,
+                            X, p, float(rtol), float(atol), float(max_step),
+                            int(guard.max_steps), info)
+    reached = int(info[_INFO.n_out])
+    guard.steps, guard.t_prev = int(info[_INFO.steps]), float(info[_INFO.t_prev])
+    if stats is not None:
+        stats.update({name: float(info[member]) for name, member in _INFO.__members__.items()})
+    if status == _BUDGET:
+        guard.t_stop = float(info[_INFO.t_stop])
+        return X, reached, None     # check_response raises for the spent budget
+    if status == _DIVERGED:
+        reached_t = float(t[reached - 1]) if reached else 0.0
+        raise SimulationError(mode, reached_t,
+                              f"diverged: a state reached ±{DIVERGENCE_LIMIT:g}")
+    if status == _FAILED:
+        return X, reached, (f"the step size became too small at t = {info[_INFO.t]:.6g} s "
+                            "(the compiled BDF could not go on)")
+    return X, reached, None
+
+
+def _run_solve_ivp(loop, p, t, edges, owned, ext_fn, mode, method, rtol, atol, max_step,
+                   guard):
+    """Each segment through ``solve_ivp``; ``(X, samples reached, failure message)``."""
     zeros = np.zeros(N_EXT)
     use_jac = HAVE_NUMBA and isinstance(method, str) and method in IMPLICIT_METHODS
-    edges, owned = _segments(t, ref, disturbance,
-                             actuator_change if mode != "linear" else None)
-
     X = np.empty((loop.nstates, len(t)))
     x = np.array(loop.x0, dtype=float)
-    reached, success, message = 0, True, None
+    reached, message = 0, None
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
@@ -556,32 +1142,14 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np
                     X[:, reached:reached + n_got] = sol.y[:, :n_got]
                 reached += n_got
                 if not sol.success:
-                    success, message = False, "solve_ivp failed: " + sol.message
+                    message = "solve_ivp failed: " + sol.message
                     break
                 if sol.status == 1:  # a terminal event stopped it (as in blocks: success)
                     break
                 x = np.ascontiguousarray(sol.y[:, -1])
     except (ValueError, TypeError) as exc:   # raised by a Python reference/disturbance
         raise SimulationError(mode, float("nan"), str(exc)) from exc
-
-    ts, X = t[:reached], X[:, :reached]
-    if ext_fn is None:
-        EXTT = np.zeros((reached, N_EXT))
-    else:   # the outputs see the signals at the grid time, as the blocks do
-        try:
-            EXTT = np.array([ext_fn(s) for s in ts]).reshape(reached, N_EXT)
-        except (ValueError, TypeError) as exc:
-            raise SimulationError(mode, float("nan"), str(exc)) from exc
-    Y = _outputs(ts, np.ascontiguousarray(X.T), EXTT, p)
-    resp = ct.TimeResponseData(
-        ts, Y, X, np.zeros((0, reached)), params=None, issiso=loop.issiso(),
-        output_labels=loop.output_labels, input_labels=loop.input_labels,
-        state_labels=loop.state_labels, sysname=loop.name,
-        title="Input/output response for " + loop.name,
-        transpose=False, return_x=False, squeeze=None, success=success, message=message,
-    )
-    check_response(resp, mode, t, guard)
-    return resp
+    return X, reached, message
 
 
 def warm_up() -> float:
@@ -601,5 +1169,5 @@ def warm_up() -> float:
     x, ext = np.array(loop.x0, dtype=float), np.zeros(N_EXT)
     _rhs(0.0, x, ext, math.inf, p)
     _jac(0.0, x, ext, math.inf, p)
-    _outputs(np.zeros(1), x.reshape(1, -1).copy(), ext.reshape(1, -1).copy(), p)
+    simulate_fused(cfg, "nn", ref, np.linspace(0.0, 0.01, 2), rtol=1e-3, atol=1e-6)
     return time.perf_counter() - t0

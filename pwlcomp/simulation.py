@@ -245,7 +245,7 @@ def simulate(
     *,
     rtol: float | None = None,
     atol: float | None = None,
-    method: str = "LSODA",
+    method: str | None = None,
     dt: float | None = None,
     max_step: float = DEFAULT_MAX_STEP,
     backend: str = "fused",
@@ -274,9 +274,12 @@ def simulate(
     rtol, atol : float, optional
         Solver tolerances; :data:`~pwlcomp.solver.DEFAULT_RTOL` /
         :data:`~pwlcomp.solver.DEFAULT_ATOL` (``0 < rtol < 1``, ``atol > 0``).
-    method : str
-        ``solve_ivp`` method, one of :data:`~pwlcomp.solver.SOLVE_IVP_METHODS`
-        (LSODA by default, see the module docstring).
+    method : str, optional
+        ``solve_ivp`` method, one of :data:`~pwlcomp.solver.SOLVE_IVP_METHODS`.
+        ``None`` (default): the backend's own solver -- the fused backend's
+        compiled BDF (:func:`pwlcomp.fused.simulate_fused`; LSODA through
+        ``solve_ivp`` when a Python reference is in the loop), LSODA for the
+        blocks (see the module docstring).
     dt : float, optional
         Output grid spacing (s); :data:`~pwlcomp.solver.DEFAULT_DT` by
         default (see :func:`time_grid`). A sampled loop (``config.sampling``
@@ -355,7 +358,10 @@ def simulate(
         raise ValueError(f"rtol must be < 1, got {rtol!r}")
     atol = DEFAULT_ATOL if atol is None else _v.real("atol", atol, positive=True)
     max_step = _v.real("max_step", max_step, positive=True)
-    check_method(method)
+    if method is not None:
+        check_method(method)
+    elif backend == "blocks":
+        method = "LSODA"
     _v.choice("backend", backend, BACKENDS)
     if not isinstance(on_unbounded, str) or on_unbounded not in ON_UNBOUNDED:
         raise ValueError(f"on_unbounded must be one of {', '.join(ON_UNBOUNDED)}, "

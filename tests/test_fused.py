@@ -52,7 +52,11 @@ def test_response_looks_like_blocks():
         assert getattr(fast, attr) == getattr(blocks, attr), attr
     assert fast.inputs.shape == blocks.inputs.shape == (0, 51)
     assert fast.states.shape == blocks.states.shape == (61, 51)
-    np.testing.assert_array_equal(fast.states[:, 0], blocks.states[:, 0])  # same x0
+    # same x0: exactly the diagram's for the compiled BDF; LSODA's dense output
+    # at t = 0 (the blocks) carries a rounding error of the order of 1e-16
+    x0 = pc.closed_loop(pc.PaperConfig(), "nn", "square").x0
+    np.testing.assert_array_equal(fast.states[:, 0], x0)
+    np.testing.assert_allclose(blocks.states[:, 0], x0, rtol=0, atol=1e-15)
 
 
 _FRICTION = pc.PlantParams(friction=pc.Friction(coulomb=0.05, viscous=0.02))
@@ -197,3 +201,46 @@ def test_agrees_with_blocks_under_faults():
     blocks, fast = _both(cfg, "pwl", "sine", 1.0, noise=noise)  # blocks: slow under noise
     assert _max_diff(blocks, fast, "w") <= TOL_W
     assert _max_diff(blocks, fast, "e") <= TOL_W  # the measured error, w_d - (w + n_w)
+
+
+# --------------------------------------------------------------------------
+# the compiled BDF (method=None) converges to LSODA's tight solution
+# --------------------------------------------------------------------------
+def _convergence_cases():
+    from pwlcomp import faults
+
+    cfg = pc.PaperConfig()
+    backlash = dataclasses.replace(cfg, actuator=Backlash(0.1))
+    cases = {f"{m}, {r}": (cfg, m, r, {}) for m in pc.MODES for r in ("sine", "square")}
+    cases.update({
+        "nn, backlash": (backlash, "nn", "sine", {}),
+        "pwl, backlash": (backlash, "pwl", "square", {}),
+        "nn, noise": (cfg, "nn", "sine", {"noise": faults.MeasurementNoise(
+            w_std=0.01, T_std=0.01, seed=0, sample_time=0.05)}),
+        "nn, step": (cfg, "nn", "square", {"disturbance": faults.StepDisturbance(2.0, 0.3)}),
+        "nn, wear": (cfg, "nn", "sine", {"actuator_change": faults.ActuatorChange.scaled(
+            cfg.actuator, 2.0, 0.6)}),
+    })
+    return cases
+
+
+_CONVERGENCE = _convergence_cases()
+
+
+@pytest.mark.parametrize("case", sorted(_CONVERGENCE))
+def test_compiled_bdf_converges_to_lsoda(case):
+    """Error in w against LSODA at rtol 1e-11 shrinks with the tolerance, on every
+    mode: measured over 20 s, 2e-7 to 5e-6 at rtol 1e-6 (LSODA itself: 2e-7 to
+    3e-6), 1e-8 to 3e-8 at 1e-8 and 2e-10 to 6e-10 at 1e-10."""
+    cfg, mode, ref, kwargs = _CONVERGENCE[case]
+    duration = DURATION[ref]
+    truth = pc.simulate(cfg, mode, ref, duration, method="LSODA", rtol=1e-11, atol=1e-13,
+                        **kwargs).outputs["w"]
+    for rtol, bound in ((1e-6, 2e-5), (1e-8, 2e-7), (1e-10, 5e-9)):
+        r = pc.simulate(cfg, mode, ref, duration, rtol=rtol, atol=rtol * 1e-2, **kwargs)
+        err = float(np.max(np.abs(r.outputs["w"] - truth)))
+        assert err <= bound, (rtol, err)
+    stats = {}  # and it was the compiled integrator that ran, not solve_ivp
+    fused.simulate_fused(cfg, mode, pc.references.make_reference(ref), pc.time_grid(1.0),
+                         rtol=1e-6, atol=1e-8, stats=stats, **kwargs)
+    assert stats["status"] == 0 and stats["steps"] > 0
