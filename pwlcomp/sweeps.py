@@ -15,8 +15,11 @@ plain data (frozen dataclasses, strings, floats), so it pickles.
 from __future__ import annotations
 
 import math
+import multiprocessing as mp
+import os
+import sys
 from collections.abc import Iterable, Sequence
-from concurrent.futures import Executor, as_completed
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import replace
 
 import numpy as np
@@ -108,7 +111,7 @@ def _progress_bar(total: int, enabled: bool, desc: str):
 
 
 def map_jobs(func, jobs: Sequence, *, executor: Executor | None = None,
-             progress: bool = False, desc: str = "") -> list:
+             progress: bool = False, desc: str = "", on_result=None) -> list:
     """``[func(job) for job in jobs]``, serially or on ``executor``, in the jobs' order.
 
     The engine of :func:`sweep`, :func:`monte_carlo` and ``pwlcomp bench``.
@@ -128,6 +131,9 @@ def map_jobs(func, jobs: Sequence, *, executor: Executor | None = None,
         Show a tqdm progress bar (none if tqdm is not installed).
     desc : str
         The bar's label.
+    on_result : callable, optional
+        ``on_result(i, result)`` in this process as each job finishes (in
+        the order they finish), e.g. to report progress.
 
     Returns
     -------
@@ -151,13 +157,18 @@ def map_jobs(func, jobs: Sequence, *, executor: Executor | None = None,
         if executor is None:
             for i, job in enumerate(jobs):
                 results[i] = func(job)
+                if on_result is not None:
+                    on_result(i, results[i])
                 if bar is not None:
                     bar.update(1)
         else:
             futures = {executor.submit(func, job): i for i, job in enumerate(jobs)}
             try:
                 for fut in as_completed(futures):
-                    results[futures[fut]] = fut.result()
+                    i = futures[fut]
+                    results[i] = fut.result()
+                    if on_result is not None:
+                        on_result(i, results[i])
                     if bar is not None:
                         bar.update(1)
             except BaseException:
@@ -168,6 +179,40 @@ def map_jobs(func, jobs: Sequence, *, executor: Executor | None = None,
         if bar is not None:
             bar.close()
     return results
+
+
+def available_cores() -> int:
+    """The processors this process may run on (its affinity mask, else ``os.cpu_count()``)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # pragma: no cover - not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def local_pool(workers: int | None = None) -> Executor | None:
+    """A process pool of ``workers`` (default: :func:`available_cores`), or None for one.
+
+    On Linux the workers are forked, so they start in milliseconds with
+    everything this process has imported and compiled (numba's loop
+    included: call :func:`pwlcomp.fused.warm_up` first); elsewhere they are
+    the platform's default and import pwlcomp themselves.
+
+    Parameters
+    ----------
+    workers : int, optional
+        How many worker processes; 1 (or a single core) gives None: run here.
+
+    Returns
+    -------
+    concurrent.futures.ProcessPoolExecutor or None
+    """
+    n = available_cores() if workers is None else _v.integer("workers", workers, minimum=1)
+    if n <= 1:
+        return None
+    ctx = None
+    if sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods():
+        ctx = mp.get_context("fork")
+    return ProcessPoolExecutor(max_workers=n, mp_context=ctx)
 
 
 def _run_config_job(job):

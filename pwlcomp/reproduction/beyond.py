@@ -25,7 +25,7 @@ from ..params import PaperConfig, as_config
 from ..simulation import simulate
 from ..solver import SimulationError
 
-__all__ = ["CASES", "study"]
+__all__ = ["CASES", "study", "runs"]
 
 #: (label, reference, actuator) — the saturation limits are ones the loop actually
 #: reaches: ``|T_des|`` peaks near 0.65 on the sine and near 1 on the square wave
@@ -41,6 +41,40 @@ CASES = (
 
 def _max_abs(resp, name):
     return float(np.max(np.abs(np.asarray(resp.outputs[name]))))
+
+
+def _bounded(act) -> bool:
+    """An actuator with a finite output range (its no-anti-windup run is made too)."""
+    return math.isfinite(act.output_range[0]) or math.isfinite(act.output_range[1])
+
+
+def runs(config: PaperConfig | None = None, references=("sine", "square")) -> list:
+    """The ``(config, mode, reference)`` of every run :func:`study` makes, in its order.
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        As for :func:`study`.
+    references : sequence of str
+        As for :func:`study`.
+
+    Returns
+    -------
+    list of tuple
+        For a caller that runs them ahead (on several cores) and hands
+        :func:`study` a ``run`` that finds them.
+    """
+    cfg = as_config(config)
+    out = []
+    for _, ref, act in CASES:
+        if ref not in references:
+            continue
+        c = replace(cfg, actuator=act)
+        out += [(c, mode, ref) for mode in ("linear", "pwl", "inverse", "nn")]
+        if _bounded(act):
+            out.append((replace(c, compensator=replace(c.compensator, anti_windup=False)),
+                        "nn", ref))
+    return out
 
 
 def study(config: PaperConfig | None = None, duration: float = 20.0, *,
@@ -101,7 +135,7 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
         row["ratio_nn_pwl"] = row["rms_deviation"]["nn"] / row["rms_deviation"]["pwl"]
         row["max_abs_u_nn"] = _max_abs(nn, "u")
         row["max_abs_T_nn"] = _max_abs(nn, "T")
-        if math.isfinite(act.output_range[0]) or math.isfinite(act.output_range[1]):
+        if _bounded(act):
             no_aw = replace(c, compensator=replace(c.compensator, anti_windup=False))
             try:
                 row["max_abs_u_no_anti_windup"] = _max_abs(run(no_aw, "nn", ref), "u")

@@ -7,11 +7,13 @@ and only then writes them, each atomically (:mod:`pwlcomp._io`).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 from .._io import atomic_write_bytes, figure_bytes, json_text
 from ..bounds import BOUND_FACTOR
 from ..measure import ratio
+from ..sweeps import local_pool, map_jobs
 from .claims import claim_text, fmt
 from .figures import beyond_figure, comparison_figure, fault_figure
 from .runs import Reproduction
@@ -26,7 +28,8 @@ from .settings import (
 __all__ = ["write_reproduction", "metrics_document", "summary_table", "report_markdown"]
 
 
-def write_reproduction(rep: Reproduction, out) -> list[Path]:
+def write_reproduction(rep: Reproduction, out, *, executor=None,
+                       workers: int | None = None) -> list[Path]:
     """Write the figures, ``metrics.json`` and ``report.md`` into ``out``.
 
     Every file is rendered in memory first and only then written, each to a
@@ -40,6 +43,12 @@ def write_reproduction(rep: Reproduction, out) -> list[Path]:
         From :func:`~pwlcomp.reproduction.reproduce`.
     out : str or os.PathLike
         Folder (created if needed).
+    executor : concurrent.futures.Executor, optional
+        Where the figures are drawn (each is a job); by default a process pool
+        of ``workers``.
+    workers : int, optional
+        Processes for the default pool: every available core by default; 1
+        draws them in this process. Ignored with ``executor``.
 
     Returns
     -------
@@ -52,7 +61,27 @@ def write_reproduction(rep: Reproduction, out) -> list[Path]:
         If the folder cannot be created or a file cannot be written.
     """
     out = Path(out)
-    files = []  # (name, bytes), all rendered before anything is written
+    jobs = _figure_jobs(rep)
+    if executor is None:
+        pool = local_pool(workers) if len(jobs) > 1 else None
+        if pool is None:
+            pngs = map_jobs(_draw, [job for _, job in jobs])
+        else:
+            with pool:
+                pngs = map_jobs(_draw, [job for _, job in jobs], executor=pool)
+    else:
+        pngs = map_jobs(_draw, [job for _, job in jobs], executor=executor)
+    # (name, bytes), all rendered before anything is written
+    files = [(name, png) for (name, _), png in zip(jobs, pngs, strict=True)]
+    files.append(("metrics.json", json_text(metrics_document(rep)).encode("utf-8")))
+    files.append(("report.md", report_markdown(rep).encode("utf-8")))
+    out.mkdir(parents=True, exist_ok=True)
+    return [atomic_write_bytes(out / name, data) for name, data in files]
+
+
+def _figure_jobs(rep: Reproduction) -> list:
+    """``(file name, job)`` of every figure; a job holds only the runs it draws."""
+    jobs = []
     figs = (
         ("fig6", ("linear", "pwl"), "w",
          "output with and without the piecewise-linear nonlinearity"),
@@ -62,16 +91,23 @@ def write_reproduction(rep: Reproduction, out) -> list[Path]:
     for stem, modes, signal, title in figs:
         for panel, ref in zip("ab", REFERENCES, strict=True):
             label = f"Fig. {stem[3:]}({panel}): {title}"
-            fig = comparison_figure(rep.responses, ref, modes, signal, label)
-            files.append((f"{stem}{panel}.png", figure_bytes(fig)))
+            runs = {(ref, m): rep.responses[ref, m] for m in ("linear", *modes)}
+            jobs.append((f"{stem}{panel}.png", ("comparison", (runs, ref, modes, signal, label))))
     if rep.faults:
-        files.append((FAULT_FIGURE, figure_bytes(fault_figure(rep))))
+        lean = replace(rep, responses={(r, "linear"): rep.responses[r, "linear"]
+                                       for r in REFERENCES}, beyond={})
+        jobs.append((FAULT_FIGURE, ("faults", (lean,))))
     if rep.beyond:
-        files.append((BEYOND_FIGURE, figure_bytes(beyond_figure(rep.beyond, "sine"))))
-    files.append(("metrics.json", json_text(metrics_document(rep)).encode("utf-8")))
-    files.append(("report.md", report_markdown(rep).encode("utf-8")))
-    out.mkdir(parents=True, exist_ok=True)
-    return [atomic_write_bytes(out / name, data) for name, data in files]
+        jobs.append((BEYOND_FIGURE, ("beyond", (rep.beyond, "sine"))))
+    return jobs
+
+
+def _draw(job) -> bytes:
+    """One figure of :func:`_figure_jobs`, as PNG bytes (a top-level function, for pools)."""
+    kind, args = job
+    draw = {"comparison": comparison_figure, "faults": fault_figure,
+            "beyond": beyond_figure}[kind]
+    return figure_bytes(draw(*args))
 
 
 def metrics_document(rep: Reproduction) -> dict:

@@ -34,18 +34,23 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Callable
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..analysis import eq49_bound, theorem2
 from ..faults import ActuatorChange, MeasurementNoise, StepDisturbance
+from ..fused import warm_up
 from ..loop import PAPER_MODES
 from ..measure import metrics, ratio, rms, smallest_scale
 from ..params import PaperConfig, as_config
 from ..plots import output
 from ..references import make_reference
 from ..simulation import resolve_backend, simulate
+from ..solver import SimulationError
+from ..sweeps import local_pool, map_jobs
+from .beyond import runs as beyond_runs
 from .beyond import study as beyond_study
 from .claims import Evidence, check_claims
 from .settings import (
@@ -132,7 +137,12 @@ class Reproduction:
 
 
 class _Runner:
-    """Runs (and remembers) simulations, and reports progress."""
+    """Runs (and remembers) simulations, and reports progress.
+
+    :meth:`prefetch` runs a list of them first, on an executor (both cores);
+    the sections then find them in the cache. A run that failed is
+    remembered as its error, raised again where it is asked for.
+    """
 
     def __init__(self, duration, backend, progress):
         self.duration, self.backend, self.progress = duration, backend, progress
@@ -140,21 +150,76 @@ class _Runner:
         self.count = 0
         self.t0 = time.perf_counter()
 
+    @staticmethod
+    def key(cfg, mode, ref, faults):
+        return (cfg, mode, ref, tuple(sorted(faults.items())))
+
+    def _report(self, mode, ref, what, seconds):
+        self.count += 1
+        if self.progress is not None:
+            self.progress(
+                f"run {self.count:2d}: {mode:7s} {ref:6s} {what} "
+                f"({seconds:.1f} s, total {time.perf_counter() - self.t0:.0f} s)"
+            )
+
+    def prefetch(self, planned, executor) -> None:
+        """Run ``planned`` (``(cfg, mode, ref, what, faults)`` each) into the cache."""
+        todo, seen = [], set()
+        for cfg, mode, ref, what, faults in planned:
+            key = self.key(cfg, mode, ref, faults)
+            if key not in self.cache and key not in seen:
+                seen.add(key)
+                todo.append((key, what))
+        jobs = [(key, self.duration, self.backend) for key, _ in todo]
+
+        def done(i, result):
+            (_, mode, ref, _), what = todo[i]
+            self.cache[todo[i][0]] = result[0]
+            self._report(mode, ref, what, result[1])
+
+        map_jobs(_simulate_job, jobs, executor=executor, on_result=done)
+
     def __call__(self, cfg, mode, ref, what, **faults):
-        key = (cfg, mode, ref, tuple(sorted(faults.items())))
+        key = self.key(cfg, mode, ref, faults)
         if key not in self.cache:
-            t1 = time.perf_counter()
-            # the bounded-ness verdict is recorded (resp.bounded) and reported
-            self.cache[key] = simulate(cfg, mode, ref, self.duration, backend=self.backend,
-                                       on_unbounded="ignore", **faults)
-            self.count += 1
-            if self.progress is not None:
-                self.progress(
-                    f"run {self.count:2d}: {mode:7s} {ref:6s} {what} "
-                    f"({time.perf_counter() - t1:.1f} s, total "
-                    f"{time.perf_counter() - self.t0:.0f} s)"
-                )
-        return self.cache[key]
+            result, seconds = _simulate_job((key, self.duration, self.backend))
+            self.cache[key] = result
+            self._report(mode, ref, what, seconds)
+        result = self.cache[key]
+        if isinstance(result, SimulationError):
+            raise result
+        return result
+
+
+def _simulate_job(job):
+    """``(response or SimulationError, seconds)`` of one run (a top-level function,
+    for process pools)."""
+    (cfg, mode, ref, faults), duration, backend = job
+    t1 = time.perf_counter()
+    try:
+        # the bounded-ness verdict is recorded (resp.bounded) and reported
+        out = simulate(cfg, mode, ref, duration, backend=backend, on_unbounded="ignore",
+                       **dict(faults))
+    except SimulationError as exc:
+        out = exc
+    return out, time.perf_counter() - t1
+
+
+def _planned_runs(cfg, duration):
+    """Every run of :func:`reproduce` that does not wait for another run's result
+    (all but the gain-scale bisection): ``(cfg, mode, ref, what, faults)``."""
+    plan = [(cfg, mode, ref, "(main)", {}) for ref in REFERENCES
+            for mode in ("linear", *PAPER_MODES)]
+    plan += [(sub, "nn", "sine", f"(K_b = {Kb:g}, {design})", {})
+             for design, Kb, sub in _kb_designs(cfg)]
+    plan += [(sub, "nn", ref, "(ablation)", {}) for ref in REFERENCES
+             for _, sub in _ablation_variants(cfg)]
+    plan += [(cfg, m, ref, f"({sc['fault']})", sc["kwargs"])
+             for sc in fault_scenarios(cfg, duration) for ref in REFERENCES
+             for m in ("linear", "pwl", "nn")]
+    plan += [(c, mode, ref, "(beyond the paper)", {})
+             for c, mode, ref in beyond_runs(cfg, references=("sine",))]
+    return plan
 
 
 def _ss_mask(resp, ref) -> np.ndarray:
@@ -193,6 +258,8 @@ def reproduce(
     duration: float = 20.0,
     backend: str | None = None,
     progress: Callable[[str], None] | None = None,
+    executor: Executor | None = None,
+    workers: int | None = None,
 ) -> Reproduction:
     """Run the paper's simulations and check its claims.
 
@@ -206,6 +273,13 @@ def reproduce(
         Simulation backend (see :func:`pwlcomp.simulation.resolve_backend`).
     progress : callable, optional
         Called with one line of text after each simulation.
+    executor : concurrent.futures.Executor, optional
+        Where the runs go (every run that does not wait for another's result;
+        the gain-scale bisection runs here). By default a process pool of
+        ``workers``.
+    workers : int, optional
+        Processes for the default pool: every available core by default; 1
+        runs everything in this process. Ignored with ``executor``.
 
     Returns
     -------
@@ -222,6 +296,18 @@ def reproduce(
     cfg = as_config(config)
     backend = resolve_backend(backend)
     run = _Runner(duration, backend, progress)
+    planned = _planned_runs(cfg, float(duration))
+    if executor is not None:
+        run.prefetch(planned, executor)
+    else:
+        if backend == "fused":
+            warm_up()  # compiled (or loaded) once, here: forked workers inherit it
+        pool = local_pool(workers)
+        if pool is None:
+            run.prefetch(planned, None)
+        else:
+            with pool:
+                run.prefetch(planned, pool)
     responses, runs = _main_runs(cfg, run)                  # Figs. 6-8
     by = {(r["reference"], r["mode"]): r for r in runs}
     th2 = theorem2(cfg)
@@ -257,41 +343,50 @@ def _main_runs(cfg, run):
     return responses, runs
 
 
+def _kb_designs(cfg):
+    """``(design, Kb, config)`` of the K_b sweep: :data:`KB_FACTORS`, with and without v2."""
+    for design, extra in (("full", {}), ("without v2", {"use_robust": False})):
+        for f in KB_FACTORS:
+            Kb = cfg.compensator.Kb * f
+            yield design, Kb, _replace(cfg, "compensator", Kb=Kb, **extra)
+
+
 def _kb_sweep(cfg, th2, responses, by, run):
     """NN runs (sine) over :data:`KB_FACTORS`, with and without v2, and the Eq. (49) bound."""
     c = th2["constants"]
     rows = []
-    for design, extra in (("full", {}), ("without v2", {"use_robust": False})):
-        for f in KB_FACTORS:
-            Kb = cfg.compensator.Kb * f
-            sub = _replace(cfg, "compensator", Kb=Kb, **extra)
-            resp = run(sub, "nn", "sine", f"(K_b = {Kb:g}, {design})")
-            row = _row(resp, responses["sine", "linear"], "sine", "nn")
-            rows.append({
-                "design": design, "Kb": Kb, "reference": "sine",
-                "max_T_tilde_ss": row["max_T_tilde_ss"],
-                "rms_deviation": row["rms_deviation"],
-                "eq49_bound": (eq49_bound(Kb, k=c["k"], ZM=c["Z_M"], C0=c["C0"], C1=c["C1"])
-                               if c["k"] > 0 else float("inf")),
-                **_boundedness(resp, responses["sine", "linear"]),
-                "ratio_to_pwl": ratio(row["rms_deviation"], by["sine", "pwl"]["rms_deviation"]),
-            })
+    for design, Kb, sub in _kb_designs(cfg):
+        resp = run(sub, "nn", "sine", f"(K_b = {Kb:g}, {design})")
+        row = _row(resp, responses["sine", "linear"], "sine", "nn")
+        rows.append({
+            "design": design, "Kb": Kb, "reference": "sine",
+            "max_T_tilde_ss": row["max_T_tilde_ss"],
+            "rms_deviation": row["rms_deviation"],
+            "eq49_bound": (eq49_bound(Kb, k=c["k"], ZM=c["Z_M"], C0=c["C0"], C1=c["C1"])
+                           if c["k"] > 0 else float("inf")),
+            **_boundedness(resp, responses["sine", "linear"]),
+            "ratio_to_pwl": ratio(row["rms_deviation"], by["sine", "pwl"]["rms_deviation"]),
+        })
     return rows
 
 
-def _ablation(cfg, responses, by, run):
-    """What each part of the compensator contributes: one NN run per variant and reference."""
+def _ablation_variants(cfg):
+    """``(name, config)`` of each variant of the compensator in the ablation."""
     gain_alt = 1.0 if cfg.filter.gain != 1.0 else cfg.filter.pole
-    variants = (
+    return (
         ("full compensator", cfg),
         ("without the NN term (use_nn=False)", _replace(cfg, "compensator", use_nn=False)),
         ("without v2 (use_robust=False)", _replace(cfg, "compensator", use_robust=False)),
         (f"filter gain {gain_alt:g} (instead of {cfg.filter.gain:g})",
          _replace(cfg, "filter", gain=gain_alt)),
     )
+
+
+def _ablation(cfg, responses, by, run):
+    """What each part of the compensator contributes: one NN run per variant and reference."""
     rows = []
     for ref in REFERENCES:
-        for name, sub in variants:
+        for name, sub in _ablation_variants(cfg):
             resp = run(sub, "nn", ref, "(ablation)")
             row = _row(resp, responses[ref, "linear"], ref, "nn")
             row["variant"] = name
