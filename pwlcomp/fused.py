@@ -103,7 +103,7 @@ else:  # pragma: no cover - numba is a dependency; without it this runs as numpy
         return lambda func: func
 
 
-__all__ = ["simulate_fused", "pack", "FusedLoop", "warm_up", "IP", "FP"]
+__all__ = ["simulate_fused", "pack", "FusedLoop", "warm_up", "compiled_cache_is_warm", "IP", "FP"]
 
 LINEAR, PWL, INVERSE, NN, TORQUE_LOOP, ADAPTIVE = 0, 1, 2, 3, 4, 5
 _MODE_CODE = {"linear": LINEAR, "pwl": PWL, "inverse": INVERSE, "nn": NN,
@@ -321,7 +321,7 @@ def _jac(t, x, ext, t_hi, p):
     n = x.shape[0]
     f0 = _rhs(t, x, ext, t_hi, p)
     JT = np.empty((n, n))
-    _jac_columns(t, x, ext, t_hi, p, f0, JT, np.empty(n), np.empty(n), 0, 0)
+    _jac_columns(t, x, ext, t_hi, p, f0, JT, np.empty(n), np.empty(n), n, n)
     return JT.T.copy()
 
 
@@ -345,6 +345,7 @@ _LU_KEEP = 0.3
 _NEWTON_CUT = 0.5
 #: ... and the most the step may grow at its next change (scipy: 10)
 _GROW_AFTER_FAIL = 10.0
+_EPS = float(np.finfo(float).eps)
 #: the weights' Jacobian columns are refreshed once this many steps old (LSODA's MSBP)
 _JAC_AGE = 20
 #: what _integrate reports in ``info`` (float64 entries, by name)
@@ -426,6 +427,17 @@ def _max_norm(v, scale):
 
 
 @njit(cache=True)
+def _max_abs(v):
+    """``max |v_i|``; NaN if any entry is NaN."""
+    m = 0.0
+    for i in range(v.shape[0]):
+        r = abs(v[i])
+        if not r <= m:
+            m = r
+    return m
+
+
+@njit(cache=True)
 def _rescale(D, order, factor, R, tmp):
     """Change the step of the difference array ``D`` by ``factor`` (scipy's change_D)."""
     # R = compute_R(order, factor) @ compute_R(order, 1), as scipy.integrate.BDF
@@ -460,6 +472,155 @@ def _rescale(D, order, factor, R, tmp):
 
 
 @njit(cache=True)
+def _initial_step(a, b, x, ext, t_hi, p, rtol, atol, max_step, f, f1, y, scale):
+    """scipy's ``select_initial_step`` (RMS norms); leaves ``dx/dt`` at ``(a, x)`` in ``f``."""
+    n = x.shape[0]
+    _rhs_into(a, x, ext, t_hi, p, f)
+    d0 = d1 = 0.0
+    for i in range(n):
+        scale[i] = atol + rtol * abs(x[i])
+        d0 += (x[i] / scale[i]) ** 2
+        d1 += (f[i] / scale[i]) ** 2
+    d0, d1 = math.sqrt(d0 / n), math.sqrt(d1 / n)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, b - a)
+    for i in range(n):
+        y[i] = x[i] + h0 * f[i]
+    _rhs_into(a + h0, y, ext, t_hi, p, f1)
+    d2 = 0.0
+    for i in range(n):
+        d2 += ((f1[i] - f[i]) / scale[i]) ** 2
+    d2 = math.sqrt(d2 / n) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** 0.5
+    return min(100.0 * h0, h1, b - a, max_step)
+
+
+@njit(cache=True)
+def _predict(D, order, rtol, atol, y_pred, psi, scale):
+    """The predictor ``sum D[:order+1]``, ``psi`` and the error scale at it."""
+    for i in range(D.shape[1]):
+        s = 0.0
+        for k in range(order + 1):
+            s += D[k, i]
+        y_pred[i] = s
+        s = 0.0
+        for k in range(1, order + 1):
+            s += D[k, i] * _GAMMA[k]
+        psi[i] = s / _ALPHA[order]
+        scale[i] = atol + rtol * abs(y_pred[i])
+
+
+@njit(cache=True)
+def _iteration_matrix(JT, c, F, ipiv):
+    """Factor ``I - c J`` (its transpose in ``F``: see :func:`_lu_factor`)."""
+    n = JT.shape[0]
+    for j in range(n):
+        for i in range(n):
+            F[j, i] = -c * JT[j, i]
+        F[j, j] += 1.0
+    return _lu_factor(F, ipiv)
+
+
+@njit(cache=True)
+def _newton(t_new, ext, t_hi, p, y_pred, psi, c, corr, F, ipiv, scale, newton_tol, y, d, dy,
+            f):
+    """scipy's ``solve_bdf_system``: ``(converged, iterations)``; the solution in
+    ``y``, its correction from the predictor in ``d``."""
+    n = y.shape[0]
+    for i in range(n):
+        y[i] = y_pred[i]
+        d[i] = 0.0
+    dy_norm_old = -1.0
+    rate = -1.0
+    for it in range(_NEWTON_MAXITER):
+        _rhs_into(t_new, y, ext, t_hi, p, f)
+        finite = True
+        for i in range(n):
+            if not math.isfinite(f[i]):
+                finite = False
+            dy[i] = c * f[i] - psi[i] - d[i]
+        if not finite:
+            return False, it + 1
+        _lu_solve(F, ipiv, dy)
+        if corr != 1.0:
+            for i in range(n):
+                dy[i] *= corr
+        dy_norm = _max_norm(dy, scale)
+        if not dy_norm < np.inf:
+            return False, it + 1
+        if dy_norm_old >= 0.0:
+            rate = dy_norm / dy_norm_old
+        if rate >= 0.0 and (rate >= 1.0 or rate ** (_NEWTON_MAXITER - it) / (1.0 - rate)
+                            * dy_norm > newton_tol):
+            return False, it + 1
+        for i in range(n):
+            y[i] += dy[i]
+            d[i] += dy[i]
+        if dy_norm == 0.0 or (rate >= 0.0 and rate / (1.0 - rate) * dy_norm < newton_tol):
+            return True, it + 1
+        dy_norm_old = dy_norm
+    return False, _NEWTON_MAXITER
+
+
+@njit(cache=True)
+def _accept(D, order, d):
+    """Update the difference array after a step (``d`` is its newest difference)."""
+    n = D.shape[1]
+    for i in range(n):
+        D[order + 2, i] = d[i] - D[order + 1, i]
+        D[order + 1, i] = d[i]
+    for k in range(order, -1, -1):
+        for i in range(n):
+            D[k, i] += D[k + 1, i]
+
+
+@njit(cache=True)
+def _dense_output(D, order, t_new, h, t, k_out, k_end, X):
+    """The step's interpolant at the samples ``t[k_out:k_end]`` up to ``t_new``;
+    returns the next sample's index (scipy's BdfDenseOutput)."""
+    n = D.shape[1]
+    while k_out < k_end and t[k_out] <= t_new:
+        s_k = t[k_out]
+        for i in range(n):
+            X[i, k_out] = D[0, i]
+        prod = 1.0
+        for k in range(order):
+            prod *= (s_k - (t_new - h * k)) / (h * (1 + k))
+            for i in range(n):
+                X[i, k_out] += D[k + 1, i] * prod
+        k_out += 1
+    return k_out
+
+
+@njit(cache=True)
+def _next_order(D, order, err, scale, dy):
+    """``(order change, step factor before safety)``: scipy's choice between the
+    orders ``order - 1``, ``order`` and ``order + 1``."""
+    n = D.shape[1]
+    em = ep = np.inf
+    if order > 1:
+        for i in range(n):
+            dy[i] = _ERROR_CONST[order - 1] * D[order, i]
+        em = _max_norm(dy, scale)
+    if order < _MAX_ORDER:
+        for i in range(n):
+            dy[i] = _ERROR_CONST[order + 1] * D[order + 2, i]
+        ep = _max_norm(dy, scale)
+    f_m = em ** (-1.0 / order) if em > 0.0 else np.inf
+    f_0 = err ** (-1.0 / (order + 1)) if err > 0.0 else np.inf
+    f_p = ep ** (-1.0 / (order + 2)) if ep > 0.0 else np.inf
+    best, change = f_0, 0
+    if f_m > best:
+        best, change = f_m, -1
+    if f_p > best:
+        best, change = f_p, 1
+    return change, best
+
+
+@njit(cache=True)
 def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, max_step,
                max_steps, info):
     """Integrate the loop over every segment ``[edges[k], edges[k+1]]``; fill ``X``.
@@ -472,8 +633,10 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
     one velocity among the 61 states is held to ``rtol`` as LSODA holds it),
     and the LU of ``I - h/alpha J`` is kept while ``h/alpha`` changes by less
     than :data:`_LU_KEEP` (as LSODA does). The Jacobian (forward differences
-    of :func:`_rhs_into`) is re-evaluated only when Newton fails to converge,
-    and it is carried across segment edges; each segment restarts at order 1.
+    of :func:`_rhs_into`) is re-evaluated only when Newton fails to converge
+    -- first the columns of the loop's own states, the NN weights' too once
+    they are :data:`_JAC_AGE` steps old -- and it is carried across segment
+    edges; each segment restarts at order 1.
 
     Segment ``k`` reads its piecewise signals up to ``t_his[k]`` and its
     Python-evaluated signals from ``ext_seg[k]`` (constant over it); it owns
@@ -483,34 +646,26 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
     ``max_steps + 1``. ``info`` gets the outcome (by :data:`_INFO`).
     """
     n = x0.shape[0]
-    K = _MAX_ORDER
-    D = np.zeros((K + 3, n))
-    R = np.empty((K + 1, K + 1))
-    tmp = np.empty((K + 1, n))
+    D = np.zeros((_MAX_ORDER + 3, n))
+    R = np.empty((_MAX_ORDER + 1, _MAX_ORDER + 1))
+    tmp = np.empty((_MAX_ORDER + 1, n))
     JT = np.empty((n, n))
     F = np.empty((n, n))
     ipiv = np.zeros(n, np.int32)
     x = x0.copy()
-    f = np.empty(n)
-    f1 = np.empty(n)
-    y = np.empty(n)
-    y_pred = np.empty(n)
-    psi = np.empty(n)
-    d = np.empty(n)
-    dy = np.empty(n)
-    scale = np.empty(n)
-    newton_tol = max(10.0 * np.finfo(np.float64).eps / rtol, min(0.03, math.sqrt(rtol)))
+    f, f1, y, y_pred = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    psi, d, dy, scale = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    newton_tol = max(10.0 * _EPS / rtol, min(0.03, math.sqrt(rtol)))
+    safety_num = 0.9 * (2 * _NEWTON_MAXITER + 1)
     nfev = njev = npjev = nlu = nrej = nfail = 0
     steps = 0
-    t_prev = edges[0]
+    t_prev = t_cur = edges[0]
     refresh = 2                         # 0: keep J, 1: the fast columns, 2: all
-    grow_max = 10.0
     jac_age = 0
     w_lo, w_hi = _weight_columns(p)
     have_lu = False
     c_lu = 1.0
     status = _OK
-    t_cur = edges[0]
     n_out = 0
     for seg in range(edges.shape[0] - 1):
         a, b = edges[seg], edges[seg + 1]
@@ -525,54 +680,29 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
         t_cur = a
         if b <= a:
             continue
-        # restart at order 1, with scipy's select_initial_step (RMS norms)
-        _rhs_into(a, x, ext, t_hi, p, f)
-        nfev += 1
-        d0 = d1 = 0.0
-        for i in range(n):
-            scale[i] = atol + rtol * abs(x[i])
-            d0 += (x[i] / scale[i]) ** 2
-            d1 += (f[i] / scale[i]) ** 2
-        d0, d1 = math.sqrt(d0 / n), math.sqrt(d1 / n)
-        h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
-        h0 = min(h0, b - a)
-        for i in range(n):
-            y[i] = x[i] + h0 * f[i]
-        _rhs_into(a + h0, y, ext, t_hi, p, f1)
-        nfev += 1
-        d2 = 0.0
-        for i in range(n):
-            d2 += ((f1[i] - f[i]) / scale[i]) ** 2
-        d2 = math.sqrt(d2 / n) / h0
-        if d1 <= 1e-15 and d2 <= 1e-15:
-            h1 = max(1e-6, h0 * 1e-3)
-        else:
-            h1 = (0.01 / max(d1, d2)) ** 0.5
-        h_abs = min(100.0 * h0, h1, b - a, max_step)
+        # restart at order 1
+        h_abs = _initial_step(a, b, x, ext, t_hi, p, rtol, atol, max_step, f, f1, y, scale)
+        nfev += 2
         for i in range(n):
             D[0, i] = x[i]
             D[1, i] = f[i] * h_abs
         order = 1
         n_equal = 0
+        grow_max = 10.0
         current_jac = False
         have_lu = False
-        t_cur = a
         while t_cur < b:
             min_step = 10.0 * (np.nextafter(t_cur, np.inf) - t_cur)
-            if h_abs > max_step:
-                _rescale(D, order, max_step / h_abs, R, tmp)
-                h_abs = max_step
+            if h_abs > max_step or h_abs < min_step:
+                h_new = max_step if h_abs > max_step else min_step
+                _rescale(D, order, h_new / h_abs, R, tmp)
+                h_abs = h_new
                 n_equal = 0
-            elif h_abs < min_step:
-                _rescale(D, order, min_step / h_abs, R, tmp)
-                h_abs = min_step
-                n_equal = 0
-            accepted = False
             err = 0.0
             n_iter = 0
             h = h_abs
             t_new = t_cur
-            while not accepted:
+            while True:                         # attempts at one step
                 if h_abs < min_step:
                     status = _FAILED
                     break
@@ -583,80 +713,34 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
                     n_equal = 0
                 h = t_new - t_cur
                 h_abs = h
-                for i in range(n):
-                    s = 0.0
-                    for k in range(order + 1):
-                        s += D[k, i]
-                    y_pred[i] = s
-                    s = 0.0
-                    for k in range(1, order + 1):
-                        s += D[k, i] * _GAMMA[k]
-                    psi[i] = s / _ALPHA[order]
-                    scale[i] = atol + rtol * abs(y_pred[i])
+                _predict(D, order, rtol, atol, y_pred, psi, scale)
                 c = h / _ALPHA[order]
                 converged = False
-                while True:
-                    if refresh > 0:             # Jacobian columns: all, or the fast ones
+                while True:                     # Newton, with fresher Jacobians
+                    if refresh > 0:             # its columns: the fast ones, or all
                         _rhs_into(t_new, y_pred, ext, t_hi, p, f)
-                        if refresh == 2 or w_lo == w_hi:
-                            _jac_columns(t_new, y_pred, ext, t_hi, p, f, JT, y, f1, 0, 0)
-                            nfev += n + 1
+                        full = refresh == 2 or w_lo == w_hi
+                        skip_lo, skip_hi = (n, n) if full else (w_lo, w_hi)
+                        _jac_columns(t_new, y_pred, ext, t_hi, p, f, JT, y, f1, skip_lo, skip_hi)
+                        nfev += n - (skip_hi - skip_lo) + 1
+                        if full:
                             njev += 1
                             jac_age = 0
                         else:
-                            _jac_columns(t_new, y_pred, ext, t_hi, p, f, JT, y, f1, w_lo, w_hi)
-                            nfev += n - (w_hi - w_lo) + 1
                             npjev += 1
                         refresh = 0
                         current_jac = True
                         have_lu = False
                     if not have_lu or abs(c / c_lu - 1.0) > _LU_KEEP:
-                        for j in range(n):
-                            for i in range(n):
-                                F[j, i] = -c * JT[j, i]
-                            F[j, j] += 1.0
                         nlu += 1
-                        have_lu = _lu_factor(F, ipiv)
+                        have_lu = _iteration_matrix(JT, c, F, ipiv)
                         c_lu = c
-                        if not have_lu:     # singular: a smaller step
+                        if not have_lu:         # singular: a smaller step
                             break
-                    corr = 2.0 / (1.0 + c / c_lu)
-                    for i in range(n):
-                        y[i] = y_pred[i]
-                        d[i] = 0.0
-                    dy_norm_old = -1.0
-                    rate = -1.0
-                    for it in range(_NEWTON_MAXITER):
-                        n_iter = it + 1
-                        _rhs_into(t_new, y, ext, t_hi, p, f)
-                        nfev += 1
-                        finite = True
-                        for i in range(n):
-                            if not math.isfinite(f[i]):
-                                finite = False
-                            dy[i] = c * f[i] - psi[i] - d[i]
-                        if not finite:
-                            break
-                        _lu_solve(F, ipiv, dy)
-                        if corr != 1.0:
-                            for i in range(n):
-                                dy[i] *= corr
-                        dy_norm = _max_norm(dy, scale)
-                        if not dy_norm < np.inf:
-                            break
-                        if dy_norm_old >= 0.0:
-                            rate = dy_norm / dy_norm_old
-                        if rate >= 0.0 and (rate >= 1.0 or rate ** (_NEWTON_MAXITER - it)
-                                            / (1.0 - rate) * dy_norm > newton_tol):
-                            break
-                        for i in range(n):
-                            y[i] += dy[i]
-                            d[i] += dy[i]
-                        if dy_norm == 0.0 or (rate >= 0.0
-                                              and rate / (1.0 - rate) * dy_norm < newton_tol):
-                            converged = True
-                            break
-                        dy_norm_old = dy_norm
+                    converged, n_iter = _newton(t_new, ext, t_hi, p, y_pred, psi, c,
+                                                2.0 / (1.0 + c / c_lu), F, ipiv, scale,
+                                                newton_tol, y, d, dy, f)
+                    nfev += n_iter
                     if converged or current_jac:
                         break
                     # a fresh Jacobian, then try again: the loop's own columns, and
@@ -674,16 +758,16 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
                     scale[i] = atol + rtol * abs(y[i])
                     dy[i] = _ERROR_CONST[order] * d[i]
                 err = _max_norm(dy, scale)
-                if not err <= 1.0:
-                    nrej += 1
-                    safety = 0.9 * (2 * _NEWTON_MAXITER + 1) / (2 * _NEWTON_MAXITER + n_iter)
-                    factor = 0.2 if not err < np.inf else max(
-                        0.2, safety * err ** (-1.0 / (order + 1)))
-                    h_abs *= factor
-                    _rescale(D, order, factor, R, tmp)
-                    n_equal = 0
-                else:
-                    accepted = True
+                if err <= 1.0:
+                    break
+                nrej += 1
+                factor = 0.2
+                if err < np.inf:
+                    factor = max(0.2, safety_num / (2 * _NEWTON_MAXITER + n_iter)
+                                 * err ** (-1.0 / (order + 1)))
+                h_abs *= factor
+                _rescale(D, order, factor, R, tmp)
+                n_equal = 0
             if status != _OK:
                 break
             # an accepted step: the guard first (it sees every accepted step)
@@ -693,59 +777,21 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
                 status = _BUDGET
                 break
             t_prev = t_new
-            big = 0.0
-            for i in range(n):
-                v = abs(y[i])
-                if not v <= big:
-                    big = v
-            for i in range(n):
-                D[order + 2, i] = d[i] - D[order + 1, i]
-                D[order + 1, i] = d[i]
-            for k in range(order, -1, -1):
-                for i in range(n):
-                    D[k, i] += D[k + 1, i]
-            # dense output at the samples in (t_cur, t_new]
-            while k_out < seg_hi[seg] and t[k_out] <= t_new:
-                s_k = t[k_out]
-                for i in range(n):
-                    X[i, k_out] = D[0, i]
-                prod = 1.0
-                for k in range(order):
-                    prod *= (s_k - (t_new - h * k)) / (h * (1 + k))
-                    for i in range(n):
-                        X[i, k_out] += D[k + 1, i] * prod
-                k_out += 1
+            _accept(D, order, d)
+            k_out = _dense_output(D, order, t_new, h, t, k_out, seg_hi[seg], X)
             n_out = k_out
             t_cur = t_new
             current_jac = False
             jac_age += 1
-            if not big < DIVERGENCE_LIMIT:
+            if not _max_abs(y) < DIVERGENCE_LIMIT:
                 status = _DIVERGED
                 break
             n_equal += 1
             if n_equal < order + 1:
                 continue
-            # order and step for the next step (scipy's rule)
-            safety = 0.9 * (2 * _NEWTON_MAXITER + 1) / (2 * _NEWTON_MAXITER + n_iter)
-            em = ep = np.inf
-            if order > 1:
-                for i in range(n):
-                    dy[i] = _ERROR_CONST[order - 1] * D[order, i]
-                em = _max_norm(dy, scale)
-            if order < K:
-                for i in range(n):
-                    dy[i] = _ERROR_CONST[order + 1] * D[order + 2, i]
-                ep = _max_norm(dy, scale)
-            f_m = em ** (-1.0 / order) if em > 0.0 else np.inf
-            f_0 = err ** (-1.0 / (order + 1)) if err > 0.0 else np.inf
-            f_p = ep ** (-1.0 / (order + 2)) if ep > 0.0 else np.inf
-            best, change = f_0, 0
-            if f_m > best:
-                best, change = f_m, -1
-            if f_p > best:
-                best, change = f_p, 1
+            change, best = _next_order(D, order, err, scale, dy)
             order += change
-            factor = min(grow_max, safety * best)
+            factor = min(grow_max, safety_num / (2 * _NEWTON_MAXITER + n_iter) * best)
             grow_max = 10.0
             h_abs *= factor
             _rescale(D, order, factor, R, tmp)
@@ -761,9 +807,9 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
     info[_INFO.t_prev] = t_prev
     info[_INFO.nfev] = nfev
     info[_INFO.njev] = njev
+    info[_INFO.npjev] = npjev
     info[_INFO.nlu] = nlu
     info[_INFO.nrej] = nrej
-    info[_INFO.npjev] = npjev
     info[_INFO.nfail] = nfail
     return status
 
@@ -792,7 +838,8 @@ def _outputs(ts, XT, EXTT, p):
 # --------------------------------------------------------------------------
 _COMPILED = (_signals, _noise, _actuator, _rhs_into, _rhs, _jac_columns, _weight_columns,
              _jac, _lu_factor,
-             _lu_solve, _max_norm, _rescale, _integrate, _outputs)
+             _lu_solve, _max_norm, _max_abs, _rescale, _initial_step, _predict,
+             _iteration_matrix, _newton, _accept, _dense_output, _next_order, _integrate, _outputs)
 _cache_checked = False
 
 
@@ -1152,10 +1199,26 @@ def _run_solve_ivp(loop, p, t, edges, owned, ext_fn, mode, method, rtol, atol, m
     return X, reached, message
 
 
-def warm_up() -> float:
-    """Compile (or load from the cache) every compiled function; the seconds it took.
+def compiled_cache_is_warm() -> bool:
+    """True if numba's on-disk cache holds the compiled integrator (no compilation due)."""
+    if not HAVE_NUMBA:  # pragma: no cover
+        return True
+    if _integrate.signatures:          # already compiled or loaded in this process
+        return True
+    try:
+        return Path(_integrate._cache._cache_file._index_path).exists()
+    except AttributeError:  # pragma: no cover - another numba: assume the worst
+        return False
 
-    Worth calling in a worker's initializer, so that no timed run pays for it.
+
+def warm_up(progress=None) -> float:
+    """Compile (or load from the cache) the default path's compiled functions; the
+    seconds it took.
+
+    Worth calling in a worker's initializer, or before forking workers, so that
+    no timed run pays for it. With an empty cache this compiles the fused loop
+    once for the machine (10 to 20 s); ``progress``, if given, is called with a
+    line saying so before, and one with the time taken after.
     """
     import time  # noqa: PLC0415
 
@@ -1163,11 +1226,13 @@ def warm_up() -> float:
     from .references import Sine  # noqa: PLC0415
 
     t0 = time.perf_counter()
+    cold = progress is not None and not compiled_cache_is_warm()
+    if cold:
+        progress("compiling the fused loop for this machine, once (10 to 20 s; numba "
+                 "caches it on disk)")
     cfg, ref = PaperConfig(), Sine()
-    loop = closed_loop(cfg, "nn", ref)
-    p = pack(cfg, "nn", ref, loop.state_labels)
-    x, ext = np.array(loop.x0, dtype=float), np.zeros(N_EXT)
-    _rhs(0.0, x, ext, math.inf, p)
-    _jac(0.0, x, ext, math.inf, p)
     simulate_fused(cfg, "nn", ref, np.linspace(0.0, 0.01, 2), rtol=1e-3, atol=1e-6)
-    return time.perf_counter() - t0
+    seconds = time.perf_counter() - t0
+    if cold:
+        progress(f"compiled in {seconds:.1f} s")
+    return seconds

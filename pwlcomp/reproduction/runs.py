@@ -301,7 +301,7 @@ def reproduce(
         run.prefetch(planned, executor)
     else:
         if backend == "fused":
-            warm_up()  # compiled (or loaded) once, here: forked workers inherit it
+            warm_up(progress)  # compiled (or loaded) once, here: forked workers inherit it
         pool = local_pool(workers)
         if pool is None:
             run.prefetch(planned, None)
