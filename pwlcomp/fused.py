@@ -346,6 +346,8 @@ _NEWTON_CUT = 0.5
 #: ... and the most the step may grow at its next change (scipy: 10)
 _GROW_AFTER_FAIL = 10.0
 _EPS = float(np.finfo(float).eps)
+#: a Jacobian refreshed after a failed Newton attempt is taken at its last iterate
+_JAC_AT_ITERATE = True
 #: the weights' Jacobian columns are refreshed once this many steps old (LSODA's MSBP)
 _JAC_AGE = 20
 #: what _integrate reports in ``info`` (float64 entries, by name)
@@ -655,6 +657,8 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
     x = x0.copy()
     f, f1, y, y_pred = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
     psi, d, dy, scale = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    yw = np.empty(n)
+    current_jac_failed = False
     newton_tol = max(10.0 * _EPS / rtol, min(0.03, math.sqrt(rtol)))
     safety_num = 0.9 * (2 * _NEWTON_MAXITER + 1)
     nfev = njev = npjev = nlu = nrej = nfail = 0
@@ -718,10 +722,14 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
                 converged = False
                 while True:                     # Newton, with fresher Jacobians
                     if refresh > 0:             # its columns: the fast ones, or all
-                        _rhs_into(t_new, y_pred, ext, t_hi, p, f)
+                        # after a failed Newton attempt, at its last iterate (across
+                        # an actuator kink it has the solution's side), else at the
+                        # predictor
+                        xj = y if current_jac_failed else y_pred
+                        _rhs_into(t_new, xj, ext, t_hi, p, f)
                         full = refresh == 2 or w_lo == w_hi
                         skip_lo, skip_hi = (n, n) if full else (w_lo, w_hi)
-                        _jac_columns(t_new, y_pred, ext, t_hi, p, f, JT, y, f1, skip_lo, skip_hi)
+                        _jac_columns(t_new, xj, ext, t_hi, p, f, JT, yw, f1, skip_lo, skip_hi)
                         nfev += n - (skip_hi - skip_lo) + 1
                         if full:
                             njev += 1
@@ -730,6 +738,7 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
                             npjev += 1
                         refresh = 0
                         current_jac = True
+                        current_jac_failed = False
                         have_lu = False
                     if not have_lu or abs(c / c_lu - 1.0) > _LU_KEEP:
                         nlu += 1
@@ -746,6 +755,7 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
                     # a fresh Jacobian, then try again: the loop's own columns, and
                     # the weights' too once they are _JAC_AGE accepted steps old
                     refresh = 2 if jac_age >= _JAC_AGE else 1
+                    current_jac_failed = _JAC_AT_ITERATE
                 if not converged:
                     nrej += 1
                     nfail += 1
