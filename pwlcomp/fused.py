@@ -690,7 +690,7 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
         for i in range(n):
             D[0, i] = x[i]
             D[1, i] = f[i] * h_abs
-        order = 1
+        order = np.int64(1)             # (not a literal: one signature per callee)
         n_equal = 0
         grow_max = 10.0
         current_jac = False
