@@ -18,7 +18,8 @@ of the machine's speed hits every row alike):
   outputs, checks);
 * ``fused, LSODA``  the same with ``method="LSODA"``: pwlcomp's compiled
   right-hand side and Jacobian through ``solve_ivp`` (the default before);
-* ``blocks/LSODA``  the python-control interconnection (``--blocks``).
+* ``blocks/LSODA``  the python-control interconnection (``--blocks``; ``--rk45``
+  adds solve_ivp's default method through it, over a short run scaled up).
 
 Each time is the median of ``--repeat`` runs, with min-max; ``err`` is
 max |w - w_tight| against LSODA at rtol 1e-11 on the yardstick's own
@@ -42,6 +43,7 @@ import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from types import SimpleNamespace
 
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # run from a checkout without installing
@@ -198,6 +200,15 @@ def backends(args):
         if args.blocks:
             res.update(interleaved({"blocks/LSODA": functools.partial(sim, backend="blocks")},
                                    1))
+        if args.rk45 and rtol >= 1e-3:  # a shorter run, scaled to the horizon below
+            dr = min(args.rk45_duration, d)
+            t0 = time.perf_counter()
+            r = pc.simulate(cfg, "nn", "sine", dr, rtol=rtol, atol=atol, backend="blocks",
+                            method="RK45")
+            sec = (time.perf_counter() - t0) * d / dr
+            w = np.full(len(truth), np.nan)  # its error over its own horizon
+            w[:len(r.time)] = r.outputs["w"]
+            res[f"blocks/RK45 ({dr:g} s, scaled)"] = ([sec], SimpleNamespace(y=[w]))
         base = statistics.median(res["yardstick (plain numba rhs + LSODA)"][0]) * scale
         print(f"\n{label}: seconds per {HORIZON:g} s of the nn loop (61 states), sine; "
               f"median of {args.repeat} (min-max)")
@@ -206,7 +217,7 @@ def backends(args):
             w = r.y[0] if hasattr(r, "y") else r.outputs["w"]
             med = statistics.median(times) * scale
             print(f"  {name:38s} {med:8.4f} {spread([x * scale for x in times]):>13s} "
-                  f"{med / base:7.2f} {np.max(np.abs(w - truth)):9.1e}")
+                  f"{med / base:7.2f} {np.nanmax(np.abs(w - truth)):9.1e}")
             ratios[label, name] = med / base
         fused_times = res["fused (compiled BDF, default)"][0]
         yard_times = res["yardstick (plain numba rhs + LSODA)"][0]
@@ -264,6 +275,16 @@ def many_runs(args):
             pc.sweep(grid, mode="nn", executor=ex, progress=False)
         rows.append((f"sweep, ProcessPoolExecutor({n})", time.perf_counter() - t0,
                      2 * args.runs))
+    if args.dask:
+        from distributed import Client, LocalCluster  # noqa: PLC0415
+
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster, Client(cluster) as client:
+            client.run(fused.warm_up)  # load the compiled loop in each worker
+            t0 = time.perf_counter()
+            pc.sweep(grid, mode="nn", executor=client.get_executor(), progress=False)
+            rows.append(("sweep, dask LocalCluster(2 procs), warm", time.perf_counter() - t0,
+                         2 * args.runs))
     for name, sec, n_runs in rows:
         print(f"  {name:44s} {sec:8.2f} {n_runs / sec:8.1f}")
 
@@ -296,6 +317,10 @@ def main(argv=None) -> int:
                     help="simulated seconds per timed run (figures are scaled to 20 s)")
     ap.add_argument("--repeat", type=int, default=15, help="rounds of the loop rows")
     ap.add_argument("--blocks", action="store_true", help="also time blocks/LSODA (slow)")
+    ap.add_argument("--rk45", action="store_true", help="also time blocks/RK45 (slower)")
+    ap.add_argument("--rk45-duration", type=float, default=2.0,
+                    help="horizon of the blocks/RK45 run, scaled to the full one")
+    ap.add_argument("--dask", action="store_true", help="also a sweep on a dask LocalCluster")
     ap.add_argument("--mc", type=int, default=1000, help="draws of the Monte Carlo row")
     ap.add_argument("--runs", type=int, default=40, help="configs in the sweep")
     ap.add_argument("--quick", action="store_true",

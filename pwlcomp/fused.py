@@ -95,6 +95,8 @@ from .solver import (
     check_response,
 )
 
+# error_model="numpy": a division by zero gives inf or NaN (which the integrator
+# treats as a failed step) instead of raising ZeroDivisionError from compiled code
 if HAVE_NUMBA:
     from numba import njit
 else:  # pragma: no cover - numba is a dependency; without it this runs as numpy
@@ -164,7 +166,7 @@ class FusedLoop(NamedTuple):
 # --------------------------------------------------------------------------
 # compiled wiring (numba); every equation is a kernel from another module
 # --------------------------------------------------------------------------
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _signals(t_sig, x, ext, p):
     """``(w, w_d, dw_d, e, T_des, dT_des, u, T)``: the connections of closed_loop.
 
@@ -205,7 +207,7 @@ def _signals(t_sig, x, ext, p):
     return w, w_d, dw_d, e, T_des, dT_des, u, T
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _noise(t, p, which):
     """Sensor noise ``n_w`` (``which = 0``) or ``n_T`` (1) at ``t``: MeasurementNoise.__call__."""
     if p.ip[IP.noise] == 0:
@@ -218,7 +220,7 @@ def _noise(t, p, which):
     return (fp[FP.noise_w_std] if which == 0 else fp[FP.noise_T_std]) * z
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _actuator(t_sig, x, u, p, rate):
     """The actuator's output ``T`` (``rate=False``) or its memory's ``dm/dt`` (``True``),
     from its kernel before or after an ActuatorChange."""
@@ -233,7 +235,7 @@ def _actuator(t_sig, x, u, p, rate):
     return actuator_output(ip[IP.act_kind], m, u, knots, values, slopes, params)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rhs_into(t, x, ext, t_hi, p, dx):
     """``dx/dt`` written into ``dx`` (no allocation); piecewise signals are read at
     ``min(t, t_hi)`` (left value at an edge)."""
@@ -268,13 +270,13 @@ def _rhs_into(t, x, ext, t_hi, p, dx):
     return dx
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rhs(t, x, ext, t_hi, p):
     """``dx/dt`` (:func:`_rhs_into` into a new array)."""
     return _rhs_into(t, x, ext, t_hi, p, np.empty(x.shape[0]))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _jac_columns(t, x, ext, t_hi, p, f0, JT, xp, f1, skip_lo, skip_hi):
     """Forward differences of :func:`_rhs_into`: ``JT[j]`` is the Jacobian's column j,
     for every ``j`` outside ``[skip_lo, skip_hi)`` (those columns are left as they are).
@@ -300,7 +302,7 @@ def _jac_columns(t, x, ext, t_hi, p, f0, JT, xp, f1, skip_lo, skip_hi):
         xp[j] = xj
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _weight_columns(p):
     """``(lo, hi)``: the state indices of the NN weights V, W (empty if no NN).
 
@@ -315,7 +317,7 @@ def _weight_columns(p):
     return a + 1, a + nn_state_size(p.ip[IP.L])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _jac(t, x, ext, t_hi, p):
     """Forward-difference Jacobian of :func:`_rhs`, all columns in compiled code."""
     n = x.shape[0]
@@ -368,7 +370,7 @@ except Exception:  # pragma: no cover - another numba: the plain loops below
     _HAVE_GETRF = False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _lu_factor(F, ipiv):
     """LU with partial pivoting of the matrix whose transpose ``F`` holds (in place).
 
@@ -397,7 +399,7 @@ def _lu_factor(F, ipiv):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _lu_solve(F, ipiv, b):
     """Solve in place with the factors of :func:`_lu_factor` (``F[j, i]`` is entry (i, j))."""
     n = F.shape[0]
@@ -417,7 +419,7 @@ def _lu_solve(F, ipiv, b):
             b[i] -= F[j, i] * bj
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _max_norm(v, scale):
     """``max |v_i| / scale_i`` (LSODA's weighted max norm); NaN stays NaN."""
     m = 0.0
@@ -428,7 +430,7 @@ def _max_norm(v, scale):
     return m
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _max_abs(v):
     """``max |v_i|``; NaN if any entry is NaN."""
     m = 0.0
@@ -439,7 +441,7 @@ def _max_abs(v):
     return m
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rescale(D, order, factor, R, tmp):
     """Change the step of the difference array ``D`` by ``factor`` (scipy's change_D)."""
     # R = compute_R(order, factor) @ compute_R(order, 1), as scipy.integrate.BDF
@@ -473,7 +475,7 @@ def _rescale(D, order, factor, R, tmp):
             D[j, c] = tmp[j, c]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _initial_step(a, b, x, ext, t_hi, p, rtol, atol, max_step, f, f1, y, scale):
     """scipy's ``select_initial_step`` (RMS norms); leaves ``dx/dt`` at ``(a, x)`` in ``f``."""
     n = x.shape[0]
@@ -500,7 +502,7 @@ def _initial_step(a, b, x, ext, t_hi, p, rtol, atol, max_step, f, f1, y, scale):
     return min(100.0 * h0, h1, b - a, max_step)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _predict(D, order, rtol, atol, y_pred, psi, scale):
     """The predictor ``sum D[:order+1]``, ``psi`` and the error scale at it."""
     for i in range(D.shape[1]):
@@ -515,7 +517,7 @@ def _predict(D, order, rtol, atol, y_pred, psi, scale):
         scale[i] = atol + rtol * abs(y_pred[i])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _iteration_matrix(JT, c, F, ipiv):
     """Factor ``I - c J`` (its transpose in ``F``: see :func:`_lu_factor`)."""
     n = JT.shape[0]
@@ -526,7 +528,7 @@ def _iteration_matrix(JT, c, F, ipiv):
     return _lu_factor(F, ipiv)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _newton(t_new, ext, t_hi, p, y_pred, psi, c, corr, F, ipiv, scale, newton_tol, y, d, dy,
             f):
     """scipy's ``solve_bdf_system``: ``(converged, iterations)``; the solution in
@@ -567,7 +569,7 @@ def _newton(t_new, ext, t_hi, p, y_pred, psi, c, corr, F, ipiv, scale, newton_to
     return False, _NEWTON_MAXITER
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _accept(D, order, d):
     """Update the difference array after a step (``d`` is its newest difference)."""
     n = D.shape[1]
@@ -579,7 +581,7 @@ def _accept(D, order, d):
             D[k, i] += D[k + 1, i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dense_output(D, order, t_new, h, t, k_out, k_end, X):
     """The step's interpolant at the samples ``t[k_out:k_end]`` up to ``t_new``;
     returns the next sample's index (scipy's BdfDenseOutput)."""
@@ -597,7 +599,7 @@ def _dense_output(D, order, t_new, h, t, k_out, k_end, X):
     return k_out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _next_order(D, order, err, scale, dy):
     """``(order change, step factor before safety)``: scipy's choice between the
     orders ``order - 1``, ``order`` and ``order + 1``."""
@@ -622,7 +624,7 @@ def _next_order(D, order, err, scale, dy):
     return change, best
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, max_step,
                max_steps, info):
     """Integrate the loop over every segment ``[edges[k], edges[k+1]]``; fill ``X``.
@@ -824,7 +826,7 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
     return status
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _outputs(ts, XT, EXTT, p):
     """The loop outputs ``(w, w_d, e, T_des, u, T)`` at each time, shape (6, N).
 

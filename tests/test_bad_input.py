@@ -478,14 +478,16 @@ def test_cli_config_key_with_bad_kind(capsys, tmp_path):
 
 
 def test_cli_a_real_solver_failure_exits_1(capsys, tmp_path):
-    """An absurd gain makes LSODA give up at once: exit 1, mode and time named."""
+    """An absurd gain makes the solver give up at once: exit 1, mode and time named."""
     path = tmp_path / "c.toml"
     path.write_text("[pi]\nKp = 1e200\n", encoding="utf-8")
     status, out, err = _run(capsys, "simulate", "--mode", "nn", "--duration", "1",
                             "--config", str(path))
     assert status == 1 and out == ""
+    # the fused backend's compiled BDF ("step size became too small"); LSODA's own
+    # message when solve_ivp integrates (a Python reference, or method="LSODA")
     _one_line(err, "pwlcomp simulate: error: simulation of mode 'nn' failed at t = 0 s",
-              "LSODA")
+              "step size", "badly scaled")
 
 
 def test_cli_internal_error_is_one_line(capsys, monkeypatch):
