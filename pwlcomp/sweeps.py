@@ -393,6 +393,7 @@ def monte_carlo(
     spread_slopes: float = 0.2,
     spread_breakpoints: float = 0.2,
     seed: int = 0,
+    mode: str = "nn",
     reference="sine",
     duration: float = 20.0,
     bound: float = 1.0,
@@ -404,7 +405,8 @@ def monte_carlo(
     """Robustness of the compensation over plant and actuator uncertainty.
 
     Draws ``n`` configs with :func:`draw_configs`, runs each in modes linear,
-    pwl and nn (on ``executor``, see :func:`sweep`) and compares nn with pwl.
+    pwl and ``mode`` (the NN by default; on ``executor``, see :func:`sweep`)
+    and compares ``mode`` with pwl.
 
     Parameters
     ----------
@@ -416,12 +418,15 @@ def monte_carlo(
         Relative half-widths in ``[0, 1)`` of the uniform factors.
     seed : int
         Seed of the draws.
+    mode : str
+        The compensated loop (one of :data:`pwlcomp.MODES`; ``'nn'``, or a
+        rival such as ``'torque_loop'``).
     reference : 'sine', 'square' or Reference
         As in :func:`sweep`.
     duration : float
         Simulated seconds per run.
     bound : float
-        A draw is *bounded* when its nn run finishes and ``max |w - w_linear|``
+        A draw is *bounded* when its ``mode`` run finishes and ``max |w - w_linear|``
         stays ``<= bound`` (default 1.0, the amplitude of the default
         references: a deviation that large means the tracking is lost).
     executor : concurrent.futures.Executor, optional
@@ -439,8 +444,9 @@ def monte_carlo(
     -------
     table : list of dict
         One row per draw: ``index``, ``M``, ``B``, ``actuator`` (its
-        ``to_dict()``), ``pwl_*`` and ``nn_*`` metrics, ``ratio`` (nn over pwl
-        rms deviation), ``bounded`` and ``error`` (None or the failure).
+        ``to_dict()``), ``pwl_*`` and ``<mode>_*`` metrics (``nn_*`` by
+        default), ``ratio`` (``mode`` over pwl rms deviation), ``bounded`` and
+        ``error`` (None or the failure).
     summary : dict
         ``n``, ``n_bounded``, ``fraction_bounded``, and ``median_ratio`` and
         ``p95_ratio`` over the bounded draws (NaN if there are none).
@@ -457,20 +463,21 @@ def monte_carlo(
     (2, ['fraction_bounded', 'median_ratio', 'n'])
     """
     bound = _v.real("bound", bound, positive=True)
+    check_mode(mode)
     _check_common(duration, "record", simulate_kwargs, progress)
     configs = draw_configs(config, n, spread_M=spread_M, spread_B=spread_B,
                            spread_slopes=spread_slopes,
                            spread_breakpoints=spread_breakpoints, seed=seed)
-    runs = _map(configs, ("pwl", "nn"), reference, duration, simulate_kwargs, t_min,
-                "record", executor, progress, "monte carlo")
+    runs = _map(configs, tuple(dict.fromkeys(("pwl", mode))), reference, duration,
+                simulate_kwargs, t_min, "record", executor, progress, "monte carlo")
     table = []
     for i, (c, r) in enumerate(zip(configs, runs, strict=True)):
-        pwl, nn = r["pwl"], r["nn"]
+        pwl, nn = r["pwl"], r[mode]
         error = nn.get("error") or pwl.get("error")
         bounded = error is None and nn["max_deviation"] <= bound
         row = {"index": i, "M": c.plant.M, "B": c.plant.B, "actuator": c.actuator.to_dict()}
         row |= {f"pwl_{k}": pwl[k] for k in _METRIC_KEYS}
-        row |= {f"nn_{k}": nn[k] for k in _METRIC_KEYS}
+        row |= {f"{mode}_{k}": nn[k] for k in _METRIC_KEYS}
         row["ratio"] = ratio(nn["rms_deviation"], pwl["rms_deviation"])
         row["bounded"] = bool(bounded)
         row["error"] = error

@@ -228,3 +228,11 @@ def test_sweep_refuses_bad_configs(configs, match):
 def test_sweep_progress_must_be_bool():
     with pytest.raises(TypeError, match="progress must be True or False"):
         sweep([PaperConfig()], mode="nn", duration=1.0, progress="yes")
+
+
+def test_monte_carlo_of_a_rival_mode():
+    table, summary = monte_carlo(n=2, duration=2.0, progress=False, mode="torque_loop")
+    assert "torque_loop_rms_deviation" in table[0] and "nn_rms_deviation" not in table[0]
+    assert summary["n_bounded"] == 2 and summary["median_ratio"] < 0.05
+    with pytest.raises(ValueError, match="unknown mode 'pid'"):
+        monte_carlo(n=1, duration=1.0, progress=False, mode="pid")
