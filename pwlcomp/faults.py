@@ -168,7 +168,7 @@ class MeasurementNoise:
         """The standard-normal samples behind the noise on ``[0, t_end]``, shape ``(2, K)``.
 
         Row 0 for ``w``, row 1 for ``T``; sample ``k`` is at ``k sample_time``
-        (one past ``t_end`` included), exactly the values :meth:`__call__`
+        (one past ``t_end`` included), exactly the values ``__call__``
         interpolates, so compiled code can evaluate the same noise.
 
         Parameters
