@@ -24,9 +24,44 @@ def real(
 ) -> float:
     """Return ``value`` as a float after checking it.
 
-    Raises ``TypeError`` for anything that is not a real number (``bool``
-    included: ``True`` is not a gain) and ``ValueError`` for NaN, infinities
-    (unless ``finite=False``) and sign violations.
+    Parameters
+    ----------
+    name : str
+        The parameter's name, repeated in the messages (``"PIParams.Kp"``,
+        ``"slopes[2]"``).
+    value : object
+        The value: any :class:`numbers.Real` (``int``, ``float``, numpy's
+        integer and float scalars), but not a ``bool`` (``True`` is not a
+        gain).
+    positive : bool
+        Require ``value > 0``.
+    nonnegative : bool
+        Require ``value >= 0``.
+    finite : bool
+        Refuse ``±inf`` (the default). NaN is refused either way.
+
+    Returns
+    -------
+    float
+        ``float(value)``.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not a real number, or is a ``bool``.
+    ValueError
+        If it is NaN, infinite (with ``finite=True``), ``<= 0`` (with
+        ``positive``) or ``< 0`` (with ``nonnegative``). The message names
+        ``name`` and repeats the value.
+
+    Examples
+    --------
+    >>> real("Kp", 3)
+    3.0
+    >>> real("Kp", -1.0, positive=True)
+    Traceback (most recent call last):
+        ...
+    ValueError: Kp must be > 0, got -1.0
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a real number, got {value!r}")
@@ -45,6 +80,27 @@ def real_or_none(value) -> float | None:
 
     For values returned by user callables (references, disturbances), which are
     checked and reported by their callers; ``bool`` is not a number here either.
+
+    Parameters
+    ----------
+    value : object
+        What the callable returned. An object with ``size == 1`` and a
+        ``reshape`` method (a one-element numpy array of any shape, a numpy
+        scalar) is replaced by its single item first.
+
+    Returns
+    -------
+    float or None
+        ``float(value)`` for a :class:`numbers.Real` other than ``bool``
+        (NaN and infinities included: the range is the caller's check);
+        ``None`` for anything else (a ``bool``, a string, a complex number,
+        an array of another size, ``None``). Never raises for these.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> real_or_none(np.array([[2.5]])), real_or_none(True), real_or_none("1")
+    (2.5, None, None)
     """
     if hasattr(value, "size") and hasattr(value, "reshape") and value.size == 1:
         value = value.reshape(()).item()
@@ -55,7 +111,40 @@ def real_or_none(value) -> float | None:
 
 def integer(name: str, value, *, minimum: int | None = None,
             maximum: int | None = None) -> int:
-    """Return ``value`` as an int; floats and bools are refused."""
+    """Return ``value`` as an int; floats and bools are refused.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name, repeated in the messages.
+    value : object
+        The value: any :class:`numbers.Integral` (``int``, numpy's integer
+        scalars) but a ``bool``; a float is refused even when it is whole
+        (``8.0``).
+    minimum, maximum : int, optional
+        Inclusive bounds; none by default.
+
+    Returns
+    -------
+    int
+        ``int(value)``.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not an integer, or is a ``bool``.
+    ValueError
+        If it is below ``minimum`` or above ``maximum``.
+
+    Examples
+    --------
+    >>> integer("hidden", 8, minimum=1)
+    8
+    >>> integer("hidden", 8.0)
+    Traceback (most recent call last):
+        ...
+    TypeError: hidden must be an integer, got 8.0
+    """
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise TypeError(f"{name} must be an integer, got {value!r}")
     v = int(value)
@@ -67,7 +156,36 @@ def integer(name: str, value, *, minimum: int | None = None,
 
 
 def boolean(name: str, value) -> bool:
-    """Return ``value`` if it is a bool (numpy bools accepted)."""
+    """Return ``value`` if it is a bool; anything else is refused.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name, repeated in the message.
+    value : object
+        ``True`` or ``False``. A numpy boolean is accepted (as a ``bool``)
+        only when its type is named ``bool_``, as in NumPy 1.x; NumPy 2
+        names it ``bool``, and it is then refused like ``0`` and ``1``.
+
+    Returns
+    -------
+    bool
+        ``value`` (``bool(value)`` for an accepted numpy boolean).
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not accepted.
+
+    Examples
+    --------
+    >>> boolean("feedforward", True)
+    True
+    >>> boolean("feedforward", 1)
+    Traceback (most recent call last):
+        ...
+    TypeError: feedforward must be True or False, got 1
+    """
     if isinstance(value, bool):
         return value
     if type(value).__name__ == "bool_":  # numpy.bool_
@@ -81,6 +199,44 @@ def real_sequence(
     """Return a sequence of reals as a tuple of floats, each element checked.
 
     A string is refused even though it is a sequence.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name; element ``i`` is named ``name[i]`` in the
+        messages.
+    value : object
+        A :class:`collections.abc.Sequence` (list, tuple, ...) or an object
+        with ``__array__`` (a 1-d numpy array), but not a ``str`` or
+        ``bytes``. Each element is checked by :func:`real` (finite; ``> 0``
+        with ``positive``).
+    positive : bool
+        Require every element ``> 0``.
+    min_length : int
+        The fewest elements accepted.
+
+    Returns
+    -------
+    tuple of float
+        The elements, in order.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not such a sequence (a string, a 0-d array, a set, a
+        number), or an element is not a real number.
+    ValueError
+        If it has fewer than ``min_length`` elements, or an element is NaN,
+        infinite or (with ``positive``) ``<= 0``.
+
+    Examples
+    --------
+    >>> real_sequence("slopes", [0.5, 1])
+    (0.5, 1.0)
+    >>> real_sequence("slopes", [0.5, 0], positive=True)
+    Traceback (most recent call last):
+        ...
+    ValueError: slopes[1] must be > 0, got 0
     """
     if isinstance(value, (str, bytes)) or not (
         isinstance(value, Sequence) or hasattr(value, "__array__")
@@ -98,7 +254,31 @@ def real_sequence(
 
 
 def reject_unknown(where: str, given: dict, allowed) -> None:
-    """Raise ``TypeError`` naming the first key of ``given`` not in ``allowed``."""
+    """Raise ``TypeError`` naming every key of ``given`` that is not in ``allowed``.
+
+    Parameters
+    ----------
+    where : str
+        Who was given the parameters, at the start of the message.
+    given : dict
+        The parameters given (its keys are checked).
+    allowed : iterable of str
+        The names accepted.
+
+    Raises
+    ------
+    TypeError
+        If a key of ``given`` is not in ``allowed``: the message lists the
+        unknown keys and the allowed names, each sorted.
+
+    Examples
+    --------
+    >>> reject_unknown("plant", {"M": 1.0}, ("M", "B"))
+    >>> reject_unknown("plant", {"M": 1.0, "mass": 2.0}, ("M", "B"))
+    Traceback (most recent call last):
+        ...
+    TypeError: plant got unknown parameter(s) 'mass'; allowed: B, M
+    """
     unknown = sorted(set(given) - set(allowed))
     if unknown:
         raise TypeError(
@@ -111,6 +291,35 @@ def choice(name: str, value, options) -> str:
     """Return ``value`` if it is one of the strings ``options``, else raise ``ValueError``.
 
     The message names ``name``, repeats the value and lists the options.
+
+    Parameters
+    ----------
+    name : str
+        What is chosen (``"mode"``, ``"backend"``), for the message.
+    value : object
+        The choice; it must be a ``str``.
+    options : sequence of str
+        The accepted strings, listed in the message in their order.
+
+    Returns
+    -------
+    str
+        ``value``.
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is not one of ``options``, a non-string (``None``)
+        included.
+
+    Examples
+    --------
+    >>> choice("mode", "nn", ("linear", "nn"))
+    'nn'
+    >>> choice("mode", "NN", ("linear", "nn"))
+    Traceback (most recent call last):
+        ...
+    ValueError: unknown mode 'NN'; use one of linear, nn
     """
     if not isinstance(value, str) or value not in options:
         raise ValueError(f"unknown {name} {value!r}; use one of {', '.join(options)}")
@@ -122,6 +331,39 @@ def instance(name: str, value, kind, *, default=None):
 
     ``default`` is a zero-argument callable (often ``kind`` itself), or ``None``
     to refuse ``None`` like any other wrong type.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name, for the message.
+    value : object
+        The value to check.
+    kind : type
+        The class ``value`` must be an instance of (its ``__name__`` is in
+        the message).
+    default : callable, optional
+        Called without arguments when ``value`` is ``None``; its result is
+        returned unchecked.
+
+    Returns
+    -------
+    object
+        ``value``, or ``default()`` for ``None``.
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not an instance of ``kind`` (``None`` too, when
+        ``default`` is ``None``).
+
+    Examples
+    --------
+    >>> instance("gain", 2.0, float), instance("gain", None, float, default=float)
+    (2.0, 0.0)
+    >>> instance("gain", "2", float)
+    Traceback (most recent call last):
+        ...
+    TypeError: gain must be a float, got '2'
     """
     if value is None and default is not None:
         return default()
