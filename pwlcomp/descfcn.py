@@ -118,13 +118,41 @@ def _bias(value) -> np.ndarray:
 def check_kernel_arrays(knots, values, slopes):
     """Check ``(knots, values, slopes)`` and return them as float arrays.
 
+    The arrays of a static map's kernel
+    (:class:`~pwlcomp.actuator_kernels.ActuatorKernel`): ``K`` knots, the
+    map's values there and the ``K + 1`` segment slopes. Continuity is
+    checked to a relative ``1e-9``: ``values[i] - values[i-1]`` must equal
+    ``slopes[i] * (knots[i] - knots[i-1])``.
+
+    Parameters
+    ----------
+    knots : sequence of float
+        The ``K`` breakpoints, strictly increasing (``K = 0`` allowed: a
+        line).
+    values : sequence of float
+        The map at the knots, ``K`` values.
+    slopes : sequence of float
+        The ``K + 1`` segment slopes, leftmost first.
+
+    Returns
+    -------
+    knots, values, slopes : numpy.ndarray
+        The three as float arrays.
+
     Raises
     ------
     TypeError
-        For non-numeric sequences.
+        For non-numeric sequences (:func:`pwlcomp._validate.real_sequence`).
     ValueError
-        For mismatched lengths, knots that do not increase strictly, or values
-        that make the map discontinuous.
+        For a NaN or infinite element, mismatched lengths, knots that do not
+        increase strictly, or values that make the map discontinuous.
+
+    Examples
+    --------
+    >>> c, v, m = check_kernel_arrays([-0.6, 0.0, 0.7], [-0.42, 0.0, 0.7],
+    ...                               [0.5, 0.7, 1.0, 2.0])      # the paper's map
+    >>> v.tolist(), m.size
+    ([-0.42, 0.0, 0.7], 4)
     """
     c = np.asarray(_v.real_sequence("knots", knots), dtype=float)
     v = np.asarray(_v.real_sequence("values", values), dtype=float)

@@ -62,6 +62,18 @@ __all__ = ["loop_transfer_function", "lure_loop", "simulate_lure", "numden", "ac
 def actuator_lags(actuator_lag) -> tuple[float, ...]:
     """``actuator_lag`` (None, a time constant or a sequence of them) as a tuple.
 
+    Parameters
+    ----------
+    actuator_lag : None, float or sequence of float
+        Time constants (s) of the first-order lags between actuator and
+        plant: ``None`` for none, one real number, or a sequence of them.
+
+    Returns
+    -------
+    tuple of float
+        The time constants, in order (``()`` for ``None`` or an empty
+        sequence).
+
     Raises
     ------
     TypeError, ValueError
@@ -130,12 +142,30 @@ def loop_transfer_function(config: PaperConfig | None = None, *,
 def numden(G):
     """Numerator and denominator (highest power first) of a SISO transfer function.
 
+    Parameters
+    ----------
+    G : control.TransferFunction or control.StateSpace
+        A continuous-time SISO system (a state-space one is converted with
+        ``control.ss2tf``).
+
+    Returns
+    -------
+    num, den : numpy.ndarray
+        The coefficients as floats, highest power first, leading zeros
+        dropped.
+
     Raises
     ------
     TypeError
         For anything but a ``TransferFunction`` or ``StateSpace``.
     ValueError
         For a discrete-time, non-SISO, zero or improper ``G``.
+
+    Examples
+    --------
+    >>> num, den = numden(ct.tf([0.0, 2.0], [1.0, 3.0]))
+    >>> num.tolist(), den.tolist()
+    ([2.0], [1.0, 3.0])
     """
     if not isinstance(G, ct.TransferFunction):
         if isinstance(G, ct.StateSpace):
