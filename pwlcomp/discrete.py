@@ -121,6 +121,17 @@ def capped_gain(actuator, delay: int) -> float:
     Returns
     -------
     float
+
+    Raises
+    ------
+    ValueError
+        If the actuator's steepest segment slope is not ``> 0``.
+
+    Examples
+    --------
+    >>> from pwlcomp import PiecewiseLinear
+    >>> round(capped_gain(PiecewiseLinear.from_paper(), delay=1), 12)   # 0.7 · 1 / 2
+    0.35
     """
     m_max = max(actuator.segment_slopes())
     if not m_max > 0:
@@ -131,7 +142,26 @@ def capped_gain(actuator, delay: int) -> float:
 
 @jitable
 def quantize(v, q):
-    """``q floor(v/q + 1/2)``: the nearest multiple of ``q`` (ties up); ``v`` for ``q = 0``."""
+    """``q floor(v/q + 1/2)``: the nearest multiple of ``q`` (ties up); ``v`` for ``q = 0``.
+
+    Parameters
+    ----------
+    v : float
+        The value (a measurement).
+    q : float
+        The quantum; ``q <= 0`` leaves ``v`` as it is.
+
+    Returns
+    -------
+    float
+        The quantised value (a ``numpy.float64`` when ``q > 0``, ``v`` itself
+        otherwise).
+
+    Examples
+    --------
+    >>> float(quantize(0.3, 0.25)), float(quantize(0.125, 0.25)), quantize(0.3, 0.0)
+    (0.25, 0.25, 0.3)
+    """
     if q > 0.0:
         return q * np.floor(v / q + 0.5)
     return v
@@ -139,13 +169,46 @@ def quantize(v, q):
 
 @jitable
 def pi_update(xi, e, Ts):
-    """The PI integrator's step: forward Euler of ``xi' = e``."""
+    """The PI integrator's step: forward Euler of ``xi' = e``.
+
+    Parameters
+    ----------
+    xi : float
+        The integral of the error at this sample.
+    e : float
+        The error ``w_d - w_m`` at this sample.
+    Ts : float
+        Sample time (s).
+
+    Returns
+    -------
+    float
+        ``xi + Ts e``, the integral at the next sample.
+    """
     return xi + Ts * e
 
 
 @jitable
 def filter_update(z, T_des, pole, Ts):
-    """The derivative filter's step: forward Euler of ``z' = T_des - pole z``."""
+    """The derivative filter's step: forward Euler of ``z' = T_des - pole z``.
+
+    Parameters
+    ----------
+    z : float
+        The filter's state at this sample.
+    T_des : float
+        Its input at this sample.
+    pole : float
+        The filter's pole (1/s, :class:`~pwlcomp.FilterParams`).
+    Ts : float
+        Sample time (s).
+
+    Returns
+    -------
+    float
+        ``z + Ts (T_des - pole z)``, the state at the next sample
+        (:func:`~pwlcomp.blocks.filter_rate`).
+    """
     return z + Ts * filter_rate(z, T_des, pole)
 
 
@@ -156,6 +219,46 @@ def nn_update_into(xn, xc, e, w_d, T_des, dT_des, T, L, gains, Ts, cap, scratch)
     ``cap = 0`` is forward Euler; ``cap > 0`` caps the gain per sample of the
     ``T̃``-driven part of the ``u_hat`` update (module docstring). ``scratch``
     is a work array of ``xc``'s length (its content is overwritten).
+
+    Every state moves one forward Euler step along
+    :func:`~pwlcomp.compensator.nn_derivatives_into`. With ``cap > 0`` and
+    ``T̃ = T_c - T != 0`` (``T_c = clip(T_des, T_lo, T_hi)`` of ``gains``),
+    the derivatives are evaluated a second time at ``T = T_c`` (``T̃ = 0``);
+    the difference of the two ``u_hat`` rates, of secant gain
+    ``g = difference / T̃``, is taken with the step ``min(Ts, cap / g)`` (for
+    ``g > 0``), the rest of the ``u_hat`` rate with ``Ts``. ``V`` and ``W``
+    keep their Euler step.
+
+    Parameters
+    ----------
+    xn : numpy.ndarray
+        Where the next compensator state is written, of ``xc``'s length (a
+        different array from ``xc``).
+    xc : numpy.ndarray
+        The compensator state ``[u_hat, V, W]`` at this sample, of length
+        :func:`~pwlcomp.compensator.nn_state_size` ``(L)``.
+    e, w_d, T_des, dT_des : float
+        The error, the reference, the PI output and the derivative filter's
+        output at this sample.
+    T : float
+        The measured actuator output (held over the previous interval).
+    L : int
+        Number of hidden nodes.
+    gains : numpy.ndarray
+        From :func:`~pwlcomp.compensator.nn_gains` (read by
+        :data:`~pwlcomp.compensator.G`).
+    Ts : float
+        Sample time (s).
+    cap : float
+        The capped method's largest gain per sample (:func:`capped_gain`);
+        0 for forward Euler.
+    scratch : numpy.ndarray
+        Work array of ``xc``'s length; overwritten.
+
+    Returns
+    -------
+    float
+        ``xn[0]``: the updated ``u_hat``, the command.
     """
     nn_derivatives_into(scratch, xc, e, w_d, T_des, dT_des, T, L, gains)
     for i in range(xc.shape[0]):
@@ -177,7 +280,28 @@ def nn_update_into(xn, xc, e, w_d, T_des, dT_des, T, L, gains, Ts, cap, scratch)
 
 @jitable
 def torque_loop_update(u, T_des, dT_des, T, cp):
-    """The torque loop's step: forward Euler of :func:`pwlcomp.rivals.torque_loop_rate`."""
+    """The torque loop's step: forward Euler of :func:`pwlcomp.rivals.torque_loop_rate`.
+
+    Parameters
+    ----------
+    u : float
+        The torque loop's state, its command, at this sample.
+    T_des : float
+        The PI output at this sample.
+    dT_des : float
+        The derivative filter's output; rescaled by ``cp[CP.inv_scale]``
+        (``pole / gain``) to ``dT_des/dt``.
+    T : float
+        The measured actuator output (held over the previous interval).
+    cp : numpy.ndarray
+        The float parameters by :data:`CP` (``Ts``, ``inv_scale``, ``K_T``,
+        ``m0``, ``T_lo``, ``T_hi`` are read).
+
+    Returns
+    -------
+    float
+        The command ``u`` at the next sample.
+    """
     return u + cp[CP.Ts] * torque_loop_rate(T_des, cp[CP.inv_scale] * dT_des, T, cp[CP.K_T],
                                             cp[CP.m0], cp[CP.T_lo], cp[CP.T_hi])
 
@@ -191,6 +315,43 @@ def adaptive_update_into(xn, xc, T_des, T, knots, cp, n, n_hist, scratch):
     command is the regressor's ``u`` (the controller remembers what it sent).
     ``θ̂, P`` move one Euler step of :func:`pwlcomp.rivals.adaptive_rates_into`;
     the command is the inverse with the updated estimates. Returns ``u``.
+
+    The command is :func:`pwlcomp.rivals.adaptive_inverse_output` of
+    ``clip(T_des, T_lo, T_hi)`` with the updated ``θ̂``; it becomes the
+    newest entry of the history, whose other entries move one place back
+    (the oldest is dropped).
+
+    Parameters
+    ----------
+    xn : numpy.ndarray
+        Where the next state is written, of ``xc``'s length (a different
+        array from ``xc``).
+    xc : numpy.ndarray
+        The state at this sample: ``θ̂`` (``n``), ``P`` (``n²``, row-major),
+        then the commands sent, newest first (``n_hist``); length
+        ``n + n² + n_hist``.
+    T_des : float
+        The PI output at this sample.
+    T : float
+        The measured actuator output (held over the previous interval).
+    knots : numpy.ndarray
+        The ``n - 1`` known breakpoints of the actuator model
+        (:func:`pwlcomp.rivals.adaptive_knots`).
+    cp : numpy.ndarray
+        The float parameters by :data:`CP` (``Ts``, ``gamma``, ``m_lo``,
+        ``m_hi``, ``T_lo``, ``T_hi`` are read).
+    n : int
+        Number of segments (estimated slopes), ``len(knots) + 1``.
+    n_hist : int
+        Commands remembered, ``delay + 1``: the oldest is the regressor's
+        ``u``.
+    scratch : numpy.ndarray
+        Work array of at least ``n + n²`` entries; overwritten.
+
+    Returns
+    -------
+    float
+        The command ``u`` (also ``xn[n + n²]``).
     """
     m = n + n * n
     adaptive_rates_into(scratch, xc, xc[m + n_hist - 1], T, knots, cp[CP.gamma], cp[CP.m_lo],
@@ -274,6 +435,29 @@ def plant_substeps(Ts, M, B, fc, fv, vs):
     constant ``M / (B + F_v + F_c / v_s)`` (the friction's slope at ``w = 0``
     is its steepest): one sample's error is then below 1e-10 even where the
     smooth Coulomb term bends hardest (5 % left 9e-9, tested).
+
+    Parameters
+    ----------
+    Ts : float
+        Sample time (s).
+    M, B : float
+        Inertia and damping (:class:`~pwlcomp.PlantParams`).
+    fc, fv, vs : float
+        Coulomb and viscous friction and the Coulomb term's velocity scale
+        (:class:`~pwlcomp.Friction`; ``0, 0, 1`` without friction).
+
+    Returns
+    -------
+    int
+        ``0`` when ``fc == 0``, else ``max(1, ceil(100 Ts (B + fv + fc / vs)
+        / M))``.
+
+    Examples
+    --------
+    >>> plant_substeps(1e-3, 0.015, 0.951, 0.0, 0.0, 1.0)     # no Coulomb friction
+    0
+    >>> plant_substeps(1e-3, 0.015, 0.951, 0.1, 0.0, 0.01)    # rate 730 1/s
+    74
     """
     if fc == 0.0:
         return 0
@@ -290,6 +474,39 @@ def plant_step(w, T, T_d, M, B, fc, fv, vs, Ts, n_sub):
     with ``a = exp(-(B + F_v) Ts / M)`` (``w + Ts (T - T_d)/M`` without
     damping). Otherwise ``n_sub`` classical RK4 steps of
     :func:`~pwlcomp.blocks.plant_accel`.
+
+    Parameters
+    ----------
+    w : float
+        Velocity at this sample (rad/s).
+    T : float
+        Actuator output, held over the interval.
+    T_d : float
+        Load disturbance, held over the interval.
+    M, B : float
+        Inertia and damping (:class:`~pwlcomp.PlantParams`).
+    fc, fv, vs : float
+        Coulomb and viscous friction and the Coulomb term's velocity scale
+        (:class:`~pwlcomp.Friction`; ``0, 0, 1`` without friction).
+    Ts : float
+        Sample time (s).
+    n_sub : int
+        RK4 sub-steps, from :func:`plant_substeps` (0: the exact step, which
+        ignores ``fc``).
+
+    Returns
+    -------
+    float
+        The velocity one sample later.
+
+    Examples
+    --------
+    One millisecond from rest under ``T = 1``, exactly and by 4 RK4 steps:
+
+    >>> w = plant_step(0.0, 1.0, 0.0, 0.015, 0.951, 0.0, 0.0, 1.0, 1e-3, 0)
+    >>> w_rk4 = plant_step(0.0, 1.0, 0.0, 0.015, 0.951, 0.0, 0.0, 1.0, 1e-3, 4)
+    >>> round(w, 9), bool(abs(w - w_rk4) < 1e-9)
+    (0.064597296, True)
     """
     if n_sub == 0:
         Bv = B + fv
