@@ -78,7 +78,34 @@ __all__ = [
 # --------------------------------------------------------------------------
 @jitable
 def torque_loop_rate(T_des, dT_des_rate, T, K_T, m0, T_lo, T_hi):
-    """``u̇ = K_T (clip(T_des) - T) + dT_des_rate / m₀`` (``dT_des_rate``: ``dT_des/dt``)."""
+    """``u̇ = K_T (clip(T_des) - T) + dT_des_rate / m₀`` (``dT_des_rate``: ``dT_des/dt``).
+
+    Parameters
+    ----------
+    T_des : float
+        The PI output; clipped to ``[T_lo, T_hi]`` into ``T_c``.
+    dT_des_rate : float
+        ``dT_des/dt``: the derivative filter's output times ``pole / gain``
+        (:func:`~pwlcomp.blocks.inverse_rate_scale`).
+    T : float
+        The measured actuator output.
+    K_T : float
+        The integral gain on the torque error (:func:`torque_loop_gain`).
+    m0 : float
+        The nominal slope of the feed-forward (:func:`nominal_slope`).
+    T_lo, T_hi : float
+        The actuator's output range (``±inf`` when unbounded).
+
+    Returns
+    -------
+    float
+        ``u̇ = K_T (T_c - T) + dT_des_rate / m0``.
+
+    Examples
+    --------
+    >>> torque_loop_rate(2.0, 0.3, 0.5, 10.0, 1.5, -1.0, 1.0)    # T_c = 1: 10·0.5 + 0.3/1.5
+    5.2
+    """
     T_c = min(max(T_des, T_lo), T_hi)
     return K_T * (T_c - T) + dT_des_rate / m0
 
@@ -213,10 +240,27 @@ def adaptive_initial_state(config: PaperConfig) -> np.ndarray:
     Parameters
     ----------
     config : PaperConfig
+        Its ``adaptive_inverse`` settings and actuator model (the bounds of
+        :func:`adaptive_bounds`, the segments of :func:`adaptive_knots`).
 
     Returns
     -------
     numpy.ndarray
+        ``n + n²`` floats for ``n`` segments: ``θ̂₀`` (``n``), then ``P₀ = I``
+        row-major.
+
+    Raises
+    ------
+    ValueError
+        If ``initial_slope`` lies outside ``[m_min, m_max]``, the bounds do
+        not satisfy ``0 < m_min < m_max`` (:func:`adaptive_bounds`), or the
+        actuator has no positive slope.
+
+    Examples
+    --------
+    >>> x0 = adaptive_initial_state(PaperConfig())     # 4 segments, bounds (0.25, 4)
+    >>> x0.shape, x0[:4].tolist(), x0[4:8].tolist()
+    ((20,), [1.0, 1.0, 1.0, 1.0], [1.0, 0.0, 0.0, 0.0])
     """
     lo, hi = adaptive_bounds(config)
     m0 = config.adaptive_inverse.initial_slope
@@ -230,7 +274,32 @@ def adaptive_initial_state(config: PaperConfig) -> np.ndarray:
 
 @jitable
 def adaptive_regressor(u, knots, out):
-    """``φ(u)`` into ``out``: the signed length of ``[0, u]`` within each segment."""
+    """``φ(u)`` into ``out``: the signed length of ``[0, u]`` within each segment.
+
+    ``φ_j(u) = clip(u, a_j, b_j) - clip(0, a_j, b_j)`` for segment ``j =
+    [a_j, b_j]`` (``a_0 = -inf``, ``b_K = +inf``); the entries add up to
+    ``u``, and ``θᵀφ(u)`` is the map of slopes ``θ`` with ``P(0) = 0``.
+
+    Parameters
+    ----------
+    u : float
+        The actuator's input.
+    knots : numpy.ndarray
+        The ``K`` breakpoints, increasing.
+    out : numpy.ndarray
+        Where ``φ`` is written, ``K + 1`` entries.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``out``.
+
+    Examples
+    --------
+    >>> knots = np.array([-0.6, 0.0, 0.7])                 # the paper's breakpoints
+    >>> adaptive_regressor(-1.0, knots, np.empty(4)).tolist()
+    [-0.4, -0.6, 0.0, 0.0]
+    """
     K = knots.shape[0]
     for j in range(K + 1):
         a = -np.inf if j == 0 else knots[j - 1]
@@ -241,7 +310,29 @@ def adaptive_regressor(u, knots, out):
 
 @jitable
 def adaptive_map_values(knots, theta, out):
-    """``P̂`` at the knots, into ``out``: the integral from 0 of the estimated slopes."""
+    """``P̂`` at the knots, into ``out``: the integral from 0 of the estimated slopes.
+
+    Parameters
+    ----------
+    knots : numpy.ndarray
+        The ``K`` breakpoints, increasing.
+    theta : numpy.ndarray
+        The ``K + 1`` segment slopes, leftmost first.
+    out : numpy.ndarray
+        Where the ``K`` values are written.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``out``: ``P̂(knots[i])`` of the continuous map with slopes
+        ``theta`` and ``P̂(0) = 0``.
+
+    Examples
+    --------
+    >>> knots, slopes = np.array([-0.6, 0.0, 0.7]), np.array([0.5, 0.7, 1.0, 2.0])
+    >>> adaptive_map_values(knots, slopes, np.empty(3)).tolist()   # the paper's map
+    [-0.42, 0.0, 0.7]
+    """
     K = knots.shape[0]
     j0 = np.searchsorted(knots, 0.0, side="right")     # segment j0 holds u = 0+
     for i in range(j0, K):
@@ -255,7 +346,31 @@ def adaptive_map_values(knots, theta, out):
 
 @jitable
 def adaptive_inverse_output(T_c, theta, knots, m_lo, m_hi):
-    """``u = P̂⁻¹(T_c)``: the inverse of the estimated map, estimates clipped into the box."""
+    """``u = P̂⁻¹(T_c)``: the inverse of the estimated map, estimates clipped into the box.
+
+    Parameters
+    ----------
+    T_c : float
+        The output asked for (the clipped ``T_des``).
+    theta : numpy.ndarray
+        The estimated slopes ``θ̂``, ``len(knots) + 1`` of them; each is
+        clipped to ``[m_lo, m_hi]`` before the map is inverted.
+    knots : numpy.ndarray
+        The known breakpoints, increasing.
+    m_lo, m_hi : float
+        The projection's bounds, ``0 < m_lo < m_hi``.
+
+    Returns
+    -------
+    float
+        The command ``u`` with ``P̂(u) = T_c`` (a ``numpy.float64``).
+
+    Examples
+    --------
+    >>> knots, slopes = np.array([-0.6, 0.0, 0.7]), np.array([0.5, 0.7, 1.0, 2.0])
+    >>> float(adaptive_inverse_output(1.3, slopes, knots, 0.25, 4.0))   # P(1) = 1.3
+    1.0
+    """
     n = theta.shape[0]
     tc = np.empty(n)
     inv = np.empty(n)
@@ -271,6 +386,36 @@ def adaptive_rates_into(out, state, u, T, knots, gamma, m_lo, m_hi):
     """``d/dt [θ̂, P]`` into ``out``: least squares with projection (module docstring).
 
     ``state = [θ̂ (n), P (n x n, row-major)]``.
+
+    With ``φ = φ(u)`` (:func:`adaptive_regressor`), ``ε = T - θ̂ᵀφ`` and
+    ``N = 1 + φᵀPφ``: ``θ̂̇ = γ P φ ε / N``, then projected bound by bound
+    (in index order): where ``θ̂_j <= m_lo`` and ``θ̂̇_j < 0``, or ``θ̂_j >=
+    m_hi`` and ``θ̂̇_j > 0``, column ``j`` of ``P`` times ``θ̂̇_j / P_jj`` is
+    subtracted from ``θ̂̇`` (which sets ``θ̂̇_j`` to 0). ``Ṗ = -γ (Pφ)(Pφ)ᵀ /
+    N``, or zero when a bound was active. (With ``P = I`` the ``θ̂`` law is
+    the normalised gradient of the module docstring.)
+
+    Parameters
+    ----------
+    out : numpy.ndarray
+        Where ``d/dt [θ̂, P]`` is written, at least ``n + n²`` entries.
+    state : numpy.ndarray
+        ``[θ̂ (n), P (n²)]`` (further entries are not read).
+    u : float
+        The command that produced ``T`` (the regressor's input).
+    T : float
+        The measured actuator output.
+    knots : numpy.ndarray
+        The ``n - 1`` known breakpoints, increasing.
+    gamma : float
+        The adaptation gain ``γ`` (:func:`adaptive_rate`).
+    m_lo, m_hi : float
+        The projection's bounds (:func:`adaptive_bounds`).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``out``.
     """
     n = knots.shape[0] + 1
     theta = state[:n]
