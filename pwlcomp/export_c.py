@@ -460,9 +460,10 @@ class CController:
 
     Attributes
     ----------
-    state : numpy.ndarray
-        A view of the C state's first ``n`` doubles: the controller state
-        ``[xi, (z), (u_hat, V, W)]`` (``n`` given to :meth:`states`).
+    size : int
+        Bytes of the C state (``pwlcomp_state_size()``): the controller state
+        ``[xi, (z), (u_hat, V, W)]`` first, then its work space. Read and
+        write the controller state through :meth:`states`.
     """
 
     def __init__(self, library):
@@ -484,11 +485,44 @@ class CController:
         self._lib.pwlcomp_init(self._ptr)
 
     def states(self, n: int) -> np.ndarray:
-        """The first ``n`` doubles of the state, as a writable numpy view."""
+        """The first ``n`` doubles of the state, as a writable numpy view.
+
+        Parameters
+        ----------
+        n : int
+            How many doubles: the controller state's length
+            (``len(controller_arrays(config, mode)[4])``) for the state
+            itself, at most ``size // 8``.
+
+        Returns
+        -------
+        numpy.ndarray
+            A float64 view of the C state's buffer, no copy: writing into it
+            sets the state :meth:`step` starts from.
+        """
         return np.frombuffer(self._buf, dtype=np.float64, count=n)
 
     def step(self, w_d: float, w: float, T: float) -> float:
-        """``pwlcomp_step``: one sample -> ``u_k``."""
+        """``pwlcomp_step``: one sample -> ``u_k``.
+
+        The state advances by one sample; the caller quantises ``w`` and ``T``
+        and applies the computation delay (as :func:`drive` does).
+
+        Parameters
+        ----------
+        w_d : float
+            The reference at this sample.
+        w : float
+            The measured velocity.
+        T : float
+            The measured actuator output, held over the previous interval
+            (read by the nn compensator only).
+
+        Returns
+        -------
+        float
+            The command ``u_k``.
+        """
         return self._lib.pwlcomp_step(self._ptr, w_d, w, T)
 
 

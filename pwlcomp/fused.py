@@ -138,7 +138,46 @@ def _by_name(enum, values: dict, dtype) -> np.ndarray:
 
 
 class FusedLoop(NamedTuple):
-    """Everything the compiled loop reads, as typed arrays (see :func:`pack`)."""
+    """Everything the compiled loop reads, as typed arrays (see :func:`pack`).
+
+    Parameters
+    ----------
+    ip : numpy.ndarray
+        int64, by :data:`IP`: the mode, reference and actuator/inverse kind
+        codes, the actuator-memory, feedforward and noise flags, ``L``,
+        ``n_theta`` and the state indices (``-1``: the state is absent).
+    fp : numpy.ndarray
+        float64, by :data:`FP`: the plant and the plant model of ``f̂``, PI,
+        filter, the time of an actuator change (``inf``: none), the inverse's
+        rate scale, the rivals' parameters, the actuator's output range and
+        the sensor noise's sample time and standard deviations.
+    rp : numpy.ndarray
+        The two parameters of a built-in reference
+        (:func:`~pwlcomp.references.reference_kernel`'s ``rp``; zeros when
+        the reference is evaluated in Python).
+    act_knots, act_values, act_slopes, act_params : numpy.ndarray
+        The actuator's :class:`~pwlcomp.actuator_kernels.ActuatorKernel`
+        (the ideal actuator's in mode linear).
+    act2_knots, act2_values, act2_slopes, act2_params : numpy.ndarray
+        The kernel of the actuator after an
+        :class:`~pwlcomp.faults.ActuatorChange`, used from ``fp[FP.t_change]``
+        on (the same arrays as ``act_*`` without a change).
+    inv_knots, inv_values, inv_slopes, inv_params : numpy.ndarray
+        The fixed inverse's :class:`~pwlcomp.actuator_kernels.InverseKernel`
+        in mode inverse; in the other modes, unused placeholders (the
+        actuator kernel's arrays, ``inv_params`` two zeros).
+    gains : numpy.ndarray
+        :func:`~pwlcomp.compensator.nn_gains` of the configuration's
+        compensator, with the actuator's output range.
+    knots : numpy.ndarray
+        The adaptive inverse's known breakpoints
+        (:func:`~pwlcomp.rivals.adaptive_knots`); empty in the other modes.
+    noise : numpy.ndarray
+        The sensor noise's standard-normal samples, shape ``(2, K)``
+        (:meth:`~pwlcomp.faults.MeasurementNoise.standard_samples`: row 0 for
+        ``w``, row 1 for ``T``); zeros of shape ``(2, 2)``, unused, without
+        noise.
+    """
 
     ip: np.ndarray          #: int64 flags and state indices, by :data:`IP`
     fp: np.ndarray          #: float64 scalar parameters, by :data:`FP`
@@ -500,11 +539,61 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="LSODA", max_step=np
     already checked there). Returns a ``control.TimeResponseData`` with the
     same outputs, states, labels and time grid as the ``"blocks"`` backend.
 
+    Parameters
+    ----------
+    cfg : PaperConfig
+        The configuration, without ``sampling`` (a sampled loop runs in
+        :func:`~pwlcomp.fused_sampled.simulate_sampled_fused`).
+    mode : str
+        The loop, one of :data:`pwlcomp.MODES`.
+    ref : Reference or callable
+        The reference object (:func:`~pwlcomp.references.make_reference`'s
+        result, not a name): a built-in one is compiled in, any other is
+        called as ``ref(t) -> (w_d, dw_d)`` in Python.
+    t : array_like
+        The output time grid (s), increasing: the run starts from the loop's
+        initial state at ``t[0]`` and ends at ``t[-1]``.
+    rtol, atol : float
+        The ``solve_ivp`` tolerances.
+    method : str
+        The ``solve_ivp`` method; the implicit ones
+        (:data:`~pwlcomp.solver.IMPLICIT_METHODS`) get the compiled
+        finite-difference Jacobian.
+    max_step : float
+        The largest solver step (s).
+    guard : RunGuard, optional
+        The run's divergence stop and step budget; by default a new one of
+        :data:`~pwlcomp.solver.STEPS_PER_SECOND` steps per simulated second
+        (at least 5 seconds' worth), as :func:`pwlcomp.simulate` gives.
+    disturbance : callable, optional
+        ``t -> T_d``, evaluated in Python.
+    noise : MeasurementNoise, optional
+        Sensor noise, evaluated in the compiled code from its samples
+        (:func:`pack`).
+    actuator_change : ActuatorChange, optional
+        A mid-run actuator change (ignored in mode linear).
+    inverse_model : Nonlinearity, optional
+        The fixed inverse's assumed model (mode inverse); the true actuator
+        by default.
+
+    Returns
+    -------
+    control.TimeResponseData
+        Outputs ``w, w_d, e, T_des, u, T`` and the states of
+        ``closed_loop(cfg, mode, ref)``, labelled as there, on ``t``
+        (:func:`pwlcomp.simulate` adds the attributes ``mode``,
+        ``reference`` and the boundedness check).
+
     Raises
     ------
     SimulationError
-        If the solver fails, a state becomes non-finite, or a Python reference
-        or disturbance raises ``ValueError``/``TypeError``.
+        If the solver fails or stops short, a state becomes non-finite or
+        reaches the divergence limit, the step budget runs out
+        (:func:`~pwlcomp.solver.check_response`), or a Python reference or
+        disturbance raises ``ValueError``/``TypeError`` (then the error's time
+        is NaN).
+    ValueError, TypeError
+        For bad arguments, from :func:`~pwlcomp.loop.closed_loop`.
     """
     if guard is None:  # called directly: the budget simulate() would give
         guard = RunGuard(int(STEPS_PER_SECOND * max(float(t[-1]), 5.0)))
@@ -588,6 +677,12 @@ def warm_up() -> float:
     """Compile (or load from the cache) every compiled function; the seconds it took.
 
     Worth calling in a worker's initializer, so that no timed run pays for it.
+
+    Returns
+    -------
+    float
+        The wall-clock time (s) it took to evaluate the compiled right-hand
+        side, Jacobian and outputs once, on the paper's nn loop.
     """
     import time  # noqa: PLC0415
 

@@ -126,8 +126,13 @@ def simulate_sampled_fused(cfg, mode, ref, t, *, disturbance=None, noise=None,
         The reference (checked by :func:`pwlcomp.simulate`).
     t : numpy.ndarray
         The sample instants.
-    disturbance, noise, actuator_change
-        Faults, read at the sample instants.
+    disturbance : callable, optional
+        ``t -> T_d``, read at the sample instants.
+    noise : MeasurementNoise, optional
+        Sensor noise ``t -> (n_w, n_T)``, read at the sample instants.
+    actuator_change : ActuatorChange, optional
+        The actuator changes from the first sample at or after its ``time``
+        on (ignored in mode linear).
     inverse_model : Nonlinearity, optional
         The fixed inverse's assumed model (mode inverse).
     **_solver

@@ -383,7 +383,13 @@ def simulate_sampled_blocks(cfg, mode, ref, t, *, disturbance=None, noise=None,
         The reference (checked by :func:`pwlcomp.simulate`).
     t : numpy.ndarray
         The sample instants (:func:`sample_grid`).
-    disturbance, noise, actuator_change, inverse_model
+    disturbance : callable, optional
+        As in :func:`sampled_loop`.
+    noise : MeasurementNoise, optional
+        As in :func:`sampled_loop`.
+    actuator_change : ActuatorChange, optional
+        As in :func:`sampled_loop`.
+    inverse_model : Nonlinearity, optional
         As in :func:`sampled_loop`.
     **_solver
         The continuous solver's settings; a sampled loop needs none.
@@ -391,6 +397,15 @@ def simulate_sampled_blocks(cfg, mode, ref, t, *, disturbance=None, noise=None,
     Returns
     -------
     control.TimeResponseData
+
+    Raises
+    ------
+    SimulationError
+        At the first sample where a state leaves ``±DIVERGENCE_LIMIT`` or an
+        output is not finite (:func:`check_sampled_response`), or where
+        ``control.input_output_response`` raises (a non-finite signal; a
+        Python reference or disturbance that raises is reported the same
+        way, with the message :data:`DIVERGED`).
     """
     sys = sampled_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
                        actuator_change=actuator_change, inverse_model=inverse_model)
@@ -461,6 +476,13 @@ def check_sampled_response(resp, mode: str) -> None:
         The run.
     mode : str
         Its loop (for the message).
+
+    Raises
+    ------
+    SimulationError
+        At the time of the first sample where a state is not strictly inside
+        ``±DIVERGENCE_LIMIT`` (NaN included) or an output is not finite; its
+        message is :data:`DIVERGED`.
     """
     X = np.asarray(resp.states, dtype=float)
     Y = np.asarray(resp.outputs, dtype=float)
