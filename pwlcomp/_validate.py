@@ -10,7 +10,9 @@ import math
 import numbers
 from collections.abc import Sequence
 
-__all__ = ["real", "real_or_none", "integer", "boolean", "real_sequence", "reject_unknown",
+import numpy as np
+
+__all__ = ["real", "real_or_none", "integer", "boolean", "real_sequence", 
            "choice", "instance"]
 
 
@@ -66,7 +68,10 @@ def real(
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a real number, got {value!r}")
     v = float(value)
-    if math.isnan(v) or (finite and math.isinf(v)):
+    if math.isnan(v):
+        raise ValueError(f"{name} must be a number, not NaN, got {value!r}" if not finite
+                         else f"{name} must be finite, got {value!r}")
+    if finite and math.isinf(v):
         raise ValueError(f"{name} must be finite, got {value!r}")
     if positive and not v > 0:
         raise ValueError(f"{name} must be > 0, got {value!r}")
@@ -163,9 +168,7 @@ def boolean(name: str, value) -> bool:
     name : str
         The parameter's name, repeated in the message.
     value : object
-        ``True`` or ``False``. A numpy boolean is accepted (as a ``bool``)
-        only when its type is named ``bool_``, as in NumPy 1.x; NumPy 2
-        names it ``bool``, and it is then refused like ``0`` and ``1``.
+        ``True`` or ``False`` (a numpy boolean, ``numpy.True_``, too).
 
     Returns
     -------
@@ -181,6 +184,9 @@ def boolean(name: str, value) -> bool:
     --------
     >>> boolean("feedforward", True)
     True
+    >>> import numpy as np
+    >>> boolean("feedforward", np.True_)
+    True
     >>> boolean("feedforward", 1)
     Traceback (most recent call last):
         ...
@@ -188,7 +194,7 @@ def boolean(name: str, value) -> bool:
     """
     if isinstance(value, bool):
         return value
-    if type(value).__name__ == "bool_":  # numpy.bool_
+    if isinstance(value, np.bool_):
         return bool(value)
     raise TypeError(f"{name} must be True or False, got {value!r}")
 
@@ -251,40 +257,6 @@ def real_sequence(
             f"{name} must have at least {min_length} element(s), got {len(items)}"
         )
     return tuple(real(f"{name}[{i}]", v, positive=positive) for i, v in enumerate(items))
-
-
-def reject_unknown(where: str, given: dict, allowed) -> None:
-    """Raise ``TypeError`` naming every key of ``given`` that is not in ``allowed``.
-
-    Parameters
-    ----------
-    where : str
-        Who was given the parameters, at the start of the message.
-    given : dict
-        The parameters given (its keys are checked).
-    allowed : iterable of str
-        The names accepted.
-
-    Raises
-    ------
-    TypeError
-        If a key of ``given`` is not in ``allowed``: the message lists the
-        unknown keys and the allowed names, each sorted.
-
-    Examples
-    --------
-    >>> reject_unknown("plant", {"M": 1.0}, ("M", "B"))
-    >>> reject_unknown("plant", {"M": 1.0, "mass": 2.0}, ("M", "B"))
-    Traceback (most recent call last):
-        ...
-    TypeError: plant got unknown parameter(s) 'mass'; allowed: B, M
-    """
-    unknown = sorted(set(given) - set(allowed))
-    if unknown:
-        raise TypeError(
-            f"{where} got unknown parameter(s) {', '.join(map(repr, unknown))}; "
-            f"allowed: {', '.join(sorted(allowed))}"
-        )
 
 
 def choice(name: str, value, options) -> str:

@@ -196,7 +196,7 @@ class FusedLoop(NamedTuple):
     inv_params: np.ndarray
     gains: np.ndarray       #: nn_gains()
     knots: np.ndarray       #: the adaptive inverse's known breakpoints
-    noise: np.ndarray       #: MeasurementNoise.standard_samples (2, K), or (2, 1) unused
+    noise: np.ndarray       #: MeasurementNoise.standard_samples (2, K), or (2, 2) unused
 
 
 # --------------------------------------------------------------------------

@@ -27,21 +27,26 @@ are not. With the regressor ``φ_j(u) = clip(u, a_j, b_j) - clip(0, a_j, b_j)``
 (the signed length of ``[0, u]`` in segment ``j = [a_j, b_j]``) the actuator
 is linear in its slopes: ``T = P(u) = θᵀφ(u)``. The command is the inverse of
 the estimated map, ``u = P̂⁻¹(T_c)`` (:func:`adaptive_inverse_output`), and
-the estimates follow the normalised gradient of the squared prediction error
-of the *measured* output,
+the estimates follow the normalised least-squares law on the prediction error
+of the *measured* output (Ioannou and Sun, *Robust Adaptive Control*,
+Prentice Hall 1996, sec. 4.3.5 and, for the projection, 4.4),
 
-    ε = T - θ̂ᵀφ(u),      θ̂̇ = Proj(γ φ(u) ε / (1 + φᵀφ)),
+    ε = T - θ̂ᵀφ(u),   N = 1 + φᵀPφ,   θ̂̇ = Proj(γ P φ ε / N),   Ṗ = -γ P φ φᵀ P / N,
 
-projected onto ``[m_min, m_max]`` componentwise (a component at a bound does not
-move outward). With ``θ̃ = θ - θ̂``, ``ε = θ̃ᵀφ`` and ``V = θ̃ᵀθ̃ / (2γ)`` gives
-``V̇ = -ε² / (1 + φᵀφ) <= 0`` (the projection only removes outward terms, which
-cannot raise ``V`` when the true slopes lie in the box): the estimates never
-move away from the true slopes, and they converge to them on the segments ``u``
-keeps visiting (persistent excitation). It assumes: a static, continuous,
-increasing map with ``P(0) = 0``, known breakpoints, true slopes inside
-``[m_min, m_max]``; a dead zone (slope 0) or a saturation violates the last,
-a backlash the first (its one "segment" is its slope: the inverse then ignores
-the play).
+with ``P(0) = I``, the rate ``γ`` (``AdaptiveInverseParams.gain``, 1/s: the
+normalised law adapts at about ``γ`` per second) and the projection onto the
+box ``[m_min, m_max]`` in the metric of ``P`` (a bound that the update would
+cross removes that direction, ``τ - P e_j e_jᵀ τ / P_jj``, and ``P`` is then
+held). With ``θ̃ = θ - θ̂``, ``ε = θ̃ᵀφ`` and ``V = θ̃ᵀ P⁻¹ θ̃ / γ``
+(``d(P⁻¹)/dt = γ φφᵀ/N``) give ``V̇ = -ε²/N <= 0`` without projection (tested
+by finite differences), and the projection only lowers it when the true slopes
+lie in the box: the estimates never move away from the true slopes, and they
+converge to them on the segments ``u`` keeps visiting (persistent excitation).
+Since ``P`` only shrinks, the estimates stop following a slope that changes late
+(wear). It assumes: a static, continuous, increasing map with ``P(0) = 0``,
+known breakpoints, true slopes inside ``[m_min, m_max]``; a dead zone (slope 0)
+or a saturation violates the last, a backlash the first (its one "segment" is
+its slope: the inverse then ignores the play).
 """
 
 from __future__ import annotations
@@ -392,8 +397,12 @@ def adaptive_rates_into(out, state, u, T, knots, gamma, m_lo, m_hi):
     (in index order): where ``θ̂_j <= m_lo`` and ``θ̂̇_j < 0``, or ``θ̂_j >=
     m_hi`` and ``θ̂̇_j > 0``, column ``j`` of ``P`` times ``θ̂̇_j / P_jj`` is
     subtracted from ``θ̂̇`` (which sets ``θ̂̇_j`` to 0). ``Ṗ = -γ (Pφ)(Pφ)ᵀ /
-    N``, or zero when a bound was active. (With ``P = I`` the ``θ̂`` law is
-    the normalised gradient of the module docstring.)
+    N``, or zero when a bound was active. (With ``P`` held at ``I`` the
+    ``θ̂`` law would be the plain normalised gradient; least squares was chosen
+    because the regressor's components are strongly correlated: in the outer
+    left segment ``φ`` also carries the full length of the inner one, and a
+    gradient law corrected the inner slope instead, leaving the outer one near
+    its start, 0.99 instead of 0.5 after 20 s of the sine, measured.)
 
     Parameters
     ----------

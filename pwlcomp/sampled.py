@@ -279,7 +279,8 @@ def sampled_loop(config: PaperConfig, mode: str = "nn", reference=None, *, distu
     ----------
     config : PaperConfig
         With ``sampling`` set.
-    mode : {'linear', 'pwl', 'inverse', 'nn'}
+    mode : str
+        One of :data:`pwlcomp.MODES` (the paper's four and the two rivals).
         The loop.
     reference : None, str, Reference or callable
         ``None``: the loop's external input is ``w_d``; otherwise a reference
@@ -434,6 +435,8 @@ def _chunk(sys, seg, x, mode):
     try:
         with np.errstate(all="ignore"):
             return ct.input_output_response(sys, seg, 0, x)
+    except SimulationError:  # a Python reference or disturbance failed: its own message
+        raise
     except (ValueError, TypeError, ArithmeticError, RuntimeError):  # a non-finite signal
         return None
 

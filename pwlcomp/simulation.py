@@ -105,6 +105,7 @@ class _Watched:
         raise SimulationError(self.mode, t, problem) from cause
 
     def _call(self, t):
+        t = float(t)  # a sample instant arrives as numpy.float64: name it plainly
         self.t_last = t
         try:
             return self.inner(t)
@@ -262,7 +263,8 @@ def simulate(
     ----------
     config : PaperConfig, optional
         All parameters; the paper's by default.
-    mode : {'linear', 'pwl', 'inverse', 'nn'}
+    mode : str
+        One of :data:`pwlcomp.MODES` (the paper's four and the two rivals).
         The loop (see :func:`pwlcomp.closed_loop`).
     reference : 'sine', 'square', Reference or callable
         The desired velocity ``w_d(t)``. A callable's every value must be a

@@ -202,7 +202,8 @@ def sweep(
     ----------
     configs : iterable of PaperConfig
         The configurations (e.g. ``dataclasses.replace`` of one over a grid).
-    mode : {'linear', 'pwl', 'inverse', 'nn'}
+    mode : str
+        One of :data:`pwlcomp.MODES` (the paper's four and the two rivals).
         The loop to run; each config is compared with its own mode-linear run.
     reference : 'sine', 'square' or Reference
         As in :func:`pwlcomp.simulate` (on a process pool it must pickle: a
