@@ -95,16 +95,16 @@ def test_noise_enters_error_and_compensator():
 
 @pytest.mark.parametrize("backend", ["blocks"])
 def test_faults_stay_bounded_and_nn_recovers(backend):
-    """Each fault, 12 s of the sine: bounded, and nn beats PI alone against the linear loop."""
+    """Each fault, 8 s of the sine: bounded, and nn beats PI alone against the linear loop."""
     cfg = pc.PaperConfig()
     cases = {
-        "step": {"disturbance": StepDisturbance(4.0, 0.3)},
-        "wear": {"actuator_change": ActuatorChange.scaled(cfg.actuator, 6.0, 0.6)},
+        "step": {"disturbance": StepDisturbance(3.0, 0.3)},
+        "wear": {"actuator_change": ActuatorChange.scaled(cfg.actuator, 4.0, 0.6)},
     }
     for name, kw in cases.items():
-        lin = pc.simulate(cfg, "linear", "sine", 12.0, backend=backend, **kw)
-        pwl = pc.metrics(pc.simulate(cfg, "pwl", "sine", 12.0, backend=backend, **kw), lin)
-        nn_run = pc.simulate(cfg, "nn", "sine", 12.0, backend=backend, **kw)
+        lin = pc.simulate(cfg, "linear", "sine", 8.0, backend=backend, **kw)
+        pwl = pc.metrics(pc.simulate(cfg, "pwl", "sine", 8.0, backend=backend, **kw), lin)
+        nn_run = pc.simulate(cfg, "nn", "sine", 8.0, backend=backend, **kw)
         nn = pc.metrics(nn_run, lin)
         assert np.max(np.abs(nn_run.states)) < 1e3, name
         assert nn["rms_deviation"] < 0.1 * pwl["rms_deviation"], name

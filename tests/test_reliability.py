@@ -156,8 +156,14 @@ def _l1_by_quadrature(num, den):
     om = max(abs(p.imag) for p in poles)
     step = horizon if om == 0 else 0.5 * np.pi / om    # quarter periods when it rings
     edges = np.append(np.arange(0.0, horizon, step), horizon)
-    return sum(quad(lambda t: abs((C @ expm(A * t) @ B).item()), a, b, limit=200)[0]
-               for a, b in zip(edges[:-1], edges[1:], strict=True))
+    lam, V = np.linalg.eig(A)            # e^{At} = V e^{Λt} V⁻¹ (distinct poles here)
+    left, right = (C @ V).ravel(), (np.linalg.solve(V, B)).ravel()
+
+    def h(t):
+        return abs(float(np.real(np.sum(left * np.exp(lam * t) * right))))
+
+    assert abs(h(0.3) - abs((C @ expm(A * 0.3) @ B).item())) < 1e-9   # the two agree
+    return sum(quad(h, a, b, limit=200)[0] for a, b in zip(edges[:-1], edges[1:], strict=True))
 
 
 @pytest.mark.parametrize("num, den", [
