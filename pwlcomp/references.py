@@ -71,7 +71,9 @@ class Sine(Reference):
         return SINE, (self.amplitude, self.frequency)
 
     def __call__(self, t):
-        v, d = reference_kernel(SINE, self.kernel[1], t)
+        # its own parameters, not self.kernel: a subclass that overrides
+        # __call__ has kernel None and may still call super().__call__
+        v, d = reference_kernel(SINE, (self.amplitude, self.frequency), t)
         return float(v), float(d)
 
 
@@ -99,7 +101,7 @@ class Square(Reference):
         return SQUARE, (self.amplitude, self.period)
 
     def __call__(self, t):
-        v, d = reference_kernel(SQUARE, self.kernel[1], t)
+        v, d = reference_kernel(SQUARE, (self.amplitude, self.period), t)
         return float(v), float(d)
 
     def breaks(self, t_end):
@@ -201,7 +203,7 @@ def compiled_kernel(ref) -> tuple[int, tuple[float, ...]] | None:
         raise TypeError(f"{name}: unknown code {code!r}; known: {sorted(_N_PARAMS)}")
     if len(params) != _N_PARAMS[code]:
         raise TypeError(f"{name}: code {code} takes {_N_PARAMS[code]} parameters, got "
-                        f"{len(params)}")
+                        f"{len(params)}: {kernel!r}")
     return int(code), params
 
 

@@ -325,6 +325,136 @@ API = {
 }
 
 
+
+# --- a user's subclasses: kernels both backends can trust, or a clear refusal --
+class _KernelReference(Reference):
+    """A Reference subclass that declares a compiled ``kernel`` of its own."""
+
+    def __init__(self, kernel):
+        self.kernel = kernel
+
+    def __call__(self, t):
+        return 0.0, 0.0
+
+
+class _Cubic(pc.Nonlinearity):
+    """``T = u**3``: a __call__ but no kernel(), which both backends compute from."""
+
+    def __call__(self, u):
+        return u ** 3
+
+
+class _DoubledMap(pc.PiecewiseLinear):
+    """Overrides __call__ only: the backends would silently simulate the parent."""
+
+    def __call__(self, u):
+        return 2 * super().__call__(u)
+
+
+class _GivenKernel(pc.Nonlinearity):
+    def __init__(self, kernel):
+        self._kernel = kernel
+
+    def kernel(self):
+        return self._kernel
+
+
+_K = PAPER.kernel()
+
+
+def _actuator(act):
+    return lambda: pc.PaperConfig(actuator=act)
+
+
+API.update({
+    # references: a malformed kernel would make the compiled code read out of bounds
+    "Reference kernel unknown code": (lambda: _sim(reference=_KernelReference((7, (1.0, 1.0)))),
+                                      TypeError, r"_KernelReference\.kernel: unknown code 7"),
+    "Reference kernel bool code": (lambda: _sim(reference=_KernelReference((True, (1, 1)))),
+                                   TypeError, r"_KernelReference\.kernel: unknown code True"),
+    "Reference kernel too few params": (
+        lambda: _sim(reference=_KernelReference((0, (1.0,)))), TypeError,
+        r"_KernelReference\.kernel: code 0 takes 2 parameters, got 1: \(0, \(1\.0,\)\)"),
+    "Reference kernel too many params": (
+        lambda: _sim(reference=_KernelReference((1, (1.0, 2.0, 3.0))), backend="blocks"),
+        TypeError, r"_KernelReference\.kernel: code 1 takes 2 parameters, got 3"),
+    "Reference kernel non-number": (
+        lambda: _sim(reference=_KernelReference((0, ("a", 1.0)))), TypeError,
+        r"_KernelReference\.kernel must be \(code, params\) with finite real params or None, "
+        r"got \(0, \('a', 1\.0\)\)"),
+    "Reference kernel nan": (
+        lambda: _sim(reference=_KernelReference((0, (NAN, 1.0)))), TypeError,
+        r"_KernelReference\.kernel must be .*got \(0, \(nan, 1\.0\)\)"),
+    "Reference kernel not a pair": (lambda: _sim(reference=_KernelReference(3)), TypeError,
+                                    r"_KernelReference\.kernel must be \(code, params\).*got 3"),
+    # actuator maps: non-numbers are a TypeError, never a silent 1.3 or nan
+    "PiecewiseLinear call str": (lambda: PAPER("1.0"), TypeError,
+                                 r"u must be a real number or an array of real numbers, "
+                                 r"got '1\.0'"),
+    "PiecewiseLinear call None": (lambda: PAPER(None), TypeError,
+                                  r"u must be a real number or an array .*, got None"),
+    "PiecewiseLinear call bool": (lambda: PAPER(True), TypeError,
+                                  r"u must be a real number or an array .*, got True"),
+    "PiecewiseLinear call complex": (lambda: PAPER(1 + 2j), TypeError,
+                                     r"u must be a real number or an array .*, got \(1\+2j\)"),
+    "PiecewiseLinear call mixed list": (lambda: PAPER([0.1, "a"]), TypeError,
+                                        r"u must be a real number or an array .*, "
+                                        r"got \[0\.1, 'a'\]"),
+    "PiecewiseLinear inverse str": (lambda: PAPER.inverse("1"), TypeError,
+                                    r"T must be a real number or an array .*, got '1'"),
+    "PiecewiseLinear inverse None": (lambda: PAPER.inverse(None), TypeError,
+                                     r"T must be a real number or an array .*, got None"),
+    "PiecewiseLinear slope None": (lambda: PAPER.slope(None), TypeError,
+                                   r"u must be a real number or an array .*, got None"),
+    "PiecewiseLinear slope str": (lambda: PAPER.slope("0.1"), TypeError,
+                                  r"u must be a real number or an array .*, got '0\.1'"),
+    "DeadZone call str": (lambda: DeadZone(-0.1, 0.2)("0.3"), TypeError,
+                          r"u must be a real number or an array .*, got '0\.3'"),
+    "Saturation inverse None": (lambda: Saturation(-1.0, 1.0).inverse(None), TypeError,
+                                r"T must be a real number or an array .*, got None"),
+    "Backlash output u str": (lambda: Backlash(0.1).output(0.0, "1"), TypeError,
+                              r"u must be a real number, got '1'"),
+    "Backlash output memory None": (lambda: Backlash(0.1).output(None, 0.2), TypeError,
+                                    r"memory must be a real number, got None"),
+    "Backlash inverse T str": (lambda: Backlash(0.1).inverse("1"), TypeError,
+                               r"T must be a real number, got '1'"),
+    "Backlash call": (lambda: Backlash(0.1)(0.2), TypeError,
+                      r"Backlash has memory: use a simulation"),
+    # a custom actuator: said at construction what a subclass must provide
+    "actuator without kernel": (_actuator(_Cubic()), TypeError,
+                                r"PaperConfig\.actuator: _Cubic must provide kernel\(\) -> "
+                                r"pwlcomp\.nonlinearity\.ActuatorKernel"),
+    "actuator __call__ without kernel": (
+        _actuator(_DoubledMap((0.5,), (1.0, 2.0))), TypeError,
+        r"PaperConfig\.actuator: _DoubledMap overrides __call__ but not kernel\(\)"),
+    "actuator kernel a tuple": (
+        _actuator(_GivenKernel(tuple(_K))), TypeError,
+        r"PaperConfig\.actuator: _GivenKernel\.kernel\(\) must return an ActuatorKernel"),
+    "actuator kernel values too short": (
+        _actuator(_GivenKernel(_K._replace(values=_K.values[:2]))), TypeError,
+        r"PaperConfig\.actuator\.kernel\(\): needs len\(values\) == len\(knots\) and "
+        r"len\(slopes\) == len\(knots\) \+ 1, got 3, 2, 4"),
+    "actuator kernel slopes too short": (
+        _actuator(_GivenKernel(_K._replace(slopes=_K.slopes[:3]))), TypeError,
+        r"PaperConfig\.actuator\.kernel\(\): needs .*, got 3, 3, 3"),
+    "actuator kernel int knots": (
+        _actuator(_GivenKernel(_K._replace(knots=np.array([-1, 0, 1])))), TypeError,
+        r"PaperConfig\.actuator\.kernel\(\)\.knots must be a 1-d float64 array, got array"),
+    "actuator kernel 2-d slopes": (
+        _actuator(_GivenKernel(_K._replace(slopes=_K.slopes.reshape(2, 2)))), TypeError,
+        r"PaperConfig\.actuator\.kernel\(\)\.slopes must be a 1-d float64 array"),
+    "actuator kernel unknown kind": (
+        _actuator(_GivenKernel(_K._replace(kind=5))), TypeError,
+        r"PaperConfig\.actuator\.kernel\(\)\.kind must be one of \[0, 1\], got 5"),
+    "actuator play kernel params": (
+        _actuator(_GivenKernel(Backlash(0.1).kernel()._replace(params=np.zeros(2)))), TypeError,
+        r"PaperConfig\.actuator\.kernel\(\)\.params must have 3 element\(s\) for kind 1, "
+        r"got 2"),
+    "actuator play kernel without state": (
+        _actuator(_GivenKernel(Backlash(0.1).kernel())), TypeError,
+        r"PaperConfig\.actuator: a play kernel needs nstates == 1, got 0"),
+})
+
 @pytest.mark.parametrize("case", list(API), ids=list(API))
 def test_api_bad_input(case):
     factory, exc, match = API[case]
