@@ -33,7 +33,7 @@ from .params import (
 )
 from .references import FunctionReference, Reference, Sine, Square
 from .simulation import simulate, time_grid
-from .solver import PwlcompWarning, SimulationError, UnboundedRunWarning
+from .solver import OutputGridWarning, PwlcompWarning, SimulationError, UnboundedRunWarning
 from .sweeps import draw_configs, monte_carlo, sweep
 
 __version__ = "0.1.0"
@@ -75,6 +75,7 @@ __all__ = [
     "SimulationError",
     "PwlcompWarning",
     "UnboundedRunWarning",
+    "OutputGridWarning",
     "linear_bound",
     "StepDisturbance",
     "MeasurementNoise",

@@ -30,9 +30,9 @@ def real(
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a real number, got {value!r}")
-    v = float(value)
+    v = _float(value)
     if math.isnan(v) or (finite and math.isinf(v)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
+        raise ValueError(f"{name} must be finite, got {_short(value)}")
     if positive and not v > 0:
         raise ValueError(f"{name} must be > 0, got {value!r}")
     if nonnegative and not v >= 0:
@@ -50,7 +50,25 @@ def real_or_none(value) -> float | None:
         value = value.reshape(()).item()
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         return None
-    return float(value)
+    return _float(value)
+
+
+def _float(value) -> float:
+    """``float(value)``, with an integer beyond the float range as ``±inf``
+    (``float(10**400)`` raises ``OverflowError``; callers then refuse it as
+    non-finite, naming the parameter)."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
+def _short(value) -> str:
+    """``repr(value)``, a huge integer shortened to its first digits and its length."""
+    text = repr(value)
+    if isinstance(value, numbers.Integral) and len(text) > 40:
+        return f"{text[:12]}... (an integer of {len(str(abs(int(value))))} digits)"
+    return text
 
 
 def integer(name: str, value, *, minimum: int | None = None,
@@ -60,9 +78,9 @@ def integer(name: str, value, *, minimum: int | None = None,
         raise TypeError(f"{name} must be an integer, got {value!r}")
     v = int(value)
     if minimum is not None and v < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
+        raise ValueError(f"{name} must be >= {minimum}, got {_short(value)}")
     if maximum is not None and v > maximum:
-        raise ValueError(f"{name} must be <= {maximum}, got {value!r}")
+        raise ValueError(f"{name} must be <= {maximum}, got {_short(value)}")
     return v
 
 

@@ -59,7 +59,12 @@ def l1_norm(num, den) -> float:
     ``b0 = 0`` is the first-order ``b1 / (a2 s + a1)``). The L1 norm of the
     impulse response is the largest peak ``|y|`` that an input bounded by 1 can
     drive, so ``l1_norm * max|input|`` bounds the output of the linear system.
-    Returns ``inf`` for an unstable or marginally stable ``H``.
+    Returns ``inf`` for an unstable or marginally stable ``H``, and for one
+    whose closed form leaves the floating-point range (no finite bound is
+    claimed then). Extreme but valid loops are evaluated without cancellation:
+    the small real pole from ``p1 p2 = a0 / a2`` and the decay per half-period
+    of a nearly undamped pair with ``expm1`` (``M = 1e300`` or a slope of
+    ``1e-16`` used to divide by zero here).
 
     Examples
     --------
@@ -70,6 +75,15 @@ def l1_norm(num, den) -> float:
     a2, a1, a0 = map(float, den)
     if not a2 > 0:
         raise ValueError(f"den[0] must be > 0, got {a2!r}")
+    try:
+        n = _l1_closed_form(b1, b0, a2, a1, a0)
+    except (ZeroDivisionError, OverflowError):  # beyond the float range: no finite bound
+        return math.inf
+    return n if math.isfinite(n) else math.inf
+
+
+def _l1_closed_form(b1, b0, a2, a1, a0) -> float:
+    """:func:`l1_norm` for checked float coefficients (may raise on float overflow)."""
     if a0 == 0.0:
         if b0 != 0.0:
             return math.inf  # an integrator
@@ -92,8 +106,8 @@ def l1_norm(num, den) -> float:
 
         t0 = ((math.pi / 2 - phi) % math.pi) / om  # first zero of the cosine
         half = math.pi / om
-        q = math.exp(sig * half)                  # each half-period shrinks by q
-        return abs(F(0.0, t0)) + abs(F(t0, t0 + half)) / (1.0 - q)
+        one_minus_q = -math.expm1(sig * half)     # each half-period shrinks by q
+        return abs(F(0.0, t0)) + abs(F(t0, t0 + half)) / one_minus_q
     root = math.sqrt(disc) / (2.0 * a2)
     if root <= 1e-6 * scale:  # a double pole p: h = (c0 + c1 t) e^{pt}
         p = -scale
@@ -107,7 +121,8 @@ def l1_norm(num, den) -> float:
 
         ts = -c0 / c1 if c1 != 0 else -1.0
     else:  # two real poles: h = r1 e^{p1 t} + r2 e^{p2 t}
-        p1, p2 = -scale - root, -scale + root
+        p1 = -scale - root
+        p2 = a0 / (a2 * p1)  # = -scale + root, without its cancellation for a0 << a1²
         r1 = (b1 * p1 + b0) / (a2 * (p1 - p2))
         r2 = (b1 * p2 + b0) / (a2 * (p2 - p1))
 

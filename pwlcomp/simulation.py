@@ -59,6 +59,7 @@ from .solver import (
     DEFAULT_MAX_STEP,
     DEFAULT_RTOL,
     STEPS_PER_SECOND,
+    OutputGridWarning,
     RunGuard,
     SimulationError,
     check_method,
@@ -196,25 +197,93 @@ def _count_breaks(ref, t_end) -> int:
     return len(ref.breaks(t_end))
 
 
-def time_grid(duration, dt=DEFAULT_DT) -> np.ndarray:
-    """The output grid ``0, dt, ..., duration`` (the same for every mode).
+def time_grid(duration, dt=None) -> np.ndarray:
+    """The output grid ``0, ..., duration``, equally spaced (the same for every mode).
+
+    The grid always ends at ``duration``, with ``round(duration / dt)``
+    intervals. When ``dt`` does not divide ``duration`` the spacing is
+    therefore ``duration / round(duration / dt)``, not ``dt``: for a ``dt``
+    given explicitly that is said in an :class:`~pwlcomp.OutputGridWarning`
+    naming the spacing used (``dt = 0.03`` on 20 s: 667 samples spaced
+    0.029985 s). The default spacing :data:`~pwlcomp.solver.DEFAULT_DT` is
+    rounded the same way without a word (nobody asked for it).
+
+    Parameters
+    ----------
+    duration : float
+        ``> 0`` (s).
+    dt : float, optional
+        The spacing asked for, ``0 < dt <= duration``; :data:`DEFAULT_DT`
+        by default.
+
+    Returns
+    -------
+    numpy.ndarray
 
     Raises
     ------
     ValueError, TypeError
         For a non-positive or non-finite ``duration`` or ``dt``, ``dt >
         duration``, or more than :data:`MAX_SAMPLES` samples.
+
+    Warns
+    -----
+    OutputGridWarning
+        When an explicit ``dt`` does not divide ``duration`` (to 1e-9 of a
+        sample).
+
+    Examples
+    --------
+    >>> time_grid(0.05)
+    array([0.  , 0.01, 0.02, 0.03, 0.04, 0.05])
     """
+    return _time_grid(duration, dt, stacklevel=3)
+
+
+def _time_grid(duration, dt, stacklevel):
+    asked = dt is not None
     duration = _v.real("duration", duration, positive=True)
-    dt = _v.real("dt", dt, positive=True)
+    dt = _v.real("dt", DEFAULT_DT if dt is None else dt, positive=True)
     if dt > duration:
         raise ValueError(f"dt must be <= duration, got dt = {dt!r} > {duration!r}")
-    n = max(1, int(round(duration / dt)))
-    if n + 1 > MAX_SAMPLES:
+    ratio = duration / dt  # inf for a subnormal dt: compare before int() overflows
+    if not ratio + 1 <= MAX_SAMPLES:
         raise ValueError(
-            f"duration / dt = {duration!r} / {dt!r} asks for {n + 1} output samples; at most "
+            f"duration / dt = {duration!r} / {dt!r} asks for {_count(ratio + 1)} output "
+            "samples; at most "
             f"{MAX_SAMPLES} (use a larger dt or a shorter duration)")
+    n = max(1, int(round(ratio)))
+    if asked and abs(ratio - n) > 1e-9 * max(1.0, ratio):
+        warnings.warn(f"dt = {dt!r} does not divide duration = {duration!r}: the output grid "
+                      f"has {n + 1} samples spaced {duration / n:.6g} s (it ends at the "
+                      "duration); give a dt that divides it to get exactly that spacing",
+                      OutputGridWarning, stacklevel=stacklevel)
     return np.linspace(0.0, duration, n + 1)
+
+
+def _count(n: float) -> str:
+    """A sample count for a message: exact when it is an integer a float holds."""
+    if n < 1e15:
+        return f"{int(round(n))}"
+    return f"{n:.3g}" if math.isfinite(n) else "more than 1e308"
+
+
+def _warn_aliasing(ref, t) -> None:
+    """An :class:`OutputGridWarning` for a built-in reference faster than the grid ``t``."""
+    if len(t) < 2:
+        return
+    dt = float(t[1] - t[0])
+    if isinstance(ref, Sine) and ref.frequency > math.pi / dt:
+        problem = (f"Sine.frequency = {ref.frequency:g} rad/s is above the Nyquist frequency "
+                   f"pi/dt = {math.pi / dt:.6g} rad/s of the output grid")
+    elif isinstance(ref, Square) and 0.5 * ref.period < dt:
+        problem = (f"Square.period = {ref.period:g} s has half-periods shorter than the "
+                   "output grid's spacing")
+    else:
+        return
+    warnings.warn(f"{problem} (dt = {dt:.6g} s): the reported w_d and every signal that "
+                  "follows it are aliased; use a smaller dt (or sample time)",
+                  OutputGridWarning, stacklevel=3)
 
 
 def simulate(
@@ -258,7 +327,8 @@ def simulate(
         default, see the module docstring).
     dt : float, optional
         Output grid spacing (s); :data:`~pwlcomp.solver.DEFAULT_DT` by
-        default. A sampled loop (``config.sampling`` set) is reported at its
+        default (rounded so that the grid ends at ``duration``, see
+        :func:`time_grid`). A sampled loop (``config.sampling`` set) is reported at its
         sample instants: ``dt`` must then be ``None`` or ``sampling.Ts``.
     max_step : float
         Largest solver step (s).
@@ -312,6 +382,12 @@ def simulate(
     -----
     UnboundedRunWarning
         With ``on_unbounded='warn'``, for an unbounded run.
+    OutputGridWarning
+        When the output grid cannot show the run as asked: an explicit ``dt``
+        that does not divide ``duration`` (the spacing used is said, see
+        :func:`time_grid`), or a :class:`~pwlcomp.Sine` above the grid's
+        Nyquist frequency ``π/dt`` / a :class:`~pwlcomp.Square` whose
+        half-period is shorter than ``dt`` (or ``sampling.Ts``): aliased.
 
     Examples
     --------
@@ -337,6 +413,7 @@ def simulate(
         max_steps = int(STEPS_PER_SECOND * max(float(t[-1]), 5.0))
     guard = RunGuard(_v.integer("max_steps", max_steps, minimum=1))
     ref_run, dist_run, watched = _guard_inputs(ref, disturbance, mode, t)
+    _warn_aliasing(ref, t)
     run = _RUNNERS[cfg.sampled, backend]
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -364,12 +441,15 @@ def simulate(
 def _grid(cfg, duration, dt):
     """The output grid: :func:`time_grid`, or a sampled loop's sample instants."""
     if not cfg.sampled:
-        return time_grid(duration, DEFAULT_DT if dt is None else dt)
+        return _time_grid(duration, dt, stacklevel=4)  # a warning points at simulate's caller
     Ts = cfg.sampling.Ts
     if dt is not None and _v.real("dt", dt, positive=True) != Ts:
         raise ValueError(f"dt must be None or sampling.Ts = {Ts!r} for a sampled loop (it is "
                          f"reported at its sample instants), got {dt!r}")
     duration = _v.real("duration", duration, positive=True)
+    if not duration / Ts + 1 <= MAX_SAMPLES:  # before sample_grid's int() can overflow
+        raise ValueError(f"duration / sampling.Ts = {duration!r} / {Ts!r} asks for "
+                         f"{_count(duration / Ts + 1)} samples; at most {MAX_SAMPLES}")
     t = sample_grid(duration, Ts)
     if len(t) > MAX_SAMPLES:
         raise ValueError(f"duration / sampling.Ts = {duration!r} / {Ts!r} asks for {len(t)} "

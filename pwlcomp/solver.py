@@ -24,6 +24,7 @@ from . import _validate as _v
 __all__ = [
     "SimulationError",
     "PwlcompWarning",
+    "OutputGridWarning",
     "UnboundedRunWarning",
     "RunGuard",
     "check_response",
@@ -89,6 +90,17 @@ class SimulationError(RuntimeError):
 
 class PwlcompWarning(UserWarning):
     """Base class of pwlcomp's warnings."""
+
+
+class OutputGridWarning(PwlcompWarning):
+    """The output grid does not show the run as asked.
+
+    Either the reference is faster than the grid can represent (a sine above
+    the grid's Nyquist frequency ``π/dt``, a square wave whose half-period is
+    shorter than ``dt``: the reported signals are aliased), or ``dt`` does not
+    divide the duration and the grid's spacing was rounded (the message says
+    the spacing used). See :func:`pwlcomp.time_grid` and :func:`pwlcomp.simulate`.
+    """
 
 
 class UnboundedRunWarning(PwlcompWarning):

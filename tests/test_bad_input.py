@@ -18,6 +18,7 @@ import dataclasses
 import math
 import os
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -453,7 +454,84 @@ API.update({
     "actuator play kernel without state": (
         _actuator(_GivenKernel(Backlash(0.1).kernel())), TypeError,
         r"PaperConfig\.actuator: a play kernel needs nstates == 1, got 0"),
+    # numbers beyond the float range: a named ValueError, not an OverflowError
+    "PlantParams.M 400 digits": (lambda: pc.PlantParams(M=10**400), ValueError,
+                                 r"PlantParams\.M must be finite, got 100000000000\.\.\. "
+                                 r"\(an integer of 401 digits\)"),
+    "PIParams.Kp -400 digits": (lambda: pc.PIParams(Kp=-(10**400)), ValueError,
+                                r"PIParams\.Kp must be finite, got -10000000000\.\.\."),
+    "Sine.amplitude 400 digits": (lambda: Sine(10**400), ValueError,
+                                  r"Sine\.amplitude must be finite, got 1000"),
+    "CompensatorParams.hidden 400 digits": (
+        lambda: pc.CompensatorParams(hidden=10**400), ValueError,
+        r"CompensatorParams\.hidden must be <= \d+, got 100000000000\.\.\. \(an integer"),
+    "simulate reference 400 digits": (lambda: _sim(reference=lambda t: 10**400), ValueError,
+                                      r"reference\(0\.0\) must be finite"),
+    "simulate dt subnormal": (lambda: _sim(dt=5e-324), ValueError,
+                              r"duration / dt = 0\.5 / 5e-324 asks for more than 1e308 output "
+                              r"samples; at most"),
+    "simulate dt 1e-300": (lambda: _sim(dt=1e-300), ValueError,
+                           r"duration / dt = 0\.5 / 1e-300 asks for 5e\+299 output samples"),
+    "simulate sampled Ts subnormal": (
+        lambda: _sim(config=pc.PaperConfig(sampling=pc.SamplingParams(5e-324))), ValueError,
+        r"duration / sampling\.Ts = 0\.5 / 5e-324 asks for more than 1e308 samples"),
 })
+
+
+@pytest.mark.parametrize("cfg", [
+    pc.PaperConfig(plant=pc.PlantParams(M=1e300)),      # q = e^(sigma T/2) rounds to 1
+    pc.PaperConfig(actuator=pc.PiecewiseLinear((0.0,), (1e-16, 1.0))),  # a pole at -1e-16
+    pc.PaperConfig(actuator=pc.PiecewiseLinear((0.0,), (1e-300, 1.0))),
+], ids=["M 1e300", "slope 1e-16", "slope 1e-300"])
+def test_extreme_but_valid_values_run(cfg):
+    """These used to end in a ZeroDivisionError inside l1_norm after a good run."""
+    resp = _sim(config=cfg)
+    assert resp.bounded and math.isfinite(resp.w_bound) and resp.w_bound > 0
+
+
+# inputs that run, but whose result would not be what was asked: a warning
+# (an OutputGridWarning, a PwlcompWarning; one line in the CLI) that says so
+WARNS = {
+    "dt does not divide duration": (
+        lambda: _sim(duration=20.0, dt=0.03),
+        r"dt = 0\.03 does not divide duration = 20\.0: the output grid has 668 samples spaced "
+        r"0\.029985 s"),
+    "time_grid dt does not divide": (lambda: time_grid(1.0, 0.3),
+                                     r"dt = 0\.3 does not divide duration = 1\.0: the output "
+                                     r"grid has 4 samples spaced 0\.333333 s"),
+    "Sine above Nyquist": (lambda: _sim(reference=Sine(1.0, 400.0)),
+                           r"Sine\.frequency = 400 rad/s is above the Nyquist frequency "
+                           r"pi/dt = 314\.159 rad/s of the output grid \(dt = 0\.01 s\).*aliased"),
+    "Sine above Nyquist, dt given": (lambda: _sim(reference=Sine(1.0, 40.0), dt=0.1),
+                                     r"Sine\.frequency = 40 rad/s is above .* 31\.4159 rad/s"),
+    "Square faster than the grid": (lambda: _sim(reference=Square(1.0, 0.015)),
+                                    r"Square\.period = 0\.015 s has half-periods shorter than "
+                                    r"the output grid's spacing \(dt = 0\.01 s\)"),
+    "Sine above Nyquist, sampled": (
+        lambda: _sim(config=pc.PaperConfig(sampling=pc.SamplingParams(0.01)),
+                     reference=Sine(1.0, 400.0)),
+        r"Sine\.frequency = 400 rad/s is above the Nyquist frequency .*\(dt = 0\.01 s\)"),
+}
+
+
+@pytest.mark.parametrize("case", list(WARNS), ids=list(WARNS))
+def test_api_warns(case):
+    factory, match = WARNS[case]
+    with pytest.warns(pc.OutputGridWarning, match=match):
+        factory()
+    assert issubclass(pc.OutputGridWarning, pc.PwlcompWarning)
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"duration": 2.345},                              # the default spacing, rounded quietly
+    {"duration": 1.0, "dt": 0.1},                     # 0.1 divides 1.0 (to rounding)
+    {"reference": Sine(1.0, 300.0)},                  # just below pi/0.01
+    {"reference": Square(1.0, 0.02)},                 # half-period = dt
+], ids=["default dt", "dividing dt", "sine below Nyquist", "square at dt"])
+def test_no_grid_warning_when_the_grid_is_faithful(kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pc.OutputGridWarning)
+        _sim(**kwargs)
 
 @pytest.mark.parametrize("case", list(API), ids=list(API))
 def test_api_bad_input(case):
@@ -504,6 +582,8 @@ def test_replace_revalidates(obj, change, exc, match):
     ("[compensator]\nuse_robust = \"no\"\n", "compensator.use_robust", "must be True or False"),
     ("[pi]\nKp = 1979-05-27\n", "pi.Kp", "must be a real number, got datetime"),
     ("[plant]\nM = 1e400\n", "plant.M", "must be finite, got inf"),
+    ("[plant]\nM = 1" + "0" * 400 + "\n", "plant.M",
+     r"must be finite, got 100000000000\.\.\. \(an integer of 401 digits\)"),
     ("[plant]\nfriction = {coulomb = \"a\"}\n", "plant.friction.coulomb", "must be a real"),
     ("[filter]\ngain = -100\n", "filter.gain", "must be > 0, got -100"),
     ("[actuator]\nbreakpoints = [0, [1]]\nslopes = [1, 2, 3]\n", "actuator.breakpoints[1]",

@@ -177,9 +177,35 @@ def test_l1_norm_against_quadrature(num, den):
     ((1.0, 1.0), (1.0, 1.0, 0.0), math.inf),     # an integrator
     ((1.0, 0.0), (1.0, 0.0, 4.0), math.inf),     # undamped
     ((1.0, 1.0), (1.0, -1.0, 2.0), math.inf),    # unstable
+    ((0.0, 1.0), (1.0, 1.0, 1e-17), 1e17),       # poles -1 and -1e-17 (a slope ~ 1e-16)
 ])
 def test_l1_norm_closed_forms(num, den, want):
     assert bounds.l1_norm(num, den) == pytest.approx(want, rel=1e-12)
+
+
+def _l1_damped_pair(a2, a1, a0):
+    """‖h‖₁ of a0 / (a2 s² + a1 s + a0) with complex poles -α ± jω: h = (a0/(a2 ω))
+    e^{-αt} sin ωt and ∫ e^{-αt}|sin ωt| dt = ω/(α² + ω²) coth(πα/(2ω)), so
+    ‖h‖₁ = coth(πα/(2ω)) (a2 (α² + ω²) = a0)."""
+    alpha = a1 / (2 * a2)
+    omega = math.sqrt(a0 / a2 - alpha * alpha)
+    x = math.pi * alpha / (2 * omega)
+    return 1 / math.tanh(x) if x > 1e-8 else 1 / x  # coth x = 1/x + x/3 - ...
+
+
+@pytest.mark.parametrize("den", [
+    (1.0, 0.04, 1.0004),     # zeta = 0.02
+    (1.0, 2e-9, 1.0),        # zeta = 1e-9: 1 - q = 3e-9, exact only with expm1
+    (1e300, 1.0, 1.0),       # M = 1e300: q rounds to 1, used to divide by zero
+])
+def test_l1_norm_nearly_undamped_against_closed_form(den):
+    assert bounds.l1_norm((0.0, den[2]), den) == pytest.approx(_l1_damped_pair(*den),
+                                                               rel=1e-9)
+
+
+def test_l1_norm_beyond_the_float_range_is_inf():
+    """No finite bound is claimed when the closed form overflows."""
+    assert bounds.l1_norm((1e300, 1e300), (1e-300, 1.0, 1e-300)) == math.inf
 
 
 def test_l1_norm_bad_denominator():
