@@ -55,6 +55,7 @@ import dataclasses
 import math
 import os
 import re
+import stat
 import tomllib
 
 from . import _validate as _v
@@ -68,7 +69,11 @@ from .params import (
     SamplingParams,
 )
 
-__all__ = ["ConfigError", "load_config", "loads_config", "dumps_config"]
+__all__ = ["ConfigError", "load_config", "loads_config", "dumps_config", "MAX_CONFIG_BYTES"]
+
+#: the largest config file read (a full one is under 1 kB): /dev/zero or a
+#: multi-gigabyte file by mistake is refused instead of read into memory
+MAX_CONFIG_BYTES = 1 << 20
 
 _TABLES = {
     "plant": PlantParams,
@@ -113,8 +118,10 @@ def load_config(path) -> PaperConfig:
     Raises
     ------
     ConfigError
-        If the file is missing, unreadable or not valid TOML, or a table, key
-        or value is wrong (the message names the file and the key).
+        If the file is missing, unreadable, not a regular file (a FIFO, a
+        device, a directory), larger than :data:`MAX_CONFIG_BYTES` or not valid
+        TOML, or a table, key or value is wrong (the message names the file and
+        the key).
 
     Examples
     --------
@@ -126,8 +133,7 @@ def load_config(path) -> PaperConfig:
     """
     name = os.fspath(path)
     try:
-        with open(name, "rb") as fh:
-            raw = fh.read()
+        raw = _read_small_file(name)
     except OSError as exc:
         raise ConfigError(name, None, f"cannot read config file: {exc.strerror or exc}") from None
     try:
@@ -135,6 +141,31 @@ def load_config(path) -> PaperConfig:
     except UnicodeDecodeError as exc:
         raise ConfigError(name, None, f"not UTF-8 text: {exc.reason} at byte {exc.start}") from None
     return loads_config(text, source=name)
+
+
+def _read_small_file(name: str) -> bytes:
+    """The bytes of a regular file of at most :data:`MAX_CONFIG_BYTES`.
+
+    Opened without blocking (a FIFO would wait for a writer for ever) and
+    checked with ``fstat`` on the open file before anything is read; the read
+    itself stops one byte past the limit, for files whose size ``stat`` does
+    not know (``/proc``).
+    """
+    fd = os.open(name, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    with os.fdopen(fd, "rb") as fh:
+        st = os.fstat(fh.fileno())
+        if not stat.S_ISREG(st.st_mode):
+            kind = ("a directory" if stat.S_ISDIR(st.st_mode)
+                    else "a named pipe (FIFO)" if stat.S_ISFIFO(st.st_mode)
+                    else "a device" if stat.S_ISCHR(st.st_mode) or stat.S_ISBLK(st.st_mode)
+                    else "a socket" if stat.S_ISSOCK(st.st_mode) else "special")
+            raise ConfigError(name, None, f"is {kind}, not a regular file; a config file is "
+                                          "a TOML text file")
+        raw = fh.read(MAX_CONFIG_BYTES + 1)
+    if len(raw) > MAX_CONFIG_BYTES:
+        raise ConfigError(name, None, f"too large: over {MAX_CONFIG_BYTES} bytes (1 MiB); a "
+                                      "config file is a few hundred bytes of TOML")
+    return raw
 
 
 def loads_config(text: str, source: str = "<string>") -> PaperConfig:

@@ -17,7 +17,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import subprocess
 import sys
+import threading
 import warnings
 
 import numpy as np
@@ -25,7 +27,7 @@ import pytest
 
 import pwlcomp as pc
 from pwlcomp.cli import main
-from pwlcomp.config import ConfigError, loads_config
+from pwlcomp.config import ConfigError, load_config, loads_config
 from pwlcomp.faults import ActuatorChange, MeasurementNoise, StepDisturbance
 from pwlcomp.nonlinearity import Backlash, DeadZone, Saturation
 from pwlcomp.params import MAX_HIDDEN
@@ -677,6 +679,71 @@ def test_cli_out_folder_not_writable(capsys, tmp_path):
         folder.chmod(0o700)
     assert status == 2
     _one_line(err, "argument --out", "is not writable")
+
+
+def _fifo(tmp_path):
+    if not hasattr(os, "mkfifo"):
+        pytest.skip("no named pipes here")
+    path = tmp_path / "pipe.toml"
+    os.mkfifo(path)
+    return path
+
+
+def test_config_fifo_is_refused_without_blocking(tmp_path):
+    """Opening a FIFO for reading waits for a writer for ever: refused before that."""
+    path, result = _fifo(tmp_path), []
+
+    def load():
+        try:
+            load_config(path)
+        except ConfigError as exc:
+            result.append(exc)
+
+    reader = threading.Thread(target=load, daemon=True)  # a hang must not block exit
+    reader.start()
+    reader.join(timeout=9)
+    assert not reader.is_alive(), "load_config blocked on a FIFO"
+    assert len(result) == 1 and result[0].key is None
+    assert str(result[0]) == (f"{path}: is a named pipe (FIFO), not a regular file; a config "
+                              "file is a TOML text file")
+
+
+def test_cli_config_fifo(tmp_path):
+    path = _fifo(tmp_path)
+    proc = subprocess.run([sys.executable, "-m", "pwlcomp", "analyze", "--config", str(path)],
+                          capture_output=True, text=True, timeout=9, stdin=subprocess.DEVNULL)
+    assert proc.returncode == 2 and proc.stdout == ""
+    _one_line(proc.stderr, f"pwlcomp analyze: error: argument --config: {path}: is a named "
+              "pipe (FIFO), not a regular file")
+
+
+@pytest.mark.parametrize("device", ["/dev/zero", "/dev/null"])
+def test_cli_config_device(capsys, device):
+    if not os.path.exists(device):
+        pytest.skip(f"no {device}")
+    status, out, err = _run(capsys, "simulate", "--config", device)
+    assert status == 2 and out == ""
+    _one_line(err, f"argument --config: {device}: is a device, not a regular file")
+
+
+def test_cli_config_directory(capsys, tmp_path):
+    status, _, err = _run(capsys, "analyze", "--config", str(tmp_path))
+    assert status == 2
+    _one_line(err, f"argument --config: {tmp_path}: ", "directory")
+
+
+def test_cli_config_too_large(capsys, tmp_path):
+    from pwlcomp.config import MAX_CONFIG_BYTES
+
+    path = tmp_path / "huge.toml"
+    with open(path, "wb") as fh:  # sparse: no megabyte is written
+        fh.truncate(MAX_CONFIG_BYTES + 1)
+    status, out, err = _run(capsys, "analyze", "--config", str(path))
+    assert status == 2 and out == ""
+    _one_line(err, f"argument --config: {path}: too large: over {MAX_CONFIG_BYTES} bytes")
+    path.write_bytes(b"[pi]\nKp = 0.5\n" + b"#" * (MAX_CONFIG_BYTES - 15) + b"\n")
+    assert path.stat().st_size == MAX_CONFIG_BYTES
+    assert load_config(path).pi.Kp == 0.5  # exactly at the limit is read
 
 
 def test_cli_config_key_with_bad_kind(capsys, tmp_path):
