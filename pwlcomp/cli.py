@@ -20,6 +20,7 @@ import os
 import sys
 import time
 import warnings
+from collections.abc import Sequence
 from pathlib import Path
 
 __all__ = ["main", "build_parser"]
@@ -92,6 +93,42 @@ def _figure_path(text: str) -> Path:
     return p
 
 
+class _Choices(Sequence):
+    """``choices`` read from a pwlcomp module when argparse first needs them.
+
+    ``pwlcomp --help`` then imports neither the loops (python-control, which
+    imports matplotlib.pyplot) nor numba: a subcommand's choices are only
+    read when that subcommand's arguments are checked or its help is shown.
+    Set on the action after ``add_argument`` (which would format them at once).
+    """
+
+    def __init__(self, module: str, name: str, first: tuple = ()):
+        self._where, self._first, self._items = (module, name), first, None
+
+    def _get(self):
+        if self._items is None:
+            import importlib  # noqa: PLC0415
+
+            module, name = self._where
+            self._items = (*self._first,
+                           *getattr(importlib.import_module(module, __package__), name))
+        return self._items
+
+    def __getitem__(self, i):
+        return self._get()[i]
+
+    def __len__(self):
+        return len(self._get())
+
+    def __repr__(self):
+        return repr(self._get())
+
+
+def _choose(action, module, name, first=()):
+    action.choices = _Choices(module, name, first)
+    return action
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``pwlcomp`` command (with its subcommands).
 
@@ -100,9 +137,6 @@ def build_parser() -> argparse.ArgumentParser:
     argparse.ArgumentParser
     """
     from . import __version__
-    from .loop import MODES
-    from .references import REFERENCE_NAMES
-    from .solver import BACKENDS
 
     parser = _Parser(
         prog=PROG,
@@ -118,10 +152,11 @@ def build_parser() -> argparse.ArgumentParser:
                        help="TOML file with [plant] [pi] [filter] [actuator] [compensator] "
                             "tables (default: the paper's values)")
         if backend:
-            p.add_argument("--backend", choices=("auto", *BACKENDS), default="auto",
-                           help="simulation backend: 'fused' (compiled, fast) when it is "
-                                "available, else 'blocks' (python-control interconnection); "
-                                "default: %(default)s")
+            _choose(p.add_argument(
+                "--backend", default="auto",
+                help="simulation backend: 'fused' (compiled, fast) when it is available, "
+                     "else 'blocks' (python-control interconnection); default: %(default)s"),
+                ".solver", "BACKENDS", ("auto",))
 
     p = sub.add_parser(
         "reproduce", help="the paper's figures, metrics.json and a claims report",
@@ -142,12 +177,14 @@ def build_parser() -> argparse.ArgumentParser:
         description="Simulate one loop; metrics are against the linear loop (ideal actuator) "
                     "with the same configuration and reference.",
         epilog=_EPILOG)
-    p.add_argument("--mode", choices=MODES, default="nn",
-                   help="loop: linear (ideal actuator), pwl (PI only), inverse (fixed "
-                        "inverse), nn (NN compensator); default: %(default)s")
-    p.add_argument("--reference", choices=REFERENCE_NAMES, default="sine",
-                   help="w_d: sine = sin t, square = ±1 with period 10 s; "
-                        "default: %(default)s")
+    _choose(p.add_argument("--mode", default="nn",
+                           help="loop: linear (ideal actuator), pwl (PI only), inverse (fixed "
+                                "inverse), nn (NN compensator); default: %(default)s"),
+            ".loop", "MODES")
+    _choose(p.add_argument("--reference", default="sine",
+                           help="w_d: sine = sin t, square = ±1 with period 10 s; "
+                                "default: %(default)s"),
+            ".references", "REFERENCE_NAMES")
     p.add_argument("--duration", metavar="S", type=_duration, default=20.0,
                    help="simulated time in seconds (default: %(default)s)")
     p.add_argument("--plot", metavar="FILE.png", type=_figure_path,
@@ -202,9 +239,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "pwlcomp_state_size(), pwlcomp_init(state), "
                     "u = pwlcomp_step(state, w_d, w, T).",
         epilog=_EPILOG)
-    p.add_argument("--mode", choices=MODES, default="nn",
-                   help="nn (the compensator, default), inverse (fixed inverse), or pwl/"
-                        "linear (PI only)")
+    _choose(p.add_argument("--mode", default="nn", help="nn (the compensator, default), inverse "
+                           "(fixed inverse), or pwl/linear (PI only)"), ".loop", "MODES")
     p.add_argument("--out", metavar="DIR", type=_folder, required=True,
                    help="output folder, created if needed")
     common(p, backend=False)
@@ -417,6 +453,7 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     where = f"{PROG} {args.command}"
+    from . import _mpl
     from .config import ConfigError
     from .solver import PwlcompWarning, SimulationError
 
@@ -429,6 +466,7 @@ def main(argv=None) -> int:
     try:
         with warnings.catch_warnings():
             warnings.showwarning = one_line_warning
+            _mpl.warn_if_ignored()  # a bad MPLBACKEND, ignored: one line like the others
             return _COMMANDS[args.command](args)
     except ConfigError as exc:
         return _fail(where, f"argument --config: {exc}", 2)
