@@ -366,7 +366,9 @@ def simulate(
         named state, on :func:`time_grid`. Attributes ``mode`` and
         ``reference`` record the run; ``bounded`` (bool), ``max_abs_w``,
         ``w_bound`` (:func:`linear_bound`) and ``w_limit`` (the threshold; rad/s,
-        ``inf`` when no bound applies) the bounded-ness check.
+        ``inf`` when no bound applies) the bounded-ness check. The loop has no
+        inputs (``w_d`` is its output), so ``plot_inputs`` is False and
+        ``resp.plot()`` draws the six outputs.
 
     Raises
     ------
@@ -434,6 +436,9 @@ def simulate(
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     resp.mode = mode
     resp.reference = ref.name
+    # the loop has no exogenous input (w_d is made inside it): plot the outputs only,
+    # as python-control's own step_response does, so that resp.plot() works as is
+    resp.plot_inputs = False
     check_bounded(resp, cfg, mode, ref_run, dist_run, noise, actuator_change, on_unbounded)
     return resp
 

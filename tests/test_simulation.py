@@ -147,3 +147,25 @@ def test_solver_failure_raises_simulation_error():
         return 0.0
     with pytest.raises(pc.SimulationError, match="mode 'linear' failed"):
         pc.simulate(mode="linear", reference=ref, duration=1.0)
+
+
+@pytest.mark.parametrize("sampled", [False, True], ids=["continuous", "sampled"])
+@pytest.mark.parametrize("backend", ["fused", "blocks"])
+def test_plot_with_no_arguments(backend, sampled, tmp_path):
+    """The README's resp.plot(): python-control plots the outputs (the loop has no
+    input: w_d is made inside it), one row each, with the run's data."""
+    cfg = pc.PaperConfig(sampling=pc.SamplingParams(1e-3) if sampled else None)
+    resp = pc.simulate(cfg, "nn", "square", 0.5, backend=backend)
+    assert resp.plot_inputs is False and resp.ninputs == 0
+    cplt = resp.plot()
+    axes = cplt.axes.ravel()
+    assert len(axes) == len(pc.LOOP_OUTPUTS) == 6
+    for ax, name in zip(axes, pc.LOOP_OUTPUTS, strict=True):
+        (line,) = ax.get_lines()
+        assert ax.get_ylabel() == name
+        np.testing.assert_array_equal(line.get_ydata(), resp.outputs[name])
+    cplt.figure.savefig(tmp_path / "plot.png")
+    assert (tmp_path / "plot.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    import matplotlib.pyplot as plt
+
+    plt.close(cplt.figure)
