@@ -209,7 +209,12 @@ def nn_compensator(
     control.NonlinearIOSystem
         Inputs ``e, w_d, T_des, dT_des, T``; output ``u``; states ``u_hat``,
         ``V[i,j]``, ``W[k]``. The attribute ``x0`` holds the initial state of
-        :func:`nn_initial_state`.
+        :func:`nn_initial_state` (``V`` random, seeded). ``control.interconnect``
+        does not carry it into your own interconnection, and
+        ``control.input_output_response`` starts from zero by default, which
+        would silently zero the random weights: simulate a loop you wire
+        yourself with ``X0=pwlcomp.initial_state(sys)``
+        (:func:`pwlcomp.initial_state`).
 
     Examples
     --------

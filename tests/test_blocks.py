@@ -116,3 +116,31 @@ def test_signal_source():
 def test_factory_type_errors(factory, arg, match):
     with pytest.raises(TypeError, match=match):
         factory(arg)
+
+
+def test_hand_built_loop_with_initial_state_equals_closed_loop():
+    """A user's own control.interconnect of the factories (blocks in another order,
+    the reference a block inside), simulated by python-control from
+    X0 = pwlcomp.initial_state(sys), is closed_loop + simulate(backend="blocks");
+    python-control's default X0 = 0 silently zeroes the NN's random weights."""
+    cfg = pc.PaperConfig()
+    error = ct.summing_junction(inputs=["w_d", "-w"], output="e", name="error")
+    mine = ct.interconnect(
+        [pc.nn_compensator(cfg.compensator), pc.plant(cfg.plant), pc.pi_controller(cfg.pi),
+         error, pc.signal_source(pc.Sine(), ["w_d", "dw_d"], "reference"),
+         pc.derivative_filter(cfg.filter), pc.actuator(cfg.actuator)],
+        inputs=[], outlist=["w", "T", "u"], outputs=["w", "T", "u"],
+        ignore_inputs=["T_d"], ignore_outputs=["dw_d"])
+    ref = pc.simulate(cfg, "nn", "sine", 3.0, backend="blocks")
+    kwargs = {"solve_ivp_method": "LSODA",
+              "solve_ivp_kwargs": {"rtol": 1e-6, "atol": 1e-8, "max_step": 0.05}}
+    x0 = pc.initial_state(mine)
+    resp = ct.input_output_response(mine, ref.time, 0, X0=x0, **kwargs)
+    for name in ("w", "T", "u"):  # measured: 9e-10
+        assert np.max(np.abs(resp.outputs[name] - ref.outputs[name])) <= 1e-6, name
+    for label in ref.state_labels:  # nn_V[i,j] included: the same weights, by name
+        mine_x = resp.states[resp.state_labels.index(label)]
+        assert np.max(np.abs(mine_x - ref.states[ref.state_labels.index(label)])) <= 1e-6
+    zeros = ct.input_output_response(mine, ref.time, 0, **kwargs)  # python-control's X0 = 0
+    assert np.max(np.abs(zeros.outputs["w"] - ref.outputs["w"])) > 1e-4
+    assert np.count_nonzero(x0) == 6 * cfg.compensator.hidden  # V ~ U[-1, 1], the rest 0
