@@ -157,6 +157,9 @@ def build_parser() -> argparse.ArgumentParser:
                 help="simulation backend: 'fused' (compiled, fast) when it is available, "
                      "else 'blocks' (python-control interconnection); default: %(default)s"),
                 ".solver", "BACKENDS", ("auto",))
+            _choose(p.add_argument("--method", default="LSODA", help="solve_ivp method (default: "
+                                   "%(default)s; Radau or BDF for a very stiff loop)"),
+                    ".solver", "SOLVE_IVP_METHODS")
 
     p = sub.add_parser(
         "reproduce", help="the paper's figures, metrics.json and a claims report",
@@ -287,8 +290,9 @@ def _cmd_reproduce(args) -> int:
         print(f"{PROG} reproduce: {line}", file=sys.stderr, flush=True)
 
     if not args.quiet:
-        progress(f"backend {backend}, {args.duration:g} s per run, writing into {args.out}")
-    rep = reproduce(cfg, duration=args.duration, backend=backend,
+        progress(f"backend {backend}, method {args.method}, {args.duration:g} s per run, "
+                 f"writing into {args.out}")
+    rep = reproduce(cfg, duration=args.duration, backend=backend, method=args.method,
                     progress=None if args.quiet else progress)
     paths = _write(lambda: write_reproduction(rep, args.out), args.out, "--out")
     print(summary_table(rep))
@@ -310,19 +314,21 @@ def _cmd_simulate(args) -> int:
     if args.plot is not None:
         _prepare_folder(args.plot.parent, "--plot")
     t0 = time.perf_counter()
-    resp = simulate(cfg, args.mode, args.reference, args.duration, backend=backend)
+    resp = simulate(cfg, args.mode, args.reference, args.duration, backend=backend,
+                    method=args.method)
     base = resp if args.mode == "linear" else simulate(
-        cfg, "linear", args.reference, args.duration, backend=backend)
+        cfg, "linear", args.reference, args.duration, backend=backend, method=args.method)
     m = metrics(resp, base)
     if args.plot is not None:
         fig = run_figure(resp, base)
         _write(lambda: save_figure(fig, args.plot), args.plot, "--plot")
     if args.json:
         sys.stdout.write(json_text({"mode": args.mode, "reference": args.reference,
-                                    "duration": args.duration, "metrics": m}))
+                                    "duration": args.duration, "method": args.method,
+                                    "metrics": m}))
     else:
         print(f"mode {args.mode}, reference {args.reference}, {args.duration:g} s "
-              f"(backend {backend}, {time.perf_counter() - t0:.1f} s); "
+              f"(backend {backend}, method {args.method}, {time.perf_counter() - t0:.1f} s); "
               "deviations are from the linear loop")
         for k, v in m.items():
             print(f"  {k:24s} {v:.6g}")
@@ -472,8 +478,9 @@ def main(argv=None) -> int:
         return _fail(where, f"argument --config: {exc}", 2)
     except UsageError as exc:
         return _fail(where, str(exc), 2)
-    except SimulationError as exc:
-        return _fail(where, str(exc), 1)
+    except SimulationError as exc:  # the library's hint, in the command's words
+        return _fail(where, str(exc).replace("method='Radau' or 'BDF'",
+                                             "--method Radau or --method BDF"), 1)
     except (ValueError, TypeError) as exc:  # the library refused a value
         return _fail(where, str(exc), 2)
     except KeyboardInterrupt:

@@ -627,11 +627,38 @@ def _one_line(err, *needles):
     (["simulate", "--json", "extra"], 2, ["unrecognized arguments: extra"]),
     (["reproduce", "--quiet", "--quiet", "--duration", "x"], 2, ["argument --duration"]),
     (["analyze", "--plot", ".png"], 2, ["argument --plot", "needs a file extension"]),
+    (["simulate", "--method", "Euler"], 2, ["argument --method: invalid choice: 'Euler'",
+                                            "'RK45'", "'LSODA'"]),
+    (["reproduce", "--method", "lsoda"], 2, ["argument --method: invalid choice: 'lsoda'"]),
+    (["simulate", "--method"], 2, ["argument --method: expected one argument"]),
+    (["analyze", "--method", "BDF"], 2, ["unrecognized arguments: --method BDF"]),
+    (["reproduce", "--out", ""], 2, ["argument --out: must name a folder, got an empty string"]),
+    (["reproduce", "--out", "   "], 2, ["argument --out: must name a folder"]),
 ])
 def test_cli_bad_arguments(capsys, argv, status, needles):
     got, out, err = _run(capsys, *argv)
     assert got == status and out == ""
     _one_line(err, *needles)
+
+
+def test_cli_out_empty_writes_nothing_here(capsys, tmp_path, monkeypatch):
+    """--out '' used to write the ten files into the current directory."""
+    monkeypatch.chdir(tmp_path)
+    status, out, err = _run(capsys, "reproduce", "--duration", "0.5", "--out", "")
+    assert status == 2 and out == ""
+    _one_line(err, "pwlcomp reproduce: error: argument --out: must name a folder")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_stiff_failure_names_the_method_option(capsys, tmp_path):
+    """M = 1e-9: LSODA fails on the linear baseline; the hint is the command's --method."""
+    path = tmp_path / "light.toml"
+    path.write_text("[plant]\nM = 1e-9\n", encoding="utf-8")
+    status, out, err = _run(capsys, "simulate", "--config", str(path), "--duration", "1")
+    assert status == 1 and out == ""
+    _one_line(err, "simulation of mode 'linear' failed at t = 0 s",
+              "--method Radau or --method BDF may get through")
+    assert "method='Radau'" not in err
 
 
 def test_cli_out_is_an_existing_file(capsys, tmp_path):

@@ -170,8 +170,9 @@ def test_simulate_json_schema(capsys):
                             "--duration", "3", "--json")
     assert status == 0 and err == ""
     doc = _strict_json(out)
-    assert set(doc) == {"mode", "reference", "duration", "metrics"}
+    assert set(doc) == {"mode", "reference", "duration", "method", "metrics"}
     assert (doc["mode"], doc["reference"], doc["duration"]) == ("pwl", "square", 3.0)
+    assert doc["method"] == "LSODA"  # simulate's default
     assert set(doc["metrics"]) == {"rms_error", "max_error", "rms_deviation",
                                    "max_deviation", "rms_actuator_deviation"}
     # "against mode linear": the same numbers as metrics() with the linear baseline
@@ -269,3 +270,38 @@ def test_reproduce_quiet(capsys, tmp_path):
     status, _, err = _run(capsys, "reproduce", "--duration", "0.5", "--quiet",
                           "--out", str(tmp_path))
     assert status == 0 and err == ""
+
+
+# ---------------------------------------------------------------------------
+# --method: any solve_ivp method, passed through to simulate
+# ---------------------------------------------------------------------------
+def test_method_gets_a_stiff_loop_through(capsys, tmp_path):
+    """M = 1e-9: LSODA gives up on the linear baseline (exit 1, naming --method); Radau
+    gets through, and the JSON says which method ran."""
+    path = tmp_path / "light.toml"
+    path.write_text("[plant]\nM = 1e-9\n", encoding="utf-8")
+    status, out, err = _run(capsys, "simulate", "--config", str(path), "--duration", "1",
+                            "--method", "Radau", "--json")
+    assert status == 0 and err == ""
+    doc = _strict_json(out)
+    assert doc["method"] == "Radau" and doc["metrics"]["rms_deviation"] < 1e-4
+
+
+def test_reproduce_passes_method_through(capsys, tmp_path, monkeypatch):
+    from pwlcomp.reproduction import runs
+
+    seen, real = set(), runs.simulate
+
+    def spy(*args, **kwargs):
+        seen.add(kwargs.get("method"))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(runs, "simulate", spy)
+    out_dir = tmp_path / "r"
+    status, _, err = _run(capsys, "reproduce", "--duration", "0.5", "--method", "BDF",
+                          "--out", str(out_dir))
+    assert status == 0 and "method BDF" in err.splitlines()[0]
+    assert seen == {"BDF"}  # every run of the reproduction
+    doc = _strict_json((out_dir / "metrics.json").read_text(encoding="utf-8"))
+    assert doc["run_settings"]["method"] == "BDF"
+    assert "method BDF" in (out_dir / "report.md").read_text(encoding="utf-8")

@@ -94,7 +94,7 @@ def metrics_document(rep: Reproduction) -> dict:
 
     return {
         "config": rep.config.to_dict(),
-        "run_settings": {"duration": rep.duration, "backend": rep.backend,
+        "run_settings": {"duration": rep.duration, "backend": rep.backend, "method": rep.method,
                          "references": list(REFERENCES), "edge_skip": EDGE_SKIP,
                          "simulations": rep.simulations, "seconds": rep.seconds,
                          "pwlcomp_version": __version__},
@@ -166,6 +166,7 @@ def report_markdown(rep: Reproduction) -> str:
     w(f"Jang, *Neural Networks Compensation of Systems with Multi-segment Piecewise Linear "
       f"Nonlinearities*, Section 5, re-simulated with pwlcomp {__version__}: "
       f"{rep.simulations} simulations of {rep.duration:g} s each, backend `{rep.backend}`, "
+      f"method {rep.method}, "
       f"{rep.seconds:.1f} s wall time. Every parameter is in `metrics.json` (`config`).\n")
     w(f"Plant M = {cfg.plant.M:g}, B = {cfg.plant.B:g}; PI Kp = {cfg.pi.Kp:g}, "
       f"Ki = {cfg.pi.Ki:g}; filter {cfg.filter.gain:g}·s/(s + {cfg.filter.pole:g}); actuator "

@@ -47,6 +47,7 @@ from ..params import PaperConfig, as_config
 from ..plots import output
 from ..references import make_reference
 from ..simulation import resolve_backend, simulate
+from ..solver import check_method
 from .beyond import study as beyond_study
 from .claims import Evidence, check_claims
 from .settings import (
@@ -77,6 +78,8 @@ class Reproduction:
         Length of every run (s).
     backend : str
         The simulation backend used.
+    method : str
+        The ``solve_ivp`` method used.
     responses : dict
         ``(reference, mode) -> TimeResponseData`` of the main runs.
     runs : list of dict
@@ -127,13 +130,15 @@ class Reproduction:
     weak_spot: list = field(default_factory=list)
     fault_responses: dict = field(default_factory=dict, repr=False)
     beyond: dict = field(default_factory=dict, repr=False)
+    method: str = "LSODA"
 
 
 class _Runner:
     """Runs (and remembers) simulations, and reports progress."""
 
-    def __init__(self, duration, backend, progress):
+    def __init__(self, duration, backend, progress, method="LSODA"):
         self.duration, self.backend, self.progress = duration, backend, progress
+        self.method = method
         self.cache: dict = {}
         self.count = 0
         self.t0 = time.perf_counter()
@@ -144,7 +149,7 @@ class _Runner:
             t1 = time.perf_counter()
             # the bounded-ness verdict is recorded (resp.bounded) and reported
             self.cache[key] = simulate(cfg, mode, ref, self.duration, backend=self.backend,
-                                       on_unbounded="ignore", **faults)
+                                       method=self.method, on_unbounded="ignore", **faults)
             self.count += 1
             if self.progress is not None:
                 self.progress(
@@ -190,6 +195,7 @@ def reproduce(
     *,
     duration: float = 20.0,
     backend: str | None = None,
+    method: str = "LSODA",
     progress: Callable[[str], None] | None = None,
 ) -> Reproduction:
     """Run the paper's simulations and check its claims.
@@ -202,6 +208,8 @@ def reproduce(
         Length of every run in seconds (the paper's figures: 20 s).
     backend : {None, 'auto', 'blocks', 'fused'}
         Simulation backend (see :func:`pwlcomp.simulation.resolve_backend`).
+    method : str
+        The ``solve_ivp`` method of every run (:func:`pwlcomp.simulate`).
     progress : callable, optional
         Called with one line of text after each simulation.
 
@@ -219,7 +227,7 @@ def reproduce(
     t_start = time.perf_counter()
     cfg = as_config(config)
     backend = resolve_backend(backend)
-    run = _Runner(duration, backend, progress)
+    run = _Runner(duration, backend, progress, check_method(method))
     responses, runs = _main_runs(cfg, run)                  # Figs. 6-8
     by = {(r["reference"], r["mode"]): r for r in runs}
     th2 = theorem2(cfg)
@@ -239,7 +247,7 @@ def reproduce(
         runs=runs, kb_sweep=kb_sweep, gain_scale=gain_scale, ablation=ablation,
         theorem2=th2, claims=claims, simulations=run.count,
         seconds=time.perf_counter() - t_start, faults=faults, weak_spot=weak_spot,
-        fault_responses=fault_responses, beyond=beyond,
+        fault_responses=fault_responses, beyond=beyond, method=method,
     )
 
 
