@@ -469,11 +469,23 @@ def main(argv=None) -> int:
             text = f"{category.__name__}: {text}"
         print(f"{where}: warning: {text}", file=sys.stderr if file is None else file)
 
+    if sys.stdout is None and args.command in _RESULTS_ON_STDOUT:  # e.g. `pwlcomp ... >&-`
+        return _fail(where, f"standard output is closed, and {where} prints its results "
+                            "there; redirect it to a file instead", 2)
+    real_stdout = sys.stdout
     try:
+        if real_stdout is not None:
+            sys.stdout = _Stdout(real_stdout)
         with warnings.catch_warnings():
             warnings.showwarning = one_line_warning
             _mpl.warn_if_ignored()  # a bad MPLBACKEND, ignored: one line like the others
-            return _COMMANDS[args.command](args)
+            status = _COMMANDS[args.command](args)
+            if sys.stdout is not None:
+                sys.stdout.flush()  # a full disk is found here, not at exit
+            return status
+    except _StdoutError as exc:
+        _silence_stdout()
+        return _fail(where, f"cannot write to standard output: {exc}", 2)
     except ConfigError as exc:
         return _fail(where, f"argument --config: {exc}", 2)
     except UsageError as exc:
@@ -486,10 +498,7 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         return _fail(where, "interrupted", 130)
     except BrokenPipeError:  # e.g. `pwlcomp analyze --json | head`
-        try:
-            sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the final flush
-        except OSError:
-            pass
+        _silence_stdout()
         return 1
     except MemoryError:
         return _fail(where, "out of memory (a shorter --duration may help)", 1)
@@ -498,6 +507,59 @@ def main(argv=None) -> int:
             raise
         return _fail(where, f"internal error (please report it): {type(exc).__name__}: "
                             f"{exc} (PWLCOMP_TRACEBACK=1 shows the traceback)", 3)
+    finally:
+        if isinstance(sys.stdout, _Stdout):
+            sys.stdout = real_stdout
+
+
+#: the commands whose results are what they print (the others write files)
+_RESULTS_ON_STDOUT = ("simulate", "analyze")
+
+
+class _StdoutError(Exception):
+    """Standard output cannot be written (a full disk, a closed descriptor): exit 2."""
+
+
+class _Stdout:
+    """``sys.stdout`` while a command runs: a failed write is a :class:`_StdoutError`.
+
+    A broken pipe stays a ``BrokenPipeError`` (``| head`` is not an error of ours).
+    """
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def _do(self, method, *args):
+        try:
+            return getattr(self._stream, method)(*args)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise _StdoutError(exc.strerror or str(exc)) from None
+
+    def write(self, text):
+        return self._do("write", text)
+
+    def flush(self):
+        return self._do("flush")
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
+def _silence_stdout() -> None:
+    """Point standard output at the null device, so that the final flush at exit
+    neither fails nor prints a second message."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.stdout.fileno())
+        os.close(null)
+    except (OSError, ValueError, AttributeError):  # no real descriptor (tests, closed)
+        pass
+    try:
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - for the rest of this process
+    except OSError:
+        pass
 
 
 def _fail(where: str, message: str, status: int) -> int:

@@ -661,6 +661,53 @@ def test_cli_stiff_failure_names_the_method_option(capsys, tmp_path):
     assert "method='Radau'" not in err
 
 
+@pytest.mark.parametrize("sub", ["simulate", "analyze"])
+def test_cli_stdout_closed(capsys, monkeypatch, sub):
+    """``pwlcomp simulate --json >&-``: Python's sys.stdout is None (was AttributeError)."""
+    monkeypatch.setattr(sys, "stdout", None)
+    status, _, err = _run(capsys, sub, "--json")
+    assert status == 2
+    _one_line(err, f"pwlcomp {sub}: error: standard output is closed, and pwlcomp {sub} "
+              "prints its results there")
+
+
+class _FullDisk:
+    """A standard output on a full disk."""
+
+    def write(self, text):
+        raise OSError(28, "No space left on device")
+
+    def flush(self):
+        pass
+
+
+def test_cli_stdout_full(capsys, monkeypatch):
+    monkeypatch.setattr(sys, "stdout", _FullDisk())
+    status, _, err = _run(capsys, "analyze", "--json")
+    assert status == 2
+    _one_line(err, "pwlcomp analyze: error: cannot write to standard output: No space left "
+              "on device")
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
+def test_cli_stdout_dev_full_is_one_line():
+    """The real descriptor: no second message from the flush at exit."""
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run([sys.executable, "-m", "pwlcomp", "analyze", "--json"],
+                              stdout=full, stderr=subprocess.PIPE, text=True, timeout=9)
+    assert proc.returncode == 2
+    _one_line(proc.stderr, "cannot write to standard output: No space left on device")
+
+
+@pytest.mark.skipif(os.name != "posix", reason="closes a descriptor in the child")
+def test_cli_stdout_descriptor_closed():
+    proc = subprocess.run([sys.executable, "-m", "pwlcomp", "simulate", "--json"],
+                          stderr=subprocess.PIPE, text=True, timeout=9,
+                          preexec_fn=lambda: os.close(1))  # noqa: PLW1509
+    assert proc.returncode == 2
+    _one_line(proc.stderr, "error: standard output is closed")
+
+
 def test_cli_out_is_an_existing_file(capsys, tmp_path):
     target = tmp_path / "results"
     target.write_text("not a folder", encoding="utf-8")
