@@ -89,7 +89,9 @@ def segment_loops(config: PaperConfig | None, slope: float):
     open_loop : control.StateSpace
         ``e -> w`` (the loop transfer function ``L = m C P``).
     closed_loop : control.StateSpace
-        ``w_d -> [w, T_des]`` with ``e = w_d - w``.
+        ``w_d -> [w, T_des]`` with ``e = w_d - w``. With ``Ki = 0`` both are
+        first order: the PI block's integrator state, which then feeds
+        nothing, is removed (exactly).
 
     Raises
     ------
@@ -125,7 +127,28 @@ def segment_loops(config: PaperConfig | None, slope: float):
                           name=ol.name)
     cl_lin = ct.linearize(cl, np.zeros(cl.nstates), [0.0], copy_names=True,
                           name=cl.name)
+    if cfg.pi.Ki == 0:  # a P-only loop: the integral of e feeds nothing
+        return _without_state(ol_lin, "pi_xi"), _without_state(cl_lin, "pi_xi")
     return ol_lin, cl_lin
+
+
+def _without_state(lin, name):
+    """``lin`` without a state that drives nothing (its column of A and C is zero).
+
+    With ``Ki = 0`` the PI block's ``xi = ∫e`` is integrated but never used: it
+    would stay in the linearisation as a pole at 0 (uncontrollable from the loop's
+    output's point of view, unobservable), make the loop look marginally stable
+    and its step response never settle. Removing it is exact: what is left is the
+    first-order P loop ``M ẇ + (B + m Kp) w = m Kp w_d``.
+    """
+    i = lin.state_labels.index(name)
+    keep = [j for j in range(lin.nstates) if j != i]
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (lin.A, lin.B, lin.C, lin.D))
+    if np.any(A[keep, i]) or np.any(C[:, i]):  # pragma: no cover - Ki = 0 guarantees it
+        raise RuntimeError(f"state {name!r} drives the loop; it cannot be dropped")
+    return ct.ss(A[np.ix_(keep, keep)], B[keep, :], C[:, keep], D, name=lin.name,
+                 inputs=lin.input_labels, outputs=lin.output_labels,
+                 states=[lin.state_labels[j] for j in keep])
 
 
 def _num(x):
@@ -152,7 +175,9 @@ def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
         crosses -180°), ``phase_margin_deg``, ``phase_crossover`` and
         ``gain_crossover`` (rad/s; ``nan`` when there is none); ``bandwidth``
         (rad/s, -3 dB of the closed loop); ``step`` (``ct.step_info`` of
-        ``w_d -> w``: rise/settling times in s, overshoot in %, ...).
+        ``w_d -> w``: rise/settling times in s, overshoot in %, ...). A P-only
+        loop (``Ki = 0``) is analysed as the first-order loop it is (the unused
+        integrator state is dropped, :func:`segment_loops`), with a ``note``.
 
     Examples
     --------
@@ -181,7 +206,7 @@ def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
     order = np.lexsort((np.imag(pd), np.real(pd)))
     gm, pm, _sm, wpc, wgc, _wms = ct.stability_margins(ol)
     info = ct.step_info(cl_w)
-    return {
+    out = {
         "slope": m,
         "poles": [[float(p.real), float(p.imag)] for p in poles],
         "natural_frequency": [float(wn[i]) for i in order],
@@ -194,6 +219,10 @@ def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
         "bandwidth": _num(ct.bandwidth(cl_w)),
         "step": {k: float(v) for k, v in info.items()},
     }
+    if as_config(config).pi.Ki == 0:
+        out["note"] = (f"P-only (Ki = 0): a first-order loop whose step settles at "
+                       f"{float(np.real(ct.dcgain(cl_w))):.3g}, not 1 (no integral action)")
+    return out
 
 
 def _completed_square_centre(k: float, ZM: float, C1: float) -> float:

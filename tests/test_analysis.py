@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -206,3 +207,26 @@ def test_ideal_torque_bound_bounds_the_linear_loops_T(paper_run, reference):
     assert np.max(np.abs(T)) <= bound
     # any bound on |T| for |w_d| <= 1 is at least the steady state T = B w_d of w_d = 1
     assert bound >= 0.951
+
+
+@pytest.mark.parametrize("m", [0.5, 1.0, 2.0])
+def test_p_only_loop_is_first_order(m):
+    """Ki = 0: M w' + (B + m Kp) w = m Kp w_d. Its pole, margins and step response in
+    closed form (used to be a pole at 0 from the unused integrator, RuntimeWarnings
+    and python-control's 'time values must be equally spaced')."""
+    cfg = dataclasses.replace(pc.PaperConfig(), pi=pc.PIParams(Kp=0.3, Ki=0.0))
+    M, B, Kp = cfg.plant.M, cfg.plant.B, cfg.pi.Kp
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        d = analyze_segment(cfg, m)
+    tau, dc = M / (B + m * Kp), m * Kp / (B + m * Kp)
+    assert d["poles"] == [[pytest.approx(-1 / tau), 0.0]] and d["stable"]
+    assert d["damping"] == [pytest.approx(1.0)]
+    assert d["gain_margin"] == math.inf and d["phase_margin_deg"] == math.inf  # |L| < 1
+    # step_info samples the response: its times are within 2 % of the closed form
+    assert d["step"]["SteadyStateValue"] == pytest.approx(dc, rel=1e-9)
+    assert d["step"]["RiseTime"] == pytest.approx(tau * math.log(9), rel=0.02)
+    assert d["step"]["SettlingTime"] == pytest.approx(tau * math.log(50), rel=0.02)
+    assert d["step"]["Overshoot"] == 0.0
+    assert d["bandwidth"] == pytest.approx(1 / tau, rel=0.01)
+    assert "P-only (Ki = 0)" in d["note"] and f"{dc:.3g}" in d["note"]

@@ -708,6 +708,22 @@ def test_cli_stdout_descriptor_closed():
     _one_line(proc.stderr, "error: standard output is closed")
 
 
+def test_cli_analyze_p_only_loop(capsys, tmp_path):
+    """[pi] Ki = 0: analysed as the first-order loop it is, without a warning (used to
+    print four RuntimeWarnings, then fail in python-control's step_info)."""
+    path = tmp_path / "p_only.toml"
+    path.write_text("[pi]\nKi = 0\n", encoding="utf-8")
+    status, out, err = _run(capsys, "analyze", "--config", str(path), "--json")
+    assert status == 0 and err == ""
+    import json
+
+    segments = json.loads(out)["segments"]
+    assert [len(s["poles"]) for s in segments] == [1, 1, 1, 1]
+    assert all(s["stable"] and s["step"]["SettlingTime"] > 0 for s in segments)
+    status, out, err = _run(capsys, "analyze", "--config", str(path))
+    assert status == 0 and err == "" and "note: P-only (Ki = 0)" in out
+
+
 def test_cli_out_is_an_existing_file(capsys, tmp_path):
     target = tmp_path / "results"
     target.write_text("not a folder", encoding="utf-8")
