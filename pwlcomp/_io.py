@@ -8,17 +8,123 @@ place, so a reader never sees half a file. JSON has no infinity or NaN:
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import math
 import os
+import signal
 import tempfile
+import threading
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "to_jsonable", "json_text",
-           "save_figure", "figure_bytes"]
+__all__ = ["atomic_write_bytes", "atomic_write_text", "atomic_write_set", "to_jsonable",
+           "json_text", "save_figure", "figure_bytes"]
+
+
+def _stage(path: Path, data: bytes) -> str:
+    """``data`` written and synced to a temporary file beside ``path``; its name."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual mode
+    except BaseException:
+        _unlink(tmp)
+        raise
+    return tmp
+
+
+def _unlink(path) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+@contextlib.contextmanager
+def _interrupts_deferred():
+    """Hold Ctrl-C (SIGINT) back for the few renames of a commit, then deliver it."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if caught:
+            raise KeyboardInterrupt
+
+
+def atomic_write_set(folder, files) -> list[Path]:
+    """Write several files into ``folder`` as one set: all new, or all as they were.
+
+    Every file is first written to a temporary name in ``folder`` (a failure or
+    an interrupt there removes the temporary files and leaves the folder
+    untouched); then each old file is renamed aside and the new one into place,
+    with Ctrl-C held back for those few renames, and a failure among them renames
+    the old files back. So after an error or an interrupt the folder holds the
+    previous set, complete, and after success the new one; no temporary file is
+    left either way. Other files in ``folder`` are not touched.
+
+    Parameters
+    ----------
+    folder : str or os.PathLike
+        The folder; it must exist.
+    files : sequence of (str, bytes)
+        File names (in ``folder``) and contents.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, in the order given.
+
+    Raises
+    ------
+    OSError
+        If a file cannot be written (the folder is then as it was).
+    """
+    folder = Path(folder)
+    targets = [folder / name for name, _ in files]
+    staged = []
+    try:
+        for path, (_, data) in zip(targets, files, strict=True):
+            staged.append(_stage(path, data))
+    except BaseException:
+        for tmp in staged:
+            _unlink(tmp)
+        raise
+    done = []  # (target, its old content's aside name or None)
+    with _interrupts_deferred():
+        try:
+            for path, tmp in zip(targets, staged, strict=True):
+                aside = None
+                if path.exists():
+                    aside = tmp[: -len(".tmp")] + ".old"  # unique: mkstemp made tmp
+                    os.replace(path, aside)
+                done.append((path, aside))
+                os.replace(tmp, path)
+        except BaseException:
+            for path, aside in reversed(done):  # put the old set back
+                if aside is not None:
+                    os.replace(aside, path)
+                elif path.exists():
+                    _unlink(path)
+            for tmp in staged:
+                _unlink(tmp)
+            raise
+        for _, aside in done:  # committed: the old set can go
+            if aside is not None:
+                _unlink(aside)
+    return targets
 
 
 def atomic_write_bytes(path, data: bytes) -> Path:
@@ -42,21 +148,11 @@ def atomic_write_bytes(path, data: bytes) -> Path:
         If the folder is missing or not writable (the target is untouched).
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    tmp = _stage(path, data)
     try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the usual mode
         os.replace(tmp, path)
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
+        _unlink(tmp)
         raise
     return path
 

@@ -362,27 +362,107 @@ def test_a_rendering_failure_writes_nothing(rep, tmp_path, monkeypatch):
     assert not out.exists()  # everything is rendered before the folder is touched
 
 
-def test_a_write_failure_leaves_whole_files_only(rep, tmp_path, monkeypatch):
+def _old_set(out, names):
+    out.mkdir(exist_ok=True)
+    for name in names:
+        (out / name).write_bytes(b"old " + name.encode())
+    (out / "notes.txt").write_text("mine", encoding="utf-8")  # not part of the set
+
+
+def _contents(out):
+    return {p.name: p.read_bytes() for p in sorted(out.iterdir())}
+
+
+SET = [(f"f{i}.bin", f"new {i}".encode()) for i in range(4)]
+
+
+@pytest.mark.parametrize("fail_at", range(1, 2 * len(SET) + 1))
+@pytest.mark.parametrize("error", [OSError(28, "No space left on device"), KeyboardInterrupt()],
+                         ids=["disk full", "Ctrl-C"])
+def test_a_set_is_written_whole_or_not_at_all(tmp_path, monkeypatch, fail_at, error):
+    """Whatever rename of the commit fails (or is interrupted), the old set is back."""
     out = tmp_path / "results"
-    out.mkdir()
-    (out / "metrics.json").write_text("old", encoding="utf-8")
+    _old_set(out, [n for n, _ in SET])
+    before = _contents(out)
     real_replace, calls = os.replace, []
 
     def replace_then_fail(src, dst):
         calls.append(dst)
-        if len(calls) == 3:
-            raise OSError(28, "No space left on device")
+        if len(calls) == fail_at:
+            raise error
         real_replace(src, dst)
 
     monkeypatch.setattr(_io.os, "replace", replace_then_fail)
-    with pytest.raises(OSError, match="No space left"):
-        write_reproduction(rep, out)
-    names = sorted(p.name for p in out.iterdir())
-    assert names == ["fig6a.png", "fig6b.png", "metrics.json"]  # no temporary file left
-    for name in ("fig6a.png", "fig6b.png"):
-        data = (out / name).read_bytes()
-        assert data[:8] == PNG and data[-8:] == b"IEND\xaeB`\x82"  # complete PNGs
-    assert (out / "metrics.json").read_text(encoding="utf-8") == "old"  # untouched
+    with pytest.raises(type(error)):
+        _io.atomic_write_set(out, SET)
+    assert _contents(out) == before  # the old set, complete; no temporary file
+
+
+@pytest.mark.parametrize("fail_at", range(1, len(SET) + 1))
+def test_a_failure_while_staging_leaves_the_old_set(tmp_path, monkeypatch, fail_at):
+    out = tmp_path / "results"
+    _old_set(out, [n for n, _ in SET])
+    before = _contents(out)
+    real_fsync, calls = os.fsync, []
+
+    def fsync_then_fail(fd):
+        calls.append(fd)
+        if len(calls) == fail_at:
+            raise KeyboardInterrupt
+        real_fsync(fd)
+
+    monkeypatch.setattr(_io.os, "fsync", fsync_then_fail)
+    with pytest.raises(KeyboardInterrupt):
+        _io.atomic_write_set(out, SET)
+    assert _contents(out) == before
+
+
+def test_a_set_written_whole(tmp_path):
+    out = tmp_path / "results"
+    _old_set(out, ["f0.bin"])
+    paths = _io.atomic_write_set(out, SET)
+    assert paths == [out / n for n, _ in SET]
+    assert _contents(out) == {**dict(SET), "notes.txt": b"mine"}
+
+
+def test_ctrl_c_during_the_commit_is_held_back(tmp_path, monkeypatch):
+    """A real SIGINT among the renames: the new set is completed, then the interrupt."""
+    import signal
+
+    out = tmp_path / "results"
+    _old_set(out, [n for n, _ in SET])
+    real_replace, calls = os.replace, []
+
+    def replace_and_interrupt(src, dst):
+        calls.append(dst)
+        if len(calls) == 3:
+            signal.raise_signal(signal.SIGINT)
+        real_replace(src, dst)
+
+    monkeypatch.setattr(_io.os, "replace", replace_and_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        _io.atomic_write_set(out, SET)
+    assert _contents(out) == {**dict(SET), "notes.txt": b"mine"}  # the new set, complete
+
+
+def test_reproduce_interrupted_while_writing_keeps_the_old_set(rep, tmp_path, monkeypatch):
+    """The issue's case: Ctrl-C in the write phase used to leave five new figures beside
+    the old metrics.json and report.md."""
+    out = tmp_path / "results"
+    write_reproduction(rep, out)
+    before = _contents(out)
+    real_replace, calls = os.replace, []
+
+    def replace_then_interrupt(src, dst):
+        calls.append(dst)
+        if len(calls) == 11:  # mid-commit: fig6a..fig8a renamed aside and into place
+            raise KeyboardInterrupt
+        real_replace(src, dst)
+
+    monkeypatch.setattr(_io.os, "replace", replace_then_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        write_reproduction(dataclasses.replace(rep, seconds=rep.seconds + 1.0), out)
+    assert _contents(out) == before
 
 
 def test_cli_failure_mid_reproduce_leaves_no_file(tmp_path, monkeypatch, capsys):

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from .._io import atomic_write_bytes, figure_bytes, json_text
+from .._io import atomic_write_set, figure_bytes, json_text
 from ..bounds import BOUND_FACTOR
 from ..measure import ratio
 from .claims import claim_text, fmt
@@ -36,10 +36,11 @@ def write_reproduction(rep: Reproduction, out) -> list[Path]:
     out : str or os.PathLike
         Folder (created if needed).
 
-    Every file is rendered in memory first and only then written, each to a
-    temporary name that is renamed into place: a failure while rendering
-    writes nothing, and a failure while writing leaves every file either
-    complete or as it was (never half written, no temporary file left).
+    Every file is rendered in memory first and only then written, as one set
+    (:func:`pwlcomp._io.atomic_write_set`): a failure while rendering writes
+    nothing, and a failure or a Ctrl-C while writing leaves the previous set
+    complete (never half written, never new figures beside an old report, no
+    temporary file left).
 
     Returns
     -------
@@ -71,7 +72,7 @@ def write_reproduction(rep: Reproduction, out) -> list[Path]:
     files.append(("metrics.json", json_text(metrics_document(rep)).encode("utf-8")))
     files.append(("report.md", report_markdown(rep).encode("utf-8")))
     out.mkdir(parents=True, exist_ok=True)
-    return [atomic_write_bytes(out / name, data) for name, data in files]
+    return atomic_write_set(out, files)
 
 
 def metrics_document(rep: Reproduction) -> dict:
