@@ -11,7 +11,7 @@ import numbers
 from collections.abc import Sequence
 
 __all__ = ["real", "real_or_none", "integer", "boolean", "real_sequence", "reject_unknown",
-           "choice", "instance"]
+           "choice", "instance", "shown"]
 
 
 def real(
@@ -32,7 +32,7 @@ def real(
         raise TypeError(f"{name} must be a real number, got {value!r}")
     v = _float(value)
     if math.isnan(v) or (finite and math.isinf(v)):
-        raise ValueError(f"{name} must be finite, got {_short(value)}")
+        raise ValueError(f"{name} must be finite, got {shown(value)}")
     if positive and not v > 0:
         raise ValueError(f"{name} must be > 0, got {value!r}")
     if nonnegative and not v >= 0:
@@ -63,8 +63,9 @@ def _float(value) -> float:
         return math.inf if value > 0 else -math.inf
 
 
-def _short(value) -> str:
-    """``repr(value)``, a huge integer shortened to its first digits and its length."""
+def shown(value) -> str:
+    """``repr(value)`` for a message; a huge integer shortened to its first digits and
+    its length (a 400-digit value would fill the terminal)."""
     text = repr(value)
     if isinstance(value, numbers.Integral) and len(text) > 40:
         return f"{text[:12]}... (an integer of {len(str(abs(int(value))))} digits)"
@@ -78,9 +79,9 @@ def integer(name: str, value, *, minimum: int | None = None,
         raise TypeError(f"{name} must be an integer, got {value!r}")
     v = int(value)
     if minimum is not None and v < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {_short(value)}")
+        raise ValueError(f"{name} must be >= {minimum}, got {shown(value)}")
     if maximum is not None and v > maximum:
-        raise ValueError(f"{name} must be <= {maximum}, got {_short(value)}")
+        raise ValueError(f"{name} must be <= {maximum}, got {shown(value)}")
     return v
 
 

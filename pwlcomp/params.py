@@ -28,9 +28,16 @@ __all__ = [
 ]
 
 
-#: most hidden nodes: the loop then has 7 L + 5 states and the implicit solvers'
-#: dense Jacobian (7 L)^2 entries (256 nodes: 1 800 states, 26 MB per Jacobian)
-MAX_HIDDEN = 256
+#: most hidden nodes, so that every accepted network finishes a 20 s run in under a
+#: minute: the loop has 7 L + 5 states and LSODA factors a dense (7 L + 5)^2
+#: Jacobian, so the cost grows far faster than L. Measured (benchmarks/bench_hidden.py,
+#: fused backend, 20 s nn run, sine / square, the project's 2-core machine, shared):
+#: L = 8: 0.1 / 0.1 s; 16: 0.2 / 0.3 s; 32: 4-11 / 4 s; 48: 8-12 / 7-9 s;
+#: 64: 25-47 / 2-37 s; 128: 91 s (sine); 256: 239 s (sine). 64 is within a minute
+#: on a quiet machine but not with a margin (47 s under load), hence 48. The blocks
+#: backend (python-control's interconnection, for cross-checks) is far slower from
+#: 32 nodes on (83 s; 48: 166 s): simulate says so up front (SlowRunWarning).
+MAX_HIDDEN = 48
 
 
 def _set(obj, name, value):
@@ -189,8 +196,14 @@ class CompensatorParams:
     anti_windup: bool = True
 
     def __post_init__(self):
-        _set(self, "hidden", _v.integer("CompensatorParams.hidden", self.hidden, minimum=1,
-                                        maximum=MAX_HIDDEN))
+        hidden = _v.integer("CompensatorParams.hidden", self.hidden, minimum=1)
+        if hidden > MAX_HIDDEN:
+            raise ValueError(
+                f"CompensatorParams.hidden must be <= {MAX_HIDDEN}, got {_v.shown(hidden)}: "
+                f"the loop has 7 L + 5 states and its implicit solver a dense Jacobian, so a "
+                f"20 s run of a larger network takes over a minute (64 nodes: up to 47 s, "
+                f"128: 91 s, 256: 4 min; params.MAX_HIDDEN)")
+        _set(self, "hidden", hidden)
         for name in ("S", "Q"):
             value = _v.real(f"CompensatorParams.{name}", getattr(self, name), positive=True)
             _set(self, name, value)

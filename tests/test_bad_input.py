@@ -580,7 +580,11 @@ def test_replace_revalidates(obj, change, exc, match):
 @pytest.mark.parametrize(("text", "key", "match"), [
     ("[actuator]\nkind = [1]\n", "actuator.kind", r"unknown actuator kind \[1\]"),
     ("[actuator]\nkind = 3\n", "actuator.kind", "unknown actuator kind 3"),
-    ("[compensator]\nhidden = 100000\n", "compensator.hidden", "must be <= 256, got 100000"),
+    ("[compensator]\nhidden = 100000\n", "compensator.hidden",
+     rf"must be <= {MAX_HIDDEN}, got 100000: the loop has 7 L \+ 5 states"),
+    ("[compensator]\nhidden = 256\n", "compensator.hidden",  # 4 minutes per 20 s run
+     rf"must be <= {MAX_HIDDEN}, got 256: .*a 20 s run of a larger network takes over a "
+     "minute"),
     ("[compensator]\nuse_robust = \"no\"\n", "compensator.use_robust", "must be True or False"),
     ("[pi]\nKp = 1979-05-27\n", "pi.Kp", "must be a real number, got datetime"),
     ("[plant]\nM = 1e400\n", "plant.M", "must be finite, got inf"),
