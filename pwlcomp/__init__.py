@@ -62,6 +62,7 @@ _EXPORTS = {
     "PwlcompWarning": "solver",
     "UnboundedRunWarning": "solver",
     "OutputGridWarning": "solver",
+    "SlowRunWarning": "solver",
     "linear_bound": "bounds",
     "StepDisturbance": "faults",
     "MeasurementNoise": "faults",
@@ -116,6 +117,7 @@ __all__ = [
     "PwlcompWarning",
     "UnboundedRunWarning",
     "OutputGridWarning",
+    "SlowRunWarning",
     "linear_bound",
     "StepDisturbance",
     "MeasurementNoise",
@@ -161,7 +163,13 @@ if TYPE_CHECKING:  # what type checkers and IDEs see: the eager imports of old
     )
     from .references import FunctionReference, Reference, Sine, Square
     from .simulation import simulate, time_grid
-    from .solver import OutputGridWarning, PwlcompWarning, SimulationError, UnboundedRunWarning
+    from .solver import (
+        OutputGridWarning,
+        PwlcompWarning,
+        SimulationError,
+        SlowRunWarning,
+        UnboundedRunWarning,
+    )
     from .sweeps import draw_configs, monte_carlo, sweep
 
 # matplotlib refuses to import under an invalid MPLBACKEND, and python-control

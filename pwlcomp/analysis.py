@@ -49,6 +49,7 @@ fixed as follows (and every value is returned, so a reader can redo them):
 
 from __future__ import annotations
 
+import copy
 import math
 
 import control as ct
@@ -63,6 +64,8 @@ from .nonlinearity import PiecewiseLinear
 from .params import PaperConfig, PIParams, as_config
 
 __all__ = [
+    "MAX_ANALYZED_SLOPES",
+    "analyzed_slopes",
     "segment_loops",
     "analyze_segment",
     "analyze",
@@ -71,6 +74,51 @@ __all__ = [
     "eq50_bound",
     "theorem2_warnings",
 ]
+
+
+#: most distinct segment slopes :func:`analyze` (and ``pwlcomp analyze --plot``)
+#: linearises: each costs a linearisation, margins and a step response, about 0.07 s
+#: (measured, 2-core machine), so 64 take about 5 s; segments with equal slopes share
+#: one analysis (they are the same linear loop). A 3 000-breakpoint actuator with
+#: 3 001 different slopes would take about 4 min: it is refused, with this number.
+MAX_ANALYZED_SLOPES = 64
+#: seconds per analysed slope (measured), for that message
+_SECONDS_PER_SLOPE = 0.07
+
+
+def analyzed_slopes(config: PaperConfig | None) -> list[float]:
+    """The distinct segment slopes of the actuator, in order, as :func:`analyze` sees them.
+
+    Parameters
+    ----------
+    config : PaperConfig or None
+
+    Returns
+    -------
+    list of float
+
+    Raises
+    ------
+    ValueError
+        If there are more than :data:`MAX_ANALYZED_SLOPES` of them (the message
+        says how long they would take, and how to analyse chosen slopes).
+
+    Examples
+    --------
+    >>> analyzed_slopes(PaperConfig(actuator=PiecewiseLinear((-1.0, 1.0), (2.0, 1.0, 2.0))))
+    [2.0, 1.0]
+    """
+    cfg = as_config(config)
+    segments = cfg.actuator.segments
+    slopes = list(dict.fromkeys(float(m) for _, _, m in segments))
+    if len(slopes) > MAX_ANALYZED_SLOPES:
+        raise ValueError(
+            f"config.actuator has {len(segments)} segments with {len(slopes)} distinct "
+            f"slopes; analyze linearises the loop once per distinct slope, at most "
+            f"{MAX_ANALYZED_SLOPES} (about {_SECONDS_PER_SLOPE:g} s each: these would take "
+            f"about {len(slopes) * _SECONDS_PER_SLOPE / 60:.0f} min); analyse chosen slopes "
+            "with pwlcomp.analysis.analyze_segment(config, m)")
+    return slopes
 
 
 def segment_loops(config: PaperConfig | None, slope: float):
@@ -420,16 +468,23 @@ def analyze(config: PaperConfig | None = None, *, theta_d: float = 1.0,
         :func:`theorem2`. Values may be ``inf``/``nan`` (written as JSON
         ``null``).
 
+    Raises
+    ------
+    ValueError
+        For an actuator with more than :data:`MAX_ANALYZED_SLOPES` distinct
+        segment slopes (:func:`analyzed_slopes`).
+
     Examples
     --------
     >>> [s["slope"] for s in analyze()["segments"]]
     [0.5, 0.7, 1.0, 2.0]
     """
     cfg = as_config(config)
+    by_slope = {m: analyze_segment(cfg, m) for m in analyzed_slopes(cfg)}
     segments = []
     for i, (lo, hi, m) in enumerate(cfg.actuator.segments):
         d = {"index": i, "u_low": float(lo), "u_high": float(hi)}
-        d.update(analyze_segment(cfg, m))
+        d.update(copy.deepcopy(by_slope[float(m)]))  # equal slopes: the same loop
         segments.append(d)
     origin = None
     if cfg.actuator.nstates == 0:  # a static map: what one linearisation at 0 sees

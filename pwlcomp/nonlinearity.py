@@ -265,6 +265,28 @@ def _integral_from_zero(x: float, breakpoints, slopes) -> float:
     return total if x >= 0 else -total
 
 
+def _values_at_breakpoints(breakpoints, slopes) -> np.ndarray:
+    """``P(b_i)`` for every breakpoint: :func:`_integral_from_zero` at each, in O(K).
+
+    Accumulated outward from 0, segment by segment (the quadratic loop took 2.5 s
+    for 3 000 breakpoints). Right of zero the sums are the same, term for term, as
+    ``_integral_from_zero``'s; left of it they are added from 0 outward (the last
+    bit may differ).
+    """
+    b = list(breakpoints)
+    values = [0.0] * len(b)
+    k = next((i for i, x in enumerate(b) if x >= 0), len(b))  # first breakpoint >= 0
+    total, prev = 0.0, 0.0
+    for i in range(k, len(b)):  # slope of (b[i-1], b[i]) is slopes[i]
+        total += slopes[i] * (b[i] - prev)
+        values[i], prev = total, b[i]
+    total, prev = 0.0, 0.0
+    for i in range(k - 1, -1, -1):  # slope of (b[i], b[i+1]) is slopes[i+1]
+        total += slopes[i + 1] * (prev - b[i])
+        values[i], prev = -total, b[i]
+    return np.array(values, dtype=float)
+
+
 def relative_factors(rng, spread, size):
     """Relative factors ``1 + spread * U[-1, 1]`` (all > 0 for spread < 1).
 
@@ -315,7 +337,7 @@ class _PiecewiseMap(Nonlinearity):
                     f"breakpoints[{i - 1}] = {b[i - 1]!r} >= "
                     f"breakpoints[{i}] = {b[i]!r}"
                 )
-        values = np.array([_integral_from_zero(x, b, s) for x in b], dtype=float)
+        values = _values_at_breakpoints(b, s)
         if not np.all(np.isfinite(values)):
             raise ValueError(
                 f"{prefix}breakpoints and slopes give a map value that overflows "

@@ -134,14 +134,14 @@ def analysis_figure(config=None):
     """
     import control as ct  # noqa: PLC0415
 
-    from .analysis import segment_loops  # noqa: PLC0415
+    from .analysis import analyzed_slopes, segment_loops  # noqa: PLC0415
 
     cfg = as_config(config)
     from matplotlib.figure import Figure  # noqa: PLC0415 - only when drawing
 
     fig = Figure(figsize=(9.0, 8.0), layout="constrained")
     axes = fig.subplots(3, 1, squeeze=False)
-    slopes = [m for _, _, m in cfg.actuator.segments]
+    slopes = analyzed_slopes(cfg)  # equal slopes drawn once; too many refused
     colors = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown"]
     for i, m in enumerate(slopes):
         ol, cl = segment_loops(cfg, m)

@@ -39,6 +39,7 @@ that it knows to be wrong:
 from __future__ import annotations
 
 import math
+import time
 import warnings
 
 import control as ct
@@ -62,6 +63,7 @@ from .solver import (
     OutputGridWarning,
     RunGuard,
     SimulationError,
+    SlowRunWarning,
     check_method,
     check_response,
 )
@@ -174,7 +176,13 @@ def _guard_inputs(ref, disturbance, mode, t):
     if watched:  # a callable reference: bad values are bad input (Value/TypeError)
         watched[0].checking = True
         try:
-            for s in [0.0, *ref.breaks(t_end)]:
+            times = []
+            for s in [0.0, *ref.breaks(t_end)][:3] + [0.0]:  # timed: what will a run cost?
+                t0 = time.perf_counter()
+                ref(s)
+                times.append(time.perf_counter() - t0)
+            ref.seconds_per_call = min(times)
+            for s in ref.breaks(t_end)[2:]:
                 ref(s)
         finally:
             watched[0].checking = False
@@ -189,6 +197,48 @@ def _guard_inputs(ref, disturbance, mode, t):
         raise ValueError(f"the reference and disturbance jump {n_breaks} times in "
                          f"{t_end:g} s; at most {MAX_BREAKS} jumps per run")
     return ref, disturbance, watched
+
+
+#: reference evaluations per simulated second, measured on 20 s runs of the paper's
+#: loop with a Python reference (sin t, a square wave): fused ~250 (every mode);
+#: blocks ~650 (linear), ~1 300 (pwl), ~7 000 (nn: its finite-difference Jacobian
+#: evaluates the whole diagram once per state). For the cost said up front.
+CALLS_PER_SECOND = {"fused": 250.0, "blocks": 1300.0, "blocks nn": 7000.0}
+#: the blocks backend's nn loop, wall seconds per simulated second, by hidden nodes
+#: (20 s sine runs, the project's 2-core machine): 8: 0.35, 16: 0.8, 32: 4.2, 48: 8.3
+BLOCKS_NN_COST = ((8, 0.35), (16, 0.8), (32, 4.2), (48, 8.3))
+#: a run expected to take longer than this (wall seconds) is announced up front
+SLOW_RUN_SECONDS = 60.0
+
+
+def _warn_cost(cfg, mode, backend, ref, t) -> None:
+    """A :class:`SlowRunWarning` before a run that will take minutes, saying why."""
+    duration = float(t[-1])
+    reasons = []
+    per_call = getattr(ref, "seconds_per_call", None)
+    if per_call is not None:
+        key = "blocks nn" if backend == "blocks" and mode == "nn" else backend
+        calls = CALLS_PER_SECOND[key] * duration
+        if per_call * calls > SLOW_RUN_SECONDS:
+            reasons.append(f"the reference takes {per_call:.3g} s per call (timed before the "
+                           f"run) and a {duration:g} s run of mode {mode!r} on the {backend} "
+                           f"backend calls it about {calls:.3g} times: about "
+                           f"{_minutes(per_call * calls)} (a pwlcomp.Sine/Square, or a "
+                           "precomputed interpolation, is far cheaper)")
+    if backend == "blocks" and mode == "nn" and not cfg.sampled:
+        L = cfg.compensator.hidden
+        nodes, cost = zip(*BLOCKS_NN_COST, strict=True)
+        wall = float(np.interp(L, nodes, cost)) * duration
+        if wall > SLOW_RUN_SECONDS:
+            reasons.append(f"the blocks backend integrates the {7 * L + 5}-state nn loop "
+                           f"(hidden = {L}) through python-control: about {_minutes(wall)} "
+                           f"for {duration:g} s (the fused backend takes seconds)")
+    for reason in reasons:
+        warnings.warn(f"slow run ahead: {reason}", SlowRunWarning, stacklevel=3)
+
+
+def _minutes(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.0f} min"
 
 
 def _count_breaks(ref, t_end) -> int:
@@ -384,6 +434,11 @@ def simulate(
     -----
     UnboundedRunWarning
         With ``on_unbounded='warn'``, for an unbounded run.
+    SlowRunWarning
+        Before a run expected to take over :data:`SLOW_RUN_SECONDS` of wall
+        time: a Python reference that is slow per call (timed on the calls made
+        before the run, times the calls a run makes, :data:`CALLS_PER_SECOND`),
+        or a large network on the blocks backend (:data:`BLOCKS_NN_COST`).
     OutputGridWarning
         When the output grid cannot show the run as asked: an explicit ``dt``
         that does not divide ``duration`` (the spacing used is said, see
@@ -416,6 +471,7 @@ def simulate(
     guard = RunGuard(_v.integer("max_steps", max_steps, minimum=1))
     ref_run, dist_run, watched = _guard_inputs(ref, disturbance, mode, t)
     _warn_aliasing(ref, t)
+    _warn_cost(cfg, mode, backend, ref_run, t)
     run = _RUNNERS[cfg.sampled, backend]
     try:
         with warnings.catch_warnings(record=True) as caught:

@@ -25,6 +25,7 @@ __all__ = [
     "SimulationError",
     "PwlcompWarning",
     "OutputGridWarning",
+    "SlowRunWarning",
     "UnboundedRunWarning",
     "RunGuard",
     "check_response",
@@ -100,6 +101,14 @@ class OutputGridWarning(PwlcompWarning):
     shorter than ``dt``: the reported signals are aliased), or ``dt`` does not
     divide the duration and the grid's spacing was rounded (the message says
     the spacing used). See :func:`pwlcomp.time_grid` and :func:`pwlcomp.simulate`.
+    """
+
+
+class SlowRunWarning(PwlcompWarning):
+    """A run about to start will take minutes; the message says why and about how long.
+
+    See :func:`pwlcomp.simulate` (a slow Python reference, a large network on the
+    blocks backend).
     """
 
 

@@ -230,3 +230,22 @@ def test_p_only_loop_is_first_order(m):
     assert d["step"]["Overshoot"] == 0.0
     assert d["bandwidth"] == pytest.approx(1 / tau, rel=0.01)
     assert "P-only (Ki = 0)" in d["note"] and f"{dc:.3g}" in d["note"]
+
+
+def test_equal_slopes_are_analysed_once(monkeypatch):
+    """3 000 segments of two slopes: two linearisations, every segment reported."""
+    from pwlcomp import analysis
+
+    b = tuple(np.linspace(-1.0, 1.0, 2999))
+    act = pc.PiecewiseLinear(b, tuple(2.0 if k % 2 else 1.0 for k in range(3000)))
+    cfg = pc.PaperConfig(actuator=act)
+    calls, real = [], analysis.analyze_segment
+    monkeypatch.setattr(analysis, "analyze_segment",
+                        lambda c, m: calls.append(m) or real(c, m))
+    res = analysis.analyze(cfg)
+    assert calls == [1.0, 2.0] and len(res["segments"]) == 3000
+    want = {m: real(cfg, m) for m in (1.0, 2.0)}
+    for i, seg in enumerate(res["segments"]):
+        assert seg["index"] == i and seg["poles"] == want[seg["slope"]]["poles"]
+    res["segments"][0]["step"]["RiseTime"] = -1.0  # each segment's dict is its own
+    assert res["segments"][2]["step"]["RiseTime"] > 0

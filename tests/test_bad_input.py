@@ -20,6 +20,7 @@ import os
 import subprocess
 import sys
 import threading
+import time
 import warnings
 
 import numpy as np
@@ -522,6 +523,88 @@ def test_api_warns(case):
     with pytest.warns(pc.OutputGridWarning, match=match):
         factory()
     assert issubclass(pc.OutputGridWarning, pc.PwlcompWarning)
+
+
+def _sleepy(seconds):
+    """A reference read from slow hardware, say (FunctionReference calls it three
+    times per value: w_d and a central difference)."""
+    def ref(t):
+        time.sleep(seconds)
+        return math.sin(t)
+    return ref
+
+
+def _abort_at_once(**kwargs):
+    """The warning comes before the run; one solver step is enough to see it."""
+    with pytest.raises(pc.SimulationError, match="gave up after 1 solver steps"):
+        _sim(duration=20.0, max_steps=1, **kwargs)
+
+
+_L32 = pc.PaperConfig(compensator=pc.CompensatorParams(hidden=32))
+SLOW = {
+    "sleeping reference": (
+        lambda: _abort_at_once(mode="nn", reference=_sleepy(0.01)),
+        r"slow run ahead: the reference takes 0\.0[3-9]\d* s per call \(timed before the run\)"
+        r" and a 20 s run of mode 'nn' on the fused backend calls it about 5e\+03 times: "
+        r"about \d+ min \(a pwlcomp\.Sine/Square, or a precomputed interpolation"),
+    "sleeping reference, blocks": (
+        lambda: _abort_at_once(mode="pwl", reference=_sleepy(0.001), backend="blocks"),
+        r"on the blocks backend calls it about 2\.6e\+04 times: about \d+ (s|min)"),
+    "hidden 32 on blocks": (
+        lambda: _abort_at_once(mode="nn", config=_L32, backend="blocks"),
+        r"slow run ahead: the blocks backend integrates the 229-state nn loop \(hidden = 32\) "
+        r"through python-control: about 84 s for 20 s"),
+}
+
+
+@pytest.mark.parametrize("case", list(SLOW), ids=list(SLOW))
+def test_api_says_a_slow_run_up_front(case):
+    factory, match = SLOW[case]
+    with pytest.warns(pc.SlowRunWarning, match=match):
+        factory()
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"mode": "nn", "reference": math.sin},                        # a quick Python callable
+    {"mode": "nn", "backend": "blocks"},                          # 8 nodes: 7 s
+    {"mode": "nn", "config": _L32},                               # fused: seconds
+], ids=["fast callable", "hidden 8 on blocks", "hidden 32 on fused"])
+def test_no_slow_run_warning_for_a_quick_run(kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pc.SlowRunWarning)
+        _abort_at_once(**kwargs)
+
+
+def _many_slopes(n):
+    return pc.PiecewiseLinear(tuple(np.linspace(-1.0, 1.0, n - 1)),
+                              tuple(1.0 + k / n for k in range(n)))
+
+
+@pytest.mark.parametrize("call", [pc.analyze, lambda cfg: __import__(
+    "pwlcomp.plots", fromlist=["analysis_figure"]).analysis_figure(cfg)],
+    ids=["analyze", "analysis_figure"])
+def test_analyze_too_many_slopes(call):
+    from pwlcomp.analysis import MAX_ANALYZED_SLOPES
+
+    cfg = pc.PaperConfig(actuator=_many_slopes(MAX_ANALYZED_SLOPES + 1))
+    with pytest.raises(ValueError, match=rf"config\.actuator has {MAX_ANALYZED_SLOPES + 1} "
+                       rf"segments with {MAX_ANALYZED_SLOPES + 1} distinct slopes; analyze "
+                       rf"linearises the loop once per distinct slope, at most "
+                       rf"{MAX_ANALYZED_SLOPES} .*analyze_segment\(config, m\)"):
+        call(cfg)
+
+
+def test_cli_analyze_3000_breakpoints(capsys, tmp_path):
+    """The issue's actuator: refused in about a second instead of four minutes of work."""
+    b = np.linspace(-1.0, 1.0, 3000)
+    path = tmp_path / "fine.toml"
+    path.write_text("[actuator]\nbreakpoints = [" + ", ".join(map(repr, b.tolist()))
+                    + "]\nslopes = [" + ", ".join(repr(1.0 + k / 3001) for k in range(3001))
+                    + "]\n", encoding="utf-8")
+    status, out, err = _run(capsys, "analyze", "--config", str(path))
+    assert status == 2 and out == ""
+    _one_line(err, "pwlcomp analyze: error: config.actuator has 3001 segments with 3001 "
+              "distinct slopes", "these would take about 4 min")
 
 
 @pytest.mark.parametrize("kwargs", [

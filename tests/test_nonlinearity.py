@@ -234,3 +234,21 @@ def test_overflowing_map_is_refused():
     # each number is finite, but P(1e300) = 1e10 * 1e300 is not
     with pytest.raises(ValueError, match="overflows"):
         PiecewiseLinear((-1e300, 1e300), (1.0, 1e10, 1.0))
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_breakpoint_values_against_the_integral(seed):
+    """P(b_i), accumulated outward from 0 in O(K), against the integral from 0 (the
+    definition), for random maps with and without a breakpoint at 0."""
+    from pwlcomp.nonlinearity import _integral_from_zero
+
+    rng = np.random.default_rng(seed)
+    b = np.unique(np.sort(rng.uniform(-3.0, 3.0, rng.integers(1, 9))))
+    if seed % 3 == 0:
+        b = np.unique(np.append(b, 0.0))
+    s = rng.uniform(0.1, 3.0, len(b) + 1)
+    p = PiecewiseLinear(tuple(b), tuple(s))
+    want = [_integral_from_zero(x, tuple(b), tuple(s)) for x in b]
+    np.testing.assert_allclose(p.kernel().values, want, rtol=1e-14, atol=0)
+    right = b >= 0  # right of zero the sums are the same term for term
+    np.testing.assert_array_equal(p.kernel().values[right], np.array(want)[right])
