@@ -72,8 +72,9 @@ def test_rows_agree_with_metrics_of_the_responses(rep):
 def test_claims_have_boolean_verdicts_backed_by_numbers(rep):
     assert [c["id"] for c in rep.claims] == [1, 2, 3, 4, 5, 6]
     for c in rep.claims:
-        assert set(c) == {"id", "claim", "paper", "criterion", "measured", "holds"}
-        assert isinstance(c["holds"], bool) and c["measured"]
+        assert set(c) == {"id", "claim", "paper", "criterion", "measured", "holds",
+                          "not_judged"}
+        assert isinstance(c["holds"], bool) and c["measured"] and c["not_judged"] is None
     by = {(r["reference"], r["mode"]): r for r in rep.runs}
     claim2 = rep.claims[1]["measured"]
     for ref in ("sine", "square"):
@@ -495,3 +496,49 @@ def test_reproduction_reports_beyond_the_paper(rep, tmp_path):
     doc = json.loads((tmp_path / "metrics.json").read_text())
     assert [r["kind"] for r in doc["beyond_the_paper"]] == kinds
     assert (tmp_path / "fig_beyond.png").read_bytes()[:8] == PNG
+
+
+# ---------------------------------------------------------------------------
+# a run too short to judge: "not judged", never a number from nothing
+# ---------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def short():
+    with pytest.warns(pc.PwlcompWarning, match=r"0\.05 s runs: 6 of 6 claims and 4 of 6 fault "
+                      r"runs are not judged .*PI alone deviates from the linear loop by 0 "
+                      r"rad/s rms \(sine\)"):
+        return reproduce(duration=0.05)
+
+
+def test_a_short_run_judges_nothing_it_cannot_measure(short, tmp_path):
+    """0.05 s of sin t never leaves the actuator's unit-slope segment: PI alone equals the
+    linear loop, and every ratio to its deviation used to be reported (-inf %, -740349 %,
+    claim verdicts)."""
+    for c in short.claims:
+        assert c["holds"] is None and "below the 0.001 rad/s" in c["not_judged"]
+    for r in short.faults:
+        if r["fault"] == "actuator wear":  # wear makes PI alone deviate even here
+            assert r["holds"] is True and r["recovery"] > 0.9
+        else:
+            assert r["recovery"] is None and r["holds"] is None and r["not_judged"]
+        assert r["nominal_recovery"] is None
+    assert all(r["deviation_ratio_to_pwl"] is None for r in short.ablation)
+    assert all(r["ratio_to_pwl"] is None for r in short.weak_spot)
+    write_reproduction(short, tmp_path)
+    doc = _strict_json((tmp_path / "metrics.json").read_text(encoding="utf-8"))
+    assert [c["holds"] for c in doc["claims"]] == [None] * 6
+    assert doc["faults"]["holds"] is True  # the judged rows (wear) hold
+    md = (tmp_path / "report.md").read_text(encoding="utf-8")
+    assert md.count("— **not judged**") == 6 and "-inf" not in md and "inf %" not in md
+    table = document.summary_table(short)
+    assert table.count("NOT JUDGED") == 6 and table.count("recovery not judged") == 4
+    assert "-inf" not in table
+
+
+def test_cli_short_reproduce_warns_in_one_line(capsys, tmp_path):
+    from pwlcomp.cli import main
+
+    status = main(["reproduce", "--duration", "0.05", "--quiet", "--out", str(tmp_path)])
+    out, err = capsys.readouterr()
+    assert status == 0 and "-inf" not in out and out.count("NOT JUDGED") == 6
+    (line,) = err.splitlines()
+    assert line.startswith("pwlcomp reproduce: warning: 0.05 s runs: 6 of 6 claims")

@@ -19,11 +19,12 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..measure import metrics
+from ..measure import metrics, ratio
 from ..nonlinearity import Backlash, DeadZone, Saturation
 from ..params import PaperConfig, as_config
 from ..simulation import simulate
 from ..solver import SimulationError
+from .settings import MIN_DEVIATION
 
 __all__ = ["CASES", "study"]
 
@@ -66,7 +67,9 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
     -------
     dict
         ``rows``: one dict per case with ``actuator``, ``kind``, ``reference``,
-        ``rms_deviation`` per mode (``pwl``, ``inverse``, ``nn``), ``ratio_nn_pwl``,
+        ``rms_deviation`` per mode (``pwl``, ``inverse``, ``nn``), ``ratio_nn_pwl``
+        (``None`` when PI alone deviates by less than
+        :data:`~pwlcomp.reproduction.settings.MIN_DEVIATION`),
         ``max_abs_u_nn``, ``max_abs_T_nn``; bounded actuators (saturation) also have
         ``max_abs_u_no_anti_windup`` (``None`` with ``diverged_no_anti_windup``
         set when that run was stopped as divergent). ``responses``: the runs,
@@ -91,7 +94,9 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
             responses[i, mode] = r
             row["rms_deviation"][mode] = metrics(r, lin)["rms_deviation"]
         nn = responses[i, "nn"]
-        row["ratio_nn_pwl"] = row["rms_deviation"]["nn"] / row["rms_deviation"]["pwl"]
+        pwl_dev = row["rms_deviation"]["pwl"]  # nothing to compensate: no ratio (None)
+        row["ratio_nn_pwl"] = (ratio(row["rms_deviation"]["nn"], pwl_dev)
+                               if pwl_dev >= MIN_DEVIATION else None)
         row["max_abs_u_nn"] = _max_abs(nn, "u")
         row["max_abs_T_nn"] = _max_abs(nn, "T")
         if math.isfinite(act.output_range[0]) or math.isfinite(act.output_range[1]):

@@ -15,9 +15,17 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from ..measure import ratio
-from .settings import EDGE_SKIP, KB_SHRINK, MUCH_HIGHER, RATIO_TARGET, REFERENCES
+from .settings import (
+    EDGE_SKIP,
+    KB_SHRINK,
+    MIN_DEVIATION,
+    MUCH_HIGHER,
+    RATIO_TARGET,
+    REFERENCES,
+)
 
-__all__ = ["Claim", "Evidence", "CLAIMS", "check_claims", "claim_text", "fmt"]
+__all__ = ["Claim", "Evidence", "CLAIMS", "check_claims", "claim_text", "fmt",
+           "unmeasurable"]
 
 
 class Evidence(NamedTuple):
@@ -49,6 +57,9 @@ class Claim:
         ``measured -> bool``.
     wording : callable
         ``measured -> str``: the measurement as a sentence for the report.
+    needs : tuple of str
+        The references whose uncompensated (PI alone) runs must deviate
+        measurably from the linear loop for a verdict (:func:`unmeasurable`).
     """
 
     id: int
@@ -58,9 +69,15 @@ class Claim:
     measure: Callable[[Evidence], dict]
     holds: Callable[[dict], bool]
     wording: Callable[[dict], str]
+    needs: tuple = REFERENCES
 
     def check(self, ev: Evidence) -> dict:
-        """The record of ``metrics.json``: ``id, claim, paper, criterion, measured, holds``.
+        """The record of ``metrics.json``: ``id, claim, paper, criterion, measured, holds,
+        not_judged``.
+
+        ``holds`` is ``None`` (and ``not_judged`` says why) when the run gives
+        nothing to judge: PI alone does not deviate measurably from the linear
+        loop for a reference the claim needs.
 
         Parameters
         ----------
@@ -71,9 +88,43 @@ class Claim:
         dict
         """
         measured = self.measure(ev)
+        why = unmeasurable(ev.by, self.needs)
         return {"id": self.id, "claim": self.claim, "paper": self.paper,
                 "criterion": self.criterion(ev), "measured": measured,
-                "holds": bool(self.holds(measured))}
+                "holds": None if why else bool(self.holds(measured)), "not_judged": why}
+
+
+def unmeasurable(by: dict, references=REFERENCES) -> str | None:
+    """Why nothing can be judged on these references' runs, or ``None`` if it can.
+
+    A verdict on compensation needs something to compensate: PI alone (mode
+    ``pwl``) must deviate from the linear loop by at least :data:`MIN_DEVIATION`
+    rms. Below that the nonlinearity has not acted (a run too short to leave the
+    actuator's middle segment) and ratios to that deviation are noise.
+
+    Parameters
+    ----------
+    by : dict
+        ``(reference, mode) -> row`` of the main runs (``rms_deviation``).
+    references : sequence of str
+
+    Returns
+    -------
+    str or None
+
+    Examples
+    --------
+    >>> unmeasurable({("sine", "pwl"): {"rms_deviation": 0.0}}, ["sine"])[:54]
+    'PI alone deviates from the linear loop by 0 rad/s rms '
+    """
+    low = [(ref, by[ref, "pwl"]["rms_deviation"]) for ref in references]
+    low = [(ref, d) for ref, d in low if not d >= MIN_DEVIATION]  # nan is low too
+    if not low:
+        return None
+    return ("PI alone deviates from the linear loop by " + ", ".join(
+        f"{fmt(d, 2)} rad/s rms ({ref})" for ref, d in low) + f", below the "
+        f"{MIN_DEVIATION:g} rad/s this reproduction can measure: the actuator's "
+        "nonlinearity has hardly acted in runs this short (use a longer --duration)")
 
 
 def fmt(x, digits=4) -> str:
@@ -225,7 +276,7 @@ _CLAIM_4 = Claim(
     "Theorem 2, Eq. (49): |T~| <= (k a^2 + C0) / K_b",
     lambda ev: ("the Eq. (49) bound decreases along the K_b sweep and lies above the "
                 "measured steady-state max |T~| at every K_b (full design, sine reference)"),
-    _measure_4, _holds_4, _words_4)
+    _measure_4, _holds_4, _words_4, needs=("sine",))
 
 
 # -- (5) T~ can be made small by increasing K_b: measured ---------------------
@@ -263,7 +314,8 @@ def _words_5(m):
 _CLAIM_5 = Claim(
     5, "T~ can be made arbitrarily small by increasing K_b (measured)",
     "Theorem 2: the error T~ can be arbitrarily made small by increasing the gain K_b",
-    _criterion_5, _measure_5, lambda m: m["shrink_factor"] <= KB_SHRINK, _words_5)
+    _criterion_5, _measure_5, lambda m: m["shrink_factor"] <= KB_SHRINK, _words_5,
+    needs=("sine",))
 
 
 # -- (6) PI without NN needs much higher gain for the same performance ------------
@@ -320,7 +372,8 @@ def check_claims(ev: Evidence) -> list[dict]:
     Returns
     -------
     list of dict
-        ``{"id", "claim", "paper", "criterion", "measured", "holds"}`` each.
+        ``{"id", "claim", "paper", "criterion", "measured", "holds", "not_judged"}``
+        each (``holds`` ``None`` when not judged).
     """
     return [c.check(ev) for c in CLAIMS]
 

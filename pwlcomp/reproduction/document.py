@@ -12,7 +12,7 @@ from pathlib import Path
 from .._io import atomic_write_set, figure_bytes, json_text
 from ..bounds import BOUND_FACTOR
 from ..measure import ratio
-from .claims import claim_text, fmt
+from .claims import claim_text, fmt, unmeasurable
 from .figures import beyond_figure, comparison_figure, fault_figure
 from .runs import Reproduction
 from .settings import (
@@ -88,8 +88,10 @@ def metrics_document(rep: Reproduction) -> dict:
         Keys: ``config`` (:meth:`PaperConfig.to_dict`), ``run_settings``,
         ``runs``, ``kb_sweep``, ``gain_scale``, ``ablation``, ``theorem2``,
         ``claims`` (each ``{"id", "claim", "paper", "criterion", "measured",
-        "holds"}``), ``faults`` (per fault and reference) and ``weak_spot``
-        (the compensator without v2).
+        "holds", "not_judged"}``), ``faults`` (per fault and reference) and
+        ``weak_spot`` (the compensator without v2). A verdict (``holds``) or a
+        ratio is ``null`` where the run gives nothing to judge, with the reason
+        in ``not_judged`` (:func:`~pwlcomp.reproduction.claims.unmeasurable`).
     """
     from .. import __version__  # noqa: PLC0415 - the package's own version
 
@@ -105,8 +107,7 @@ def metrics_document(rep: Reproduction) -> dict:
         "ablation": rep.ablation,
         "theorem2": rep.theorem2,
         "claims": rep.claims,
-        "faults": {"criterion": _FAULT_CRITERION,
-                   "holds": all(r["holds"] for r in rep.faults),
+        "faults": {"criterion": _FAULT_CRITERION, "holds": _faults_hold(rep.faults),
                    "rows": rep.faults},
         "weak_spot": {"bound_factor": BOUND_FACTOR, "rows": rep.weak_spot},
         "beyond_the_paper": rep.beyond.get("rows", []),
@@ -118,6 +119,20 @@ _FAULT_CRITERION = (
     f"max |w| <= {BOUND_FACTOR:g} x the linear loop's bound) and its rms |w - w_linear| "
     "after the fault starts (linear loop under the same fault) is at most "
     f"{1 - RECOVERY_TARGET:.0%} of PI-alone's, i.e. recovery >= {RECOVERY_TARGET:.0%}")
+
+
+def _faults_hold(rows):
+    """False if a judged fault run fails, None if none is judged, else True."""
+    judged = [r["holds"] for r in rows if r["holds"] is not None]
+    return None if not judged else all(judged)
+
+
+def _verdict(holds, yes="holds", no="does not hold", none="not judged") -> str:
+    return none if holds is None else (yes if holds else no)
+
+
+def _percent(x) -> str:
+    return "—" if x is None else f"{100 * x:.1f} %"
 
 
 def summary_table(rep: Reproduction) -> str:
@@ -138,11 +153,13 @@ def summary_table(rep: Reproduction) -> str:
                      f"{r['rms_deviation']:10.3g} {r['rms_actuator_deviation']:10.3g}")
     lines.append("")
     for c in rep.claims:
-        lines.append(f"claim {c['id']}: {'HOLDS' if c['holds'] else 'FAILS':5s}  {c['claim']}")
+        verdict = _verdict(c["holds"], "HOLDS", "FAILS", "NOT JUDGED")
+        lines.append(f"claim {c['id']}: {verdict:5s}  {c['claim']}")
     for r in rep.faults:
+        recovery = ("not judged" if r["recovery"] is None
+                    else f"{100 * r['recovery']:5.1f} %")
         lines.append(f"fault {r['fault']:16s} {r['reference']:6s} "
-                     f"{'bounded' if r['bounded_nn'] else 'UNBOUNDED':9s} recovery "
-                     f"{100 * r['recovery']:5.1f} %")
+                     f"{'bounded' if r['bounded_nn'] else 'UNBOUNDED':9s} recovery {recovery}")
     return "\n".join(lines)
 
 
@@ -195,10 +212,12 @@ def report_markdown(rep: Reproduction) -> str:
       "at best give back this linear loop, so the claims below are about deviations from it.\n")
     w("## Claims\n")
     for c in rep.claims:
-        w(f"### ({c['id']}) {c['claim']} — **{'holds' if c['holds'] else 'does not hold'}**\n")
+        w(f"### ({c['id']}) {c['claim']} — **{_verdict(c['holds'])}**\n")
         w(f"*Paper:* {c['paper']}.\n")
         w(f"*Criterion:* {c['criterion']}.\n")
         w(f"*Measured:* {claim_text(c)}\n")
+        if c["holds"] is None:
+            w(f"*Not judged:* {c['not_judged']}.\n")
     w("## K_b sweep (sine reference)\n")
     w("| design | K_b | max abs(T~), _ss (N·m) | Eq. (49) bound (N·m) | rms dev. w (rad/s) |")
     w("|---|---|---|---|---|")
@@ -271,7 +290,7 @@ def _beyond_markdown(rep: Reproduction) -> str:
 def _faults_markdown(rep: Reproduction) -> str:
     L = ["## Faults\n"]
     w = L.append
-    holds = all(r["holds"] for r in rep.faults)
+    holds = _faults_hold(rep.faults)
     w("Does the compensator stay bounded, and still do its job, when the world is not the "
       "paper's? Each loop runs under the fault and is compared with the **ideal-actuator "
       "(linear) loop under the same fault**: the compensator's job is to undo the actuator's "
@@ -291,12 +310,17 @@ def _faults_markdown(rep: Reproduction) -> str:
         w(f"| {r['fault']} | {r['reference']} | {'yes' if r['bounded_nn'] else '**no**'} "
           f"({fmt(r['bound_ratio_nn'], 3)}) | {fmt(r['max_abs_state_nn'], 3)} | "
           f"{fmt(r['rms_deviation_pwl'], 3)} | {fmt(r['rms_deviation_nn'], 3)} | "
-          f"{100 * r['recovery']:.1f} % | {100 * r['nominal_recovery']:.1f} % | "
+          f"{_percent(r['recovery'])} | {_percent(r['nominal_recovery'])} | "
           f"{fmt(r['fault_effect_on_linear'], 3)} |")
     w("")
-    w(f"*Criterion:* {_FAULT_CRITERION}. **{'Holds' if holds else 'Does not hold'}** for "
-      f"{sum(r['holds'] for r in rep.faults)} of {len(rep.faults)} fault runs. Figure: "
-      f"[{FAULT_FIGURE}]({FAULT_FIGURE}).")
+    judged = [r for r in rep.faults if r["holds"] is not None]
+    verdict = _verdict(holds, "Holds", "Does not hold", "Not judged")
+    w(f"*Criterion:* {_FAULT_CRITERION}. **{verdict}**: holds for "
+      f"{sum(bool(r['holds']) for r in judged)} of the {len(judged)} fault runs judged (of "
+      f"{len(rep.faults)}). Figure: [{FAULT_FIGURE}]({FAULT_FIGURE}).")
+    for r in rep.faults:
+        if r["holds"] is None:
+            w(f"\n*Not judged* ({r['fault']}, {r['reference']}): {r['not_judged']}.")
     return "\n".join(L)
 
 
@@ -316,6 +340,8 @@ def _weak_spot_markdown(rep: Reproduction) -> str:
     for r in rep.weak_spot:
         if not r["bounded"]:
             verdict = "**runaway** (flagged by simulate)"
+        elif r["ratio_to_pwl"] is None:
+            verdict = "bounded; not judged against PI alone (it does not deviate measurably)"
         elif r["growing"]:
             verdict = "deviation still growing at the end"
         elif r["ratio_to_pwl"] > 1:
@@ -343,8 +369,13 @@ def _ablation_text(rep: Reproduction) -> str:
     """One line per reference and variant: what removing or changing a part does."""
     rows = {(r["reference"], r["variant"]): r for r in rep.ablation}
     variants = list(dict.fromkeys(r["variant"] for r in rep.ablation))
+    by = {(r["reference"], r["mode"]): r for r in rep.runs}
     out = []
     for ref in REFERENCES:
+        why = unmeasurable(by, [ref])
+        if why:
+            out.append(f"- {ref}: not judged: {why}.")
+            continue
         full = rows[ref, variants[0]]["rms_deviation"]
         for v in variants[1:]:
             r = rows[ref, v]

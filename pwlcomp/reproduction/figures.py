@@ -107,8 +107,10 @@ def fault_figure(rep) -> Figure:
             if r["t_fault"] > 0:
                 ax.axvline(r["t_fault"], color="black", lw=0.7, ls="--")
             verdict = "bounded" if r["bounded_nn"] else "NOT bounded"
-            ax.set_title(f"{name}, {ref}: NN removes {100 * r['recovery']:.1f} % of PI-alone's "
-                         f"deviation, {verdict}", fontsize=8)
+            removes = ("recovery not judged (PI alone does not deviate measurably)"
+                       if r["recovery"] is None else
+                       f"NN removes {100 * r['recovery']:.1f} % of PI-alone's deviation")
+            ax.set_title(f"{name}, {ref}: {removes}, {verdict}", fontsize=8)
             if not np.any(effect > floor):
                 ax.text(0.01, 0.03, "the ideal actuator does not wear: the linear loop is "
                         "unchanged", transform=ax.transAxes, fontsize=7, color="0.35")

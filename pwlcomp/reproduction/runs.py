@@ -34,6 +34,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -47,9 +48,9 @@ from ..params import PaperConfig, as_config
 from ..plots import output
 from ..references import make_reference
 from ..simulation import resolve_backend, simulate
-from ..solver import check_method
+from ..solver import PwlcompWarning, check_method
 from .beyond import study as beyond_study
-from .claims import Evidence, check_claims
+from .claims import Evidence, check_claims, unmeasurable
 from .settings import (
     EDGE_SKIP,
     FAULT_NOISE,
@@ -242,6 +243,7 @@ def reproduce(
     beyond = beyond_study(cfg, duration, references=("sine",),
                           run=lambda c, mode, ref: run(c, mode, ref, "(beyond the paper)"))
     claims = check_claims(Evidence(by, kb_sweep, gain_scale, th2))
+    _warn_not_judged(duration, claims, faults)
     return Reproduction(
         config=cfg, duration=float(duration), backend=backend, responses=responses,
         runs=runs, kb_sweep=kb_sweep, gain_scale=gain_scale, ablation=ablation,
@@ -249,6 +251,18 @@ def reproduce(
         seconds=time.perf_counter() - t_start, faults=faults, weak_spot=weak_spot,
         fault_responses=fault_responses, beyond=beyond, method=method,
     )
+
+
+def _warn_not_judged(duration, claims, faults) -> None:
+    """One warning (one line on the command line) when verdicts could not be given."""
+    claims_out = [c for c in claims if c["holds"] is None]
+    faults_out = [r for r in faults if r["holds"] is None]
+    if not (claims_out or faults_out):
+        return
+    why = (claims_out or faults_out)[0]["not_judged"]
+    warnings.warn(f"{duration:g} s runs: {len(claims_out)} of {len(claims)} claims and "
+                  f"{len(faults_out)} of {len(faults)} fault runs are not judged (marked so "
+                  f"in report.md and metrics.json): {why}", PwlcompWarning, stacklevel=3)
 
 
 def _main_runs(cfg, run):
@@ -280,7 +294,7 @@ def _kb_sweep(cfg, th2, responses, by, run):
                 "eq49_bound": (eq49_bound(Kb, k=c["k"], ZM=c["Z_M"], C0=c["C0"], C1=c["C1"])
                                if c["k"] > 0 else float("inf")),
                 **_boundedness(resp, responses["sine", "linear"]),
-                "ratio_to_pwl": ratio(row["rms_deviation"], by["sine", "pwl"]["rms_deviation"]),
+                "ratio_to_pwl": _ratio_to_pwl(row["rms_deviation"], by, "sine"),
             })
     return rows
 
@@ -301,11 +315,17 @@ def _ablation(cfg, responses, by, run):
             resp = run(sub, "nn", ref, "(ablation)")
             row = _row(resp, responses[ref, "linear"], ref, "nn")
             row["variant"] = name
-            row["deviation_ratio_to_pwl"] = ratio(row["rms_deviation"],
-                                                  by[ref, "pwl"]["rms_deviation"])
+            row["deviation_ratio_to_pwl"] = _ratio_to_pwl(row["rms_deviation"], by, ref)
             row.update(_boundedness(resp, responses[ref, "linear"]))
             rows.append(row)
     return rows
+
+
+def _ratio_to_pwl(deviation, by, ref):
+    """``deviation`` over PI-alone's; ``None`` when PI alone's is not measurable."""
+    if unmeasurable(by, [ref]):
+        return None
+    return ratio(deviation, by[ref, "pwl"]["rms_deviation"])
 
 
 def _weak_spot(cfg, kb_sweep, ablation):
@@ -393,19 +413,26 @@ def _faults(cfg, duration, by, responses, run):
             dev = {m: rms((output(r[m], "w") - output(lin, "w"))[after]) for m in ("pwl", "nn")}
             effect = rms((output(lin, "w") - output(responses[ref, "linear"], "w"))[after])
             nn = r["nn"]
+            why = unmeasurable({(ref, "pwl"): {"rms_deviation": dev["pwl"]}}, [ref])
+            nominal = unmeasurable(by, [ref])
             row = {
                 "fault": sc["fault"], "description": sc["description"], "reference": ref,
                 "t_fault": sc["t_fault"],
                 "rms_deviation_pwl": dev["pwl"], "rms_deviation_nn": dev["nn"],
-                "recovery": 1.0 - ratio(dev["nn"], dev["pwl"]),
+                "recovery": None if why else 1.0 - ratio(dev["nn"], dev["pwl"]),
                 "fault_effect_on_linear": effect,
-                "nominal_recovery": 1.0 - ratio(by[ref, "nn"]["rms_deviation"],
-                                                 by[ref, "pwl"]["rms_deviation"]),
+                "nominal_recovery": None if nominal else 1.0 - ratio(
+                    by[ref, "nn"]["rms_deviation"], by[ref, "pwl"]["rms_deviation"]),
                 "bounded_nn": bool(nn.bounded), "bounded_pwl": bool(r["pwl"].bounded),
                 "bound_ratio_nn": ratio(nn.max_abs_w, nn.w_bound),
                 "max_abs_state_nn": float(np.max(np.abs(np.asarray(nn.states)))),
             }
-            row["holds"] = row["bounded_nn"] and row["recovery"] >= RECOVERY_TARGET
+            if why and row["bounded_nn"]:  # a runaway is a verdict however short the run
+                row["holds"], row["not_judged"] = None, f"under the fault, {why}"
+            else:
+                row["holds"] = row["bounded_nn"] and (why is None
+                                                      and row["recovery"] >= RECOVERY_TARGET)
+                row["not_judged"] = None
             rows.append(row)
     return rows, resps
 
