@@ -269,7 +269,9 @@ def test_reproduce_writes_everything(capsys, tmp_path):
 def test_reproduce_quiet(capsys, tmp_path):
     status, _, err = _run(capsys, "reproduce", "--duration", "0.5", "--quiet",
                           "--out", str(tmp_path))
-    assert status == 0 and err == ""
+    # no progress lines; warnings still show (0.5 s is too short to judge the claims)
+    assert status == 0
+    assert [ln.startswith("pwlcomp reproduce: warning: ") for ln in err.splitlines()] == [True]
 
 
 # ---------------------------------------------------------------------------
