@@ -129,6 +129,18 @@ def _choose(action, module, name, first=()):
     return action
 
 
+def _solver_arguments(p) -> None:
+    """``--backend`` and ``--method`` of the commands that simulate."""
+    _choose(p.add_argument(
+        "--backend", default="auto",
+        help="simulation backend: 'fused' (compiled, fast) when it is available, "
+             "else 'blocks' (python-control interconnection); default: %(default)s"),
+        ".solver", "BACKENDS", ("auto",))
+    _choose(p.add_argument("--method", default="LSODA", help="solve_ivp method (default: "
+                           "%(default)s; Radau or BDF for a very stiff loop)"),
+            ".solver", "SOLVE_IVP_METHODS")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``pwlcomp`` command (with its subcommands).
 
@@ -152,14 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="TOML file with [plant] [pi] [filter] [actuator] [compensator] "
                             "tables (default: the paper's values)")
         if backend:
-            _choose(p.add_argument(
-                "--backend", default="auto",
-                help="simulation backend: 'fused' (compiled, fast) when it is available, "
-                     "else 'blocks' (python-control interconnection); default: %(default)s"),
-                ".solver", "BACKENDS", ("auto",))
-            _choose(p.add_argument("--method", default="LSODA", help="solve_ivp method (default: "
-                                   "%(default)s; Radau or BDF for a very stiff loop)"),
-                    ".solver", "SOLVE_IVP_METHODS")
+            _solver_arguments(p)
 
     p = sub.add_parser(
         "reproduce", help="the paper's figures, metrics.json and a claims report",
