@@ -12,8 +12,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["real", "real_or_none", "integer", "boolean", "real_sequence", 
-           "choice", "instance"]
+__all__ = ["real", "real_or_none", "integer", "boolean", "real_sequence", "choice",
+           "instance", "shown"]
 
 
 def real(
@@ -67,12 +67,12 @@ def real(
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a real number, got {value!r}")
-    v = float(value)
+    v = _float(value)
     if math.isnan(v):
         raise ValueError(f"{name} must be a number, not NaN, got {value!r}" if not finite
                          else f"{name} must be finite, got {value!r}")
     if finite and math.isinf(v):
-        raise ValueError(f"{name} must be finite, got {value!r}")
+        raise ValueError(f"{name} must be finite, got {shown(value)}")
     if positive and not v > 0:
         raise ValueError(f"{name} must be > 0, got {value!r}")
     if nonnegative and not v >= 0:
@@ -111,7 +111,42 @@ def real_or_none(value) -> float | None:
         value = value.reshape(()).item()
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         return None
-    return float(value)
+    return _float(value)
+
+
+def _float(value) -> float:
+    """``float(value)``, with an integer beyond the float range as ``±inf``
+    (``float(10**400)`` raises ``OverflowError``; callers then refuse it as
+    non-finite, naming the parameter)."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
+def shown(value) -> str:
+    """``repr(value)`` for a message; a huge integer shortened to its first digits.
+
+    Parameters
+    ----------
+    value : object
+        The value to show.
+
+    Returns
+    -------
+    str
+        Its ``repr``, or for an integer of more than 40 characters its first
+        digits and its length (a 400-digit value would fill the terminal).
+
+    Examples
+    --------
+    >>> shown(10 ** 50)
+    '100000000000... (an integer of 51 digits)'
+    """
+    text = repr(value)
+    if isinstance(value, numbers.Integral) and len(text) > 40:
+        return f"{text[:12]}... (an integer of {len(str(abs(int(value))))} digits)"
+    return text
 
 
 def integer(name: str, value, *, minimum: int | None = None,
@@ -154,9 +189,9 @@ def integer(name: str, value, *, minimum: int | None = None,
         raise TypeError(f"{name} must be an integer, got {value!r}")
     v = int(value)
     if minimum is not None and v < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value!r}")
+        raise ValueError(f"{name} must be >= {minimum}, got {shown(value)}")
     if maximum is not None and v > maximum:
-        raise ValueError(f"{name} must be <= {maximum}, got {value!r}")
+        raise ValueError(f"{name} must be <= {maximum}, got {shown(value)}")
     return v
 
 

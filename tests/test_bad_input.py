@@ -17,14 +17,18 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import subprocess
 import sys
+import threading
+import time
+import warnings
 
 import numpy as np
 import pytest
 
 import pwlcomp as pc
 from pwlcomp.cli import main
-from pwlcomp.config import ConfigError, loads_config
+from pwlcomp.config import ConfigError, load_config, loads_config
 from pwlcomp.faults import ActuatorChange, MeasurementNoise, StepDisturbance
 from pwlcomp.nonlinearity import Backlash, DeadZone, Saturation
 from pwlcomp.params import MAX_HIDDEN
@@ -325,6 +329,295 @@ API = {
 }
 
 
+
+# --- a user's subclasses: kernels both backends can trust, or a clear refusal --
+class _KernelReference(Reference):
+    """A Reference subclass that declares a compiled ``kernel`` of its own."""
+
+    def __init__(self, kernel):
+        self.kernel = kernel
+
+    def __call__(self, t):
+        return 0.0, 0.0
+
+
+class _Cubic(pc.Nonlinearity):
+    """``T = u**3``: a __call__ but no kernel(), which both backends compute from."""
+
+    def __call__(self, u):
+        return u ** 3
+
+
+class _DoubledMap(pc.PiecewiseLinear):
+    """Overrides __call__ only: the backends would silently simulate the parent."""
+
+    def __call__(self, u):
+        return 2 * super().__call__(u)
+
+
+class _GivenKernel(pc.Nonlinearity):
+    def __init__(self, kernel):
+        self._kernel = kernel
+
+    def kernel(self):
+        return self._kernel
+
+
+_K = PAPER.kernel()
+
+
+def _actuator(act):
+    return lambda: pc.PaperConfig(actuator=act)
+
+
+API.update({
+    # references: a malformed kernel would make the compiled code read out of bounds
+    "Reference kernel unknown code": (lambda: _sim(reference=_KernelReference((7, (1.0, 1.0)))),
+                                      TypeError, r"_KernelReference\.kernel: unknown code 7"),
+    "Reference kernel bool code": (lambda: _sim(reference=_KernelReference((True, (1, 1)))),
+                                   TypeError, r"_KernelReference\.kernel: unknown code True"),
+    "Reference kernel too few params": (
+        lambda: _sim(reference=_KernelReference((0, (1.0,)))), TypeError,
+        r"_KernelReference\.kernel: code 0 takes 2 parameters, got 1: \(0, \(1\.0,\)\)"),
+    "Reference kernel too many params": (
+        lambda: _sim(reference=_KernelReference((1, (1.0, 2.0, 3.0))), backend="blocks"),
+        TypeError, r"_KernelReference\.kernel: code 1 takes 2 parameters, got 3"),
+    "Reference kernel non-number": (
+        lambda: _sim(reference=_KernelReference((0, ("a", 1.0)))), TypeError,
+        r"_KernelReference\.kernel must be \(code, params\) with finite real params or None, "
+        r"got \(0, \('a', 1\.0\)\)"),
+    "Reference kernel nan": (
+        lambda: _sim(reference=_KernelReference((0, (NAN, 1.0)))), TypeError,
+        r"_KernelReference\.kernel must be .*got \(0, \(nan, 1\.0\)\)"),
+    "Reference kernel not a pair": (lambda: _sim(reference=_KernelReference(3)), TypeError,
+                                    r"_KernelReference\.kernel must be \(code, params\).*got 3"),
+    # actuator maps: non-numbers are a TypeError, never a silent 1.3 or nan
+    "PiecewiseLinear call str": (lambda: PAPER("1.0"), TypeError,
+                                 r"u must be a real number or an array of real numbers, "
+                                 r"got '1\.0'"),
+    "PiecewiseLinear call None": (lambda: PAPER(None), TypeError,
+                                  r"u must be a real number or an array .*, got None"),
+    "PiecewiseLinear call bool": (lambda: PAPER(True), TypeError,
+                                  r"u must be a real number or an array .*, got True"),
+    "PiecewiseLinear call complex": (lambda: PAPER(1 + 2j), TypeError,
+                                     r"u must be a real number or an array .*, got \(1\+2j\)"),
+    "PiecewiseLinear call mixed list": (lambda: PAPER([0.1, "a"]), TypeError,
+                                        r"u must be a real number or an array .*, "
+                                        r"got \[0\.1, 'a'\]"),
+    "PiecewiseLinear inverse str": (lambda: PAPER.inverse("1"), TypeError,
+                                    r"T must be a real number or an array .*, got '1'"),
+    "PiecewiseLinear inverse None": (lambda: PAPER.inverse(None), TypeError,
+                                     r"T must be a real number or an array .*, got None"),
+    "PiecewiseLinear slope None": (lambda: PAPER.slope(None), TypeError,
+                                   r"u must be a real number or an array .*, got None"),
+    "PiecewiseLinear slope str": (lambda: PAPER.slope("0.1"), TypeError,
+                                  r"u must be a real number or an array .*, got '0\.1'"),
+    "DeadZone call str": (lambda: DeadZone(-0.1, 0.2)("0.3"), TypeError,
+                          r"u must be a real number or an array .*, got '0\.3'"),
+    "Saturation inverse None": (lambda: Saturation(-1.0, 1.0).inverse(None), TypeError,
+                                r"T must be a real number or an array .*, got None"),
+    "Backlash output u str": (lambda: Backlash(0.1).output(0.0, "1"), TypeError,
+                              r"u must be a real number, got '1'"),
+    "Backlash output memory None": (lambda: Backlash(0.1).output(None, 0.2), TypeError,
+                                    r"memory must be a real number, got None"),
+    "Backlash inverse T str": (lambda: Backlash(0.1).inverse("1"), TypeError,
+                               r"T must be a real number, got '1'"),
+    "Backlash call": (lambda: Backlash(0.1)(0.2), TypeError,
+                      r"Backlash has memory: use a simulation"),
+    # a custom actuator: said at construction what a subclass must provide
+    "actuator without kernel": (_actuator(_Cubic()), TypeError,
+                                r"PaperConfig\.actuator: _Cubic must provide kernel\(\) -> "
+                                r"pwlcomp\.nonlinearity\.ActuatorKernel"),
+    "actuator __call__ without kernel": (
+        _actuator(_DoubledMap((0.5,), (1.0, 2.0))), TypeError,
+        r"PaperConfig\.actuator: _DoubledMap overrides __call__ but not kernel\(\)"),
+    "actuator kernel a tuple": (
+        _actuator(_GivenKernel(tuple(_K))), TypeError,
+        r"PaperConfig\.actuator: _GivenKernel\.kernel\(\) must return an ActuatorKernel"),
+    "actuator kernel values too short": (
+        _actuator(_GivenKernel(_K._replace(values=_K.values[:2]))), TypeError,
+        r"PaperConfig\.actuator\.kernel\(\): needs len\(values\) == len\(knots\) and "
+        r"len\(slopes\) == len\(knots\) \+ 1, got 3, 2, 4"),
+    "actuator kernel slopes too short": (
+        _actuator(_GivenKernel(_K._replace(slopes=_K.slopes[:3]))), TypeError,
+        r"PaperConfig\.actuator\.kernel\(\): needs .*, got 3, 3, 3"),
+    "actuator kernel int knots": (
+        _actuator(_GivenKernel(_K._replace(knots=np.array([-1, 0, 1])))), TypeError,
+        r"PaperConfig\.actuator\.kernel\(\)\.knots must be a 1-d float64 array, got array"),
+    "actuator kernel 2-d slopes": (
+        _actuator(_GivenKernel(_K._replace(slopes=_K.slopes.reshape(2, 2)))), TypeError,
+        r"PaperConfig\.actuator\.kernel\(\)\.slopes must be a 1-d float64 array"),
+    "actuator kernel unknown kind": (
+        _actuator(_GivenKernel(_K._replace(kind=5))), TypeError,
+        r"PaperConfig\.actuator\.kernel\(\)\.kind must be one of \[0, 1\], got 5"),
+    "actuator play kernel params": (
+        _actuator(_GivenKernel(Backlash(0.1).kernel()._replace(params=np.zeros(2)))), TypeError,
+        r"PaperConfig\.actuator\.kernel\(\)\.params must have 3 element\(s\) for kind 1, "
+        r"got 2"),
+    "actuator play kernel without state": (
+        _actuator(_GivenKernel(Backlash(0.1).kernel())), TypeError,
+        r"PaperConfig\.actuator: a play kernel needs nstates == 1, got 0"),
+    # numbers beyond the float range: a named ValueError, not an OverflowError
+    "PlantParams.M 400 digits": (lambda: pc.PlantParams(M=10**400), ValueError,
+                                 r"PlantParams\.M must be finite, got 100000000000\.\.\. "
+                                 r"\(an integer of 401 digits\)"),
+    "PIParams.Kp -400 digits": (lambda: pc.PIParams(Kp=-(10**400)), ValueError,
+                                r"PIParams\.Kp must be finite, got -10000000000\.\.\."),
+    "Sine.amplitude 400 digits": (lambda: Sine(10**400), ValueError,
+                                  r"Sine\.amplitude must be finite, got 1000"),
+    "CompensatorParams.hidden 400 digits": (
+        lambda: pc.CompensatorParams(hidden=10**400), ValueError,
+        r"CompensatorParams\.hidden must be <= \d+, got 100000000000\.\.\. \(an integer"),
+    "simulate reference 400 digits": (lambda: _sim(reference=lambda t: 10**400), ValueError,
+                                      r"reference\(0\.0\) must be finite"),
+    "simulate dt subnormal": (lambda: _sim(dt=5e-324), ValueError,
+                              r"duration / dt = 0\.5 / 5e-324 asks for more than 1e308 output "
+                              r"samples; at most"),
+    "simulate dt 1e-300": (lambda: _sim(dt=1e-300), ValueError,
+                           r"duration / dt = 0\.5 / 1e-300 asks for 5e\+299 output samples"),
+    "simulate sampled Ts subnormal": (
+        lambda: _sim(config=pc.PaperConfig(sampling=pc.SamplingParams(5e-324))), ValueError,
+        r"duration / sampling\.Ts = 0\.5 / 5e-324 asks for more than 1e308 samples"),
+})
+
+
+@pytest.mark.parametrize("cfg", [
+    pc.PaperConfig(plant=pc.PlantParams(M=1e300)),      # q = e^(sigma T/2) rounds to 1
+    pc.PaperConfig(actuator=pc.PiecewiseLinear((0.0,), (1e-16, 1.0))),  # a pole at -1e-16
+    pc.PaperConfig(actuator=pc.PiecewiseLinear((0.0,), (1e-300, 1.0))),
+], ids=["M 1e300", "slope 1e-16", "slope 1e-300"])
+def test_extreme_but_valid_values_run(cfg):
+    """These used to end in a ZeroDivisionError inside l1_norm after a good run."""
+    resp = _sim(config=cfg)
+    assert resp.bounded and math.isfinite(resp.w_bound) and resp.w_bound > 0
+
+
+# inputs that run, but whose result would not be what was asked: a warning
+# (an OutputGridWarning, a PwlcompWarning; one line in the CLI) that says so
+WARNS = {
+    "dt does not divide duration": (
+        lambda: _sim(duration=20.0, dt=0.03),
+        r"dt = 0\.03 does not divide duration = 20\.0: the output grid has 668 samples spaced "
+        r"0\.029985 s"),
+    "time_grid dt does not divide": (lambda: time_grid(1.0, 0.3),
+                                     r"dt = 0\.3 does not divide duration = 1\.0: the output "
+                                     r"grid has 4 samples spaced 0\.333333 s"),
+    "Sine above Nyquist": (lambda: _sim(reference=Sine(1.0, 400.0)),
+                           r"Sine\.frequency = 400 rad/s is above the Nyquist frequency "
+                           r"pi/dt = 314\.159 rad/s of the output grid \(dt = 0\.01 s\).*aliased"),
+    "Sine above Nyquist, dt given": (lambda: _sim(reference=Sine(1.0, 40.0), dt=0.1),
+                                     r"Sine\.frequency = 40 rad/s is above .* 31\.4159 rad/s"),
+    "Square faster than the grid": (lambda: _sim(reference=Square(1.0, 0.015)),
+                                    r"Square\.period = 0\.015 s has half-periods shorter than "
+                                    r"the output grid's spacing \(dt = 0\.01 s\)"),
+    "Sine above Nyquist, sampled": (
+        lambda: _sim(config=pc.PaperConfig(sampling=pc.SamplingParams(0.01)),
+                     reference=Sine(1.0, 400.0)),
+        r"Sine\.frequency = 400 rad/s is above the Nyquist frequency .*\(dt = 0\.01 s\)"),
+}
+
+
+@pytest.mark.parametrize("case", list(WARNS), ids=list(WARNS))
+def test_api_warns(case):
+    factory, match = WARNS[case]
+    with pytest.warns(pc.OutputGridWarning, match=match):
+        factory()
+    assert issubclass(pc.OutputGridWarning, pc.PwlcompWarning)
+
+
+def _sleepy(seconds):
+    """A reference read from slow hardware, say (FunctionReference calls it three
+    times per value: w_d and a central difference)."""
+    def ref(t):
+        time.sleep(seconds)
+        return math.sin(t)
+    return ref
+
+
+def _abort_at_once(**kwargs):
+    """The warning comes before the run; one solver step is enough to see it."""
+    with pytest.raises(pc.SimulationError, match="gave up after 1 solver steps"):
+        _sim(duration=20.0, max_steps=1, **kwargs)
+
+
+_L32 = pc.PaperConfig(compensator=pc.CompensatorParams(hidden=32))
+SLOW = {
+    "sleeping reference": (
+        lambda: _abort_at_once(mode="nn", reference=_sleepy(0.01)),
+        r"slow run ahead: the reference takes 0\.0[3-9]\d* s per call \(timed before the run\)"
+        r" and a 20 s run of mode 'nn' on the fused backend calls it about 5e\+03 times: "
+        r"about \d+ min \(a pwlcomp\.Sine/Square, or a precomputed interpolation"),
+    "sleeping reference, blocks": (
+        lambda: _abort_at_once(mode="pwl", reference=_sleepy(0.001), backend="blocks"),
+        r"on the blocks backend calls it about 2\.6e\+04 times: about \d+ (s|min)"),
+    "hidden 32 on blocks": (
+        lambda: _abort_at_once(mode="nn", config=_L32, backend="blocks"),
+        r"slow run ahead: the blocks backend integrates the 229-state nn loop \(hidden = 32\) "
+        r"through python-control: about 84 s for 20 s"),
+}
+
+
+@pytest.mark.parametrize("case", list(SLOW), ids=list(SLOW))
+def test_api_says_a_slow_run_up_front(case):
+    factory, match = SLOW[case]
+    with pytest.warns(pc.SlowRunWarning, match=match):
+        factory()
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"mode": "nn", "reference": math.sin},                        # a quick Python callable
+    {"mode": "nn", "backend": "blocks"},                          # 8 nodes: 7 s
+    {"mode": "nn", "config": _L32},                               # fused: seconds
+], ids=["fast callable", "hidden 8 on blocks", "hidden 32 on fused"])
+def test_no_slow_run_warning_for_a_quick_run(kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pc.SlowRunWarning)
+        _abort_at_once(**kwargs)
+
+
+def _many_slopes(n):
+    return pc.PiecewiseLinear(tuple(np.linspace(-1.0, 1.0, n - 1)),
+                              tuple(1.0 + k / n for k in range(n)))
+
+
+@pytest.mark.parametrize("call", [pc.analyze, lambda cfg: __import__(
+    "pwlcomp.plots", fromlist=["analysis_figure"]).analysis_figure(cfg)],
+    ids=["analyze", "analysis_figure"])
+def test_analyze_too_many_slopes(call):
+    from pwlcomp.analysis import MAX_ANALYZED_SLOPES
+
+    cfg = pc.PaperConfig(actuator=_many_slopes(MAX_ANALYZED_SLOPES + 1))
+    with pytest.raises(ValueError, match=rf"config\.actuator has {MAX_ANALYZED_SLOPES + 1} "
+                       rf"segments with {MAX_ANALYZED_SLOPES + 1} distinct slopes; analyze "
+                       rf"linearises the loop once per distinct slope, at most "
+                       rf"{MAX_ANALYZED_SLOPES} .*analyze_segment\(config, m\)"):
+        call(cfg)
+
+
+def test_cli_analyze_3000_breakpoints(capsys, tmp_path):
+    """The issue's actuator: refused in about a second instead of four minutes of work."""
+    b = np.linspace(-1.0, 1.0, 3000)
+    path = tmp_path / "fine.toml"
+    path.write_text("[actuator]\nbreakpoints = [" + ", ".join(map(repr, b.tolist()))
+                    + "]\nslopes = [" + ", ".join(repr(1.0 + k / 3001) for k in range(3001))
+                    + "]\n", encoding="utf-8")
+    status, out, err = _run(capsys, "analyze", "--config", str(path))
+    assert status == 2 and out == ""
+    _one_line(err, "pwlcomp analyze: error: config.actuator has 3001 segments with 3001 "
+              "distinct slopes", "these would take about 4 min")
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"duration": 2.345},                              # the default spacing, rounded quietly
+    {"duration": 1.0, "dt": 0.1},                     # 0.1 divides 1.0 (to rounding)
+    {"reference": Sine(1.0, 300.0)},                  # just below pi/0.01
+    {"reference": Square(1.0, 0.02)},                 # half-period = dt
+], ids=["default dt", "dividing dt", "sine below Nyquist", "square at dt"])
+def test_no_grid_warning_when_the_grid_is_faithful(kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pc.OutputGridWarning)
+        _sim(**kwargs)
+
 @pytest.mark.parametrize("case", list(API), ids=list(API))
 def test_api_bad_input(case):
     factory, exc, match = API[case]
@@ -370,10 +663,16 @@ def test_replace_revalidates(obj, change, exc, match):
 @pytest.mark.parametrize(("text", "key", "match"), [
     ("[actuator]\nkind = [1]\n", "actuator.kind", r"unknown actuator kind \[1\]"),
     ("[actuator]\nkind = 3\n", "actuator.kind", "unknown actuator kind 3"),
-    ("[compensator]\nhidden = 100000\n", "compensator.hidden", "must be <= 256, got 100000"),
+    ("[compensator]\nhidden = 100000\n", "compensator.hidden",
+     rf"must be <= {MAX_HIDDEN}, got 100000: the loop has 7 L \+ 5 states"),
+    ("[compensator]\nhidden = 256\n", "compensator.hidden",  # 4 minutes per 20 s run
+     rf"must be <= {MAX_HIDDEN}, got 256: .*a 20 s run of a larger network takes over a "
+     "minute"),
     ("[compensator]\nuse_robust = \"no\"\n", "compensator.use_robust", "must be True or False"),
     ("[pi]\nKp = 1979-05-27\n", "pi.Kp", "must be a real number, got datetime"),
     ("[plant]\nM = 1e400\n", "plant.M", "must be finite, got inf"),
+    ("[plant]\nM = 1" + "0" * 400 + "\n", "plant.M",
+     r"must be finite, got 100000000000\.\.\. \(an integer of 401 digits\)"),
     ("[plant]\nfriction = {coulomb = \"a\"}\n", "plant.friction.coulomb", "must be a real"),
     ("[filter]\ngain = -100\n", "filter.gain", "must be > 0, got -100"),
     ("[actuator]\nbreakpoints = [0, [1]]\nslopes = [1, 2, 3]\n", "actuator.breakpoints[1]",
@@ -415,11 +714,101 @@ def _one_line(err, *needles):
     (["simulate", "--json", "extra"], 2, ["unrecognized arguments: extra"]),
     (["reproduce", "--quiet", "--quiet", "--duration", "x"], 2, ["argument --duration"]),
     (["analyze", "--plot", ".png"], 2, ["argument --plot", "needs a file extension"]),
+    (["simulate", "--method", "Euler"], 2, ["argument --method: invalid choice: 'Euler'",
+                                            "'RK45'", "'LSODA'"]),
+    (["reproduce", "--method", "lsoda"], 2, ["argument --method: invalid choice: 'lsoda'"]),
+    (["simulate", "--method"], 2, ["argument --method: expected one argument"]),
+    (["analyze", "--method", "BDF"], 2, ["unrecognized arguments: --method BDF"]),
+    (["reproduce", "--out", ""], 2, ["argument --out: must name a folder, got an empty string"]),
+    (["reproduce", "--out", "   "], 2, ["argument --out: must name a folder"]),
 ])
 def test_cli_bad_arguments(capsys, argv, status, needles):
     got, out, err = _run(capsys, *argv)
     assert got == status and out == ""
     _one_line(err, *needles)
+
+
+def test_cli_out_empty_writes_nothing_here(capsys, tmp_path, monkeypatch):
+    """--out '' used to write the ten files into the current directory."""
+    monkeypatch.chdir(tmp_path)
+    status, out, err = _run(capsys, "reproduce", "--duration", "0.5", "--out", "")
+    assert status == 2 and out == ""
+    _one_line(err, "pwlcomp reproduce: error: argument --out: must name a folder")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_stiff_failure_names_the_method_option(capsys, tmp_path):
+    """M = 1e-9: LSODA fails on the linear baseline; the hint is the command's --method."""
+    path = tmp_path / "light.toml"
+    path.write_text("[plant]\nM = 1e-9\n", encoding="utf-8")
+    status, out, err = _run(capsys, "simulate", "--config", str(path), "--duration", "1")
+    assert status == 1 and out == ""
+    _one_line(err, "simulation of mode 'linear' failed at t = 0 s",
+              "--method Radau or --method BDF may get through")
+    assert "method='Radau'" not in err
+
+
+@pytest.mark.parametrize("sub", ["simulate", "analyze"])
+def test_cli_stdout_closed(capsys, monkeypatch, sub):
+    """``pwlcomp simulate --json >&-``: Python's sys.stdout is None (was AttributeError)."""
+    monkeypatch.setattr(sys, "stdout", None)
+    status, _, err = _run(capsys, sub, "--json")
+    assert status == 2
+    _one_line(err, f"pwlcomp {sub}: error: standard output is closed, and pwlcomp {sub} "
+              "prints its results there")
+
+
+class _FullDisk:
+    """A standard output on a full disk."""
+
+    def write(self, text):
+        raise OSError(28, "No space left on device")
+
+    def flush(self):
+        pass
+
+
+def test_cli_stdout_full(capsys, monkeypatch):
+    monkeypatch.setattr(sys, "stdout", _FullDisk())
+    status, _, err = _run(capsys, "analyze", "--json")
+    assert status == 2
+    _one_line(err, "pwlcomp analyze: error: cannot write to standard output: No space left "
+              "on device")
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
+def test_cli_stdout_dev_full_is_one_line():
+    """The real descriptor: no second message from the flush at exit."""
+    with open("/dev/full", "w") as full:
+        proc = subprocess.run([sys.executable, "-m", "pwlcomp", "analyze", "--json"],
+                              stdout=full, stderr=subprocess.PIPE, text=True, timeout=9)
+    assert proc.returncode == 2
+    _one_line(proc.stderr, "cannot write to standard output: No space left on device")
+
+
+@pytest.mark.skipif(os.name != "posix", reason="closes a descriptor in the child")
+def test_cli_stdout_descriptor_closed():
+    proc = subprocess.run([sys.executable, "-m", "pwlcomp", "simulate", "--json"],
+                          stderr=subprocess.PIPE, text=True, timeout=9,
+                          preexec_fn=lambda: os.close(1))  # noqa: PLW1509
+    assert proc.returncode == 2
+    _one_line(proc.stderr, "error: standard output is closed")
+
+
+def test_cli_analyze_p_only_loop(capsys, tmp_path):
+    """[pi] Ki = 0: analysed as the first-order loop it is, without a warning (used to
+    print four RuntimeWarnings, then fail in python-control's step_info)."""
+    path = tmp_path / "p_only.toml"
+    path.write_text("[pi]\nKi = 0\n", encoding="utf-8")
+    status, out, err = _run(capsys, "analyze", "--config", str(path), "--json")
+    assert status == 0 and err == ""
+    import json
+
+    segments = json.loads(out)["segments"]
+    assert [len(s["poles"]) for s in segments] == [1, 1, 1, 1]
+    assert all(s["stable"] and s["step"]["SettlingTime"] > 0 for s in segments)
+    status, out, err = _run(capsys, "analyze", "--config", str(path))
+    assert status == 0 and err == "" and "note: P-only (Ki = 0)" in out
 
 
 def test_cli_out_is_an_existing_file(capsys, tmp_path):
@@ -467,6 +856,71 @@ def test_cli_out_folder_not_writable(capsys, tmp_path):
         folder.chmod(0o700)
     assert status == 2
     _one_line(err, "argument --out", "is not writable")
+
+
+def _fifo(tmp_path):
+    if not hasattr(os, "mkfifo"):
+        pytest.skip("no named pipes here")
+    path = tmp_path / "pipe.toml"
+    os.mkfifo(path)
+    return path
+
+
+def test_config_fifo_is_refused_without_blocking(tmp_path):
+    """Opening a FIFO for reading waits for a writer for ever: refused before that."""
+    path, result = _fifo(tmp_path), []
+
+    def load():
+        try:
+            load_config(path)
+        except ConfigError as exc:
+            result.append(exc)
+
+    reader = threading.Thread(target=load, daemon=True)  # a hang must not block exit
+    reader.start()
+    reader.join(timeout=9)
+    assert not reader.is_alive(), "load_config blocked on a FIFO"
+    assert len(result) == 1 and result[0].key is None
+    assert str(result[0]) == (f"{path}: is a named pipe (FIFO), not a regular file; a config "
+                              "file is a TOML text file")
+
+
+def test_cli_config_fifo(tmp_path):
+    path = _fifo(tmp_path)
+    proc = subprocess.run([sys.executable, "-m", "pwlcomp", "analyze", "--config", str(path)],
+                          capture_output=True, text=True, timeout=9, stdin=subprocess.DEVNULL)
+    assert proc.returncode == 2 and proc.stdout == ""
+    _one_line(proc.stderr, f"pwlcomp analyze: error: argument --config: {path}: is a named "
+              "pipe (FIFO), not a regular file")
+
+
+@pytest.mark.parametrize("device", ["/dev/zero", "/dev/null"])
+def test_cli_config_device(capsys, device):
+    if not os.path.exists(device):
+        pytest.skip(f"no {device}")
+    status, out, err = _run(capsys, "simulate", "--config", device)
+    assert status == 2 and out == ""
+    _one_line(err, f"argument --config: {device}: is a device, not a regular file")
+
+
+def test_cli_config_directory(capsys, tmp_path):
+    status, _, err = _run(capsys, "analyze", "--config", str(tmp_path))
+    assert status == 2
+    _one_line(err, f"argument --config: {tmp_path}: ", "directory")
+
+
+def test_cli_config_too_large(capsys, tmp_path):
+    from pwlcomp.config import MAX_CONFIG_BYTES
+
+    path = tmp_path / "huge.toml"
+    with open(path, "wb") as fh:  # sparse: no megabyte is written
+        fh.truncate(MAX_CONFIG_BYTES + 1)
+    status, out, err = _run(capsys, "analyze", "--config", str(path))
+    assert status == 2 and out == ""
+    _one_line(err, f"argument --config: {path}: too large: over {MAX_CONFIG_BYTES} bytes")
+    path.write_bytes(b"[pi]\nKp = 0.5\n" + b"#" * (MAX_CONFIG_BYTES - 15) + b"\n")
+    assert path.stat().st_size == MAX_CONFIG_BYTES
+    assert load_config(path).pi.Kp == 0.5  # exactly at the limit is read
 
 
 def test_cli_config_key_with_bad_kind(capsys, tmp_path):

@@ -14,7 +14,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -27,16 +26,24 @@ from .base import Nonlinearity, _real_array, relative_factors
 __all__ = ["PiecewiseLinear", "DeadZone", "Saturation", "IDEAL"]
 
 
-def _integral_from_zero(x: float, breakpoints, slopes) -> float:
-    """``int_0^x slope(s) ds`` for a piecewise-constant slope function."""
-    edges = (-math.inf, *breakpoints, math.inf)
-    lo, hi = min(0.0, x), max(0.0, x)
-    total = 0.0
-    for j, m in enumerate(slopes):
-        a, b = max(lo, edges[j]), min(hi, edges[j + 1])
-        if b > a:
-            total += m * (b - a)
-    return total if x >= 0 else -total
+def _values_at_breakpoints(breakpoints, slopes) -> np.ndarray:
+    """``P(b_i) = ∫₀^{b_i} slope`` for every breakpoint, in O(K).
+
+    Accumulated outward from 0, segment by segment (a quadratic loop took 2.5 s
+    for 3 000 breakpoints).
+    """
+    b = list(breakpoints)
+    values = [0.0] * len(b)
+    k = next((i for i, x in enumerate(b) if x >= 0), len(b))  # first breakpoint >= 0
+    total, prev = 0.0, 0.0
+    for i in range(k, len(b)):  # slope of (b[i-1], b[i]) is slopes[i]
+        total += slopes[i] * (b[i] - prev)
+        values[i], prev = total, b[i]
+    total, prev = 0.0, 0.0
+    for i in range(k - 1, -1, -1):  # slope of (b[i], b[i+1]) is slopes[i+1]
+        total += slopes[i + 1] * (prev - b[i])
+        values[i], prev = -total, b[i]
+    return np.array(values, dtype=float)
 
 
 class _PiecewiseMap(Nonlinearity):
@@ -71,7 +78,7 @@ class _PiecewiseMap(Nonlinearity):
                     f"breakpoints[{i - 1}] = {b[i - 1]!r} >= "
                     f"breakpoints[{i}] = {b[i]!r}"
                 )
-        values = np.array([_integral_from_zero(x, b, s) for x in b], dtype=float)
+        values = _values_at_breakpoints(b, s)
         if not np.all(np.isfinite(values)):
             raise ValueError(
                 f"{prefix}breakpoints and slopes give a map value that overflows "

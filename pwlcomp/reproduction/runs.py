@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -46,8 +47,9 @@ from ..params import PaperConfig, as_config
 from ..plots import output
 from ..references import make_reference
 from ..simulation import resolve_backend, simulate
+from ..solver import PwlcompWarning, check_method
 from .beyond import study as beyond_study
-from .claims import Evidence, check_claims
+from .claims import Evidence, check_claims, unmeasurable
 from .settings import (
     EDGE_SKIP,
     FAULT_NOISE,
@@ -79,6 +81,8 @@ class Reproduction:
         Length of every run (s).
     backend : str
         The simulation backend used.
+    method : str
+        The ``solve_ivp`` method used.
     responses : dict
         ``(reference, mode) -> TimeResponseData`` of the main runs.
     runs : list of dict
@@ -129,13 +133,15 @@ class Reproduction:
     weak_spot: list = field(default_factory=list)
     fault_responses: dict = field(default_factory=dict, repr=False)
     beyond: dict = field(default_factory=dict, repr=False)
+    method: str = "LSODA"
 
 
 class _Runner:
     """Runs (and remembers) simulations, and reports progress."""
 
-    def __init__(self, duration, backend, progress):
+    def __init__(self, duration, backend, progress, method="LSODA"):
         self.duration, self.backend, self.progress = duration, backend, progress
+        self.method = method
         self.cache: dict = {}
         self.count = 0
         self.t0 = time.perf_counter()
@@ -146,7 +152,7 @@ class _Runner:
             t1 = time.perf_counter()
             # the bounded-ness verdict is recorded (resp.bounded) and reported
             self.cache[key] = simulate(cfg, mode, ref, self.duration, backend=self.backend,
-                                       on_unbounded="ignore", **faults)
+                                       method=self.method, on_unbounded="ignore", **faults)
             self.count += 1
             if self.progress is not None:
                 self.progress(
@@ -192,6 +198,7 @@ def reproduce(
     *,
     duration: float = 20.0,
     backend: str | None = None,
+    method: str = "LSODA",
     progress: Callable[[str], None] | None = None,
 ) -> Reproduction:
     """Run the paper's simulations and check its claims.
@@ -204,6 +211,8 @@ def reproduce(
         Length of every run in seconds (the paper's figures: 20 s).
     backend : {None, 'auto', 'blocks', 'fused'}
         Simulation backend (see :func:`pwlcomp.simulation.resolve_backend`).
+    method : str
+        The ``solve_ivp`` method of every run (:func:`pwlcomp.simulate`).
     progress : callable, optional
         Called with one line of text after each simulation.
 
@@ -221,7 +230,7 @@ def reproduce(
     t_start = time.perf_counter()
     cfg = as_config(config)
     backend = resolve_backend(backend)
-    run = _Runner(duration, backend, progress)
+    run = _Runner(duration, backend, progress, check_method(method))
     responses, runs = _main_runs(cfg, run)                  # Figs. 6-8
     by = {(r["reference"], r["mode"]): r for r in runs}
     th2 = theorem2(cfg)
@@ -236,13 +245,26 @@ def reproduce(
     beyond = beyond_study(cfg, duration, references=("sine",),
                           run=lambda c, mode, ref: run(c, mode, ref, "(beyond the paper)"))
     claims = check_claims(Evidence(by, kb_sweep, gain_scale, th2))
+    _warn_not_judged(duration, claims, faults)
     return Reproduction(
         config=cfg, duration=float(duration), backend=backend, responses=responses,
         runs=runs, kb_sweep=kb_sweep, gain_scale=gain_scale, ablation=ablation,
         theorem2=th2, claims=claims, simulations=run.count,
         seconds=time.perf_counter() - t_start, faults=faults, weak_spot=weak_spot,
-        fault_responses=fault_responses, beyond=beyond,
+        fault_responses=fault_responses, beyond=beyond, method=method,
     )
+
+
+def _warn_not_judged(duration, claims, faults) -> None:
+    """One warning (one line on the command line) when verdicts could not be given."""
+    claims_out = [c for c in claims if c["holds"] is None]
+    faults_out = [r for r in faults if r["holds"] is None]
+    if not (claims_out or faults_out):
+        return
+    why = (claims_out or faults_out)[0]["not_judged"]
+    warnings.warn(f"{duration:g} s runs: {len(claims_out)} of {len(claims)} claims and "
+                  f"{len(faults_out)} of {len(faults)} fault runs are not judged (marked so "
+                  f"in report.md and metrics.json): {why}", PwlcompWarning, stacklevel=3)
 
 
 def _main_runs(cfg, run):
@@ -274,7 +296,7 @@ def _kb_sweep(cfg, th2, responses, by, run):
                 "eq49_bound": (eq49_bound(Kb, k=c["k"], ZM=c["Z_M"], C0=c["C0"], C1=c["C1"])
                                if c["k"] > 0 else float("inf")),
                 **_boundedness(resp, responses["sine", "linear"]),
-                "ratio_to_pwl": ratio(row["rms_deviation"], by["sine", "pwl"]["rms_deviation"]),
+                "ratio_to_pwl": _ratio_to_pwl(row["rms_deviation"], by, "sine"),
             })
     return rows
 
@@ -295,11 +317,17 @@ def _ablation(cfg, responses, by, run):
             resp = run(sub, "nn", ref, "(ablation)")
             row = _row(resp, responses[ref, "linear"], ref, "nn")
             row["variant"] = name
-            row["deviation_ratio_to_pwl"] = ratio(row["rms_deviation"],
-                                                  by[ref, "pwl"]["rms_deviation"])
+            row["deviation_ratio_to_pwl"] = _ratio_to_pwl(row["rms_deviation"], by, ref)
             row.update(_boundedness(resp, responses[ref, "linear"]))
             rows.append(row)
     return rows
+
+
+def _ratio_to_pwl(deviation, by, ref):
+    """``deviation`` over PI-alone's; ``None`` when PI alone's is not measurable."""
+    if unmeasurable(by, [ref]):
+        return None
+    return ratio(deviation, by[ref, "pwl"]["rms_deviation"])
 
 
 def _weak_spot(cfg, kb_sweep, ablation):
@@ -388,19 +416,26 @@ def _faults(cfg, duration, by, responses, run):
             dev = {m: rms((output(r[m], "w") - output(lin, "w"))[after]) for m in ("pwl", "nn")}
             effect = rms((output(lin, "w") - output(responses[ref, "linear"], "w"))[after])
             nn = r["nn"]
+            why = unmeasurable({(ref, "pwl"): {"rms_deviation": dev["pwl"]}}, [ref])
+            nominal = unmeasurable(by, [ref])
             row = {
                 "fault": sc["fault"], "description": sc["description"], "reference": ref,
                 "t_fault": sc["t_fault"],
                 "rms_deviation_pwl": dev["pwl"], "rms_deviation_nn": dev["nn"],
-                "recovery": 1.0 - ratio(dev["nn"], dev["pwl"]),
+                "recovery": None if why else 1.0 - ratio(dev["nn"], dev["pwl"]),
                 "fault_effect_on_linear": effect,
-                "nominal_recovery": 1.0 - ratio(by[ref, "nn"]["rms_deviation"],
-                                                 by[ref, "pwl"]["rms_deviation"]),
+                "nominal_recovery": None if nominal else 1.0 - ratio(
+                    by[ref, "nn"]["rms_deviation"], by[ref, "pwl"]["rms_deviation"]),
                 "bounded_nn": bool(nn.bounded), "bounded_pwl": bool(r["pwl"].bounded),
                 "bound_ratio_nn": ratio(nn.max_abs_w, nn.w_bound),
                 "max_abs_state_nn": float(np.max(np.abs(np.asarray(nn.states)))),
             }
-            row["holds"] = row["bounded_nn"] and row["recovery"] >= RECOVERY_TARGET
+            if why and row["bounded_nn"]:  # a runaway is a verdict however short the run
+                row["holds"], row["not_judged"] = None, f"under the fault, {why}"
+            else:
+                row["holds"] = row["bounded_nn"] and (why is None
+                                                      and row["recovery"] >= RECOVERY_TARGET)
+                row["not_judged"] = None
             rows.append(row)
     return rows, resps
 
