@@ -61,6 +61,11 @@ def warn_if_ignored(stacklevel: int = 2) -> None:
 
     Called on first use of the package (not while it is being imported, where
     the command line could not show it as its usual one line).
+
+    Parameters
+    ----------
+    stacklevel : int
+        Passed to :func:`warnings.warn` (the caller's line).
     """
     global _warned
     if ignored_backend is None or _warned:

@@ -240,7 +240,13 @@ def test_overflowing_map_is_refused():
 def test_breakpoint_values_against_the_integral(seed):
     """P(b_i), accumulated outward from 0 in O(K), against the integral from 0 (the
     definition), for random maps with and without a breakpoint at 0."""
-    from pwlcomp.nonlinearity import _integral_from_zero
+    def _integral_from_zero(x, breakpoints, slopes):
+        """∫_0^x slope(s) ds, segment by segment (the definition, written here)."""
+        edges = (-math.inf, *breakpoints, math.inf)
+        lo, hi = min(0.0, x), max(0.0, x)
+        total = sum(m * (min(hi, edges[j + 1]) - max(lo, edges[j]))
+                    for j, m in enumerate(slopes) if min(hi, edges[j + 1]) > max(lo, edges[j]))
+        return total if x >= 0 else -total
 
     rng = np.random.default_rng(seed)
     b = np.unique(np.sort(rng.uniform(-3.0, 3.0, rng.integers(1, 9))))
