@@ -65,7 +65,7 @@ def warn_if_ignored(stacklevel: int = 2) -> None:
     Parameters
     ----------
     stacklevel : int
-        Passed to :func:`warnings.warn` (the caller's line).
+        Passed to ``warnings.warn`` (the caller's line).
     """
     global _warned
     if ignored_backend is None or _warned:

@@ -76,6 +76,9 @@ __all__ = [
     "MAX_SAMPLES",
     "MAX_BREAKS",
     "ON_UNBOUNDED",
+    "CALLS_PER_SECOND",
+    "BLOCKS_NN_COST",
+    "SLOW_RUN_SECONDS",
 ]
 
 #: a reference or disturbance value beyond this is refused: the divergence stop
