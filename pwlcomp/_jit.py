@@ -17,7 +17,7 @@ try:  # numba is a runtime dependency, but the math must not hinge on it
 except ImportError:  # pragma: no cover - exercised only without numba
     HAVE_NUMBA = False
 
-    def jitable(func):
+    def jitable(func):  # type: ignore[no-redef]
         return func
 
 

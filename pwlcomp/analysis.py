@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import copy
 import math
+from typing import Any
 
 import control as ct
 import numpy as np
@@ -397,7 +398,7 @@ def theorem2(
     c0 = 1.0 + T_M + p.ZM
     C0 = eps_N + 2.0 * p.ZM * sL
     C1 = sL * (c0 + theta_d)
-    conditions = [
+    conditions: list[dict[str, Any]] = [
         {"condition": "K_Z1 > sqrt(L)", "gain": "KZ1", "value": p.KZ1, "threshold": sL},
         {"condition": "K_Z2 > 1", "gain": "KZ2", "value": p.KZ2, "threshold": 1.0},
         {"condition": "K_Z3 > c1 sqrt(L)", "gain": "KZ3", "value": p.KZ3,

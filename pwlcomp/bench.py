@@ -34,6 +34,7 @@ import functools
 import math
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -52,7 +53,7 @@ __all__ = ["COMPENSATORS", "SAMPLINGS", "cases", "leaderboard", "ranking",
            "ROW_KEYS"]
 
 #: the compensators, in the tables' order: name -> (mode, what changes)
-COMPENSATORS = {
+COMPENSATORS: dict[str, tuple[str, dict[str, Any]]] = {
     "PI only": ("pwl", {}),
     "PI, gain-matched": ("pwl", {"match": True}),
     "fixed inverse": ("inverse", {}),
@@ -77,8 +78,8 @@ DURATION, FAULT_TIME = 20.0, 8.0
 #: the random loops of a full and a quick leaderboard
 N_RANDOM, N_RANDOM_QUICK = 20, 4
 
-_SIX = dict(plant=PlantParams(M=0.05, B=0.4), actuator=PiecewiseLinear(
-    (-1.0, -0.4, -0.1, 0.3, 0.9), (0.4, 1.6, 0.6, 1.2, 2.5, 0.8)))
+_SIX_PLANT = PlantParams(M=0.05, B=0.4)
+_SIX_ACTUATOR = PiecewiseLinear((-1.0, -0.4, -0.1, 0.3, 0.9), (0.4, 1.6, 0.6, 1.2, 2.5, 0.8))
 
 
 def cases(config: PaperConfig | None = None, *, quick: bool = False) -> list[dict]:
@@ -106,12 +107,13 @@ def cases(config: PaperConfig | None = None, *, quick: bool = False) -> list[dic
     cfg = as_config(config)
     cfg = dataclasses.replace(cfg, sampling=None)
     act = cfg.actuator
-    out = [
+    out: list[dict[str, Any]] = [
         {"case": "configured actuator, sine", "config": cfg, "reference": "sine", "faults": {},
          "claim": True},
         {"case": "configured actuator, square", "config": cfg, "reference": "square",
          "faults": {}, "claim": True},
-        {"case": "six-segment servo", "config": dataclasses.replace(cfg, **_SIX),
+        {"case": "six-segment servo",
+         "config": dataclasses.replace(cfg, plant=_SIX_PLANT, actuator=_SIX_ACTUATOR),
          "reference": "sine", "faults": {}},
         {"case": "dead zone", "config": dataclasses.replace(cfg, actuator=DeadZone(-0.15, 0.2)),
          "reference": "sine", "faults": {}},
@@ -492,7 +494,7 @@ def leaderboard_figure(result: dict):
         ax.set_xticks(range(len(comps)), comps, rotation=55, ha="right", fontsize=7.5)
         ax.set_yticks(range(len(cases_)), cases_, fontsize=7.5)
         ax.set_title(sampling, fontsize=9)
-    cb = fig.colorbar(im, ax=list(axes), shrink=0.8)
+    cb = fig.colorbar(im, ax=list(axes), shrink=0.8)  # type: ignore[arg-type]  # (drawn)
     cb.set_label("log10(rms deviation / PI alone's); grey: n/a; top: unbounded", fontsize=8)
     fig.suptitle("pwlcomp bench: every compensator on every case", fontsize=10)
     return fig

@@ -54,6 +54,7 @@ settles, and one that fails it and diverges).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.polynomial import polynomial as npoly
@@ -123,7 +124,7 @@ def actuator_sector(actuator) -> dict:
     """
     act = check_actuator("actuator", actuator)
     slopes = act.segment_slopes()
-    out = {"static": act._isstatic(), "m_min": None, "m_max": None,
+    out: dict[str, Any] = {"static": act._isstatic(), "m_min": None, "m_max": None,
            "slope_min": float(min(slopes)), "slope_max": float(max(slopes)),
            "open_sector": None, "zero_interval": None}
     if not act._isstatic():
@@ -409,7 +410,7 @@ def absolute_stability(config: PaperConfig | None = None, *, actuator_lag=None) 
     cfg = as_config(config)
     G = loop_transfer_function(cfg, actuator_lag=actuator_lag)
     sec = actuator_sector(cfg.actuator)
-    out = {
+    out: dict[str, Any] = {
         "G": {"num": [float(c) for c in G.num[0][0]], "den": [float(c) for c in G.den[0][0]]},
         "actuator_lag": list(actuator_lags(actuator_lag)),
         "sector": sec, "notes": _notes(cfg),

@@ -305,7 +305,7 @@ def _actuator_classes() -> dict:
     """``kind -> class`` for every concrete actuator model of :mod:`pwlcomp.nonlinearity`."""
     from . import nonlinearity
 
-    out = {}
+    out: dict[str, type] = {}
     for name in nonlinearity.__all__:
         obj = getattr(nonlinearity, name)
         if (isinstance(obj, type) and issubclass(obj, nonlinearity.Nonlinearity)

@@ -24,7 +24,7 @@ from . import _validate as _v
 from .config import dumps_config
 from .design import design_for_sampling
 from .measure import metrics, ratio, total_variation
-from .params import PaperConfig, SamplingParams, as_config
+from .params import PaperConfig, SamplingParams, as_config, sampling_of
 from .simulation import simulate
 from .solver import SimulationError
 
@@ -102,7 +102,8 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
     for Ts in sample_times:  # every bad Ts before the first run
         _settings(cfg, Ts, delay)
     t0 = time.perf_counter()
-    rows, cache = [], {}
+    rows: list[dict] = []
+    cache: dict = {}
     for Ts in sample_times:
         settings = _settings(cfg, Ts, delay)
         for ref in references:
@@ -125,7 +126,7 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
 
 def _row(cfg, name, ref, duration, cache):
     """One setting's runs: its linear and uncompensated baselines (shared) and nn."""
-    s = cfg.sampling
+    s = sampling_of(cfg)
     key = (s, cfg.plant, cfg.pi, cfg.actuator, ref)
     if key not in cache:  # the baselines do not depend on the compensator
         cache[key] = (simulate(cfg, "linear", ref, duration),
@@ -219,7 +220,7 @@ def deploy_markdown(result: dict, config: PaperConfig | None = None) -> str:
     L.append("")
     if rec is not None:
         L += ["## The recommended configuration\n",
-              f"The designed settings at Ts = {rec.sampling.Ts:g} s "
+              f"The designed settings at Ts = {sampling_of(rec).Ts:g} s "
               "(`recommended.toml`, beside this file). Export its controller as C with "
               "`pwlcomp export-c --config recommended.toml --out controller/`.\n",
               "```toml", dumps_config(rec).rstrip(), "```", ""]

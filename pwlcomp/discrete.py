@@ -586,6 +586,7 @@ def controller_arrays(cfg, mode: str, inverse_model=None):
     gains = nn_gains(comp, T_range=cfg.actuator.output_range)
     if inv is None:  # the map data: the adaptive inverse's breakpoints, or unused
         knots = adaptive_knots(cfg) if mode == "adaptive_inverse" else np.zeros(0)
-        inv = (0, np.ascontiguousarray(knots, dtype=float), np.zeros(0), np.ones(1),
-               np.zeros(2))
-    return cp, layout, gains, tuple(inv[1:]), np.array(x0, dtype=float), names
+        maps = (np.ascontiguousarray(knots, dtype=float), np.zeros(0), np.ones(1), np.zeros(2))
+    else:
+        maps = (inv.knots, inv.values, inv.slopes, inv.params)
+    return cp, layout, gains, maps, np.array(x0, dtype=float), names

@@ -36,7 +36,7 @@ from .actuator_kernels import PLAY
 from .compensator import N_XNN, G, nn_state_size
 from .discrete import CP, LAYOUT, NN, controller_arrays
 from .loop import MODES, check_mode
-from .params import as_config
+from .params import as_config, sampling_of
 
 __all__ = ["export_c", "c_source", "compile_c", "CController", "drive", "HEADER", "SOURCE",
            "CFLAGS"]
@@ -315,7 +315,7 @@ def c_source(config, mode: str = "nn") -> tuple[str, str]:
                          "baked in): use pwlcomp.design_for_sampling(config, Ts) or a "
                          "[sampling] table")
     cp, layout, gains, inv, x0, names = controller_arrays(cfg, mode)
-    s = cfg.sampling
+    s = sampling_of(cfg)
     defines = {
         "TS": cp[CP.Ts], "KP": cp[CP.Kp], "KI": cp[CP.Ki], "ROBUST_GAIN": cp[CP.robust_gain],
         "PI_DELTA": cp[CP.pi_delta], "POLE": cp[CP.pole], "FGAIN": cp[CP.gain],
@@ -562,7 +562,7 @@ def drive(config, step, reference="sine", duration: float = 20.0, *, mode: str =
     from .sampled import sample_grid  # noqa: PLC0415
 
     cfg = as_config(config)
-    s = cfg.sampling
+    s = sampling_of(cfg)
     t = sample_grid(_v.real("duration", duration, positive=True), s.Ts)
     ref = make_reference(reference)
     nl = IDEAL if mode == "linear" else cfg.actuator

@@ -98,7 +98,7 @@ if HAVE_NUMBA:
     from numba import njit
 else:  # pragma: no cover - numba is a dependency; without it this runs as numpy
 
-    def njit(**_options):
+    def njit(**_options):  # type: ignore[no-redef]
         return lambda func: func
 
 

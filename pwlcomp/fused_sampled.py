@@ -31,7 +31,7 @@ if HAVE_NUMBA:
     from numba import njit
 else:  # pragma: no cover - numba is a dependency
 
-    def njit(**_options):
+    def njit(**_options):  # type: ignore[no-redef]
         return lambda func: func
 
 __all__ = ["simulate_sampled_fused"]

@@ -213,7 +213,7 @@ def limit_cycles(G, actuator, *, amplitudes=None) -> list[dict]:
     # a static map's N is real (no cosine harmonic): a cycle needs a phase crossover
     found = (_static_balance(num, den, G, N, amps) if act._isstatic()
              else _complex_balance(num, den, N, amps))
-    out = []
+    out: list[dict] = []
     for a0, w0 in sorted(found):
         if any(abs(a0 - d["amplitude"]) <= 1e-6 * a0 and abs(w0 - d["frequency"]) <= 1e-6 * w0
                for d in out):

@@ -131,9 +131,9 @@ def loop_transfer_function(config: PaperConfig | None = None, *,
     fr = cfg.plant.friction
     B = cfg.plant.B + (fr.viscous if fr is not None else 0.0)
     if Ki > 0.0:
-        num, den = [Kp, Ki], [cfg.plant.M, B, 0.0]
+        num, den = np.array([Kp, Ki]), np.array([cfg.plant.M, B, 0.0])
     else:
-        num, den = [Kp], [cfg.plant.M, B]
+        num, den = np.array([Kp]), np.array([cfg.plant.M, B])
     for tau in lags:
         den = np.polymul(den, [tau, 1.0])
     return ct.tf(num, den, inputs="T", outputs="T_des", name="G")
@@ -355,7 +355,7 @@ def simulate_lure(config: PaperConfig | None = None, *, actuator_lag=None,
 
     def escape(t, x):
         return blow_up - abs(outputs(x)[1])
-    escape.terminal = True
+    escape.terminal = True  # type: ignore[attr-defined]  # solve_ivp reads it
 
     x0 = np.zeros(len(states))
     x0[0], x0[-1] = xi0, w0

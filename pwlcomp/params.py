@@ -26,6 +26,7 @@ __all__ = [
     "SAMPLING_METHODS",
     "MAX_DELAY",
     "as_config",
+    "sampling_of",
     "MAX_HIDDEN",
 ]
 
@@ -535,6 +536,28 @@ class PaperConfig:
             else:
                 out[f.name] = None if value is None else asdict(value)
         return out
+
+
+def sampling_of(config: PaperConfig) -> SamplingParams:
+    """``config.sampling``, which the caller needs set (a sampled loop, an export).
+
+    Parameters
+    ----------
+    config : PaperConfig
+
+    Returns
+    -------
+    SamplingParams
+
+    Raises
+    ------
+    ValueError
+        If ``config.sampling`` is ``None``.
+    """
+    if config.sampling is None:
+        raise ValueError("config.sampling must be set here (a sampled loop): use "
+                         "pwlcomp.design_for_sampling(config, Ts) or a [sampling] table")
+    return config.sampling
 
 
 def as_config(config, name: str = "config") -> PaperConfig:

@@ -64,7 +64,7 @@ from .discrete import (
 )
 from .faults import ActuatorChange
 from .nonlinearity import IDEAL
-from .params import PaperConfig, as_config
+from .params import PaperConfig, as_config, sampling_of
 from .references import make_reference
 from .solver import DIVERGENCE_LIMIT, SimulationError
 
@@ -124,7 +124,7 @@ def _sampled_plant(cfg: PaperConfig, actuator, change: ActuatorChange | None, na
     the previous interval: what a torque sensor reads at ``t_k``) and ``T``
     (over the coming interval); states ``w``, ``T_held`` and the actuator's.
     """
-    Ts = cfg.sampling.Ts
+    Ts = sampling_of(cfg).Ts
     p = cfg.plant
     fc, fv, vs = _friction_args(p)
     n_sub = plant_substeps(Ts, p.M, p.B, fc, fv, vs)
@@ -158,7 +158,7 @@ def _sampled_plant(cfg: PaperConfig, actuator, change: ActuatorChange | None, na
 
 
 def _pi_block(cfg, name="pi"):
-    pi, Ts = cfg.pi, cfg.sampling.Ts
+    pi, Ts = cfg.pi, sampling_of(cfg).Ts
 
     def updfcn(t, x, u, params):
         return np.array([pi_update(x[0], u[0], Ts)])
@@ -173,7 +173,7 @@ def _pi_block(cfg, name="pi"):
 
 
 def _filter_block(cfg, name="filter"):
-    fl, Ts = cfg.filter, cfg.sampling.Ts
+    fl, Ts = cfg.filter, sampling_of(cfg).Ts
 
     def updfcn(t, x, u, params):
         return np.array([filter_update(x[0], u[0], fl.pole, Ts)])
@@ -217,7 +217,7 @@ def _rival_block(cfg, mode, measured_T):
     cp, layout, _, inv, x0, names = controller_arrays(cfg, mode)
     a = int(layout[LAYOUT.rival])
     n, n_hist, knots = int(layout[LAYOUT.n_theta]), int(layout[LAYOUT.n_hist]), inv[0]
-    Ts = cfg.sampling.Ts
+    Ts = sampling_of(cfg).Ts
     if mode == "torque_loop":
         inputs = ["T_des", "dT_des", measured_T]
 
@@ -309,7 +309,7 @@ def sampled_loop(config: PaperConfig, mode: str = "nn", reference=None, *, distu
     (0.001, ['pi_xi', 'delay_u[0]', 'plant_w', 'plant_T_held'])
     """
     cfg = as_config(config)
-    s = cfg.sampling
+    s = sampling_of(cfg)
     Ts = s.Ts
     blocks = [_pi_block(cfg)]
     u_signal = "T_des"

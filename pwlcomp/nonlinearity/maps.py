@@ -278,7 +278,7 @@ class PiecewiseLinear(_PiecewiseMap):
             If ``scale`` is not a positive real number.
         """
         scale = _v.real("scale", scale, positive=True)
-        return PiecewiseLinear(self.breakpoints, [m * scale for m in self.slopes])
+        return PiecewiseLinear(self.breakpoints, tuple(m * scale for m in self.slopes))
 
     def perturbed(self, rng, spread_slopes, spread_breakpoints, max_tries=1000):
         """Each slope and breakpoint scaled by its own factor in ``1 ± spread``.

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
@@ -86,7 +87,8 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
     if run is None:
         def run(c, mode, ref):
             return simulate(c, mode, ref, duration, backend=backend)
-    rows, responses = [], {}
+    rows: list[dict] = []
+    responses: dict = {}
     for label, ref, act in CASES:
         if ref not in references:
             continue
@@ -94,8 +96,8 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
         i = len(rows)  # responses are keyed by row index
         lin = run(c, "linear", ref)
         responses[i, "linear"] = lin
-        row = {"actuator": label, "kind": type(act).__name__, "reference": ref,
-               "rms_deviation": {}}
+        row: dict[str, Any] = {"actuator": label, "kind": type(act).__name__,
+                               "reference": ref, "rms_deviation": {}}
         for mode in ("pwl", "inverse", "nn"):
             r = run(c, mode, ref)
             responses[i, mode] = r

@@ -188,7 +188,7 @@ def report_markdown(rep: Reproduction) -> str:
     from .. import __version__  # noqa: PLC0415 - the package's own version
 
     cfg = rep.config
-    L = []
+    L: list[str] = []
     w = L.append
     w("# pwlcomp reproduction report\n")
     w(f"Jang, *Neural Networks Compensation of Systems with Multi-segment Piecewise Linear "

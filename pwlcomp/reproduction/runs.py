@@ -389,7 +389,8 @@ def fault_scenarios(config: PaperConfig, duration: float) -> list[dict]:
         {"fault": "sensor noise", "t_fault": 0.0,
          "description": f"Gaussian noise σ = {n['w_std']:g} rad/s on w and {n['T_std']:g} N·m "
                         f"on T, sampled every {n['sample_time']:g} s (seed {n['seed']})",
-         "kwargs": {"noise": MeasurementNoise(**n)}},
+         "kwargs": {"noise": MeasurementNoise(n["w_std"], n["T_std"], int(n["seed"]),
+                                              n["sample_time"])}},
     ]
     try:
         wear = ActuatorChange.scaled(config.actuator, t_f, FAULT_WEAR)
