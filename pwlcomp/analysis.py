@@ -49,7 +49,9 @@ fixed as follows (and every value is returned, so a reader can redo them):
 
 from __future__ import annotations
 
+import copy
 import math
+from typing import Any
 
 import control as ct
 import numpy as np
@@ -67,6 +69,8 @@ from .nonlinearity import PiecewiseLinear
 from .params import PaperConfig, PIParams, as_config
 
 __all__ = [
+    "MAX_ANALYZED_SLOPES",
+    "analyzed_slopes",
     "segment_loops",
     "analyze_segment",
     "analyze",
@@ -78,6 +82,51 @@ __all__ = [
     "limit_cycle_report",
     "beyond_linearisation_text",
 ]
+
+
+#: most distinct segment slopes :func:`analyze` (and ``pwlcomp analyze --plot``)
+#: linearises: each costs a linearisation, margins and a step response, about 0.07 s
+#: (measured, 2-core machine), so 64 take about 5 s; segments with equal slopes share
+#: one analysis (they are the same linear loop). A 3 000-breakpoint actuator with
+#: 3 001 different slopes would take about 4 min: it is refused, with this number.
+MAX_ANALYZED_SLOPES = 64
+#: seconds per analysed slope (measured), for that message
+_SECONDS_PER_SLOPE = 0.07
+
+
+def analyzed_slopes(config: PaperConfig | None) -> list[float]:
+    """The distinct segment slopes of the actuator, in order, as :func:`analyze` sees them.
+
+    Parameters
+    ----------
+    config : PaperConfig or None
+
+    Returns
+    -------
+    list of float
+
+    Raises
+    ------
+    ValueError
+        If there are more than :data:`MAX_ANALYZED_SLOPES` of them (the message
+        says how long they would take, and how to analyse chosen slopes).
+
+    Examples
+    --------
+    >>> analyzed_slopes(PaperConfig(actuator=PiecewiseLinear((-1.0, 1.0), (2.0, 1.0, 2.0))))
+    [2.0, 1.0]
+    """
+    cfg = as_config(config)
+    segments = cfg.actuator.segments
+    slopes = list(dict.fromkeys(float(m) for _, _, m in segments))
+    if len(slopes) > MAX_ANALYZED_SLOPES:
+        raise ValueError(
+            f"config.actuator has {len(segments)} segments with {len(slopes)} distinct "
+            f"slopes; analyze linearises the loop once per distinct slope, at most "
+            f"{MAX_ANALYZED_SLOPES} (about {_SECONDS_PER_SLOPE:g} s each: these would take "
+            f"about {len(slopes) * _SECONDS_PER_SLOPE / 60:.0f} min); analyse chosen slopes "
+            "with pwlcomp.analysis.analyze_segment(config, m)")
+    return slopes
 
 
 def segment_loops(config: PaperConfig | None, slope: float):
@@ -96,7 +145,9 @@ def segment_loops(config: PaperConfig | None, slope: float):
     open_loop : control.StateSpace
         ``e -> w`` (the loop transfer function ``L = m C P``).
     closed_loop : control.StateSpace
-        ``w_d -> [w, T_des]`` with ``e = w_d - w``.
+        ``w_d -> [w, T_des]`` with ``e = w_d - w``. With ``Ki = 0`` both are
+        first order: the PI block's integrator state, which then feeds
+        nothing, is removed (exactly).
 
     Raises
     ------
@@ -132,7 +183,28 @@ def segment_loops(config: PaperConfig | None, slope: float):
                           name=ol.name)
     cl_lin = ct.linearize(cl, np.zeros(cl.nstates), [0.0], copy_names=True,
                           name=cl.name)
+    if cfg.pi.Ki == 0:  # a P-only loop: the integral of e feeds nothing
+        return _without_state(ol_lin, "pi_xi"), _without_state(cl_lin, "pi_xi")
     return ol_lin, cl_lin
+
+
+def _without_state(lin, name):
+    """``lin`` without a state that drives nothing (its column of A and C is zero).
+
+    With ``Ki = 0`` the PI block's ``xi = ∫e`` is integrated but never used: it
+    would stay in the linearisation as a pole at 0 (uncontrollable from the loop's
+    output's point of view, unobservable), make the loop look marginally stable
+    and its step response never settle. Removing it is exact: what is left is the
+    first-order P loop ``M ẇ + (B + m Kp) w = m Kp w_d``.
+    """
+    i = lin.state_labels.index(name)
+    keep = [j for j in range(lin.nstates) if j != i]
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (lin.A, lin.B, lin.C, lin.D))
+    if np.any(A[keep, i]) or np.any(C[:, i]):  # pragma: no cover - Ki = 0 guarantees it
+        raise RuntimeError(f"state {name!r} drives the loop; it cannot be dropped")
+    return ct.ss(A[np.ix_(keep, keep)], B[keep, :], C[:, keep], D, name=lin.name,
+                 inputs=lin.input_labels, outputs=lin.output_labels,
+                 states=[lin.state_labels[j] for j in keep])
 
 
 def _num(x):
@@ -161,7 +233,9 @@ def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
         (rad/s, -3 dB of the closed loop); ``step`` (``ct.step_info`` of
         ``w_d -> w``: rise/settling times in s, overshoot in %, ...). A flat
         segment (``slope = 0``) has only its poles, ``stable`` and a ``note``
-        (the loop is open); the other figures are ``nan`` or empty.
+        (the loop is open); the other figures are ``nan`` or empty. A P-only
+        loop (``Ki = 0``) is analysed as the first-order loop it is (the unused
+        integrator state is dropped, :func:`segment_loops`), with a ``note``.
 
     Raises
     ------
@@ -195,7 +269,7 @@ def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
     order = np.lexsort((np.imag(pd), np.real(pd)))
     gm, pm, _sm, wpc, wgc, _wms = ct.stability_margins(ol)
     info = ct.step_info(cl_w)
-    return {
+    out = {
         "slope": m,
         "poles": [[float(p.real), float(p.imag)] for p in poles],
         "natural_frequency": [float(wn[i]) for i in order],
@@ -208,6 +282,10 @@ def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
         "bandwidth": _num(ct.bandwidth(cl_w)),
         "step": {k: float(v) for k, v in info.items()},
     }
+    if as_config(config).pi.Ki == 0:
+        out["note"] = (f"P-only (Ki = 0): a first-order loop whose step settles at "
+                       f"{float(np.real(ct.dcgain(cl_w))):.3g}, not 1 (no integral action)")
+    return out
 
 
 def _completed_square_centre(k: float, ZM: float, C1: float) -> float:
@@ -320,7 +398,7 @@ def theorem2(
     c0 = 1.0 + T_M + p.ZM
     C0 = eps_N + 2.0 * p.ZM * sL
     C1 = sL * (c0 + theta_d)
-    conditions = [
+    conditions: list[dict[str, Any]] = [
         {"condition": "K_Z1 > sqrt(L)", "gain": "KZ1", "value": p.KZ1, "threshold": sL},
         {"condition": "K_Z2 > 1", "gain": "KZ2", "value": p.KZ2, "threshold": 1.0},
         {"condition": "K_Z3 > c1 sqrt(L)", "gain": "KZ3", "value": p.KZ3,
@@ -407,16 +485,23 @@ def analyze(config: PaperConfig | None = None, *, theta_d: float = 1.0,
         :func:`limit_cycle_report`. Values may be ``inf``/``nan`` (written as
         JSON ``null``).
 
+    Raises
+    ------
+    ValueError
+        For an actuator with more than :data:`MAX_ANALYZED_SLOPES` distinct
+        segment slopes (:func:`analyzed_slopes`).
+
     Examples
     --------
     >>> [s["slope"] for s in analyze()["segments"]]
     [0.5, 0.7, 1.0, 2.0]
     """
     cfg = as_config(config)
+    by_slope = {m: analyze_segment(cfg, m) for m in analyzed_slopes(cfg)}
     segments = []
     for i, (lo, hi, m) in enumerate(cfg.actuator.segments):
         d = {"index": i, "u_low": float(lo), "u_high": float(hi)}
-        d.update(analyze_segment(cfg, m))
+        d.update(copy.deepcopy(by_slope[float(m)]))  # equal slopes: the same loop
         segments.append(d)
     origin = None
     if cfg.actuator.nstates == 0:  # a static map: what one linearisation at 0 sees

@@ -20,6 +20,7 @@ import os
 import sys
 import time
 import warnings
+from collections.abc import Sequence
 from pathlib import Path
 
 __all__ = ["main", "build_parser"]
@@ -92,6 +93,55 @@ def _figure_path(text: str) -> Path:
     return p
 
 
+class _Choices(Sequence):
+    """``choices`` read from a pwlcomp module when argparse first needs them.
+
+    ``pwlcomp --help`` then imports neither the loops (python-control, which
+    imports matplotlib.pyplot) nor numba: a subcommand's choices are only
+    read when that subcommand's arguments are checked or its help is shown.
+    Set on the action after ``add_argument`` (which would format them at once).
+    """
+
+    def __init__(self, module: str, name: str, first: tuple = ()):
+        self._where, self._first, self._items = (module, name), first, None
+
+    def _get(self):
+        if self._items is None:
+            import importlib  # noqa: PLC0415
+
+            module, name = self._where
+            self._items = (*self._first,
+                           *getattr(importlib.import_module(module, __package__), name))
+        return self._items
+
+    def __getitem__(self, i):
+        return self._get()[i]
+
+    def __len__(self):
+        return len(self._get())
+
+    def __repr__(self):
+        return repr(self._get())
+
+
+def _choose(action, module, name, first=()):
+    action.choices = _Choices(module, name, first)
+    return action
+
+
+def _solver_arguments(p) -> None:
+    """``--backend`` and ``--method`` of the commands that simulate."""
+    _choose(p.add_argument(
+        "--backend", default="auto",
+        help="simulation backend: 'fused' (compiled, fast) when it is available, "
+             "else 'blocks' (python-control interconnection); default: %(default)s"),
+        ".solver", "BACKENDS", ("auto",))
+    _choose(p.add_argument("--method", default="auto", help="solver: 'auto' (the fused "
+                           "backend's compiled BDF, LSODA for the blocks) or a solve_ivp "
+                           "method (Radau or BDF for a very stiff loop); default: %(default)s"),
+            ".solver", "METHODS")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``pwlcomp`` command (with its subcommands).
 
@@ -100,9 +150,6 @@ def build_parser() -> argparse.ArgumentParser:
     argparse.ArgumentParser
     """
     from . import __version__
-    from .loop import MODES
-    from .references import REFERENCE_NAMES
-    from .solver import BACKENDS
 
     parser = _Parser(
         prog=PROG,
@@ -118,10 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="TOML file with [plant] [pi] [filter] [actuator] [compensator] "
                             "tables (default: the paper's values)")
         if backend:
-            p.add_argument("--backend", choices=("auto", *BACKENDS), default="auto",
-                           help="simulation backend: 'fused' (compiled, fast) when it is "
-                                "available, else 'blocks' (python-control interconnection); "
-                                "default: %(default)s")
+            _solver_arguments(p)
 
     p = sub.add_parser(
         "reproduce", help="the paper's figures, metrics.json and a claims report",
@@ -142,12 +186,14 @@ def build_parser() -> argparse.ArgumentParser:
         description="Simulate one loop; metrics are against the linear loop (ideal actuator) "
                     "with the same configuration and reference.",
         epilog=_EPILOG)
-    p.add_argument("--mode", choices=MODES, default="nn",
-                   help="loop: linear (ideal actuator), pwl (PI only), inverse (fixed "
-                        "inverse), nn (NN compensator); default: %(default)s")
-    p.add_argument("--reference", choices=REFERENCE_NAMES, default="sine",
-                   help="w_d: sine = sin t, square = ±1 with period 10 s; "
-                        "default: %(default)s")
+    _choose(p.add_argument("--mode", default="nn",
+                           help="loop: linear (ideal actuator), pwl (PI only), inverse (fixed "
+                                "inverse), nn (NN compensator); default: %(default)s"),
+            ".loop", "MODES")
+    _choose(p.add_argument("--reference", default="sine",
+                           help="w_d: sine = sin t, square = ±1 with period 10 s; "
+                                "default: %(default)s"),
+            ".references", "REFERENCE_NAMES")
     p.add_argument("--duration", metavar="S", type=_duration, default=20.0,
                    help="simulated time in seconds (default: %(default)s)")
     p.add_argument("--plot", metavar="FILE.png", type=_figure_path,
@@ -182,7 +228,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _add_digital_drive(sub, common) -> None:
     """The ``deploy`` and ``export-c`` subcommands (the digital drive)."""
-    from .loop import MODES
 
     p = sub.add_parser(
         "deploy", help="the compensator on a digital drive: which sample time, which settings",
@@ -215,9 +260,8 @@ def _add_digital_drive(sub, common) -> None:
                     "pwlcomp_state_size(), pwlcomp_init(state), "
                     "u = pwlcomp_step(state, w_d, w, T).",
         epilog=_EPILOG)
-    p.add_argument("--mode", choices=MODES, default="nn",
-                   help="nn (the compensator, default), inverse (fixed inverse), or pwl/"
-                        "linear (PI only)")
+    _choose(p.add_argument("--mode", default="nn", help="nn (the compensator, default), inverse "
+                           "(fixed inverse), or pwl/linear (PI only)"), ".loop", "MODES")
     p.add_argument("--out", metavar="DIR", type=_folder, required=True,
                    help="output folder, created if needed")
     common(p, backend=False)
@@ -286,8 +330,9 @@ def _cmd_reproduce(args) -> int:
         print(f"{PROG} reproduce: {line}", file=sys.stderr, flush=True)
 
     if not args.quiet:
-        progress(f"backend {backend}, {args.duration:g} s per run, writing into {args.out}")
-    rep = reproduce(cfg, duration=args.duration, backend=backend,
+        progress(f"backend {backend}, method {args.method}, {args.duration:g} s per run, "
+                 f"writing into {args.out}")
+    rep = reproduce(cfg, duration=args.duration, backend=backend, method=args.method,
                     progress=None if args.quiet else progress)
     paths = _write(lambda: write_reproduction(rep, args.out), args.out, "--out")
     print(summary_table(rep))
@@ -309,19 +354,21 @@ def _cmd_simulate(args) -> int:
     if args.plot is not None:
         _prepare_folder(args.plot.parent, "--plot")
     t0 = time.perf_counter()
-    resp = simulate(cfg, args.mode, args.reference, args.duration, backend=backend)
+    resp = simulate(cfg, args.mode, args.reference, args.duration, backend=backend,
+                    method=args.method)
     base = resp if args.mode == "linear" else simulate(
-        cfg, "linear", args.reference, args.duration, backend=backend)
+        cfg, "linear", args.reference, args.duration, backend=backend, method=args.method)
     m = metrics(resp, base)
     if args.plot is not None:
         fig = run_figure(resp, base)
         _write(lambda: save_figure(fig, args.plot), args.plot, "--plot")
     if args.json:
         sys.stdout.write(json_text({"mode": args.mode, "reference": args.reference,
-                                    "duration": args.duration, "metrics": m}))
+                                    "duration": args.duration, "method": args.method,
+                                    "metrics": m}))
     else:
         print(f"mode {args.mode}, reference {args.reference}, {args.duration:g} s "
-              f"(backend {backend}, {time.perf_counter() - t0:.1f} s); "
+              f"(backend {backend}, method {args.method}, {time.perf_counter() - t0:.1f} s); "
               "deviations are from the linear loop")
         for k, v in m.items():
             print(f"  {k:24s} {v:.6g}")
@@ -502,6 +549,7 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     where = f"{PROG} {args.command}"
+    from . import _mpl
     from .config import ConfigError
     from .solver import PwlcompWarning, SimulationError
 
@@ -511,25 +559,36 @@ def main(argv=None) -> int:
             text = f"{category.__name__}: {text}"
         print(f"{where}: warning: {text}", file=sys.stderr if file is None else file)
 
+    if sys.stdout is None and args.command in _RESULTS_ON_STDOUT:  # e.g. `pwlcomp ... >&-`
+        return _fail(where, f"standard output is closed, and {where} prints its results "
+                            "there; redirect it to a file instead", 2)
+    real_stdout = sys.stdout
     try:
+        if real_stdout is not None:
+            sys.stdout = _Stdout(real_stdout)
         with warnings.catch_warnings():
             warnings.showwarning = one_line_warning
-            return _COMMANDS[args.command](args)
+            _mpl.warn_if_ignored()  # a bad MPLBACKEND, ignored: one line like the others
+            status = _COMMANDS[args.command](args)
+            if sys.stdout is not None:
+                sys.stdout.flush()  # a full disk is found here, not at exit
+            return status
+    except _StdoutError as exc:
+        _silence_stdout()
+        return _fail(where, f"cannot write to standard output: {exc}", 2)
     except ConfigError as exc:
         return _fail(where, f"argument --config: {exc}", 2)
     except UsageError as exc:
         return _fail(where, str(exc), 2)
-    except SimulationError as exc:
-        return _fail(where, str(exc), 1)
+    except SimulationError as exc:  # the library's hint, in the command's words
+        return _fail(where, str(exc).replace("method='Radau' or 'BDF'",
+                                             "--method Radau or --method BDF"), 1)
     except (ValueError, TypeError) as exc:  # the library refused a value
         return _fail(where, str(exc), 2)
     except KeyboardInterrupt:
         return _fail(where, "interrupted", 130)
     except BrokenPipeError:  # e.g. `pwlcomp analyze --json | head`
-        try:
-            sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - silence the final flush
-        except OSError:
-            pass
+        _silence_stdout()
         return 1
     except MemoryError:
         return _fail(where, "out of memory (a shorter --duration may help)", 1)
@@ -538,6 +597,59 @@ def main(argv=None) -> int:
             raise
         return _fail(where, f"internal error (please report it): {type(exc).__name__}: "
                             f"{exc} (PWLCOMP_TRACEBACK=1 shows the traceback)", 3)
+    finally:
+        if isinstance(sys.stdout, _Stdout):
+            sys.stdout = real_stdout
+
+
+#: the commands whose results are what they print (the others write files)
+_RESULTS_ON_STDOUT = ("simulate", "analyze")
+
+
+class _StdoutError(Exception):
+    """Standard output cannot be written (a full disk, a closed descriptor): exit 2."""
+
+
+class _Stdout:
+    """``sys.stdout`` while a command runs: a failed write is a :class:`_StdoutError`.
+
+    A broken pipe stays a ``BrokenPipeError`` (``| head`` is not an error of ours).
+    """
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def _do(self, method, *args):
+        try:
+            return getattr(self._stream, method)(*args)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise _StdoutError(exc.strerror or str(exc)) from None
+
+    def write(self, text):
+        return self._do("write", text)
+
+    def flush(self):
+        return self._do("flush")
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
+def _silence_stdout() -> None:
+    """Point standard output at the null device, so that the final flush at exit
+    neither fails nor prints a second message."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.stdout.fileno())
+        os.close(null)
+    except (OSError, ValueError, AttributeError):  # no real descriptor (tests, closed)
+        pass
+    try:
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - for the rest of this process
+    except OSError:
+        pass
 
 
 def _fail(where: str, message: str, status: int) -> int:

@@ -64,7 +64,7 @@ from .discrete import (
 )
 from .faults import ActuatorChange
 from .nonlinearity import IDEAL
-from .params import PaperConfig, as_config
+from .params import PaperConfig, as_config, sampling_of
 from .references import make_reference
 from .solver import DIVERGENCE_LIMIT, SimulationError
 
@@ -124,7 +124,7 @@ def _sampled_plant(cfg: PaperConfig, actuator, change: ActuatorChange | None, na
     the previous interval: what a torque sensor reads at ``t_k``) and ``T``
     (over the coming interval); states ``w``, ``T_held`` and the actuator's.
     """
-    Ts = cfg.sampling.Ts
+    Ts = sampling_of(cfg).Ts
     p = cfg.plant
     fc, fv, vs = _friction_args(p)
     n_sub = plant_substeps(Ts, p.M, p.B, fc, fv, vs)
@@ -158,7 +158,7 @@ def _sampled_plant(cfg: PaperConfig, actuator, change: ActuatorChange | None, na
 
 
 def _pi_block(cfg, name="pi"):
-    pi, Ts = cfg.pi, cfg.sampling.Ts
+    pi, Ts = cfg.pi, sampling_of(cfg).Ts
 
     def updfcn(t, x, u, params):
         return np.array([pi_update(x[0], u[0], Ts)])
@@ -173,7 +173,7 @@ def _pi_block(cfg, name="pi"):
 
 
 def _filter_block(cfg, name="filter"):
-    fl, Ts = cfg.filter, cfg.sampling.Ts
+    fl, Ts = cfg.filter, sampling_of(cfg).Ts
 
     def updfcn(t, x, u, params):
         return np.array([filter_update(x[0], u[0], fl.pole, Ts)])
@@ -217,7 +217,7 @@ def _rival_block(cfg, mode, measured_T):
     cp, layout, _, inv, x0, names = controller_arrays(cfg, mode)
     a = int(layout[LAYOUT.rival])
     n, n_hist, knots = int(layout[LAYOUT.n_theta]), int(layout[LAYOUT.n_hist]), inv[0]
-    Ts = cfg.sampling.Ts
+    Ts = sampling_of(cfg).Ts
     if mode == "torque_loop":
         inputs = ["T_des", "dT_des", measured_T]
 
@@ -279,7 +279,8 @@ def sampled_loop(config: PaperConfig, mode: str = "nn", reference=None, *, distu
     ----------
     config : PaperConfig
         With ``sampling`` set.
-    mode : {'linear', 'pwl', 'inverse', 'nn'}
+    mode : str
+        One of :data:`pwlcomp.MODES` (the paper's four and the two rivals).
         The loop.
     reference : None, str, Reference or callable
         ``None``: the loop's external input is ``w_d``; otherwise a reference
@@ -308,7 +309,7 @@ def sampled_loop(config: PaperConfig, mode: str = "nn", reference=None, *, distu
     (0.001, ['pi_xi', 'delay_u[0]', 'plant_w', 'plant_T_held'])
     """
     cfg = as_config(config)
-    s = cfg.sampling
+    s = sampling_of(cfg)
     Ts = s.Ts
     blocks = [_pi_block(cfg)]
     u_signal = "T_des"
@@ -383,7 +384,13 @@ def simulate_sampled_blocks(cfg, mode, ref, t, *, disturbance=None, noise=None,
         The reference (checked by :func:`pwlcomp.simulate`).
     t : numpy.ndarray
         The sample instants (:func:`sample_grid`).
-    disturbance, noise, actuator_change, inverse_model
+    disturbance : callable, optional
+        As in :func:`sampled_loop`.
+    noise : MeasurementNoise, optional
+        As in :func:`sampled_loop`.
+    actuator_change : ActuatorChange, optional
+        As in :func:`sampled_loop`.
+    inverse_model : Nonlinearity, optional
         As in :func:`sampled_loop`.
     **_solver
         The continuous solver's settings; a sampled loop needs none.
@@ -391,6 +398,15 @@ def simulate_sampled_blocks(cfg, mode, ref, t, *, disturbance=None, noise=None,
     Returns
     -------
     control.TimeResponseData
+
+    Raises
+    ------
+    SimulationError
+        At the first sample where a state leaves ``±DIVERGENCE_LIMIT`` or an
+        output is not finite (:func:`check_sampled_response`), or where
+        ``control.input_output_response`` raises (a non-finite signal; a
+        Python reference or disturbance that raises is reported the same
+        way, with the message :data:`DIVERGED`).
     """
     sys = sampled_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
                        actuator_change=actuator_change, inverse_model=inverse_model)
@@ -419,6 +435,8 @@ def _chunk(sys, seg, x, mode):
     try:
         with np.errstate(all="ignore"):
             return ct.input_output_response(sys, seg, 0, x)
+    except SimulationError:  # a Python reference or disturbance failed: its own message
+        raise
     except (ValueError, TypeError, ArithmeticError, RuntimeError):  # a non-finite signal
         return None
 
@@ -461,6 +479,13 @@ def check_sampled_response(resp, mode: str) -> None:
         The run.
     mode : str
         Its loop (for the message).
+
+    Raises
+    ------
+    SimulationError
+        At the time of the first sample where a state is not strictly inside
+        ``±DIVERGENCE_LIMIT`` (NaN included) or an output is not finite; its
+        message is :data:`DIVERGED`.
     """
     X = np.asarray(resp.states, dtype=float)
     Y = np.asarray(resp.outputs, dtype=float)

@@ -5,8 +5,10 @@ the compensator's robustifying term ``v2`` acts like a sliding-mode law whose
 ``tanh(T̃/δ)`` with ``δ = 0.01`` gives the ``u_hat`` dynamics a time constant
 of about 1e-4 s while the plant's is 1.6e-2 s and the PI loop's about 1 s. The
 problem is stiff: RK45 needs ~10⁵ steps (about 150 s through the block
-diagram), while LSODA switches to a BDF method and needs a few thousand. LSODA
-is therefore the default; ``method=`` takes any ``solve_ivp`` method.
+diagram), while LSODA switches to a BDF method and needs a few thousand. The
+default ``method="auto"`` is therefore an implicit one: the fused backend's
+compiled variable-order BDF (:mod:`pwlcomp.fused`, no step returns to Python),
+LSODA for the blocks; ``method=`` takes any ``solve_ivp`` method too.
 
 Two backends integrate the same loop: ``"fused"`` (:mod:`pwlcomp.fused`, one
 compiled right-hand side) and ``"blocks"`` (the python-control
@@ -39,6 +41,7 @@ that it knows to be wrong:
 from __future__ import annotations
 
 import math
+import time
 import warnings
 
 import control as ct
@@ -59,8 +62,10 @@ from .solver import (
     DEFAULT_MAX_STEP,
     DEFAULT_RTOL,
     STEPS_PER_SECOND,
+    OutputGridWarning,
     RunGuard,
     SimulationError,
+    SlowRunWarning,
     check_method,
     check_response,
 )
@@ -73,6 +78,9 @@ __all__ = [
     "MAX_SAMPLES",
     "MAX_BREAKS",
     "ON_UNBOUNDED",
+    "CALLS_PER_SECOND",
+    "BLOCKS_NN_COST",
+    "SLOW_RUN_SECONDS",
 ]
 
 #: a reference or disturbance value beyond this is refused: the divergence stop
@@ -105,6 +113,7 @@ class _Watched:
         raise SimulationError(self.mode, t, problem) from cause
 
     def _call(self, t):
+        t = float(t)  # a sample instant arrives as numpy.float64: name it plainly
         self.t_last = t
         try:
             return self.inner(t)
@@ -173,7 +182,13 @@ def _guard_inputs(ref, disturbance, mode, t):
     if watched:  # a callable reference: bad values are bad input (Value/TypeError)
         watched[0].checking = True
         try:
-            for s in [0.0, *ref.breaks(t_end)]:
+            times = []
+            for s in [0.0, *ref.breaks(t_end)][:3] + [0.0]:  # timed: what will a run cost?
+                t0 = time.perf_counter()
+                ref(s)
+                times.append(time.perf_counter() - t0)
+            ref.seconds_per_call = min(times)
+            for s in ref.breaks(t_end)[2:]:
                 ref(s)
         finally:
             watched[0].checking = False
@@ -190,29 +205,78 @@ def _guard_inputs(ref, disturbance, mode, t):
     return ref, disturbance, watched
 
 
+#: reference evaluations per simulated second, measured on 20 s runs of the paper's
+#: loop with a Python reference (sin t, a square wave): fused ~250 (every mode);
+#: blocks ~650 (linear), ~1 300 (pwl), ~7 000 (nn: its finite-difference Jacobian
+#: evaluates the whole diagram once per state). For the cost said up front.
+CALLS_PER_SECOND = {"fused": 250.0, "blocks": 1300.0, "blocks nn": 7000.0}
+#: the blocks backend's nn loop, wall seconds per simulated second, by hidden nodes
+#: (20 s sine runs, the project's 2-core machine): 8: 0.35, 16: 0.8, 32: 4.2, 48: 8.3
+BLOCKS_NN_COST = ((8, 0.35), (16, 0.8), (32, 4.2), (48, 8.3))
+#: a run expected to take longer than this (wall seconds) is announced up front
+SLOW_RUN_SECONDS = 60.0
+
+
+def _warn_cost(cfg, mode, backend, ref, t) -> None:
+    """A :class:`SlowRunWarning` before a run that will take minutes, saying why."""
+    duration = float(t[-1])
+    reasons = []
+    per_call = getattr(ref, "seconds_per_call", None)
+    if per_call is not None:
+        key = "blocks nn" if backend == "blocks" and mode == "nn" else backend
+        calls = CALLS_PER_SECOND[key] * duration
+        if per_call * calls > SLOW_RUN_SECONDS:
+            reasons.append(f"the reference takes {per_call:.3g} s per call (timed before the "
+                           f"run) and a {duration:g} s run of mode {mode!r} on the {backend} "
+                           f"backend calls it about {calls:.3g} times: about "
+                           f"{_minutes(per_call * calls)} (a pwlcomp.Sine/Square, or a "
+                           "precomputed interpolation, is far cheaper)")
+    if backend == "blocks" and mode == "nn" and not cfg.sampled:
+        L = cfg.compensator.hidden
+        nodes, cost = zip(*BLOCKS_NN_COST, strict=True)
+        wall = float(np.interp(L, nodes, cost)) * duration
+        if wall > SLOW_RUN_SECONDS:
+            reasons.append(f"the blocks backend integrates the {7 * L + 5}-state nn loop "
+                           f"(hidden = {L}) through python-control: about {_minutes(wall)} "
+                           f"for {duration:g} s (the fused backend takes seconds)")
+    for reason in reasons:
+        warnings.warn(f"slow run ahead: {reason}", SlowRunWarning, stacklevel=3)
+
+
+def _minutes(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.0f} min"
+
+
 def _count_breaks(ref, t_end) -> int:
     if isinstance(ref, Square):  # without building the list (a tiny period is refused)
         return max(0, math.ceil(2.0 * t_end / ref.period) - 1)
     return len(ref.breaks(t_end))
 
 
-def time_grid(duration, dt=DEFAULT_DT) -> np.ndarray:
-    """The output grid ``0, dt, ..., duration`` (the same for every mode).
+def time_grid(duration, dt=None) -> np.ndarray:
+    """The output grid ``0, ..., duration``, equally spaced (the same for every mode).
+
+    The grid always ends at ``duration``, with ``round(duration / dt)``
+    intervals. When ``dt`` does not divide ``duration`` the spacing is
+    therefore ``duration / round(duration / dt)``, not ``dt``: for a ``dt``
+    given explicitly that is said in an :class:`~pwlcomp.OutputGridWarning`
+    naming the spacing used (``dt = 0.03`` on 20 s: 667 samples spaced
+    0.029985 s). The default spacing :data:`~pwlcomp.solver.DEFAULT_DT` is
+    rounded the same way without a word (nobody asked for it).
 
     Parameters
     ----------
     duration : float
         End of the grid (s), ``> 0``.
-    dt : float
-        Spacing (s), ``0 < dt <= duration``; :data:`~pwlcomp.solver.DEFAULT_DT`
-        by default.
+    dt : float, optional
+        The spacing asked for (s), ``0 < dt <= duration``;
+        :data:`~pwlcomp.solver.DEFAULT_DT` by default.
 
     Returns
     -------
     numpy.ndarray
         ``n + 1`` times from 0 to ``duration`` with ``n = round(duration /
-        dt)`` (at least 1): the spacing is ``duration / n``, which is ``dt``
-        when ``duration`` is a multiple of it.
+        dt)`` (at least 1).
 
     Raises
     ------
@@ -220,21 +284,64 @@ def time_grid(duration, dt=DEFAULT_DT) -> np.ndarray:
         For a non-positive or non-finite ``duration`` or ``dt``, ``dt >
         duration``, or more than :data:`MAX_SAMPLES` samples.
 
+    Warns
+    -----
+    OutputGridWarning
+        When an explicit ``dt`` does not divide ``duration`` (to 1e-9 of a
+        sample).
+
     Examples
     --------
     >>> time_grid(1.0, 0.25).tolist()
     [0.0, 0.25, 0.5, 0.75, 1.0]
     """
+    return _time_grid(duration, dt, stacklevel=3)
+
+
+def _time_grid(duration, dt, stacklevel):
+    asked = dt is not None
     duration = _v.real("duration", duration, positive=True)
-    dt = _v.real("dt", dt, positive=True)
+    dt = _v.real("dt", DEFAULT_DT if dt is None else dt, positive=True)
     if dt > duration:
         raise ValueError(f"dt must be <= duration, got dt = {dt!r} > {duration!r}")
-    n = max(1, int(round(duration / dt)))
-    if n + 1 > MAX_SAMPLES:
+    ratio = duration / dt  # inf for a subnormal dt: compare before int() overflows
+    if not ratio + 1 <= MAX_SAMPLES:
         raise ValueError(
-            f"duration / dt = {duration!r} / {dt!r} asks for {n + 1} output samples; at most "
+            f"duration / dt = {duration!r} / {dt!r} asks for {_count(ratio + 1)} output "
+            "samples; at most "
             f"{MAX_SAMPLES} (use a larger dt or a shorter duration)")
+    n = max(1, int(round(ratio)))
+    if asked and abs(ratio - n) > 1e-9 * max(1.0, ratio):
+        warnings.warn(f"dt = {dt!r} does not divide duration = {duration!r}: the output grid "
+                      f"has {n + 1} samples spaced {duration / n:.6g} s (it ends at the "
+                      "duration); give a dt that divides it to get exactly that spacing",
+                      OutputGridWarning, stacklevel=stacklevel)
     return np.linspace(0.0, duration, n + 1)
+
+
+def _count(n: float) -> str:
+    """A sample count for a message: exact when it is an integer a float holds."""
+    if n < 1e15:
+        return f"{int(round(n))}"
+    return f"{n:.3g}" if math.isfinite(n) else "more than 1e308"
+
+
+def _warn_aliasing(ref, t) -> None:
+    """An :class:`OutputGridWarning` for a built-in reference faster than the grid ``t``."""
+    if len(t) < 2:
+        return
+    dt = float(t[1] - t[0])
+    if isinstance(ref, Sine) and ref.frequency > math.pi / dt:
+        problem = (f"Sine.frequency = {ref.frequency:g} rad/s is above the Nyquist frequency "
+                   f"pi/dt = {math.pi / dt:.6g} rad/s of the output grid")
+    elif isinstance(ref, Square) and 0.5 * ref.period < dt:
+        problem = (f"Square.period = {ref.period:g} s has half-periods shorter than the "
+                   "output grid's spacing")
+    else:
+        return
+    warnings.warn(f"{problem} (dt = {dt:.6g} s): the reported w_d and every signal that "
+                  "follows it are aliased; use a smaller dt (or sample time)",
+                  OutputGridWarning, stacklevel=3)
 
 
 def simulate(
@@ -245,7 +352,7 @@ def simulate(
     *,
     rtol: float | None = None,
     atol: float | None = None,
-    method: str | None = None,
+    method: str = "auto",
     dt: float | None = None,
     max_step: float = DEFAULT_MAX_STEP,
     backend: str = "fused",
@@ -262,7 +369,8 @@ def simulate(
     ----------
     config : PaperConfig, optional
         All parameters; the paper's by default.
-    mode : {'linear', 'pwl', 'inverse', 'nn'}
+    mode : str
+        One of :data:`pwlcomp.MODES` (the paper's four and the two rivals).
         The loop (see :func:`pwlcomp.closed_loop`).
     reference : 'sine', 'square', Reference or callable
         The desired velocity ``w_d(t)``. A callable's every value must be a
@@ -274,17 +382,18 @@ def simulate(
     rtol, atol : float, optional
         Solver tolerances; :data:`~pwlcomp.solver.DEFAULT_RTOL` /
         :data:`~pwlcomp.solver.DEFAULT_ATOL` (``0 < rtol < 1``, ``atol > 0``).
-    method : str, optional
-        ``solve_ivp`` method, one of :data:`~pwlcomp.solver.SOLVE_IVP_METHODS`.
-        ``None`` (default): the backend's own solver -- the fused backend's
+    method : str
+        ``"auto"`` (default): the backend's own solver -- the fused backend's
         compiled BDF (:func:`pwlcomp.fused.simulate_fused`; LSODA through
         ``solve_ivp`` when a Python reference is in the loop), LSODA for the
-        blocks (see the module docstring).
+        blocks (see the module docstring). Or a ``solve_ivp`` method, one of
+        :data:`~pwlcomp.solver.SOLVE_IVP_METHODS`.
     dt : float, optional
         Output grid spacing (s); :data:`~pwlcomp.solver.DEFAULT_DT` by
-        default (see :func:`time_grid`). A sampled loop (``config.sampling``
-        set) is reported at its sample instants: ``dt`` must then be ``None``
-        or ``sampling.Ts``.
+        default (rounded so that the grid ends at ``duration``, see
+        :func:`time_grid`). A sampled loop (``config.sampling`` set) is
+        reported at its sample instants: ``dt`` must then be ``None`` or
+        ``sampling.Ts``.
     max_step : float
         Largest solver step (s), :data:`~pwlcomp.solver.DEFAULT_MAX_STEP` by
         default.
@@ -326,7 +435,9 @@ def simulate(
         named state, on :func:`time_grid`. Attributes ``mode`` and
         ``reference`` record the run; ``bounded`` (bool), ``max_abs_w``,
         ``w_bound`` (:func:`linear_bound`) and ``w_limit`` (the threshold; rad/s,
-        ``inf`` when no bound applies) the bounded-ness check.
+        ``inf`` when no bound applies) the bounded-ness check. The loop has no
+        inputs (``w_d`` is its output), so ``plot_inputs`` is False and
+        ``resp.plot()`` draws the six outputs.
 
     Raises
     ------
@@ -342,6 +453,17 @@ def simulate(
     -----
     UnboundedRunWarning
         With ``on_unbounded='warn'``, for an unbounded run.
+    SlowRunWarning
+        Before a run expected to take over :data:`SLOW_RUN_SECONDS` of wall
+        time: a Python reference that is slow per call (timed on the calls made
+        before the run, times the calls a run makes, :data:`CALLS_PER_SECOND`),
+        or a large network on the blocks backend (:data:`BLOCKS_NN_COST`).
+    OutputGridWarning
+        When the output grid cannot show the run as asked: an explicit ``dt``
+        that does not divide ``duration`` (the spacing used is said, see
+        :func:`time_grid`), or a :class:`~pwlcomp.Sine` above the grid's
+        Nyquist frequency ``π/dt`` / a :class:`~pwlcomp.Square` whose
+        half-period is shorter than ``dt`` (or ``sampling.Ts``): aliased.
 
     Examples
     --------
@@ -358,9 +480,8 @@ def simulate(
         raise ValueError(f"rtol must be < 1, got {rtol!r}")
     atol = DEFAULT_ATOL if atol is None else _v.real("atol", atol, positive=True)
     max_step = _v.real("max_step", max_step, positive=True)
-    if method is not None:
-        check_method(method)
-    elif backend == "blocks":
+    check_method(method)
+    if method == "auto" and backend == "blocks":
         method = "LSODA"
     _v.choice("backend", backend, BACKENDS)
     if not isinstance(on_unbounded, str) or on_unbounded not in ON_UNBOUNDED:
@@ -370,6 +491,8 @@ def simulate(
         max_steps = int(STEPS_PER_SECOND * max(float(t[-1]), 5.0))
     guard = RunGuard(_v.integer("max_steps", max_steps, minimum=1))
     ref_run, dist_run, watched = _guard_inputs(ref, disturbance, mode, t)
+    _warn_aliasing(ref, t)
+    _warn_cost(cfg, mode, backend, ref_run, t)
     run = _RUNNERS[cfg.sampled, backend]
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -390,6 +513,9 @@ def simulate(
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     resp.mode = mode
     resp.reference = ref.name
+    # the loop has no exogenous input (w_d is made inside it): plot the outputs only,
+    # as python-control's own step_response does, so that resp.plot() works as is
+    resp.plot_inputs = False
     check_bounded(resp, cfg, mode, ref_run, dist_run, noise, actuator_change, on_unbounded)
     return resp
 
@@ -397,12 +523,15 @@ def simulate(
 def _grid(cfg, duration, dt):
     """The output grid: :func:`time_grid`, or a sampled loop's sample instants."""
     if not cfg.sampled:
-        return time_grid(duration, DEFAULT_DT if dt is None else dt)
+        return _time_grid(duration, dt, stacklevel=4)  # a warning points at simulate's caller
     Ts = cfg.sampling.Ts
     if dt is not None and _v.real("dt", dt, positive=True) != Ts:
         raise ValueError(f"dt must be None or sampling.Ts = {Ts!r} for a sampled loop (it is "
                          f"reported at its sample instants), got {dt!r}")
     duration = _v.real("duration", duration, positive=True)
+    if not duration / Ts + 1 <= MAX_SAMPLES:  # before sample_grid's int() can overflow
+        raise ValueError(f"duration / sampling.Ts = {duration!r} / {Ts!r} asks for "
+                         f"{_count(duration / Ts + 1)} samples; at most {MAX_SAMPLES}")
     t = sample_grid(duration, Ts)
     if len(t) > MAX_SAMPLES:
         raise ValueError(f"duration / sampling.Ts = {duration!r} / {Ts!r} asks for {len(t)} "

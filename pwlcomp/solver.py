@@ -24,6 +24,8 @@ from . import _validate as _v
 __all__ = [
     "SimulationError",
     "PwlcompWarning",
+    "OutputGridWarning",
+    "SlowRunWarning",
     "UnboundedRunWarning",
     "RunGuard",
     "check_response",
@@ -31,6 +33,7 @@ __all__ = [
     "BACKENDS",
     "SOLVE_IVP_METHODS",
     "IMPLICIT_METHODS",
+    "METHODS",
     "DIVERGENCE_LIMIT",
     "STEPS_PER_SECOND",
     "DEFAULT_RTOL",
@@ -45,6 +48,9 @@ BACKENDS = ("blocks", "fused")
 SOLVE_IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 #: solve_ivp methods that use a Jacobian (the fused backend passes its compiled one)
 IMPLICIT_METHODS = ("LSODA", "BDF", "Radau")
+#: every ``method`` of :func:`pwlcomp.simulate`: a solve_ivp method, or "auto" (each
+#: backend's own solver: the fused backend's compiled BDF, LSODA for the blocks)
+METHODS = (*SOLVE_IVP_METHODS, "auto")
 #: a run whose state leaves [-DIVERGENCE_LIMIT, DIVERGENCE_LIMIT] is stopped as diverged
 DIVERGENCE_LIMIT = 1e6
 #: step budget per simulated second (and at least 5x this in all): healthy runs
@@ -99,6 +105,25 @@ class PwlcompWarning(UserWarning):
     """Base class of pwlcomp's warnings."""
 
 
+class OutputGridWarning(PwlcompWarning):
+    """The output grid does not show the run as asked.
+
+    Either the reference is faster than the grid can represent (a sine above
+    the grid's Nyquist frequency ``π/dt``, a square wave whose half-period is
+    shorter than ``dt``: the reported signals are aliased), or ``dt`` does not
+    divide the duration and the grid's spacing was rounded (the message says
+    the spacing used). See :func:`pwlcomp.time_grid` and :func:`pwlcomp.simulate`.
+    """
+
+
+class SlowRunWarning(PwlcompWarning):
+    """A run about to start will take minutes; the message says why and about how long.
+
+    See :func:`pwlcomp.simulate` (a slow Python reference, a large network on the
+    blocks backend).
+    """
+
+
 class UnboundedRunWarning(PwlcompWarning):
     """A run finished, but its velocity went far beyond what the loop can produce.
 
@@ -107,12 +132,12 @@ class UnboundedRunWarning(PwlcompWarning):
 
 
 def check_method(method) -> str:
-    """Return ``method`` if it is a ``solve_ivp`` method name, else raise.
+    """Return ``method`` if it is ``"auto"`` or a ``solve_ivp`` method name, else raise.
 
     Parameters
     ----------
     method : str
-        One of :data:`SOLVE_IVP_METHODS`.
+        One of :data:`METHODS`.
 
     Returns
     -------
@@ -125,8 +150,8 @@ def check_method(method) -> str:
         For a non-string or an unknown name.
     """
     if not isinstance(method, str):
-        raise TypeError(f"method must be a solve_ivp method name, got {method!r}")
-    return _v.choice("method", method, SOLVE_IVP_METHODS)
+        raise TypeError(f"method must be a solve_ivp method name or 'auto', got {method!r}")
+    return _v.choice("method", method, METHODS)
 
 
 class RunGuard:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+import warnings
 
 import numpy as np
 import pytest
@@ -239,3 +240,45 @@ def test_the_sector_verdicts_are_absolute_stabilitys():
     s = analyze(OTHER)["sector"]
     assert s["circle"] == r["circle"] and s["popov"] == r["popov"]
     assert s["guaranteed_sector"] == r["guaranteed_sector"]
+
+
+@pytest.mark.parametrize("m", [0.5, 1.0, 2.0])
+def test_p_only_loop_is_first_order(m):
+    """Ki = 0: M w' + (B + m Kp) w = m Kp w_d. Its pole, margins and step response in
+    closed form (used to be a pole at 0 from the unused integrator, RuntimeWarnings
+    and python-control's 'time values must be equally spaced')."""
+    cfg = dataclasses.replace(pc.PaperConfig(), pi=pc.PIParams(Kp=0.3, Ki=0.0))
+    M, B, Kp = cfg.plant.M, cfg.plant.B, cfg.pi.Kp
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        d = analyze_segment(cfg, m)
+    tau, dc = M / (B + m * Kp), m * Kp / (B + m * Kp)
+    assert d["poles"] == [[pytest.approx(-1 / tau), 0.0]] and d["stable"]
+    assert d["damping"] == [pytest.approx(1.0)]
+    assert d["gain_margin"] == math.inf and d["phase_margin_deg"] == math.inf  # |L| < 1
+    # step_info samples the response: its times are within 2 % of the closed form
+    assert d["step"]["SteadyStateValue"] == pytest.approx(dc, rel=1e-9)
+    assert d["step"]["RiseTime"] == pytest.approx(tau * math.log(9), rel=0.02)
+    assert d["step"]["SettlingTime"] == pytest.approx(tau * math.log(50), rel=0.02)
+    assert d["step"]["Overshoot"] == 0.0
+    assert d["bandwidth"] == pytest.approx(1 / tau, rel=0.01)
+    assert "P-only (Ki = 0)" in d["note"] and f"{dc:.3g}" in d["note"]
+
+
+def test_equal_slopes_are_analysed_once(monkeypatch):
+    """3 000 segments of two slopes: two linearisations, every segment reported."""
+    from pwlcomp import analysis
+
+    b = tuple(np.linspace(-1.0, 1.0, 2999))
+    act = pc.PiecewiseLinear(b, tuple(2.0 if k % 2 else 1.0 for k in range(3000)))
+    cfg = pc.PaperConfig(actuator=act)
+    calls, real = [], analysis.analyze_segment
+    monkeypatch.setattr(analysis, "analyze_segment",
+                        lambda c, m: calls.append(m) or real(c, m))
+    res = analysis.analyze(cfg)
+    assert calls == [1.0, 2.0] and len(res["segments"]) == 3000
+    want = {m: real(cfg, m) for m in (1.0, 2.0)}
+    for i, seg in enumerate(res["segments"]):
+        assert seg["index"] == i and seg["poles"] == want[seg["slope"]]["poles"]
+    res["segments"][0]["step"]["RiseTime"] = -1.0  # each segment's dict is its own
+    assert res["segments"][2]["step"]["RiseTime"] > 0

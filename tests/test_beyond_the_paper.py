@@ -26,7 +26,9 @@ def test_dead_zone_compensated_to_ten_percent(result):
     assert row["rms_deviation"]["pwl"] > 0.05  # the dead zone visibly hurts
     assert row["ratio_nn_pwl"] <= 0.10
     # the right-inverse gives P(P^+(T_des)) = T_des exactly: the linear loop, to rounding
-    assert row["rms_deviation"]["inverse"] < 1e-9
+    # and the integration noise of two runs whose step sequences part (measured:
+    # 1.3e-9 with the compiled BDF, < 1e-9 with LSODA; simulate's rtol is 1e-6)
+    assert row["rms_deviation"]["inverse"] < 1e-8
 
 
 def test_backlash_compensated_to_twenty_percent(result):

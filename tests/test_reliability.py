@@ -117,24 +117,44 @@ def test_solver_giving_up(backend):
         pc.simulate(cfg, "pwl", "sine", 1.0, backend=backend)
 
 
-def test_solver_failure_before_the_first_step_names_lsoda():
-    """fused used to crash on solve_ivp's empty ``y`` (a TypeError about list indices)."""
+@pytest.mark.parametrize(("method", "words"), [("LSODA", "LSODA"),
+                                                ("auto", "not finite")])
+def test_solver_failure_before_the_first_step_names_the_solver(method, words):
+    """fused used to crash on solve_ivp's empty ``y`` (a TypeError about list indices);
+    the compiled BDF (method auto) says what it met: Kp e overflows to inf."""
     cfg = dataclasses.replace(pc.PaperConfig(), pi=pc.PIParams(Kp=1e200))
-    with pytest.raises(SimulationError, match=r"LSODA") as info:
-        pc.simulate(cfg, "nn", "sine", 1.0)
+    with pytest.raises(SimulationError, match=words) as info:
+        pc.simulate(cfg, "nn", "sine", 1.0, method=method)
     assert "list indices" not in str(info.value)
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
-def test_step_budget(backend):
-    """An exact sign (delta = 0) makes v2 chatter: without a budget this runs for hours."""
+@pytest.mark.parametrize(("backend", "method"), [("blocks", "auto"), ("fused", "LSODA")])
+def test_step_budget(backend, method):
+    """An exact sign (delta = 0) makes v2 chatter: without a budget LSODA runs for hours."""
     comp = dataclasses.replace(pc.CompensatorParams(), delta=0.0)
     cfg = dataclasses.replace(pc.PaperConfig(), compensator=comp)
     with pytest.raises(SimulationError, match="gave up after 300 solver steps") as info:
-        pc.simulate(cfg, "nn", "square", 2.0, backend=backend, max_steps=300)
+        pc.simulate(cfg, "nn", "square", 2.0, backend=backend, method=method, max_steps=300)
     assert 0 < info.value.t < 2.0
     # the budget belongs to the run: the next one is not affected
-    assert pc.simulate(mode="pwl", duration=1.0, backend=backend).bounded
+    assert pc.simulate(mode="pwl", duration=1.0, backend=backend, method=method).bounded
+
+
+def test_exact_sign_stops_the_compiled_bdf_at_once():
+    """The compiled BDF's Newton cannot converge across the exact sign's jump: it cuts
+    the step to nothing within milliseconds of simulated time and says why."""
+    comp = dataclasses.replace(pc.CompensatorParams(), delta=0.0)
+    cfg = dataclasses.replace(pc.PaperConfig(), compensator=comp)
+    with pytest.raises(SimulationError, match=r"step size became too small .*delta = 0"):
+        pc.simulate(cfg, "nn", "square", 2.0)
+
+
+def test_step_budget_of_the_compiled_bdf():
+    """The compiled integrator keeps the run's budget too: step 51 of 50 stops it."""
+    with pytest.raises(SimulationError, match="gave up after 50 solver steps") as info:
+        pc.simulate(mode="nn", reference="square", duration=2.0, max_steps=50)
+    assert 0 < info.value.t < 2.0
+    assert pc.simulate(mode="nn", duration=1.0).bounded
 
 
 def test_default_step_budget_is_ample():
@@ -156,8 +176,14 @@ def _l1_by_quadrature(num, den):
     om = max(abs(p.imag) for p in poles)
     step = horizon if om == 0 else 0.5 * np.pi / om    # quarter periods when it rings
     edges = np.append(np.arange(0.0, horizon, step), horizon)
-    return sum(quad(lambda t: abs((C @ expm(A * t) @ B).item()), a, b, limit=200)[0]
-               for a, b in zip(edges[:-1], edges[1:], strict=True))
+    lam, V = np.linalg.eig(A)            # e^{At} = V e^{Λt} V⁻¹ (distinct poles here)
+    left, right = (C @ V).ravel(), (np.linalg.solve(V, B)).ravel()
+
+    def h(t):
+        return abs(float(np.real(np.sum(left * np.exp(lam * t) * right))))
+
+    assert abs(h(0.3) - abs((C @ expm(A * 0.3) @ B).item())) < 1e-9   # the two agree
+    return sum(quad(h, a, b, limit=200)[0] for a, b in zip(edges[:-1], edges[1:], strict=True))
 
 
 @pytest.mark.parametrize("num, den", [
@@ -178,9 +204,35 @@ def test_l1_norm_against_quadrature(num, den):
     ((1.0, 1.0), (1.0, 1.0, 0.0), math.inf),     # an integrator
     ((1.0, 0.0), (1.0, 0.0, 4.0), math.inf),     # undamped
     ((1.0, 1.0), (1.0, -1.0, 2.0), math.inf),    # unstable
+    ((0.0, 1.0), (1.0, 1.0, 1e-17), 1e17),       # poles -1 and -1e-17 (a slope ~ 1e-16)
 ])
 def test_l1_norm_closed_forms(num, den, want):
     assert bounds.l1_norm(num, den) == pytest.approx(want, rel=1e-12)
+
+
+def _l1_damped_pair(a2, a1, a0):
+    """‖h‖₁ of a0 / (a2 s² + a1 s + a0) with complex poles -α ± jω: h = (a0/(a2 ω))
+    e^{-αt} sin ωt and ∫ e^{-αt}|sin ωt| dt = ω/(α² + ω²) coth(πα/(2ω)), so
+    ‖h‖₁ = coth(πα/(2ω)) (a2 (α² + ω²) = a0)."""
+    alpha = a1 / (2 * a2)
+    omega = math.sqrt(a0 / a2 - alpha * alpha)
+    x = math.pi * alpha / (2 * omega)
+    return 1 / math.tanh(x) if x > 1e-8 else 1 / x  # coth x = 1/x + x/3 - ...
+
+
+@pytest.mark.parametrize("den", [
+    (1.0, 0.04, 1.0004),     # zeta = 0.02
+    (1.0, 2e-9, 1.0),        # zeta = 1e-9: 1 - q = 3e-9, exact only with expm1
+    (1e300, 1.0, 1.0),       # M = 1e300: q rounds to 1, used to divide by zero
+])
+def test_l1_norm_nearly_undamped_against_closed_form(den):
+    assert bounds.l1_norm((0.0, den[2]), den) == pytest.approx(_l1_damped_pair(*den),
+                                                               rel=1e-9)
+
+
+def test_l1_norm_beyond_the_float_range_is_inf():
+    """No finite bound is claimed when the closed form overflows."""
+    assert bounds.l1_norm((1e300, 1e300), (1e-300, 1.0, 1e-300)) == math.inf
 
 
 def test_l1_norm_bad_denominator():

@@ -73,8 +73,9 @@ def test_rows_agree_with_metrics_of_the_responses(rep):
 def test_claims_have_boolean_verdicts_backed_by_numbers(rep):
     assert [c["id"] for c in rep.claims] == [1, 2, 3, 4, 5, 6]
     for c in rep.claims:
-        assert set(c) == {"id", "claim", "paper", "criterion", "measured", "holds"}
-        assert isinstance(c["holds"], bool) and c["measured"]
+        assert set(c) == {"id", "claim", "paper", "criterion", "measured", "holds",
+                          "not_judged"}
+        assert isinstance(c["holds"], bool) and c["measured"] and c["not_judged"] is None
     by = {(r["reference"], r["mode"]): r for r in rep.runs}
     claim2 = rep.claims[1]["measured"]
     for ref in ("sine", "square"):
@@ -363,27 +364,107 @@ def test_a_rendering_failure_writes_nothing(rep, tmp_path, monkeypatch):
     assert not out.exists()  # everything is rendered before the folder is touched
 
 
-def test_a_write_failure_leaves_whole_files_only(rep, tmp_path, monkeypatch):
+def _old_set(out, names):
+    out.mkdir(exist_ok=True)
+    for name in names:
+        (out / name).write_bytes(b"old " + name.encode())
+    (out / "notes.txt").write_text("mine", encoding="utf-8")  # not part of the set
+
+
+def _contents(out):
+    return {p.name: p.read_bytes() for p in sorted(out.iterdir())}
+
+
+SET = [(f"f{i}.bin", f"new {i}".encode()) for i in range(4)]
+
+
+@pytest.mark.parametrize("fail_at", range(1, 2 * len(SET) + 1))
+@pytest.mark.parametrize("error", [OSError(28, "No space left on device"), KeyboardInterrupt()],
+                         ids=["disk full", "Ctrl-C"])
+def test_a_set_is_written_whole_or_not_at_all(tmp_path, monkeypatch, fail_at, error):
+    """Whatever rename of the commit fails (or is interrupted), the old set is back."""
     out = tmp_path / "results"
-    out.mkdir()
-    (out / "metrics.json").write_text("old", encoding="utf-8")
+    _old_set(out, [n for n, _ in SET])
+    before = _contents(out)
     real_replace, calls = os.replace, []
 
     def replace_then_fail(src, dst):
         calls.append(dst)
-        if len(calls) == 3:
-            raise OSError(28, "No space left on device")
+        if len(calls) == fail_at:
+            raise error
         real_replace(src, dst)
 
     monkeypatch.setattr(_io.os, "replace", replace_then_fail)
-    with pytest.raises(OSError, match="No space left"):
-        write_reproduction(rep, out)
-    names = sorted(p.name for p in out.iterdir())
-    assert names == ["fig6a.png", "fig6b.png", "metrics.json"]  # no temporary file left
-    for name in ("fig6a.png", "fig6b.png"):
-        data = (out / name).read_bytes()
-        assert data[:8] == PNG and data[-8:] == b"IEND\xaeB`\x82"  # complete PNGs
-    assert (out / "metrics.json").read_text(encoding="utf-8") == "old"  # untouched
+    with pytest.raises(type(error)):
+        _io.atomic_write_set(out, SET)
+    assert _contents(out) == before  # the old set, complete; no temporary file
+
+
+@pytest.mark.parametrize("fail_at", range(1, len(SET) + 1))
+def test_a_failure_while_staging_leaves_the_old_set(tmp_path, monkeypatch, fail_at):
+    out = tmp_path / "results"
+    _old_set(out, [n for n, _ in SET])
+    before = _contents(out)
+    real_fsync, calls = os.fsync, []
+
+    def fsync_then_fail(fd):
+        calls.append(fd)
+        if len(calls) == fail_at:
+            raise KeyboardInterrupt
+        real_fsync(fd)
+
+    monkeypatch.setattr(_io.os, "fsync", fsync_then_fail)
+    with pytest.raises(KeyboardInterrupt):
+        _io.atomic_write_set(out, SET)
+    assert _contents(out) == before
+
+
+def test_a_set_written_whole(tmp_path):
+    out = tmp_path / "results"
+    _old_set(out, ["f0.bin"])
+    paths = _io.atomic_write_set(out, SET)
+    assert paths == [out / n for n, _ in SET]
+    assert _contents(out) == {**dict(SET), "notes.txt": b"mine"}
+
+
+def test_ctrl_c_during_the_commit_is_held_back(tmp_path, monkeypatch):
+    """A real SIGINT among the renames: the new set is completed, then the interrupt."""
+    import signal
+
+    out = tmp_path / "results"
+    _old_set(out, [n for n, _ in SET])
+    real_replace, calls = os.replace, []
+
+    def replace_and_interrupt(src, dst):
+        calls.append(dst)
+        if len(calls) == 3:
+            signal.raise_signal(signal.SIGINT)
+        real_replace(src, dst)
+
+    monkeypatch.setattr(_io.os, "replace", replace_and_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        _io.atomic_write_set(out, SET)
+    assert _contents(out) == {**dict(SET), "notes.txt": b"mine"}  # the new set, complete
+
+
+def test_reproduce_interrupted_while_writing_keeps_the_old_set(rep, tmp_path, monkeypatch):
+    """The issue's case: Ctrl-C in the write phase used to leave five new figures beside
+    the old metrics.json and report.md."""
+    out = tmp_path / "results"
+    write_reproduction(rep, out)
+    before = _contents(out)
+    real_replace, calls = os.replace, []
+
+    def replace_then_interrupt(src, dst):
+        calls.append(dst)
+        if len(calls) == 11:  # mid-commit: fig6a..fig8a renamed aside and into place
+            raise KeyboardInterrupt
+        real_replace(src, dst)
+
+    monkeypatch.setattr(_io.os, "replace", replace_then_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        write_reproduction(dataclasses.replace(rep, seconds=rep.seconds + 1.0), out)
+    assert _contents(out) == before
 
 
 def test_cli_failure_mid_reproduce_leaves_no_file(tmp_path, monkeypatch, capsys):
@@ -416,3 +497,49 @@ def test_reproduction_reports_beyond_the_paper(rep, tmp_path):
     doc = json.loads((tmp_path / "metrics.json").read_text())
     assert [r["kind"] for r in doc["beyond_the_paper"]] == kinds
     assert (tmp_path / "fig_beyond.png").read_bytes()[:8] == PNG
+
+
+# ---------------------------------------------------------------------------
+# a run too short to judge: "not judged", never a number from nothing
+# ---------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def short():
+    with pytest.warns(pc.PwlcompWarning, match=r"0\.05 s runs: 6 of 6 claims and 4 of 6 fault "
+                      r"runs are not judged .*PI alone deviates from the linear loop by 0 "
+                      r"rad/s rms \(sine\)"):
+        return reproduce(duration=0.05)
+
+
+def test_a_short_run_judges_nothing_it_cannot_measure(short, tmp_path):
+    """0.05 s of sin t never leaves the actuator's unit-slope segment: PI alone equals the
+    linear loop, and every ratio to its deviation used to be reported (-inf %, -740349 %,
+    claim verdicts)."""
+    for c in short.claims:
+        assert c["holds"] is None and "below the 0.001 rad/s" in c["not_judged"]
+    for r in short.faults:
+        if r["fault"] == "actuator wear":  # wear makes PI alone deviate even here
+            assert r["holds"] is True and r["recovery"] > 0.9
+        else:
+            assert r["recovery"] is None and r["holds"] is None and r["not_judged"]
+        assert r["nominal_recovery"] is None
+    assert all(r["deviation_ratio_to_pwl"] is None for r in short.ablation)
+    assert all(r["ratio_to_pwl"] is None for r in short.weak_spot)
+    write_reproduction(short, tmp_path)
+    doc = _strict_json((tmp_path / "metrics.json").read_text(encoding="utf-8"))
+    assert [c["holds"] for c in doc["claims"]] == [None] * 6
+    assert doc["faults"]["holds"] is True  # the judged rows (wear) hold
+    md = (tmp_path / "report.md").read_text(encoding="utf-8")
+    assert md.count("— **not judged**") == 6 and "-inf" not in md and "inf %" not in md
+    table = document.summary_table(short)
+    assert table.count("NOT JUDGED") == 6 and table.count("recovery not judged") == 4
+    assert "-inf" not in table
+
+
+def test_cli_short_reproduce_warns_in_one_line(capsys, tmp_path):
+    from pwlcomp.cli import main
+
+    status = main(["reproduce", "--duration", "0.05", "--quiet", "--out", str(tmp_path)])
+    out, err = capsys.readouterr()
+    assert status == 0 and "-inf" not in out and out.count("NOT JUDGED") == 6
+    (line,) = err.splitlines()
+    assert line.startswith("pwlcomp reproduce: warning: 0.05 s runs: 6 of 6 claims")

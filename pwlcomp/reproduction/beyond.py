@@ -16,14 +16,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
-from ..measure import metrics
+from ..measure import metrics, ratio
 from ..nonlinearity import Backlash, DeadZone, Saturation
 from ..params import PaperConfig, as_config
 from ..simulation import simulate
 from ..solver import SimulationError
+from .settings import MIN_DEVIATION
 
 __all__ = ["CASES", "study", "runs"]
 
@@ -100,7 +102,9 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
     -------
     dict
         ``rows``: one dict per case with ``actuator``, ``kind``, ``reference``,
-        ``rms_deviation`` per mode (``pwl``, ``inverse``, ``nn``), ``ratio_nn_pwl``,
+        ``rms_deviation`` per mode (``pwl``, ``inverse``, ``nn``), ``ratio_nn_pwl``
+        (``None`` when PI alone deviates by less than
+        :data:`~pwlcomp.reproduction.settings.MIN_DEVIATION`),
         ``max_abs_u_nn``, ``max_abs_T_nn``; bounded actuators (saturation) also have
         ``max_abs_u_no_anti_windup`` (``None`` with ``diverged_no_anti_windup``
         set when that run was stopped as divergent) and ``limits``.
@@ -117,7 +121,8 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
     if run is None:
         def run(c, mode, ref):
             return simulate(c, mode, ref, duration, backend=backend)
-    rows, responses = [], {}
+    rows: list[dict] = []
+    responses: dict = {}
     for label, ref, act in CASES:
         if ref not in references:
             continue
@@ -125,14 +130,16 @@ def study(config: PaperConfig | None = None, duration: float = 20.0, *,
         i = len(rows)  # responses are keyed by row index
         lin = run(c, "linear", ref)
         responses[i, "linear"] = lin
-        row = {"actuator": label, "kind": type(act).__name__, "reference": ref,
-               "rms_deviation": {}}
+        row: dict[str, Any] = {"actuator": label, "kind": type(act).__name__,
+                               "reference": ref, "rms_deviation": {}}
         for mode in ("pwl", "inverse", "nn"):
             r = run(c, mode, ref)
             responses[i, mode] = r
             row["rms_deviation"][mode] = metrics(r, lin)["rms_deviation"]
         nn = responses[i, "nn"]
-        row["ratio_nn_pwl"] = row["rms_deviation"]["nn"] / row["rms_deviation"]["pwl"]
+        pwl_dev = row["rms_deviation"]["pwl"]  # nothing to compensate: no ratio (None)
+        row["ratio_nn_pwl"] = (ratio(row["rms_deviation"]["nn"], pwl_dev)
+                               if pwl_dev >= MIN_DEVIATION else None)
         row["max_abs_u_nn"] = _max_abs(nn, "u")
         row["max_abs_T_nn"] = _max_abs(nn, "T")
         if _bounded(act):

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+import warnings
 from collections.abc import Callable
 from concurrent.futures import Executor
 from dataclasses import dataclass, field
@@ -48,11 +49,11 @@ from ..params import PaperConfig, as_config
 from ..plots import output
 from ..references import make_reference
 from ..simulation import resolve_backend, simulate
-from ..solver import SimulationError
+from ..solver import PwlcompWarning, SimulationError, check_method
 from ..sweeps import local_pool, map_jobs
 from .beyond import runs as beyond_runs
 from .beyond import study as beyond_study
-from .claims import Evidence, check_claims
+from .claims import Evidence, check_claims, unmeasurable
 from .settings import (
     EDGE_SKIP,
     FAULT_NOISE,
@@ -84,6 +85,9 @@ class Reproduction:
         Length of every run (s).
     backend : str
         The simulation backend used.
+    method : str
+        The solver used: ``"auto"`` (each backend's own, :func:`pwlcomp.simulate`)
+        or a ``solve_ivp`` method.
     responses : dict
         ``(reference, mode) -> TimeResponseData`` of the main runs.
     runs : list of dict
@@ -134,6 +138,7 @@ class Reproduction:
     weak_spot: list = field(default_factory=list)
     fault_responses: dict = field(default_factory=dict, repr=False)
     beyond: dict = field(default_factory=dict, repr=False)
+    method: str = "auto"
 
 
 class _Runner:
@@ -144,8 +149,9 @@ class _Runner:
     remembered as its error, raised again where it is asked for.
     """
 
-    def __init__(self, duration, backend, progress):
+    def __init__(self, duration, backend, progress, method="auto"):
         self.duration, self.backend, self.progress = duration, backend, progress
+        self.method = method
         self.cache: dict = {}
         self.count = 0
         self.t0 = time.perf_counter()
@@ -170,7 +176,7 @@ class _Runner:
             if key not in self.cache and key not in seen:
                 seen.add(key)
                 todo.append((key, what))
-        jobs = [(key, self.duration, self.backend) for key, _ in todo]
+        jobs = [(key, self.duration, self.backend, self.method) for key, _ in todo]
 
         def done(i, result):
             (_, mode, ref, _), what = todo[i]
@@ -182,7 +188,8 @@ class _Runner:
     def __call__(self, cfg, mode, ref, what, **faults):
         key = self.key(cfg, mode, ref, faults)
         if key not in self.cache:
-            result, seconds = _simulate_job((key, self.duration, self.backend))
+            result, seconds = _simulate_job((key, self.duration, self.backend,
+                                              self.method))
             self.cache[key] = result
             self._report(mode, ref, what, seconds)
         result = self.cache[key]
@@ -194,12 +201,12 @@ class _Runner:
 def _simulate_job(job):
     """``(response or SimulationError, seconds)`` of one run (a top-level function,
     for process pools)."""
-    (cfg, mode, ref, faults), duration, backend = job
+    (cfg, mode, ref, faults), duration, backend, method = job
     t1 = time.perf_counter()
     try:
         # the bounded-ness verdict is recorded (resp.bounded) and reported
-        out = simulate(cfg, mode, ref, duration, backend=backend, on_unbounded="ignore",
-                       **dict(faults))
+        out = simulate(cfg, mode, ref, duration, backend=backend, method=method,
+                       on_unbounded="ignore", **dict(faults))
     except SimulationError as exc:
         out = exc
     return out, time.perf_counter() - t1
@@ -257,6 +264,7 @@ def reproduce(
     *,
     duration: float = 20.0,
     backend: str | None = None,
+    method: str = "auto",
     progress: Callable[[str], None] | None = None,
     executor: Executor | None = None,
     workers: int | None = None,
@@ -271,6 +279,10 @@ def reproduce(
         Length of every run in seconds (the paper's figures: 20 s).
     backend : {None, 'auto', 'blocks', 'fused'}
         Simulation backend (see :func:`pwlcomp.simulation.resolve_backend`).
+    method : str
+        The solver of every run (:func:`pwlcomp.simulate`): ``"auto"`` (the
+        fused backend's compiled BDF, LSODA for the blocks) or a ``solve_ivp``
+        method.
     progress : callable, optional
         Called with one line of text after each simulation.
     executor : concurrent.futures.Executor, optional
@@ -295,7 +307,7 @@ def reproduce(
     t_start = time.perf_counter()
     cfg = as_config(config)
     backend = resolve_backend(backend)
-    run = _Runner(duration, backend, progress)
+    run = _Runner(duration, backend, progress, check_method(method))
     planned = _planned_runs(cfg, float(duration))
     if executor is not None:
         run.prefetch(planned, executor)
@@ -322,13 +334,26 @@ def reproduce(
     beyond = beyond_study(cfg, duration, references=("sine",),
                           run=lambda c, mode, ref: run(c, mode, ref, "(beyond the paper)"))
     claims = check_claims(Evidence(by, kb_sweep, gain_scale, th2))
+    _warn_not_judged(duration, claims, faults)
     return Reproduction(
         config=cfg, duration=float(duration), backend=backend, responses=responses,
         runs=runs, kb_sweep=kb_sweep, gain_scale=gain_scale, ablation=ablation,
         theorem2=th2, claims=claims, simulations=run.count,
         seconds=time.perf_counter() - t_start, faults=faults, weak_spot=weak_spot,
-        fault_responses=fault_responses, beyond=beyond,
+        fault_responses=fault_responses, beyond=beyond, method=method,
     )
+
+
+def _warn_not_judged(duration, claims, faults) -> None:
+    """One warning (one line on the command line) when verdicts could not be given."""
+    claims_out = [c for c in claims if c["holds"] is None]
+    faults_out = [r for r in faults if r["holds"] is None]
+    if not (claims_out or faults_out):
+        return
+    why = (claims_out or faults_out)[0]["not_judged"]
+    warnings.warn(f"{duration:g} s runs: {len(claims_out)} of {len(claims)} claims and "
+                  f"{len(faults_out)} of {len(faults)} fault runs are not judged (marked so "
+                  f"in report.md and metrics.json): {why}", PwlcompWarning, stacklevel=3)
 
 
 def _main_runs(cfg, run):
@@ -365,7 +390,7 @@ def _kb_sweep(cfg, th2, responses, by, run):
             "eq49_bound": (eq49_bound(Kb, k=c["k"], ZM=c["Z_M"], C0=c["C0"], C1=c["C1"])
                            if c["k"] > 0 else float("inf")),
             **_boundedness(resp, responses["sine", "linear"]),
-            "ratio_to_pwl": ratio(row["rms_deviation"], by["sine", "pwl"]["rms_deviation"]),
+            "ratio_to_pwl": _ratio_to_pwl(row["rms_deviation"], by, "sine"),
         })
     return rows
 
@@ -390,11 +415,17 @@ def _ablation(cfg, responses, by, run):
             resp = run(sub, "nn", ref, "(ablation)")
             row = _row(resp, responses[ref, "linear"], ref, "nn")
             row["variant"] = name
-            row["deviation_ratio_to_pwl"] = ratio(row["rms_deviation"],
-                                                  by[ref, "pwl"]["rms_deviation"])
+            row["deviation_ratio_to_pwl"] = _ratio_to_pwl(row["rms_deviation"], by, ref)
             row.update(_boundedness(resp, responses[ref, "linear"]))
             rows.append(row)
     return rows
+
+
+def _ratio_to_pwl(deviation, by, ref):
+    """``deviation`` over PI-alone's; ``None`` when PI alone's is not measurable."""
+    if unmeasurable(by, [ref]):
+        return None
+    return ratio(deviation, by[ref, "pwl"]["rms_deviation"])
 
 
 def _weak_spot(cfg, kb_sweep, ablation):
@@ -456,7 +487,8 @@ def fault_scenarios(config: PaperConfig, duration: float) -> list[dict]:
         {"fault": "sensor noise", "t_fault": 0.0,
          "description": f"Gaussian noise σ = {n['w_std']:g} rad/s on w and {n['T_std']:g} N·m "
                         f"on T, sampled every {n['sample_time']:g} s (seed {n['seed']})",
-         "kwargs": {"noise": MeasurementNoise(**n)}},
+         "kwargs": {"noise": MeasurementNoise(n["w_std"], n["T_std"], int(n["seed"]),
+                                              n["sample_time"])}},
     ]
     try:
         wear = ActuatorChange.scaled(config.actuator, t_f, FAULT_WEAR)
@@ -483,19 +515,26 @@ def _faults(cfg, duration, by, responses, run):
             dev = {m: rms((output(r[m], "w") - output(lin, "w"))[after]) for m in ("pwl", "nn")}
             effect = rms((output(lin, "w") - output(responses[ref, "linear"], "w"))[after])
             nn = r["nn"]
+            why = unmeasurable({(ref, "pwl"): {"rms_deviation": dev["pwl"]}}, [ref])
+            nominal = unmeasurable(by, [ref])
             row = {
                 "fault": sc["fault"], "description": sc["description"], "reference": ref,
                 "t_fault": sc["t_fault"],
                 "rms_deviation_pwl": dev["pwl"], "rms_deviation_nn": dev["nn"],
-                "recovery": 1.0 - ratio(dev["nn"], dev["pwl"]),
+                "recovery": None if why else 1.0 - ratio(dev["nn"], dev["pwl"]),
                 "fault_effect_on_linear": effect,
-                "nominal_recovery": 1.0 - ratio(by[ref, "nn"]["rms_deviation"],
-                                                 by[ref, "pwl"]["rms_deviation"]),
+                "nominal_recovery": None if nominal else 1.0 - ratio(
+                    by[ref, "nn"]["rms_deviation"], by[ref, "pwl"]["rms_deviation"]),
                 "bounded_nn": bool(nn.bounded), "bounded_pwl": bool(r["pwl"].bounded),
                 "bound_ratio_nn": ratio(nn.max_abs_w, nn.w_bound),
                 "max_abs_state_nn": float(np.max(np.abs(np.asarray(nn.states)))),
             }
-            row["holds"] = row["bounded_nn"] and row["recovery"] >= RECOVERY_TARGET
+            if why and row["bounded_nn"]:  # a runaway is a verdict however short the run
+                row["holds"], row["not_judged"] = None, f"under the fault, {why}"
+            else:
+                row["holds"] = row["bounded_nn"] and (why is None
+                                                      and row["recovery"] >= RECOVERY_TARGET)
+                row["not_judged"] = None
             rows.append(row)
     return rows, resps
 
