@@ -63,17 +63,22 @@ def write_reproduction(rep: Reproduction, out, *, executor=None,
     """
     out = Path(out)
     jobs = _figure_jobs(rep)
+    # the slow figures first (the faults' six log panels take as long as the six
+    # comparisons together), so that two workers finish together
+    order = sorted(range(len(jobs)), key=lambda i: jobs[i][1][0] == "comparison")
+    todo = [jobs[i][1] for i in order]
     if executor is None:
         pool = local_pool(workers) if len(jobs) > 1 else None
         if pool is None:
-            pngs = map_jobs(_draw, [job for _, job in jobs])
+            drawn = map_jobs(_draw, todo)
         else:
             with pool:
-                pngs = map_jobs(_draw, [job for _, job in jobs], executor=pool)
+                drawn = map_jobs(_draw, todo, executor=pool)
     else:
-        pngs = map_jobs(_draw, [job for _, job in jobs], executor=executor)
+        drawn = map_jobs(_draw, todo, executor=executor)
+    pngs = dict(zip(order, drawn, strict=True))
     # (name, bytes), all rendered before anything is written
-    files = [(name, png) for (name, _), png in zip(jobs, pngs, strict=True)]
+    files = [(name, pngs[i]) for i, (name, _) in enumerate(jobs)]
     files.append(("metrics.json", json_text(metrics_document(rep)).encode("utf-8")))
     files.append(("report.md", report_markdown(rep).encode("utf-8")))
     out.mkdir(parents=True, exist_ok=True)

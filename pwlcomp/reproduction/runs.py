@@ -226,7 +226,9 @@ def _planned_runs(cfg, duration):
              for m in ("linear", "pwl", "nn")]
     plan += [(c, mode, ref, "(beyond the paper)", {})
              for c, mode, ref in beyond_runs(cfg, references=("sine",))]
-    return plan
+    # the slowest first (sensor noise: a segment per noise sample), so that the
+    # workers finish together
+    return sorted(plan, key=lambda r: "noise" not in r[4])
 
 
 def _ss_mask(resp, ref) -> np.ndarray:
