@@ -1,47 +1,46 @@
-"""The ``"fused"`` backend: the whole closed loop as one compiled right-hand side.
+"""The ``"fused"`` backend: the whole closed loop compiled, and integrated in compiled code.
 
 The block diagram of :func:`pwlcomp.closed_loop` costs python-control a
-Python call per block and per signal at every evaluation, and LSODA evaluates
-the 61-state nn loop some 25 000 times per 20 s (nine in ten of them for its
-finite-difference Jacobian). Here the same loop is one numba function that
-*composes the very kernels the blocks call*
-(:func:`~pwlcomp.actuator_kernels.actuator_output` for the actuator maps and the
-backlash, :func:`~pwlcomp.actuator_kernels.inverse_output`,
-:func:`~pwlcomp.blocks.plant_accel`, :func:`~pwlcomp.blocks.pi_output`,
-:func:`~pwlcomp.blocks.filter_output`, :func:`~pwlcomp.compensator.nn_derivatives_into`,
-:func:`~pwlcomp.blocks.filter_rate`, :func:`~pwlcomp.blocks.feedforward_torque`,
-:func:`~pwlcomp.references.reference_kernel`): this module only wires them, so
-there is no second copy of an equation.
+Python call per block and per signal at every evaluation. Here the same loop
+is one numba function (:mod:`pwlcomp.fused_rhs`) that *composes the very
+kernels the blocks call* -- so there is no second copy of an equation -- and
+the run is integrated by a compiled variable-order BDF
+(:mod:`pwlcomp.fused_bdf`) that calls it without ever returning to Python.
+This module packs the parameters, drives the run and checks the result.
 
 ::
 
-    ext = [w_d, dw_d, T_d, 0, 0] ──┐   (Python: callables, disturbance)
+    ext = [w_d, dw_d, T_d, 0, 0] ──┐   (Python: a step disturbance, per segment)
     x ──▶ _signals ──▶ (w, w_d, dw_d, e, T_des, dT_des, u, T)
               │                      │
-              └──▶ _rhs = dx/dt ◀────┘ ──▶ _jac (finite differences, compiled)
+              └──▶ _rhs_into = dx/dt ◀┘ ──▶ _jac_columns (finite differences)
+                        ▲
+              _integrate (BDF, every segment, the run guard) ──▶ X on the grid ──▶ _outputs
 
 * One compiled function serves every mode and actuator: integer flags select
   the wiring, so there is one compilation (10 to 20 s on a shared 2-core
   machine, once: ``cache=True`` stores it on disk and later processes load it
-  in about 0.3 s). numba's cache only watches this file, so a hash of the
-  kernel modules is kept next to it and a change there drops the cache
-  (:func:`_check_cache`): an edited kernel can never run stale here.
-* The built-in references are evaluated inside the compiled code; a Python
-  callable reference or a disturbance is evaluated by a thin
-  Python wrapper that passes ``ext`` in.
+  in about 0.15 s). numba's cache only watches a function's own file, so a
+  hash of the kernel modules and of both compiled modules is kept next to it
+  and a change there drops the cache (:func:`_check_cache`): an edited kernel
+  can never run stale here.
+* The built-in references and the sensor noise are evaluated inside the
+  compiled code; a step disturbance is constant over each segment and read
+  once per segment; any other Python callable (a reference, a disturbance)
+  sends the run to ``solve_ivp`` (LSODA), which calls it at every evaluation.
 * The run is integrated piecewise between the ``breaks()`` of the reference,
-  the disturbance and an actuator change, each signal held at its left value
-  up to an edge, so a square wave's edges are exact instead of being found by
-  step rejection.
-* The implicit solvers (LSODA, BDF, Radau) get a Jacobian computed by finite
-  differences inside the compiled code: one call instead of the 61 Python calls
-  LSODA makes for its own finite-difference columns (half the run time). It
-  needs no second, hand-derived version of the equations.
+  the disturbance, an actuator change and (compiled path) the noise samples,
+  each signal held at its left value up to an edge, so a square wave's edges
+  and the noise's kinks are exact instead of being found by step rejection.
+* ``method="LSODA"`` (or any ``solve_ivp`` method) integrates the same
+  compiled right-hand side through ``solve_ivp``; the implicit ones get the
+  compiled finite-difference Jacobian.
 * The state layout, labels, initial state and argument checks come from the
-  block diagram itself (``closed_loop`` builds in about 1 ms), and the
+  block diagram itself (``closed_loop`` builds in about 2 ms), and the
   divergence stop, step budget and final checks are :mod:`pwlcomp.solver`'s
-  (the run's :class:`~pwlcomp.solver.RunGuard` is passed in), so the two
-  backends cannot disagree on them.
+  (the run's :class:`~pwlcomp.solver.RunGuard`: the compiled BDF counts its
+  accepted steps against the same budget), so the two backends cannot
+  disagree on them.
 * Parameters reach the compiled code by name: :data:`IP` and :data:`FP` list
   the entries of the two parameter arrays once, and :func:`pack` fills them
   by those names, so adding a parameter is one name and one value.
