@@ -28,7 +28,14 @@ from . import _validate as _v
 from .loop import check_mode
 from .measure import metrics, ratio
 from .nonlinearity import PiecewiseLinear, relative_factors
-from .params import PaperConfig, PlantParams, as_config
+from .params import (
+    AdaptiveInverseParams,
+    CompensatorParams,
+    PaperConfig,
+    PlantParams,
+    TorqueLoopParams,
+    as_config,
+)
 from .simulation import simulate
 from .solver import SimulationError
 
@@ -41,7 +48,7 @@ _METRIC_KEYS = ("rms_error", "max_error", "rms_deviation", "max_deviation",
 
 def run_config(config: PaperConfig, modes: Sequence[str], reference, duration: float,
                simulate_kwargs: dict, t_min: float | None = None,
-               errors: str = "raise") -> dict[str, dict]:
+               errors: str = "raise", baseline=None) -> dict[str, dict]:
     """Simulate ``config`` in mode linear and in each of ``modes``; the metrics.
 
     Returns ``{mode: metrics(run, linear_run)}``. With ``errors="record"`` a
@@ -68,6 +75,9 @@ def run_config(config: PaperConfig, modes: Sequence[str], reference, duration: f
         What a :class:`~pwlcomp.SimulationError` does: propagate, or become a
         row of NaN metrics with an ``"error"`` message. If the linear
         baseline fails, every mode fails with its error.
+    baseline : TimeResponseData or SimulationError, optional
+        The config's mode-linear run (or how it failed), if already made
+        (:func:`sweep` shares one among configs with the same linear loop).
 
     Returns
     -------
@@ -84,10 +94,10 @@ def run_config(config: PaperConfig, modes: Sequence[str], reference, duration: f
             raise exc
         return dict.fromkeys(_METRIC_KEYS, math.nan) | {"error": str(exc)}
 
-    try:
-        base = simulate(config, "linear", reference, duration, **simulate_kwargs)
-    except SimulationError as exc:   # no baseline: every mode of this config fails
-        return {mode: failed(exc) for mode in modes}
+    base = baseline if baseline is not None else _linear_run(
+        (config, reference, duration, simulate_kwargs))
+    if isinstance(base, SimulationError):   # no baseline: every mode of this config fails
+        return {mode: failed(base) for mode in modes}
     out = {}
     for mode in modes:
         try:
@@ -216,17 +226,47 @@ def local_pool(workers: int | None = None) -> Executor | None:
 
 
 def _run_config_job(job):
-    config, args = job
-    return run_config(config, *args)
+    config, args, baseline = job
+    return run_config(config, *args, baseline=baseline)
+
+
+def _linear_run(job):
+    """The mode-linear run of ``(config, reference, duration, simulate_kwargs)``, or
+    its SimulationError (a top-level function, for process pools)."""
+    config, reference, duration, simulate_kwargs = job
+    try:
+        return simulate(config, "linear", reference, duration, **simulate_kwargs)
+    except SimulationError as exc:
+        return exc
+
+
+def _linear_loop_key(config: PaperConfig) -> PaperConfig:
+    """Configs with the same key have the same linear loop: mode linear reads neither
+    the compensator's nor the rivals' settings (tested bit for bit)."""
+    return replace(config, compensator=CompensatorParams(), torque_loop=TorqueLoopParams(),
+                   adaptive_inverse=AdaptiveInverseParams())
 
 
 def _map(configs, modes, reference, duration, simulate_kwargs, t_min, errors, executor,
          progress, desc):
-    """``run_config`` over the configs, in order, serially or on ``executor``."""
+    """``run_config`` over the configs, in order, serially or on ``executor``.
+
+    When configs share a linear loop (a sweep of the compensator's gains, an
+    ablation), it is simulated once, first, and handed to each of them.
+    """
     configs = _check_configs(configs)
     args = (tuple(modes), reference, duration, dict(simulate_kwargs), t_min, errors)
-    return map_jobs(_run_config_job, [(c, args) for c in configs], executor=executor,
-                    progress=progress, desc=desc)
+    keys = [_linear_loop_key(c) for c in configs]
+    unique = list(dict.fromkeys(keys))
+    baselines = [None] * len(configs)
+    if len(unique) < len(configs):
+        first = {k: configs[keys.index(k)] for k in unique}
+        runs = map_jobs(_linear_run, [(first[k], reference, duration, dict(simulate_kwargs))
+                                      for k in unique], executor=executor)
+        by_key = dict(zip(unique, runs, strict=True))
+        baselines = [by_key[k] for k in keys]
+    jobs = [(c, args, b) for c, b in zip(configs, baselines, strict=True)]
+    return map_jobs(_run_config_job, jobs, executor=executor, progress=progress, desc=desc)
 
 
 def sweep(

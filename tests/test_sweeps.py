@@ -14,8 +14,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import pwlcomp as pc
-from pwlcomp import PaperConfig
+from pwlcomp import PaperConfig, sweeps
 from pwlcomp.nonlinearity import Backlash, DeadZone, PiecewiseLinear, Saturation
+from pwlcomp.params import TorqueLoopParams
 from pwlcomp.sweeps import draw_configs, monte_carlo, run_config, summarize, sweep
 
 DURATION = 1.5  # short: the claims here are about plumbing, not about the paper
@@ -236,3 +237,37 @@ def test_monte_carlo_of_a_rival_mode():
     assert summary["n_bounded"] == 2 and summary["median_ratio"] < 0.05
     with pytest.raises(ValueError, match="unknown mode 'pid'"):
         monte_carlo(n=1, duration=1.0, progress=False, mode="pid")
+
+
+def test_linear_loop_ignores_the_compensator_and_rivals():
+    """What lets a sweep share one linear run among configs that differ only there."""
+    base = pc.PaperConfig()
+    other = dataclasses.replace(
+        base, compensator=dataclasses.replace(base.compensator, Kb=40.0, use_robust=False),
+        torque_loop=TorqueLoopParams(bandwidth_factor=5.0))
+    assert sweeps._linear_loop_key(base) == sweeps._linear_loop_key(other)
+    for cfg_a, cfg_b in ((base, other), (
+            dataclasses.replace(base, sampling=pc.SamplingParams(1e-3)),
+            dataclasses.replace(other, sampling=pc.SamplingParams(1e-3)))):
+        a = pc.simulate(cfg_a, "linear", "square", 6.0)
+        b = pc.simulate(cfg_b, "linear", "square", 6.0)
+        np.testing.assert_array_equal(a.states, b.states)
+
+
+def test_sweep_shares_the_linear_run(monkeypatch):
+    """A K_b sweep simulates its linear loop once, and gives the same numbers."""
+    base = pc.PaperConfig()
+    grid = [dataclasses.replace(base, compensator=dataclasses.replace(base.compensator, Kb=k))
+            for k in (0.4, 4.0, 40.0)]
+    seen = []
+    real = sweeps.simulate
+
+    def spy(config, mode, *args, **kwargs):
+        seen.append(mode)
+        return real(config, mode, *args, **kwargs)
+
+    monkeypatch.setattr(sweeps, "simulate", spy)
+    out = pc.sweep(grid, duration=2.0, progress=False)
+    assert seen.count("linear") == 1 and seen.count("nn") == 3
+    alone = [run_config(c, ("nn",), "sine", 2.0, {})["nn"] for c in grid]
+    assert out == alone
