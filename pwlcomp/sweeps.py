@@ -205,7 +205,9 @@ def local_pool(workers: int | None = None) -> Executor | None:
     On Linux the workers are forked, so they start in milliseconds with
     everything this process has imported and compiled (numba's loop
     included: call :func:`pwlcomp.fused.warm_up` first); elsewhere they are
-    the platform's default and import pwlcomp themselves.
+    the platform's default and import pwlcomp themselves. (A process that runs
+    threads of its own may prefer to pass its own executor: a forked child
+    inherits no thread, only their locks.)
 
     Parameters
     ----------
