@@ -52,7 +52,7 @@ import hashlib
 import math
 import warnings
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import control as ct
 import numpy as np
@@ -178,7 +178,7 @@ def _kernel_digest() -> str:
     h = hashlib.sha256()
     for mod in (_jit, actuator_kernels, blocks, compensator, references, rivals, fused_rhs,
                 fused_bdf):
-        h.update(Path(mod.__file__).read_bytes())
+        h.update(Path(str(mod.__file__)).read_bytes())
     if HAVE_NUMBA:
         import numba  # noqa: PLC0415
 
@@ -198,8 +198,8 @@ def _check_cache() -> None:
     if _cache_checked or not HAVE_NUMBA:
         return
     _cache_checked = True
-    caches = [getattr(f, "_cache", None) for f in _compiled()]
-    caches = [c for c in caches if c is not None and hasattr(c, "cache_path")]
+    found = (getattr(f, "_cache", None) for f in _compiled())
+    caches: list[Any] = [c for c in found if c is not None and hasattr(c, "cache_path")]
     if not caches:  # pragma: no cover - caching disabled
         return
     stamp = Path(caches[0].cache_path) / "pwlcomp_fused_kernels.sha256"
@@ -305,7 +305,8 @@ def pack(cfg, mode: str, ref, state_labels, actuator_change=None,
     gains = nn_gains(cfg.compensator, T_range=cfg.actuator.output_range)
     z = (np.zeros((2, 2)) if noise is None
          else np.ascontiguousarray(noise.standard_samples(t_end), dtype=float))
-    return FusedLoop(ip, fp, _farray(rp), *(_farray(a) for a in act[1:]),
+    # the fields in declaration order (mypy cannot count starred arguments)
+    return FusedLoop(ip, fp, _farray(rp), *(_farray(a) for a in act[1:]),  # type: ignore[call-arg]
                      *(_farray(a) for a in act2[1:]), *(_farray(a) for a in inv[1:]),
                      _farray(gains), _farray(rv["knots"]), z)
 
@@ -600,7 +601,7 @@ def compiled_cache_is_warm() -> bool:
     if _integrate.signatures:          # already compiled or loaded in this process
         return True
     try:
-        return Path(_integrate._cache._cache_file._index_path).exists()
+        return Path(_integrate._cache._cache_file._index_path).exists()  # type: ignore[attr-defined]
     except AttributeError:  # pragma: no cover - another numba: assume the worst
         return False
 

@@ -7,8 +7,10 @@ and only then writes them, each atomically (:mod:`pwlcomp._io`).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 from .._io import atomic_write_set, figure_bytes, json_text
 from ..bounds import BOUND_FACTOR
@@ -87,7 +89,7 @@ def write_reproduction(rep: Reproduction, out, *, executor=None,
 
 def _figure_jobs(rep: Reproduction) -> list:
     """``(file name, job)`` of every figure; a job holds only the runs it draws."""
-    jobs = []
+    jobs: list[tuple[str, tuple[str, tuple]]] = []
     figs = (
         ("fig6", ("linear", "pwl"), "w",
          "output with and without the piecewise-linear nonlinearity"),
@@ -111,8 +113,9 @@ def _figure_jobs(rep: Reproduction) -> list:
 def _draw(job) -> bytes:
     """One figure of :func:`_figure_jobs`, as PNG bytes (a top-level function, for pools)."""
     kind, args = job
-    draw = {"comparison": comparison_figure, "faults": fault_figure,
-            "beyond": beyond_figure}[kind]
+    draws: dict[str, Callable[..., Any]] = {
+        "comparison": comparison_figure, "faults": fault_figure, "beyond": beyond_figure}
+    draw = draws[kind]
     return figure_bytes(draw(*args))
 
 
