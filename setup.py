@@ -1,0 +1,51 @@
+"""The build step that ships numba's compiled loops in the wheel (the rest is pyproject.toml).
+
+After the usual ``build_py``, ``python -m pwlcomp._precompile`` runs on the built
+package, so that numba's cache lands in its ``__pycache__`` and the first run
+after ``pip install .`` does not compile (see ``pwlcomp/_precompile.py``). It
+costs the build the compilation (10 to 20 s) and the build environment the
+runtime dependencies (``[build-system] requires``). Set
+``PWLCOMP_PRECOMPILE=0`` to build a wheel without it (for another machine,
+where the cache would not be used). A failed compilation only warns: the
+package works without the cache, it compiles on first use instead.
+"""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from setuptools import setup
+from setuptools.command.build_py import build_py
+
+#: the numba cache files a built package may hold (and the fused kernels' digest)
+CACHE_GLOBS = ("*.nbi", "*.nbc", "pwlcomp_fused_kernels.sha256")
+
+
+class BuildPyCompiled(build_py):
+    """build_py, then numba's cache of the fused loops compiled into the built package."""
+
+    def run(self):
+        super().run()
+        if getattr(self, "editable_mode", False) or os.environ.get("PWLCOMP_PRECOMPILE") == "0":
+            return
+        pkg = Path(self.build_lib) / "pwlcomp"
+        cache = pkg / "__pycache__"
+        for pattern in CACHE_GLOBS:          # nothing stale from an earlier build
+            for old in cache.glob(pattern):
+                old.unlink()
+        env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+        env["PYTHONPATH"] = os.pathsep.join([self.build_lib, env.get("PYTHONPATH", "")])
+        env["PYTHONDONTWRITEBYTECODE"] = "1"   # the wheel ships the cache, not .pyc files
+        env["MPLBACKEND"] = "Agg"
+        done = subprocess.run([sys.executable, "-m", "pwlcomp._precompile"], env=env,
+                              cwd=self.build_lib, check=False)
+        if done.returncode != 0:
+            self.warn("pwlcomp: the fused loops were not compiled at build time "
+                      f"(exit {done.returncode}); they compile on first use instead")
+            for pattern in CACHE_GLOBS:
+                for part in cache.glob(pattern):
+                    part.unlink()
+
+
+setup(cmdclass={"build_py": BuildPyCompiled})

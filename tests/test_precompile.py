@@ -1,0 +1,127 @@
+"""The build's compilation covers every path a user takes (``pwlcomp/_precompile.py``).
+
+``setup.py`` compiles the two fused loops into the wheel by running each once
+(:data:`pwlcomp._precompile.LOOPS`). That only helps if every other run shares
+those compiled signatures: a run that hands the compiled loop an argument of
+another type (an int array, a non-contiguous one, another tuple layout)
+would compile a second signature on the user's machine, and the first run
+after an install would pay for it again. This runs the precompile's loops in
+a fresh interpreter, then every mode, reference kind, actuator kind, fault,
+the sampled loop's options and a Monte Carlo draw, and checks that no entry
+point gained a signature.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("numba")
+
+ROOT = Path(__file__).resolve().parents[1]
+
+SCRIPT = r"""
+import json
+from dataclasses import replace
+
+import numpy as np
+
+import pwlcomp as pc
+from pwlcomp import _precompile, fused_bdf, fused_rhs, fused_sampled
+
+for loop in _precompile.LOOPS.values():
+    loop()
+
+ENTRY = {"integrate": fused_bdf._integrate, "outputs": fused_rhs._outputs,
+         "sampled": fused_sampled._run}
+
+
+def signatures():
+    return {name: [str(s) for s in d.signatures] for name, d in ENTRY.items()}
+
+
+before = signatures()
+cfg = pc.PaperConfig()
+backlash = replace(cfg, actuator=pc.Backlash(0.2))
+
+
+def faults(c):
+    return {"disturbance": pc.StepDisturbance(0.2, 0.1),
+            "noise": pc.MeasurementNoise(1e-3, 1e-2, 1),
+            "actuator_change": pc.ActuatorChange.scaled(c.actuator, 0.2, 0.8)}
+
+
+for c in (cfg, backlash):
+    for mode in pc.MODES:
+        for ref in ("sine", "square", lambda t: 0.5 * np.sin(t)):
+            pc.simulate(c, mode, ref, 0.4, on_unbounded="ignore")
+        pc.simulate(c, mode, "sine", 0.4, on_unbounded="ignore", **faults(c))
+pc.simulate(cfg, "inverse", "sine", 0.4, inverse_model=cfg.actuator.scaled(1.2))
+pc.monte_carlo(cfg, 2, duration=0.4)
+for sampling in (pc.SamplingParams(1e-3), pc.SamplingParams(2e-3, 0, 1e-3, 1e-2, "capped")):
+    for c in (cfg, backlash):
+        for mode in pc.MODES:
+            pc.simulate(replace(c, sampling=sampling), mode, "square", 0.2,
+                        on_unbounded="ignore", **faults(c))
+print(json.dumps({"before": before, "after": signatures()}))
+"""
+
+
+def test_every_path_runs_the_precompiled_signatures():
+    path = os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])
+    env = {**os.environ, "PYTHONPATH": path, "MPLBACKEND": "Agg"}
+    out = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True,
+                         env=env, cwd=ROOT, timeout=600, check=False)
+    assert out.returncode == 0, out.stderr[-3000:]
+    seen = json.loads(out.stdout.strip().splitlines()[-1])
+    for name, sigs in seen["before"].items():
+        assert len(sigs) == 1, f"the precompile compiled {name} {len(sigs)} times: {sigs}"
+    added = {name: [s for s in sigs if s not in seen["before"][name]]
+             for name, sigs in seen["after"].items()}
+    assert not any(added.values()), f"compiled beyond the precompile: {added}"
+
+
+LOADS = r"""
+import json
+import pwlcomp.fused as f
+from pwlcomp import _precompile, fused_bdf, fused_sampled
+
+warm = f.compiled_cache_is_warm()
+for loop in _precompile.LOOPS.values():
+    loop()
+print(json.dumps({"warm": warm, "hits": [len(d.stats.cache_hits) for d in
+                                         (fused_bdf._integrate, fused_sampled._run)],
+                  "misses": [len(d.stats.cache_misses) for d in
+                             (fused_bdf._integrate, fused_sampled._run)]}))
+"""
+
+
+def test_the_build_step_ships_a_cache_that_loads_where_the_package_is_installed(tmp_path):
+    """setup.py's build_py leaves numba's cache in the built package, and a copy of it
+    elsewhere (as ``pip install`` makes: new paths, new modification times) loads
+    both loops from it instead of compiling them."""
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "PYTHONPATH")}
+    env["MPLBACKEND"] = "Agg"
+    built = tmp_path / "build"
+    out = subprocess.run([sys.executable, "setup.py", "-q", "build_py", "--build-lib",
+                          str(built)], cwd=ROOT, env=env, capture_output=True, text=True,
+                         timeout=900, check=False)
+    assert out.returncode == 0, out.stderr[-3000:]
+    cache = built / "pwlcomp" / "__pycache__"
+    for entry in ("fused_bdf._integrate-", "fused_sampled._run-"):
+        assert any(cache.glob(entry + "*.nbi")), sorted(p.name for p in cache.iterdir())
+    assert not list(cache.glob("*.pyc")), "the build ships .pyc files"
+    site = tmp_path / "site"
+    shutil.copytree(built, site)  # new paths and modification times, the same contents
+    env["PYTHONPATH"] = str(site)
+    run = subprocess.run([sys.executable, "-c", LOADS], cwd=tmp_path, env=env,
+                         capture_output=True, text=True, timeout=600, check=False)
+    assert run.returncode == 0, run.stderr[-3000:]
+    seen = json.loads(run.stdout.strip().splitlines()[-1])
+    assert seen == {"warm": True, "hits": [1, 1], "misses": [0, 0]}
