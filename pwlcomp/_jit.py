@@ -6,9 +6,19 @@ compensator) are written once, in plain numpy that numba understands.
 ``"blocks"`` backend); called from a numba-compiled function they are compiled
 into it (the ``"fused"`` backend). There is therefore no second copy of any
 equation to drift out of step.
+
+numba keys its on-disk cache of a compiled function on that function's own
+source file only, while the compiled code holds every kernel and every
+module-level constant it reads from other modules. :func:`check_cache` keeps
+such a cache honest: it drops it when any module the compiled one imports
+from (transitively, within pwlcomp) changed.
 """
 
 from __future__ import annotations
+
+import ast
+import hashlib
+from pathlib import Path
 
 try:  # numba is a runtime dependency, but the math must not hinge on it
     from numba.extending import register_jitable as jitable
@@ -21,4 +31,111 @@ except ImportError:  # pragma: no cover - exercised only without numba
         return func
 
 
-__all__ = ["jitable", "HAVE_NUMBA"]
+__all__ = ["jitable", "HAVE_NUMBA", "check_cache", "source_closure"]
+
+_PACKAGE = Path(__file__).resolve().parent
+
+
+def _module_file(dotted: str) -> Path | None:
+    """The source file of ``pwlcomp.<dotted>`` (a module or a package), if it exists."""
+    base = _PACKAGE.joinpath(*dotted.split(".")) if dotted else _PACKAGE
+    for candidate in (base.with_suffix(".py"), base / "__init__.py"):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def _dotted(path: Path) -> str:
+    rel = path.relative_to(_PACKAGE).with_suffix("")
+    parts = rel.parts[:-1] if rel.name == "__init__" else rel.parts
+    return ".".join(parts)
+
+
+def source_closure(path) -> list[Path]:
+    """The source files of ``path`` and of every pwlcomp module it imports, transitively.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A module of the package.
+
+    Returns
+    -------
+    list of pathlib.Path
+        Sorted, ``path`` included. Read from the import statements (relative
+        imports, deferred ones too), so a constant imported by name counts.
+    """
+    seen: set[Path] = set()
+    todo = [Path(path).resolve()]
+    while todo:
+        f = todo.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        here = _dotted(f).split(".") if _dotted(f) else []
+        package = here if f.name == "__init__.py" else here[:-1]
+        for node in ast.walk(ast.parse(f.read_bytes())):
+            if not (isinstance(node, ast.ImportFrom) and node.level):
+                continue
+            base = package[: len(package) - node.level + 1]
+            stem = ".".join(base + ([node.module] if node.module else []))
+            targets = [stem] if node.module else []
+            targets += [f"{stem}.{a.name}" if stem else a.name for a in node.names]
+            for dotted in targets:
+                found = _module_file(dotted)
+                if found is not None:
+                    todo.append(found)
+    return sorted(seen)
+
+
+def _digest(files) -> str:
+    h = hashlib.sha256()
+    for f in files:
+        h.update(str(Path(f).relative_to(_PACKAGE)).encode())
+        h.update(Path(f).read_bytes())
+    if HAVE_NUMBA:
+        import numba  # noqa: PLC0415
+
+        h.update(numba.__version__.encode())
+    return h.hexdigest()
+
+
+def check_cache(dispatchers, stamp_name: str) -> str:
+    """Drop numba's on-disk cache of ``dispatchers`` if a source they compile in changed.
+
+    The stamp file ``stamp_name``, next to the cache, holds a hash of the
+    :func:`source_closure` of the dispatchers' modules (and numba's version).
+    Call it at import, before any of them can load from the cache.
+
+    Parameters
+    ----------
+    dispatchers : iterable of numba dispatchers
+        The compiled functions (``cache=True``) that share the stamp.
+    stamp_name : str
+        The stamp's file name.
+
+    Returns
+    -------
+    str
+        The digest ("" without numba or without a cache).
+    """
+    if not HAVE_NUMBA:  # pragma: no cover
+        return ""
+    dispatchers = list(dispatchers)
+    caches = [c for c in (getattr(d, "_cache", None) for d in dispatchers)
+              if c is not None and hasattr(c, "cache_path")]
+    if not caches:  # pragma: no cover - caching disabled
+        return ""
+    files = sorted({f for d in dispatchers for f in source_closure(d.py_func.__code__.co_filename)})
+    digest = _digest(files)
+    stamp = Path(caches[0].cache_path) / stamp_name
+    try:
+        if stamp.exists() and stamp.read_text().strip() == digest:
+            return digest
+        for c in caches:
+            c.flush()
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        stamp.write_text(digest + "\n")
+    except OSError:  # pragma: no cover - read-only cache: numba recompiles anyway
+        pass
+    return digest

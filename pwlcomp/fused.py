@@ -20,10 +20,10 @@ This module packs the parameters, drives the run and checks the result.
 * One compiled function serves every mode and actuator: integer flags select
   the wiring, so there is one compilation (10 to 20 s on a shared 2-core
   machine, once: ``cache=True`` stores it on disk and later processes load it
-  in about 0.15 s). numba's cache only watches a function's own file, so a
-  hash of the kernel modules and of both compiled modules is kept next to it
-  and a change there drops the cache (:func:`_check_cache`): an edited kernel
-  can never run stale here.
+  in about 0.15 s; ``pip install .`` ships it, see :mod:`pwlcomp._precompile`).
+  numba's cache only watches a function's own file, so a hash of every module
+  the compiled ones import from is kept next to it and a change there drops
+  the cache (``_KERNEL_DIGEST``): an edited kernel can never run stale here.
 * The built-in references and the sensor noise are evaluated inside the
   compiled code; a step disturbance is constant over each segment and read
   once per segment; any other Python callable (a reference, a disturbance)
@@ -48,17 +48,16 @@ This module packs the parameters, drives the run and checks the result.
 
 from __future__ import annotations
 
-import hashlib
 import math
 import warnings
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import control as ct
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from . import _jit, actuator_kernels, blocks, compensator, fused_bdf, fused_rhs, references, rivals
+from . import _jit, fused_bdf, fused_rhs
 from ._jit import HAVE_NUMBA
 from .actuator_kernels import STATIC_MAP
 from .blocks import _friction_args, inverse_rate_scale
@@ -170,52 +169,10 @@ def _compiled() -> list:
             if hasattr(f, "py_func") and getattr(f.py_func, "__module__", "") == mod.__name__]
 
 
-_cache_checked = False
-
-
-def _kernel_digest() -> str:
-    """A hash of every module whose code is compiled into the fused backend."""
-    h = hashlib.sha256()
-    for mod in (_jit, actuator_kernels, blocks, compensator, references, rivals, fused_rhs,
-                fused_bdf):
-        h.update(Path(str(mod.__file__)).read_bytes())
-    if HAVE_NUMBA:
-        import numba  # noqa: PLC0415
-
-        h.update(numba.__version__.encode())
-    return h.hexdigest()
-
-
-def _check_cache() -> None:
-    """Drop numba's on-disk cache of the compiled modules if any of their sources changed.
-
-    numba keys its cache on the source file of the compiled function only; a
-    kernel edited in ``compensator.py`` (or the right-hand side, which the
-    integrator compiles in) would otherwise keep running in its old compiled
-    form while the blocks backend runs the new one.
-    """
-    global _cache_checked
-    if _cache_checked or not HAVE_NUMBA:
-        return
-    _cache_checked = True
-    found = (getattr(f, "_cache", None) for f in _compiled())
-    caches: list[Any] = [c for c in found if c is not None and hasattr(c, "cache_path")]
-    if not caches:  # pragma: no cover - caching disabled
-        return
-    stamp = Path(caches[0].cache_path) / "pwlcomp_fused_kernels.sha256"
-    digest = _kernel_digest()
-    try:
-        if stamp.exists() and stamp.read_text().strip() == digest:
-            return
-        for c in caches:
-            c.flush()
-        stamp.parent.mkdir(parents=True, exist_ok=True)
-        stamp.write_text(digest + "\n")
-    except OSError:  # pragma: no cover - read-only cache: numba recompiles anyway
-        pass
-
-
-_check_cache()  # before anything can load a compiled function from the cache
+#: the hash of every source compiled into the fused backend, as its cache's stamp holds it
+#: (:func:`pwlcomp._jit.check_cache`: an edited kernel, or a constant such as
+#: ``solver.DIVERGENCE_LIMIT``, drops the cache before anything loads from it)
+_KERNEL_DIGEST = _jit.check_cache(_compiled(), "pwlcomp_fused_kernels.sha256")
 
 
 # --------------------------------------------------------------------------

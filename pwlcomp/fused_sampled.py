@@ -18,7 +18,7 @@ import math
 import control as ct
 import numpy as np
 
-from ._jit import HAVE_NUMBA
+from ._jit import HAVE_NUMBA, check_cache
 from .actuator_kernels import actuator_sample
 from .blocks import _friction_args
 from .discrete import controller_arrays, controller_step, plant_step, plant_substeps, quantize
@@ -93,6 +93,11 @@ def _run(t, ext, ref_code, rp, x0, cp, layout, gains, ik, iv, isl, ip, plant, n_
         T_held, m = T, m_next
         x, xn = xn, x
     return Y, Xc, D, P, n1
+
+
+#: the hash of every source compiled into :func:`_run` (``discrete``'s steps, the
+#: kernels, their constants), as its cache's stamp holds it: a change drops the cache
+_KERNEL_DIGEST = check_cache([_run], "pwlcomp_sampled_kernels.sha256")
 
 
 def _external(ref, disturbance, noise, t, compiled):

@@ -151,7 +151,46 @@ def test_cache_stamp_follows_the_kernels():
     cache = fused._rhs._cache
     stamp = fused.Path(cache.cache_path) / "pwlcomp_fused_kernels.sha256"
     if stamp.exists():  # absent only if the cache directory is not writable
-        assert stamp.read_text().strip() == fused._kernel_digest()
+        assert stamp.read_text().strip() == fused._KERNEL_DIGEST
+
+
+def test_cache_digest_covers_the_modules_compiled_in():
+    """numba watches a compiled function's own file only; the digest must also see the
+    kernels it composes and the constants it reads by name from other modules."""
+    from pwlcomp import _jit, fused_bdf, fused_sampled
+
+    cont = {p.name for p in _jit.source_closure(fused_bdf.__file__)}
+    # DIVERGENCE_LIMIT is imported by name (a float: no module object to follow)
+    assert {"fused_rhs.py", "solver.py", "compensator.py", "actuator_kernels.py",
+            "references.py", "rivals.py", "blocks.py", "_jit.py"} <= cont
+    samp = {p.name for p in _jit.source_closure(fused_sampled.__file__)}
+    assert {"discrete.py", "compensator.py", "actuator_kernels.py", "solver.py"} <= samp
+
+
+def test_check_cache_drops_the_cache_when_a_compiled_in_source_changed(tmp_path):
+    from pwlcomp import _jit, fused_sampled
+
+    if not _jit.HAVE_NUMBA:  # pragma: no cover
+        pytest.skip("numba is not installed")
+
+    class Cache:
+        cache_path = str(tmp_path)
+        flushed = 0
+
+        def flush(self):
+            Cache.flushed += 1
+
+    class Dispatcher:
+        py_func = fused_sampled._run.py_func
+        _cache = Cache()
+
+    digest = _jit.check_cache([Dispatcher()], "stamp.sha256")
+    assert Cache.flushed == 1 and (tmp_path / "stamp.sha256").read_text().strip() == digest
+    _jit.check_cache([Dispatcher()], "stamp.sha256")       # unchanged: kept
+    assert Cache.flushed == 1
+    (tmp_path / "stamp.sha256").write_text("a kernel of an earlier version\n")
+    _jit.check_cache([Dispatcher()], "stamp.sha256")       # changed: dropped
+    assert Cache.flushed == 2 and (tmp_path / "stamp.sha256").read_text().strip() == digest
 
 
 @pytest.mark.parametrize("backend", ["blocks", "fused"])
