@@ -50,7 +50,6 @@ from __future__ import annotations
 
 import math
 import warnings
-from pathlib import Path
 from typing import NamedTuple
 
 import control as ct
@@ -551,16 +550,19 @@ def compiled_cache_is_warm() -> bool:
     Returns
     -------
     bool
-        False when the next fused run will compile (an empty or stale cache).
+        False when the next fused run will compile: an empty or stale cache,
+        or one compiled for another CPU (a wheel built elsewhere).
     """
     if not HAVE_NUMBA:  # pragma: no cover
         return True
     if _integrate.signatures:          # already compiled or loaded in this process
         return True
-    try:
-        return Path(_integrate._cache._cache_file._index_path).exists()  # type: ignore[attr-defined]
-    except AttributeError:  # pragma: no cover - another numba: assume the worst
+    try:  # numba's index: {} if stale; keyed by (signature, this CPU's magic tuple, code)
+        index = _integrate._cache._cache_file._load_index()  # type: ignore[attr-defined]
+        magic = _integrate.targetctx.codegen().magic_tuple()  # type: ignore[attr-defined]
+    except Exception:  # pragma: no cover - another numba, or an unreadable index
         return False
+    return any(isinstance(key, tuple) and len(key) > 1 and key[1] == magic for key in index)
 
 
 

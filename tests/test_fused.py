@@ -10,6 +10,7 @@ period (2π s), 5.5 s of the square includes its first edge (at 5 s).
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -149,7 +150,7 @@ def test_cache_stamp_follows_the_kernels():
         pytest.skip("numba is not installed")
     pc.simulate(mode="linear", duration=0.1, backend="fused")
     cache = fused._rhs._cache
-    stamp = fused.Path(cache.cache_path) / "pwlcomp_fused_kernels.sha256"
+    stamp = Path(cache.cache_path) / "pwlcomp_fused_kernels.sha256"
     if stamp.exists():  # absent only if the cache directory is not writable
         assert stamp.read_text().strip() == fused._KERNEL_DIGEST
 

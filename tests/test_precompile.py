@@ -125,3 +125,34 @@ def test_the_build_step_ships_a_cache_that_loads_where_the_package_is_installed(
     assert run.returncode == 0, run.stderr[-3000:]
     seen = json.loads(run.stdout.strip().splitlines()[-1])
     assert seen == {"warm": True, "hits": [1, 1], "misses": [0, 0]}
+
+
+WARM = r"""
+import sys
+import pwlcomp.fused as f
+print(f.compiled_cache_is_warm())
+if sys.argv[1] == "then-another-cpu":
+    from numba.core import codegen
+    codegen.JITCPUCodegen.magic_tuple = lambda self: ("x86_64-other", "other-cpu", "")
+    print(f.compiled_cache_is_warm())
+"""
+
+
+def test_compiled_cache_is_warm_says_when_the_next_run_compiles(tmp_path):
+    """True once a loop is cached for this CPU (what the first test's moved copy saw);
+    False for an empty cache, and for a cache compiled for another CPU (a wheel built
+    elsewhere), so that reproduce announces the compilation instead of hanging."""
+    path = os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])
+    env = {**os.environ, "PYTHONPATH": path, "MPLBACKEND": "Agg"}
+    env.pop("NUMBA_CACHE_DIR", None)
+    empty = dict(env, NUMBA_CACHE_DIR=str(tmp_path / "empty"))
+    # the source tree's own cache (loaded, or compiled if no other test has yet)
+    subprocess.run([sys.executable, "-c", "import pwlcomp.fused as f; f.warm_up()"], env=env,
+                   check=True, timeout=600)
+    mine = subprocess.run([sys.executable, "-c", WARM, "then-another-cpu"], env=env,
+                          cwd=tmp_path, capture_output=True, text=True, timeout=600, check=True)
+    none = subprocess.run([sys.executable, "-c", WARM, "-"], env=empty, cwd=tmp_path,
+                          capture_output=True, text=True, timeout=600, check=True)
+    runs = dict(zip(("this cpu", "other cpu"), mine.stdout.split()[-2:], strict=True))
+    runs["empty"] = none.stdout.split()[-1]
+    assert runs == {"empty": "False", "this cpu": "True", "other cpu": "False"}
