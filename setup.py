@@ -35,7 +35,10 @@ class BuildPyCompiled(build_py):
             for old in cache.glob(pattern):
                 old.unlink()
         env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
-        env["PYTHONPATH"] = os.pathsep.join([self.build_lib, env.get("PYTHONPATH", "")])
+        # the built package first; pip's isolated build environment reaches its own
+        # packages through PYTHONPATH too, so that is kept
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (self.build_lib, env.get("PYTHONPATH"))
+                                            if p)
         env["PYTHONDONTWRITEBYTECODE"] = "1"   # the wheel ships the cache, not .pyc files
         env["MPLBACKEND"] = "Agg"
         done = subprocess.run([sys.executable, "-m", "pwlcomp._precompile"], env=env,

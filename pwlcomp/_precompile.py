@@ -14,9 +14,10 @@ the numba version, the Python version and the CPU. Where any of these differ
 (a wheel built on another machine, another numba) numba ignores the shipped
 cache and compiles as it would without it; nothing else depends on it.
 
-The runs below are the compiled entry points and argument types every user
-path shares (``tests/test_precompile.py`` checks that the reproduction, the
-sweeps and the sampled loop compile nothing beyond them).
+:data:`LOOPS` runs each loop once, on the paper's nn loop: the compiled entry
+points and argument types every user path shares (``tests/test_precompile.py``
+checks that every mode, reference, actuator kind, fault, sampled option and a
+Monte Carlo draw compile nothing beyond them).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ import subprocess
 import sys
 import time
 
-__all__ = ["precompile"]
+__all__ = ["precompile", "LOOPS"]
 
 
 def _continuous() -> None:
@@ -46,7 +47,8 @@ def _sampled() -> None:
     simulate_sampled_fused(cfg, "nn", Sine(), np.arange(3) * 1e-3)
 
 
-#: the compiled loops, each compiled by one run of the paper's nn loop
+#: the two compiled loops, by name: each function compiles (or loads) one by a short
+#: run of the paper's nn loop
 LOOPS = {"continuous": _continuous, "sampled": _sampled}
 
 
@@ -55,7 +57,8 @@ def precompile(progress=None) -> float:
 
     The sampled loop compiles in a second process while this one compiles the
     continuous loop (they share no compiled function), after this process's
-    import of :mod:`pwlcomp.fused` has settled the cache's kernel digest.
+    import of :mod:`pwlcomp.fused` has checked the cache's stamp (which may
+    drop a stale cache: not while the other process writes it).
 
     Parameters
     ----------
