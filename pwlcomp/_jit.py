@@ -17,6 +17,7 @@ from (transitively, within pwlcomp) changed.
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 from pathlib import Path
 
@@ -51,6 +52,27 @@ def _dotted(path: Path) -> str:
     return ".".join(parts)
 
 
+@functools.lru_cache(maxsize=None)
+def _imports_of(f: Path) -> tuple[Path, ...]:
+    """The pwlcomp modules ``f`` imports (relative imports, deferred ones too)."""
+    here = _dotted(f).split(".") if _dotted(f) else []
+    package = here if f.name == "__init__.py" else here[:-1]
+    found = []
+    stack: list = list(ast.parse(f.read_bytes()).body)
+    while stack:  # statements only (an import is one), nested ones too: not every node
+        node = stack.pop()
+        for field in ("body", "orelse", "finalbody", "handlers", "cases"):
+            stack.extend(getattr(node, field, None) or ())
+        if not (isinstance(node, ast.ImportFrom) and node.level):
+            continue
+        base = package[: len(package) - node.level + 1]
+        stem = ".".join(base + ([node.module] if node.module else []))
+        targets = [stem] if node.module else []
+        targets += [f"{stem}.{a.name}" if stem else a.name for a in node.names]
+        found += [m for m in map(_module_file, targets) if m is not None]
+    return tuple(found)
+
+
 def source_closure(path) -> list[Path]:
     """The source files of ``path`` and of every pwlcomp module it imports, transitively.
 
@@ -69,22 +91,9 @@ def source_closure(path) -> list[Path]:
     todo = [Path(path).resolve()]
     while todo:
         f = todo.pop()
-        if f in seen:
-            continue
-        seen.add(f)
-        here = _dotted(f).split(".") if _dotted(f) else []
-        package = here if f.name == "__init__.py" else here[:-1]
-        for node in ast.walk(ast.parse(f.read_bytes())):
-            if not (isinstance(node, ast.ImportFrom) and node.level):
-                continue
-            base = package[: len(package) - node.level + 1]
-            stem = ".".join(base + ([node.module] if node.module else []))
-            targets = [stem] if node.module else []
-            targets += [f"{stem}.{a.name}" if stem else a.name for a in node.names]
-            for dotted in targets:
-                found = _module_file(dotted)
-                if found is not None:
-                    todo.append(found)
+        if f not in seen:
+            seen.add(f)
+            todo.extend(_imports_of(f))
     return sorted(seen)
 
 
@@ -126,7 +135,8 @@ def check_cache(dispatchers, stamp_name: str) -> str:
               if c is not None and hasattr(c, "cache_path")]
     if not caches:  # pragma: no cover - caching disabled
         return ""
-    files = sorted({f for d in dispatchers for f in source_closure(d.py_func.__code__.co_filename)})
+    sources = {d.py_func.__code__.co_filename for d in dispatchers}
+    files = sorted({f for src in sources for f in source_closure(src)})
     digest = _digest(files)
     stamp = Path(caches[0].cache_path) / stamp_name
     try:
