@@ -5,7 +5,7 @@ package, so that numba's cache lands in its ``__pycache__`` and the first run
 after ``pip install .`` does not compile (see ``pwlcomp/_precompile.py``). It
 costs the build the compilation (10 to 20 s) and the build environment the
 runtime dependencies (``[build-system] requires``). Set
-``PWLCOMP_PRECOMPILE=0`` to build a wheel without it (for another machine,
+``PWLCOMP_PRECOMPILE=0`` (or false, no, off) to build a wheel without it (for another machine,
 where the cache would not be used). A failed compilation only warns: the
 package works without the cache, it compiles on first use instead.
 """
@@ -20,6 +20,8 @@ from setuptools.command.build_py import build_py
 
 #: the numba cache files a built package may hold (and the digests of what they compile in)
 CACHE_GLOBS = ("*.nbi", "*.nbc", "pwlcomp_*_kernels.sha256")
+#: the values of PWLCOMP_PRECOMPILE that turn the compilation off
+OFF = {"0", "false", "no", "off"}
 
 
 class BuildPyCompiled(build_py):
@@ -27,7 +29,8 @@ class BuildPyCompiled(build_py):
 
     def run(self):
         super().run()
-        if getattr(self, "editable_mode", False) or os.environ.get("PWLCOMP_PRECOMPILE") == "0":
+        off = os.environ.get("PWLCOMP_PRECOMPILE", "1").strip().lower() in OFF
+        if getattr(self, "editable_mode", False) or off:
             return
         pkg = Path(self.build_lib) / "pwlcomp"
         cache = pkg / "__pycache__"

@@ -13,7 +13,7 @@ The issue's target is first run ≤ 2× warm. pip's wheel cache is shared by
 both variants (the first may download what the second reuses: run it twice
 for install times that compare). Usage::
 
-    python benchmarks/bench_cold_start.py [--warm 3] [--only precompiled]
+    python benchmarks/bench_cold_start.py [--warm 3] [--only precompiled|first-use]
 """
 
 from __future__ import annotations
@@ -29,7 +29,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-VARIANTS = {"precompiled": "1", "compile on first use": "0"}
+#: variant -> (PWLCOMP_PRECOMPILE at install, the row's label)
+VARIANTS = {"precompiled": ("1", "precompiled"), "first-use": ("0", "compile on first use")}
 
 
 def _copy_tree(dest: Path) -> None:
@@ -78,8 +79,8 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     if args.warm < 1:
         ap.error(f"--warm must be >= 1, got {args.warm}")
-    rows = [measure(n, f, args.warm) for n, f in VARIANTS.items()
-            if args.only in (None, n)]
+    rows = [measure(label, flag, args.warm) for name, (flag, label) in VARIANTS.items()
+            if args.only in (None, name)]
     print(f"{'':24s} {'pip install':>12s} {'first run':>10s} {'warm (median)':>22s} "
           f"{'first/warm':>10s} {'install + first':>16s}")
     for r in rows:

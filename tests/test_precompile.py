@@ -156,3 +156,16 @@ def test_compiled_cache_is_warm_says_when_the_next_run_compiles(tmp_path):
     runs = dict(zip(("this cpu", "other cpu"), mine.stdout.split()[-2:], strict=True))
     runs["empty"] = none.stdout.split()[-1]
     assert runs == {"empty": "False", "this cpu": "True", "other cpu": "False"}
+
+
+@pytest.mark.parametrize("value", ["0", "off"])
+def test_pwlcomp_precompile_off_builds_without_the_cache(tmp_path, value):
+    env = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR", "PYTHONPATH")}
+    env["PWLCOMP_PRECOMPILE"] = value
+    built = tmp_path / "build"
+    out = subprocess.run([sys.executable, "setup.py", "-q", "build_py", "--build-lib",
+                          str(built)], cwd=ROOT, env=env, capture_output=True, text=True,
+                         timeout=300, check=False)
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert (built / "pwlcomp" / "fused_bdf.py").is_file()
+    assert not list(built.rglob("*.nbi"))
