@@ -545,8 +545,9 @@ def controller_arrays(cfg, mode: str, inverse_model=None):
     tuple
     """
     s, pi, fl, comp = cfg.sampling, cfg.pi, cfg.filter, cfg.compensator
-    filtered = mode in ("nn", "torque_loop") or (mode == "inverse"
-                                                 and cfg.actuator.inverse_needs_rate)
+    model = cfg.actuator if inverse_model is None else inverse_model
+    # the inverse in the loop is the model's: its rate (if it needs one) is the filter's
+    filtered = mode in ("nn", "torque_loop") or (mode == "inverse" and model.inverse_needs_rate)
     names = ["xi"] + (["z"] if filtered else [])
     x0 = [0.0] * len(names)
     layout_nn = rival = -1
@@ -568,7 +569,6 @@ def controller_arrays(cfg, mode: str, inverse_model=None):
         x0 += list(adaptive_initial_state(cfg)) + [0.0] * n_hist
         lo, hi = adaptive_bounds(cfg)
         rv.update(gamma=adaptive_rate(cfg), m_lo=lo, m_hi=hi)
-    model = cfg.actuator if inverse_model is None else inverse_model
     inv = check_inverse_kernel(model) if mode == "inverse" else None
     cap = capped_gain(cfg.actuator, s.delay) if s.method == "capped" else 0.0
     T_lo, T_hi = cfg.actuator.output_range

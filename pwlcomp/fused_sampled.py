@@ -42,7 +42,7 @@ N_EXT = 4
 
 @njit(cache=True)
 def _run(t, ext, ref_code, rp, x0, cp, layout, gains, ik, iv, isl, ip, plant, n_sub,
-         a1, a2, t_change, memory, m0, T0, delay, qw, qT):
+         a1, a2, t_change, m0, T0, delay, qw, qT):
     """The sampled loop over ``t``; returns outputs, states and the samples reached.
 
     ``plant = [M, B, fc, fv, vs, Ts]``; ``a1``/``a2`` the actuator kernel
@@ -67,6 +67,8 @@ def _run(t, ext, ref_code, rp, x0, cp, layout, gains, ik, iv, isl, ip, plant, n_
         big = max(abs(w), abs(T_held), abs(m))
         for i in range(nc):
             big = max(big, abs(x[i]))
+        for i in range(delay):                 # every state, as the blocks' guard sees them
+            big = max(big, abs(buf[i]))
         if not big < DIVERGENCE_LIMIT:         # diverged (or NaN): stop here
             return Y, Xc, D, P, k
         if ref_code >= 0:
@@ -177,7 +179,7 @@ def simulate_sampled_fused(cfg, mode, ref, t, *, disturbance=None, noise=None,
     plant = np.array([cfg.plant.M, cfg.plant.B, fc, fv, vs, s.Ts])
     Y, Xc, D, P, n = _run(t, ext, ref_code, np.array(rp, dtype=float), xc0, cp, layout, gains,
                           *inv, plant, n_sub, a1, a2,
-                          math.inf if change is None else float(change.time), memory, m0, T0,
+                          math.inf if change is None else float(change.time), m0, T0,
                           s.delay, s.w_quantum, s.T_quantum)
     X = _assemble(labels, names, _PREFIX.get(mode, ""), s.delay, memory, Xc, D, P)
     n_out = min(n, len(t))

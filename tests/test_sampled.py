@@ -214,12 +214,32 @@ def test_bad_input(make, exc, match):
         make()
 
 
-def test_diverging_sampled_run_is_an_error_on_both_backends():
-    comp = dataclasses.replace(pc.CompensatorParams(), Kb=1e4)   # K_b m Ts = 40: far past 1
-    cfg = dataclasses.replace(sampled(Ts=2e-3), compensator=comp)
+@pytest.mark.parametrize("mode, change", [
+    ("nn", {"compensator": dataclasses.replace(pc.CompensatorParams(), Kb=1e4)}),  # K_b m Ts = 40
+    # pwl: the delayed command u is the first state to leave the limits (the delay buffer,
+    # which the compiled loop's guard once skipped, stopping one sample later)
+    ("pwl", {"pi": pc.PIParams(Kp=1000.0)}),
+    ("pwl", {"pi": pc.PIParams(Kp=20.0)}),
+])
+def test_diverging_sampled_run_is_an_error_on_both_backends(mode, change):
+    cfg = dataclasses.replace(sampled(Ts=5e-3 if mode == "pwl" else 2e-3), **change)
     messages = []
     for backend in ("fused", "blocks"):
         with pytest.raises(pc.SimulationError, match="diverged") as info:
-            pc.simulate(cfg, "nn", "sine", 2.0, backend=backend)
+            pc.simulate(cfg, mode, "sine", 2.0, backend=backend)
         messages.append(str(info.value))
     assert messages[0] == messages[1]
+
+
+@pytest.mark.parametrize("actuator, model", [
+    (None, pc.Backlash(0.1)),             # the model's inverse needs dT_des, the actuator not
+    (pc.Backlash(0.1), "paper"),          # and the other way round
+])
+def test_backends_agree_with_an_inverse_model_of_another_kind(actuator, model):
+    cfg = sampled() if actuator is None else dataclasses.replace(sampled(), actuator=actuator)
+    model = pc.PiecewiseLinear.from_paper() if model == "paper" else model
+    f, b = both(cfg, "inverse", "sine", 0.5, inverse_model=model)
+    assert f.state_labels == b.state_labels
+    assert ("filter_z" in b.state_labels) == model.inverse_needs_rate
+    assert np.max(np.abs(f.states - b.states)) <= TOL
+    assert np.max(np.abs(f.outputs["u"] - b.outputs["u"])) <= TOL
