@@ -25,7 +25,7 @@ from .config import dumps_config
 from .design import design_for_sampling
 from .measure import metrics, ratio, total_variation
 from .params import PaperConfig, SamplingParams, as_config, sampling_of
-from .simulation import simulate
+from .simulation import _grid, simulate
 from .solver import SimulationError
 
 __all__ = ["deploy_study", "deploy_markdown", "deploy_figure", "recommended_config",
@@ -97,10 +97,12 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
         raise ValueError(f"sample_times must be a non-empty sequence, got {sample_times!r}")
     sample_times = [_v.real(f"sample_times[{i}]", Ts, positive=True)
                     for i, Ts in enumerate(sample_times)]
+    if isinstance(references, (str, bytes)) or not len(references):
+        raise ValueError(f"references must be a non-empty sequence, got {references!r}")
     for ref in references:
         _v.choice("reference", ref, ("sine", "square"))
-    for Ts in sample_times:  # every bad Ts before the first run
-        _settings(cfg, Ts, delay)
+    for Ts in sample_times:  # every bad Ts, and duration against each, before the first run
+        _grid(_settings(cfg, Ts, delay)["designed"], duration, None)
     t0 = time.perf_counter()
     rows: list[dict] = []
     cache: dict = {}

@@ -105,3 +105,17 @@ def test_cli_bad_arguments(capsys, tmp_path, argv, match):
     import re
 
     assert re.search(match, lines[0]), lines[0]
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    # the second sample time does not divide the duration: refused before the first runs
+    ({"sample_times": (1e-3, 3e-3), "duration": 0.01},
+     "duration = 0.01 is not a whole number of samples of Ts = 0.003"),
+    ({"references": "sine"}, r"references must be a non-empty sequence, got 'sine'"),
+    ({"references": ()}, r"references must be a non-empty sequence, got \(\)"),
+])
+def test_study_refuses_bad_arguments_before_any_run(kwargs, match):
+    lines = []
+    with pytest.raises(ValueError, match=match):
+        deploy_study(progress=lines.append, **kwargs)
+    assert lines == []
