@@ -2,7 +2,7 @@
 
 Why a rule is needed. The robustifying term ``v2`` of Eq. (32) makes the
 compensator a high-gain inner torque loop: near ``T̃ = 0`` the ``u_hat``
-update is ``-g T̃`` with
+update is ``g T̃`` with
 
     g = K_b + K_Z1 Z_b + K_Z3 Z_b² / δ,      Z_b = ‖Ẑ‖_F + Z_M,
 

@@ -23,7 +23,7 @@ Discretisations (``SamplingParams.method``):
 ``"euler"``
     Forward Euler for every state. It assumes nothing about the actuator,
     and is stable only while the inner torque loop's gain per sample stays
-    small: near ``T̃ = 0`` the ``u_hat`` update is ``-g T̃ Ts`` with
+    small: near ``T̃ = 0`` the ``u_hat`` update is ``g T̃ Ts`` with
     ``g ≈ K_b + K_Z1 Z_b + K_Z3 Z_b² / δ`` (``Z_b = ‖Ẑ‖ + Z_M``), and with a
     one-sample delay the loop ``z² - z + g m Ts`` needs ``g m Ts < 1`` for an
     actuator slope ``m`` (:func:`pwlcomp.inner_loop.critical_gain`). With the

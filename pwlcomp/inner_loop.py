@@ -1,6 +1,6 @@
 """The sampled inner torque loop's stability limit, shared by every discrete design.
 
-Forward Euler of a compensator whose command moves against the torque error
+Forward Euler of a compensator whose command integrates the torque error
 ``T̃ = T_des - m u_applied`` with gain ``g`` (the NN's ``v2``, the torque
 loop's ``K_T``), the updated state as the command and ``d`` samples of delay,
 closes the loop ``z^(d+1) - z^d + a`` with ``a = g m Ts``
@@ -26,7 +26,7 @@ MARGIN = 0.7
 def critical_gain(delay: int) -> float:
     """The largest stable gain per sample ``a*`` of the delayed inner torque loop.
 
-    Forward Euler of ``u̇_hat = -g T̃`` with ``T̃ = T_des - m u_applied``, the
+    Forward Euler of ``u̇_hat = g T̃`` with ``T̃ = T_des - m u_applied``, the
     updated ``u_hat`` as the command and ``delay`` samples before it acts gives
     the characteristic polynomial ``z^(d+1) - z^d + a`` with ``a = g m Ts``.
     A root reaches the unit circle where ``a = z^d (1 - z)`` is real and
