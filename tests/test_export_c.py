@@ -45,6 +45,11 @@ CASES = {
     "nn, paper, capped": (pc.design_for_sampling(None, 1e-3, method="capped"), "nn"),
     "nn, six segments": (pc.design_for_sampling(SIX, 1e-3), "nn"),
     "pwl": (pc.design_for_sampling(None, 2e-3), "pwl"),
+    # PI's robust term (tanh and sign in pi_output) is off in every other case
+    "pwl, robust PI": (pc.design_for_sampling(dataclasses.replace(
+        pc.PaperConfig(), pi=pc.PIParams(robust_gain=0.4)), 2e-3), "pwl"),
+    "nn, robust PI, delta 0": (pc.design_for_sampling(dataclasses.replace(
+        pc.PaperConfig(), pi=pc.PIParams(robust_gain=0.4, delta=0.0)), 1e-3), "nn"),
     "inverse, paper": (pc.design_for_sampling(None, 1e-3), "inverse"),
     "inverse, dead zone": (pc.design_for_sampling(
         dataclasses.replace(pc.PaperConfig(), actuator=pc.DeadZone(-0.15, 0.2)), 1e-3),
