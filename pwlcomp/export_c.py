@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _validate as _v
-from ._io import atomic_write_text
+from ._io import atomic_write_set
 from .actuator_kernels import PLAY
 from .compensator import N_XNN, G, nn_state_size
 from .discrete import CP, LAYOUT, NN, controller_arrays
@@ -383,7 +383,7 @@ def export_c(config, out_dir, *, mode: str = "nn") -> list[Path]:
     Returns
     -------
     list of pathlib.Path
-        The two files, each written whole or not at all.
+        The two files, written as one set: both new, or both as they were.
 
     Raises
     ------
@@ -404,7 +404,8 @@ def export_c(config, out_dir, *, mode: str = "nn") -> list[Path]:
     header, source = c_source(config, mode)  # (refuses the modes it cannot write)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    return [atomic_write_text(out / HEADER, header), atomic_write_text(out / SOURCE, source)]
+    # as one set: a header is never left beside the source of another controller
+    return atomic_write_set(out, [(HEADER, header.encode()), (SOURCE, source.encode())])
 
 
 # ---------------------------------------------------------------------------

@@ -141,3 +141,25 @@ def test_compiler_errors_are_reported(tmp_path):
     bad.write_text("int f(void) { return; }\n")
     with pytest.raises(RuntimeError, match="cc failed"):
         compile_c(bad)
+
+
+def test_a_failed_export_leaves_the_previous_pair(tmp_path, monkeypatch):
+    """The header and the source are one set: when the source cannot be written (here a
+    full disk while it is staged), the previous header stays, not a new header (with
+    another Ts) beside the old source."""
+    from pwlcomp import _io
+
+    first = export_c(pc.design_for_sampling(None, 1e-3), tmp_path)
+    before = [p.read_bytes() for p in first]
+    stage = _io._stage
+
+    def full_disk(path, data):
+        if path.name == first[1].name:
+            raise OSError(28, "No space left on device")
+        return stage(path, data)
+
+    monkeypatch.setattr(_io, "_stage", full_disk)
+    with pytest.raises(OSError, match="No space left"):
+        export_c(pc.design_for_sampling(None, 2e-3), tmp_path)
+    assert [p.read_bytes() for p in first] == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in first)
