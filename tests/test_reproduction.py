@@ -543,3 +543,41 @@ def test_cli_short_reproduce_warns_in_one_line(capsys, tmp_path):
     assert status == 0 and "-inf" not in out and out.count("NOT JUDGED") == 6
     (line,) = err.splitlines()
     assert line.startswith("pwlcomp reproduce: warning: 0.05 s runs: 6 of 6 claims")
+
+
+# -- the claims' sentences follow their numbers (not the paper's configuration) --------
+def _m5(full, without, v2=True):
+    def sweep(x):
+        return {"Kb": [0.4, 400.0], "max_T_tilde_ss": x, "shrink_factor": x[-1] / x[0]}
+
+    return {**sweep(full), "v2_in_design": v2, "without_v2": sweep(without)}
+
+
+@pytest.mark.parametrize("m, says, never", [
+    # the paper's case: v2 holds T~, K_b acts only without it
+    (_m5([6.5e-5, 6.3e-5], [3.6, 2.5e-3]), ["v2", "little left", "there K_b does act"], []),
+    # no v2 in the design (use_robust = false): K_b acts, v2 is not credited
+    (_m5([3.6, 2.5e-3], [3.6, 2.5e-3], v2=False), ["no v2", "acts as the theorem says"],
+     ["robustifying", "little left"]),
+    # K_b acts in the full design too
+    (_m5([1.0, 0.1], [3.6, 2.5e-3]), ["acts as the theorem says"], ["little left"]),
+    # in neither design
+    (_m5([1.0, 0.9], [1.0, 0.9]), ["in either design"], ["little left", "acts as"]),
+])
+def test_claim_5_words_follow_the_numbers(m, says, never):
+    from pwlcomp.reproduction.claims import _words_5
+
+    text = _words_5(m)
+    assert all(s in text for s in says), text
+    assert not any(s in text for s in never), text
+
+
+def test_claim_4_words_say_where_the_bound_fails():
+    from pwlcomp.reproduction.claims import _words_4
+
+    m = {"Kb": [0.4, 4.0], "eq49_bound": [1.0, 0.01], "max_T_tilde_ss": [0.1, 0.05],
+         "bound_over_measured_min": 0.2, "constants": {"k": 0.002}}
+    text = _words_4(m)
+    assert "below* the measured value at K_b = 4." in text and "holds" not in text
+    m["eq49_bound"] = [1.0, 0.5]
+    assert "The bound holds" in _words_4(m)

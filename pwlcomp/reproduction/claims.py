@@ -278,12 +278,16 @@ def _holds_4(m):
 
 
 def _words_4(m):
-    return ("K_b = " + ", ".join(f"{k:g}" for k in m["Kb"]) + ": bound "
+    meas = ("K_b = " + ", ".join(f"{k:g}" for k in m["Kb"]) + ": bound "
             + ", ".join(fmt(b, 3) for b in m["eq49_bound"]) + " N·m; measured "
-            + ", ".join(fmt(x, 3) for x in m["max_T_tilde_ss"]) + " N·m. The bound is "
-            f"valid but at least {fmt(m['bound_over_measured_min'], 2)} times the measured "
-            f"value: with k = {m['constants']['k']:g} the term k·a² = (Z_M k + C1)²/(4k) "
-            "dominates it.")
+            + ", ".join(fmt(x, 3) for x in m["max_T_tilde_ss"]) + " N·m. ")
+    below = [f"{k:g}" for k, b, x in zip(m["Kb"], m["eq49_bound"], m["max_T_tilde_ss"],
+                                          strict=True) if b < x]
+    if below:
+        return meas + "The bound is *below* the measured value at K_b = " + ", ".join(below) + "."
+    return meas + (f"The bound holds, at least {fmt(m['bound_over_measured_min'], 2)} times "
+                   f"the measured value: with k = {m['constants']['k']:g} the term "
+                   "k·a² = (Z_M k + C1)²/(4k) dominates it.")
 
 
 _CLAIM_4 = Claim(
@@ -301,6 +305,7 @@ def _measure_5(ev):
     no_v2 = [r for r in ev.kb_sweep if r["design"] == "without v2"]
     return {"Kb": [r["Kb"] for r in full], "max_T_tilde_ss": meas,
             "shrink_factor": ratio(meas[-1], meas[0]),
+            "v2_in_design": bool(ev.theorem2["use_robust"]),
             "without_v2": {"Kb": [r["Kb"] for r in no_v2],
                            "max_T_tilde_ss": [r["max_T_tilde_ss"] for r in no_v2],
                            "shrink_factor": ratio(no_v2[-1]["max_T_tilde_ss"],
@@ -315,15 +320,26 @@ def _criterion_5(ev):
 
 def _words_5(m):
     nv = m["without_v2"]
-    return (f"with the full design, raising K_b from {m['Kb'][0]:g} to {m['Kb'][-1]:g} "
-            f"changes the steady max |T~| by a factor {fmt(m['shrink_factor'], 3)} "
-            "(" + ", ".join(fmt(x, 3) for x in m["max_T_tilde_ss"]) + " N·m): the "
-            "robustifying term v2, whose gain on T~ is about K_Z1(‖Ẑ‖+Z_M) plus the "
-            "steep tanh(T~/δ) terms, already holds T~ near zero and K_b has little left "
-            "to do. Without v2 the same sweep gives "
-            + ", ".join(fmt(x, 3) for x in nv["max_T_tilde_ss"])
-            + f" N·m (factor {fmt(nv['shrink_factor'], 3)}): there K_b does act as the "
-            "theorem says.")
+    full = (f"with the full design, raising K_b from {m['Kb'][0]:g} to {m['Kb'][-1]:g} "
+            f"changes the steady max |T~| by a factor {fmt(m['shrink_factor'], 3)} ("
+            + ", ".join(fmt(x, 3) for x in m["max_T_tilde_ss"]) + " N·m)")
+    without = ("Without v2 the same sweep gives "
+               + ", ".join(fmt(x, 3) for x in nv["max_T_tilde_ss"])
+               + f" N·m (factor {fmt(nv['shrink_factor'], 3)})")
+    acts = m["shrink_factor"] <= KB_SHRINK
+    if not m.get("v2_in_design", True):
+        return (full + ": this design has no v2 (use_robust = false), "
+                + ("and K_b acts as the theorem says." if acts else
+                   "and even so K_b does not shrink T~ by the criterion's factor."))
+    if acts:
+        return full + ": K_b acts as the theorem says. " + without + "."
+    if nv["shrink_factor"] <= KB_SHRINK:
+        return (full + ": the robustifying term v2, whose gain on T~ is about "
+                "K_Z1(‖Ẑ‖+Z_M) plus the steep tanh(T~/δ) terms, already acts on T~ and "
+                "K_b has little left to do. " + without + ": there K_b does act as the "
+                "theorem says.")
+    return full + ". " + without + ": K_b does not shrink T~ by the criterion's factor in "\
+        "either design."
 
 
 _CLAIM_5 = Claim(
@@ -347,7 +363,7 @@ def _words_6(m):
     for ref, v in m.items():
         if v["reached"]:
             lo, hi = v["scale_interval"]
-            parts.append(f"{ref}: scale {fmt(v['scale'], 3)} (bracket [{fmt(lo, 4)}, "
+            parts.append(f"{ref}: scale {fmt(v['scale'], 4)} (bracket [{fmt(lo, 4)}, "
                          f"{fmt(hi, 4)}]) brings the pwl loop's rms error from "
                          f"{fmt(v['rms_error_at_1'])} to {fmt(v['rms_error_at_scale'])} "
                          f"<= target {fmt(v['target_rms_error'])}")
@@ -355,10 +371,11 @@ def _words_6(m):
             parts.append(f"{ref}: not reached within scales {v['range']} (rms error "
                          f"{fmt(v['rms_error_at_scale'])} at {v['range'][1]:g} > target "
                          f"{fmt(v['target_rms_error'])})")
-    return ("; ".join(parts) + ". Since the linear loop itself is slow (pole near −0.9 "
-            "rad/s), a modest gain increase makes the uncompensated loop *faster* than the "
-            "compensated one; the scaled loop does not reproduce the designed linear "
-            "response, it only matches its rms error.")
+    if not any(v["reached"] for v in m.values()):
+        return "; ".join(parts) + "."
+    return ("; ".join(parts) + ". A scaled loop is *faster* than the compensated one (the "
+            "linear loop itself is slow: its slow pole is in the summary above); it matches "
+            "the rms error, not the designed linear response.")
 
 
 _CLAIM_6 = Claim(

@@ -183,6 +183,15 @@ def _percent(x) -> str:
     return "—" if x is None else f"{100 * x:.1f} %"
 
 
+def _slow_pole(config) -> float:
+    """The slowest pole (rad/s) of the linearised PI loop with an ideal actuator."""
+    import numpy as np  # noqa: PLC0415
+
+    from ..analysis import segment_loops  # noqa: PLC0415 - python-control only when writing
+
+    return float(max(np.real(segment_loops(config, 1.0)[1].poles())))
+
+
 def summary_table(rep: Reproduction) -> str:
     """The short terminal table: runs, then one line per claim and per fault run.
 
@@ -262,7 +271,8 @@ def report_markdown(rep: Reproduction) -> str:
     w("")
     w("Note that the *linear* PI loop itself tracks `sin t` with an rms error of "
       f"{fmt(next(r['rms_error'] for r in rep.runs if r['mode'] == 'linear'), 3)} rad/s: its "
-      "slow closed-loop pole is near −0.9 rad/s (see `pwlcomp analyze`). The compensator can "
+      f"slow closed-loop pole is at {_slow_pole(rep.config):.3g} rad/s (linearised, ideal "
+      "actuator; see `pwlcomp analyze`). The compensator can "
       "at best give back this linear loop, so the claims below are about deviations from it.\n")
     w("## Claims\n")
     for c in rep.claims:
