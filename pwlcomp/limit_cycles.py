@@ -121,9 +121,13 @@ def _amplitude_grid(actuator, amplitudes):
     k = actuator.kernel()
     if k.kind == PLAY:  # no output below the half width: start just above it
         return float(k.params[0]) * (1.0 + np.logspace(-6, 4, 600))
-    c = k.knots
-    scale = float(np.max(np.abs(c))) if c.size and np.max(np.abs(c)) > 0 else 1.0
-    return scale * np.logspace(-3, 4, 600)
+    # from 1e-3 of the smallest nonzero breakpoint to 1e4 of the largest (600 points over
+    # 7 decades, as dense when there are more): a cycle near a breakpoint far smaller than
+    # the largest is bracketed too
+    c = np.abs(k.knots[k.knots != 0]) if k.knots.size else np.zeros(0)
+    lo, hi = (float(c.min()), float(c.max())) if c.size else (1.0, 1.0)
+    decades = math.log10(hi / lo) + 7.0
+    return lo * np.logspace(-3, decades - 3, int(math.ceil(600 * decades / 7.0)))
 
 
 def _static_balance(num, den, G, N, amps):

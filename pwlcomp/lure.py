@@ -351,6 +351,8 @@ def simulate_lure(config: PaperConfig | None = None, *, actuator_lag=None,
     w0 = _v.real("w0", w0)
     n_points = _v.integer("n_points", n_points, minimum=2)
     blow_up = _v.real("blow_up", blow_up, positive=True)
+    rtol = _v.real("rtol", rtol, positive=True)
+    atol = _v.real("atol", atol, positive=True)
     outputs, rhs, states = _lure_equations(cfg, lags)
 
     def escape(t, x):

@@ -281,7 +281,11 @@ def test_steep_map_with_two_lags_misbehaves_as_predicted():
     (SAT, (3.0, 3.0), 300.0),
     (SOFT, TWO_LAGS, 200.0),
     (PLAY, 0.05, 40.0),
-], ids=["saturation", "soft_map", "backlash"])
+    # breakpoints 1e4 apart: the cycle sits near the small ones (the amplitude grid once
+    # started at 1e-3 of the largest breakpoint only, and missed it)
+    (_with(pc.PiecewiseLinear((-100.0, -0.01, 0.01, 100.0), (0.3, 0.3, 2.0, 0.3, 0.3))),
+     (2.0, 2.0), 300.0),
+], ids=["saturation", "soft_map", "backlash", "two_scales"])
 def test_predicted_limit_cycle_matches_a_long_simulation(cfg, lag, t_final):
     (lc,) = [d for d in predict_limit_cycles(cfg, actuator_lag=lag) if d["stable"]]
     sim = simulate_lure(cfg, actuator_lag=lag, t_final=t_final, xi0=0.3,
@@ -290,7 +294,7 @@ def test_predicted_limit_cycle_matches_a_long_simulation(cfg, lag, t_final):
     assert abs(osc["drift"]) < 1e-3 and osc["cycles"] >= 5  # a settled cycle
     # the describing function neglects the harmonics: 15 % is the bound
     # (measured: saturation +0.8 % / -0.6 %, soft map +0.9 % / -0.6 %,
-    # backlash -4.0 % / -3.9 % in amplitude / frequency)
+    # backlash -4.0 % / -3.9 %, two scales +0.9 % / -0.6 % in amplitude / frequency)
     assert osc["amplitude"] == pytest.approx(lc["amplitude"], rel=0.15)
     assert osc["frequency"] == pytest.approx(lc["frequency"], rel=0.15)
     assert abs(osc["bias"]) < 1e-3 * osc["amplitude"]  # odd maps, play: no bias
@@ -493,3 +497,13 @@ def test_bad_oscillation_arguments():
         oscillation([0, 1, 2], [0, 1])
     with pytest.raises(ValueError, match=r"settle must be < 1, got 1\.0"):
         oscillation([0, 1, 2], [0, 1, 0], settle=1.0)
+
+
+@pytest.mark.parametrize("kw, exc, match", [
+    ({"rtol": float("nan")}, ValueError, r"rtol must be .*nan"),   # ran, w(1) = -3e6
+    ({"rtol": -1.0}, ValueError, r"rtol must be > 0, got -1.0"),
+    ({"atol": "a"}, TypeError, r"atol must be a real number, got 'a'"),
+])
+def test_simulate_lure_refuses_bad_tolerances(kw, exc, match):
+    with pytest.raises(exc, match=match):
+        simulate_lure(t_final=1.0, w0=1.0, **kw)
