@@ -314,12 +314,14 @@ def leaderboard(config: PaperConfig | None = None, *, quick: bool = False,
         if not isinstance(n, str) or n not in COMPENSATORS:
             raise ValueError(f"unknown compensator {n!r} (compensators[{i}]); use one of "
                              f"{', '.join(map(repr, COMPENSATORS))}")
+    names = list(dict.fromkeys(names))  # each compensator once, in the order given
     if BASELINE not in names:
         names.insert(0, BASELINE)
     if "PI, gain-matched" in names and "NN (paper)" not in names:
         raise ValueError("compensator 'PI, gain-matched' matches 'NN (paper)': include it too")
     for i, s in enumerate(samplings):
         _v.choice(f"samplings[{i}]", s, SAMPLINGS)
+    samplings = list(dict.fromkeys(samplings))
     t0 = time.perf_counter()
     all_cases = cases(config, quick=quick)
     if only_cases is not None:

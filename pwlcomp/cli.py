@@ -71,6 +71,22 @@ def _samples(text: str) -> int:
     return v
 
 
+#: the most worker processes a command starts
+MAX_WORKERS = 256
+
+
+def _workers(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number of processes, got {text!r}") \
+            from None
+    if not 0 <= v <= MAX_WORKERS:
+        raise argparse.ArgumentTypeError(f"must be in 0 ... {MAX_WORKERS} (0: every core), "
+                                         f"got {text!r}")
+    return v
+
+
 def _folder(text: str) -> Path:
     if not text.strip():
         raise argparse.ArgumentTypeError("must name a folder, got an empty string")
@@ -240,7 +256,7 @@ def _add_digital_drive(sub, common) -> None:
                     "ratio <= 1 %%) into DIR.",
         epilog=_EPILOG)
     p.add_argument("--Ts", metavar="S", type=_duration, nargs="+", dest="Ts",
-                   default=[1e-4, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3],
+                   action="extend", default=None,
                    help="sample times in seconds (default: 1e-4 2e-4 5e-4 1e-3 2e-3 5e-3)")
     p.add_argument("--delay", metavar="N", type=_samples, default=1,
                    help="computation delay in samples (default: %(default)s)")
@@ -282,7 +298,7 @@ def _add_digital_drive(sub, common) -> None:
                    help="only these compensators (quote names with spaces)")
     p.add_argument("--cases", metavar="NAME", nargs="+",
                    help="only these cases (quote names with spaces)")
-    p.add_argument("--workers", metavar="N", type=_samples, default=0,
+    p.add_argument("--workers", metavar="N", type=_workers, default=0,
                    help="worker processes (default: 0 = all cores)")
     p.add_argument("--out", metavar="DIR", type=_folder, default=Path("results/bench"),
                    help="output folder, created if needed (default: %(default)s)")
@@ -298,6 +314,15 @@ def _load(args):
     from .params import PaperConfig
 
     return PaperConfig() if args.config is None else load_config(args.config)
+
+
+def _check_duration(cfg, duration: float) -> None:
+    """A continuous run reports every DEFAULT_DT: ``--duration`` must hold one step."""
+    from .solver import DEFAULT_DT
+
+    if not cfg.sampled and duration < DEFAULT_DT:
+        raise UsageError(f"argument --duration: must be at least the output step "
+                         f"{DEFAULT_DT:g} s, got {duration!r}")
 
 
 def _prepare_folder(path: Path, what: str) -> None:
@@ -323,6 +348,7 @@ def _cmd_reproduce(args) -> int:
     from .simulation import resolve_backend
 
     cfg = _load(args)
+    _check_duration(cfg, args.duration)
     backend = resolve_backend(args.backend)
     _prepare_folder(args.out, "--out")  # fail before minutes of simulation, not after
 
@@ -350,6 +376,7 @@ def _cmd_simulate(args) -> int:
     from .simulation import resolve_backend, simulate
 
     cfg = _load(args)
+    _check_duration(cfg, args.duration)
     backend = resolve_backend(args.backend)
     if args.plot is not None:
         _prepare_folder(args.plot.parent, "--plot")
@@ -429,7 +456,13 @@ def _cmd_analyze(args) -> int:
 def _cmd_deploy(args) -> int:
     from ._io import atomic_write_text, figure_bytes, json_text
     from .config import dumps_config
-    from .deploy import deploy_figure, deploy_markdown, deploy_study, recommended_config
+    from .deploy import (
+        SAMPLE_TIMES,
+        deploy_figure,
+        deploy_markdown,
+        deploy_study,
+        recommended_config,
+    )
 
     cfg = _load(args)
     _prepare_folder(args.out, "--out")
@@ -437,7 +470,8 @@ def _cmd_deploy(args) -> int:
     def progress(line):
         print(f"{PROG} deploy: {line}", file=sys.stderr, flush=True)
 
-    res = deploy_study(cfg, args.Ts, delay=args.delay, duration=args.duration,
+    sample_times = sorted(set(args.Ts or SAMPLE_TIMES))  # --Ts 1e-3 --Ts 2e-3: both, once
+    res = deploy_study(cfg, sample_times, delay=args.delay, duration=args.duration,
                        progress=None if args.quiet else progress)
     files = {"deploy.md": deploy_markdown(res, cfg), "deploy.json": json_text(res)}
     rec = recommended_config(res, cfg)

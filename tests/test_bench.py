@@ -89,7 +89,10 @@ def test_cli_writes_the_files(capsys, tmp_path):
 @pytest.mark.parametrize("argv, match", [
     (["bench", "--compensators", "PID"], "argument --compensators: unknown compensator 'PID'"),
     (["bench", "--cases", "moon"], "argument --cases: unknown case 'moon'"),
-    (["bench", "--workers", "-1"], "argument --workers: must be >= 0"),
+    (["bench", "--workers", "-1"], "argument --workers: must be in 0 ... 256 (0: every core), "
+                                   "got '-1'"),
+    (["bench", "--workers", "1e3"], "argument --workers: must be a whole number of processes"),
+    (["bench", "--workers", "1000"], "argument --workers: must be in 0 ... 256"),
     (["bench", "--out", ""], "argument --out: must name a folder"),
 ])
 def test_cli_bad_arguments(capsys, tmp_path, argv, match):
@@ -112,3 +115,13 @@ def test_api_bad_input():
     with pytest.raises(ValueError, match="unknown case 'x'"):
         leaderboard(only_cases=["x"], progress=False)
     assert "NN (paper)" in COMPENSATORS and pc.MODES[-2:] == ("torque_loop", "adaptive_inverse")
+
+
+def test_a_compensator_named_twice_is_run_once():
+    res = leaderboard(compensators=["torque loop", "torque loop"], samplings=["continuous",
+                                                                              "continuous"],
+                      only_cases=[cases()[0]["case"]], progress=False)
+    keys = [(r["case"], r["sampling"], r["compensator"]) for r in res["rows"]]
+    assert len(keys) == len(set(keys)) == 2          # PI only and the torque loop, once each
+    assert sorted((r["compensator"], r["cases"]) for r in res["ranking"]) == [
+        ("PI only", 1), ("torque loop", 1)]              # one case each, not two

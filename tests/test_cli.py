@@ -144,11 +144,24 @@ def test_output_folder_that_cannot_be_created(capsys, tmp_path):
     _one_error_line(err, "argument --plot: cannot create folder")
 
 
-def test_library_value_error_becomes_one_line(capsys):
-    # a run shorter than the 0.01 s output grid is refused by pwlcomp.time_grid
-    status, out, err = _run(capsys, "simulate", "--duration", "0.001")
+def test_library_value_error_becomes_one_line(capsys, tmp_path):
+    # a sampled run whose duration is no whole number of samples: refused by sample_grid
+    cfg = tmp_path / "drive.toml"
+    cfg.write_text("[sampling]\nTs = 0.003\n")
+    status, out, err = _run(capsys, "simulate", "--config", str(cfg), "--duration", "1")
     assert status == 2 and out == ""
-    _one_error_line(err, "pwlcomp simulate: error:", "dt must be <= duration")
+    _one_error_line(err, "pwlcomp simulate: error:",
+                    "duration = 1.0 is not a whole number of samples of Ts = 0.003")
+
+
+@pytest.mark.parametrize("command", ["simulate", "reproduce"])
+def test_a_duration_shorter_than_the_output_step_names_the_argument(capsys, tmp_path, command):
+    extra = ["--out", str(tmp_path / "r")] if command == "reproduce" else []
+    status, out, err = _run(capsys, command, "--duration", "0.005", *extra)
+    assert status == 2 and out == ""
+    _one_error_line(err, f"pwlcomp {command}: error: argument --duration: must be at least "
+                    "the output step 0.01 s, got 0.005")
+    assert not (tmp_path / "r").exists()      # refused before the folder is made
 
 
 def test_simulation_failure_exits_1(capsys, monkeypatch):

@@ -119,3 +119,13 @@ def test_study_refuses_bad_arguments_before_any_run(kwargs, match):
     with pytest.raises(ValueError, match=match):
         deploy_study(progress=lines.append, **kwargs)
     assert lines == []
+
+
+def test_cli_deploy_takes_every_ts_once(capsys, tmp_path):
+    out = tmp_path / "d"
+    status = main(["deploy", "--Ts", "1e-3", "1e-3", "--Ts", "2e-3", "--duration", "0.01",
+                   "--out", str(out), "--quiet"])
+    assert status == 0
+    rows = json.loads((out / "deploy.json").read_text())["rows"]
+    assert sorted({r["Ts"] for r in rows}) == [1e-3, 2e-3]
+    assert len(rows) == 2 * 2 * len(SETTINGS)          # Ts x reference x setting, once each
