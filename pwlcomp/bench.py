@@ -41,7 +41,7 @@ import numpy as np
 from . import _validate as _v
 from .design import design_for_sampling
 from .faults import ActuatorChange, MeasurementNoise, StepDisturbance
-from .measure import metrics, ratio, smallest_scale, total_variation
+from .measure import MIN_DEVIATION, metrics, ratio, smallest_scale, total_variation
 from .nonlinearity import Backlash, DeadZone, PiecewiseLinear, Saturation
 from .params import PaperConfig, PlantParams, as_config
 from .simulation import simulate
@@ -169,11 +169,16 @@ def _variant(cfg: PaperConfig, name: str, sampling: str):
 def _row(case, name, sampling, run, lin, base_dev, extra=None):
     u = np.asarray(run.outputs["u"], dtype=float)
     dev = metrics(run, lin)["rms_deviation"]
+    # where PI alone does not deviate there is nothing to compensate: no ratio, and the
+    # row is left out of the ranking ("n/a", as a compensator that does not apply)
+    judged = base_dev >= MIN_DEVIATION
+    note = None if judged else (f"n/a: PI alone deviates by {base_dev:.3g} rad/s, below "
+                                f"MIN_DEVIATION = {MIN_DEVIATION:g}")
     return {"case": case, "compensator": name, "sampling": sampling,
-            "ratio": ratio(dev, base_dev), "rms_deviation": dev,
+            "ratio": ratio(dev, base_dev) if judged else None, "rms_deviation": dev,
             "rms_u": float(math.sqrt(np.mean(u * u))), "tv_u": total_variation(u, DURATION),
             "max_abs_u": float(np.max(np.abs(u))), "bounded": bool(run.bounded),
-            "rms_error": metrics(run)["rms_error"], "error": None} | (extra or {})
+            "rms_error": metrics(run)["rms_error"], "error": note} | (extra or {})
 
 
 def _failed(case, name, sampling, error, extra=None):
@@ -422,9 +427,15 @@ def leaderboard_markdown(result: dict) -> str:
          "Compensators and settings: `pwlcomp.bench` (README, \"Which compensator?\").\n",
          "## Overall ranking (median ratio over the cases; unbounded or failed = ∞)\n"]
     for sampling in result["samplings"]:
+        ranked = [r for r in result["ranking"] if r["sampling"] == sampling]
+        if not ranked:
+            L += [f"### {sampling}\n", "No case to rank: PI alone does not deviate from the "
+                  f"ideal-actuator loop in any (rms below {MIN_DEVIATION:g} rad/s), so there is "
+                  "nothing to compensate.\n"]
+            continue
         L += [f"### {sampling}\n", "| rank | compensator | median ratio | worst ratio | "
               "bounded | cases |", "|---|---|---|---|---|---|"]
-        for i, g in enumerate(r for r in result["ranking"] if r["sampling"] == sampling):
+        for i, g in enumerate(ranked):
             L.append(f"| {i + 1} | {g['compensator']} | {_pct(g['median_ratio'])} | "
                      f"{_pct(g['worst_ratio'])} | {100 * g['bounded']:.0f} % | {g['cases']} |")
         L.append("")

@@ -12,7 +12,15 @@ import numpy as np
 
 from . import _validate as _v
 
-__all__ = ["metrics", "rms", "ratio", "total_variation", "smallest_scale"]
+__all__ = ["metrics", "rms", "ratio", "total_variation", "smallest_scale", "MIN_DEVIATION"]
+
+#: the smallest rms deviation of PI alone from the linear loop (rad/s) on which a
+#: compensation verdict is given: 100 x the integration error in w (about 1e-5 at
+#: simulate's rtol 1e-6), so that a 5 % criterion still resolves 5 x that error.
+#: Below it the actuator's nonlinearity has not acted in the run (0.05 s of sin t
+#: never leaves the unit-slope segment) and every ratio to it (claims, fault
+#: recoveries, ablation, the leaderboard) is noise: "not judged", no number.
+MIN_DEVIATION = 1e-3
 
 
 def rms(x) -> float:

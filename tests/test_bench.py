@@ -125,3 +125,19 @@ def test_a_compensator_named_twice_is_run_once():
     assert len(keys) == len(set(keys)) == 2          # PI only and the torque loop, once each
     assert sorted((r["compensator"], r["cases"]) for r in res["ranking"]) == [
         ("PI only", 1), ("torque loop", 1)]              # one case each, not two
+
+
+def test_nothing_to_compensate_is_not_ranked():
+    """An actuator with one slope: PI alone does not deviate, so no ratio is a number and
+    no compensator is ranked (they once ranked ∞, bounded runs counted as failures)."""
+    import dataclasses
+
+    from pwlcomp.bench import leaderboard_markdown
+
+    cfg = dataclasses.replace(pc.PaperConfig(), actuator=pc.PiecewiseLinear((0.0,), (1.0, 1.0)))
+    res = leaderboard(cfg, compensators=["torque loop"], samplings=["continuous"],
+                      only_cases=[cases(cfg)[0]["case"]], progress=False)
+    assert [r["ratio"] for r in res["rows"]] == [None, None]
+    assert all(r["error"].startswith("n/a: PI alone deviates by") for r in res["rows"])
+    assert res["ranking"] == []
+    assert "No case to rank: PI alone does not deviate" in leaderboard_markdown(res)

@@ -6,6 +6,8 @@ repeat the ones a reader needs.
 
 from __future__ import annotations
 
+from ..measure import MIN_DEVIATION  # the reproduction's, the leaderboard's and beyond's
+
 __all__ = ["REFERENCES", "EDGE_SKIP", "RATIO_TARGET", "MUCH_HIGHER", "KB_FACTORS",
            "KB_SHRINK", "FAULT_TIME", "FAULT_STEP", "FAULT_WEAR", "FAULT_NOISE",
            "RECOVERY_TARGET", "GROWTH", "SCALE_RANGE", "SCALE_STEPS", "FAULT_FIGURE",
@@ -17,13 +19,6 @@ REFERENCES = ("sine", "square")
 BEYOND_FIGURE = "fig_beyond.png"
 #: seconds after each reference jump left out of the steady-state window
 EDGE_SKIP = 0.05
-#: the smallest rms deviation of PI alone from the linear loop (rad/s) on which a
-#: compensation verdict is given: 100 x the integration error in w (about 1e-5 at
-#: simulate's rtol 1e-6), so that the 5 % criterion below still resolves 5 x that
-#: error. Below it the actuator's nonlinearity has not acted in the run (a short
-#: --duration: 0.05 s of sin t never leaves the unit-slope segment) and every ratio
-#: to it (claims, fault recoveries, ablation) is noise: "not judged", no number.
-MIN_DEVIATION = 1e-3
 #: claims (2) and (3): the compensated deviation must be at most this share
 #: of the uncompensated one (the issue's "at most 5 %")
 RATIO_TARGET = 0.05
