@@ -506,11 +506,6 @@ def zero_mean_bias(knots, values, slopes, amplitude, dc_gain: float = math.inf) 
 # --------------------------------------------------------------------------
 # backlash
 # --------------------------------------------------------------------------
-def _f(x):
-    """``(2/π)(asin x + x √(1 - x²))``, the saturation-type kernel, ``|x| <= 1``."""
-    return 2.0 / math.pi * (np.arcsin(x) + x * np.sqrt(1.0 - x * x))
-
-
 def backlash_describing_function(half_width: float, slope: float,
                                  amplitude) -> complex | np.ndarray:
     """Complex describing function of backlash (play), in closed form.
@@ -523,7 +518,8 @@ def backlash_describing_function(half_width: float, slope: float,
         N(A) = m [ (1 + f(1 - r)) / 2  -  j (2 r - r²) / π ],   A > h
         N(A) = 0,                                              A <= h
 
-    ``f(x) = (2/π)(asin x + x√(1 - x²))``. The negative imaginary part is the
+    ``f(x) = (2/π)(asin x + x√(1 - x²)) = 1 - 2 g1(x)`` (the saturation-type
+    kernel, computed as such). The negative imaginary part is the
     phase lag of the play: close to -90° just above ``A = h`` (the output is
     a small square-ish wave a quarter period late), falling to 0 as
     ``A -> ∞``, while ``|N|`` rises from 0 to ``m``.
@@ -562,7 +558,7 @@ def backlash_describing_function(half_width: float, slope: float,
     A = _amplitude(amplitude)
     with np.errstate(invalid="ignore"):
         r = np.minimum(2.0 * h / A, 2.0)
-        re = 0.5 * (1.0 + _f(1.0 - r))
+        re = 1.0 - _g1(1.0 - r)            # (1 + f(1 - r)) / 2, since f = 1 - 2 g1
         im = -(2.0 * r - r * r) / math.pi
     n = np.where(A > h, m * (re + 1j * im), 0.0 + 0.0j)
     return complex(n) if A.ndim == 0 else np.asarray(n, dtype=complex)
