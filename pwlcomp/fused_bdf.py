@@ -397,7 +397,7 @@ def _attempt(t_cur, b, min_step, ext, t_hi, p, rtol, atol, newton_tol, D, R, tmp
             # a fresh Jacobian, then try again: the loop's own columns, and the
             # weights' too once they are _JAC_AGE accepted steps old
             ist[_IS.refresh] = 2 if ist[_IS.jac_age] >= _JAC_AGE else 1
-            ist[_IS.at_iterate] = _JAC_AT_ITERATE
+            ist[_IS.at_iterate] = _JAC_AT_ITERATE and outcome == 0  # not at a NaN iterate
         ist[_IS.nonfinite] = outcome == -1
         if outcome != 1:
             info[_INFO.nrej] += 1
@@ -474,7 +474,7 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
             for i in range(n):
                 X[i, k_out] = x[i]
             k_out += 1
-        n_out = k_out
+        n_out = max(n_out, k_out)          # a segment with no samples of its own keeps it
         t_cur = a
         if b <= a:
             continue
@@ -509,7 +509,7 @@ def _integrate(x0, edges, t_his, ext_seg, t, seg_lo, seg_hi, X, p, rtol, atol, m
             t_prev = t_new
             _accept(D, order, d)
             k_out = _dense_output(D, order, t_new, fst[_FS.h], t, k_out, seg_hi[seg], X)
-            n_out = k_out
+            n_out = max(n_out, k_out)          # a segment with no samples of its own keeps it
             t_cur = t_new
             ist[_IS.current_jac] = 0
             ist[_IS.jac_age] += 1
