@@ -184,6 +184,9 @@ class RunGuard:
         self.max_steps = _v.integer("max_steps", max_steps, minimum=1)
         self.steps = 0
         self.t_prev, self.t_stop = 0.0, None
+        #: whether a state reached DIVERGENCE_LIMIT (or stopped being a number): a run
+        #: that blows up between two output samples stops there, short of the grid
+        self.diverged = False
 
     def __call__(self, t, x):
         """The event's value at ``(t, x)``; it crosses zero when the run must stop.
@@ -202,6 +205,8 @@ class RunGuard:
             at most ``t_stop - t``.
         """
         margin = DIVERGENCE_LIMIT - float(np.max(np.abs(x)))
+        if not margin > 0:
+            self.diverged = True
         if self.t_stop is None:
             self.steps += 1
             if self.steps <= self.max_steps:
@@ -228,13 +233,16 @@ def check_response(resp, mode: str, t, guard: RunGuard | None = None) -> None:
     Raises
     ------
     SimulationError
-        If a state ends at or beyond half of :data:`DIVERGENCE_LIMIT` (the
-        guard stopped it), the step budget was spent, the solver failed or
-        stopped short of ``t[-1]``, or a state or output is not finite.
+        If a state ends at or beyond half of :data:`DIVERGENCE_LIMIT`, or the
+        guard saw one reach it (between two samples), the step budget was
+        spent, the solver failed or stopped short of ``t[-1]``, or a state or
+        output is not finite.
     """
     reached = float(resp.time[-1]) if len(resp.time) else 0.0
     states = np.asarray(resp.states)
-    if len(resp.time) and states.size and np.max(np.abs(states[..., -1])) >= 0.5 * DIVERGENCE_LIMIT:
+    last_big = (len(resp.time) and states.size
+                and np.max(np.abs(states[..., -1])) >= 0.5 * DIVERGENCE_LIMIT)
+    if last_big or (guard is not None and guard.diverged):
         raise SimulationError(mode, reached, f"diverged: a state reached ±{DIVERGENCE_LIMIT:g}")
     if guard is not None and guard.t_stop is not None:
         raise SimulationError(
