@@ -83,6 +83,10 @@ __all__ = [
     "SLOW_RUN_SECONDS",
 ]
 
+#: the smallest rtol (100 machine epsilons, as solve_ivp clamps it): below it the
+#: compiled BDF's Newton tolerance passes 1 and the run fails as if the loop were stiff
+_RTOL_MIN = 100 * float(np.finfo(float).eps)
+
 #: a reference or disturbance value beyond this is refused: the divergence stop
 #: ends any sensible run long before, and values near the float range make
 #: LSODA's error norm overflow, after which it loops at t = 0 for ever
@@ -476,8 +480,8 @@ def simulate(
     ref = make_reference(reference)
     t = _grid(cfg, duration, dt)
     rtol = DEFAULT_RTOL if rtol is None else _v.real("rtol", rtol, positive=True)
-    if not rtol < 1:
-        raise ValueError(f"rtol must be < 1, got {rtol!r}")
+    if not _RTOL_MIN <= rtol < 1:  # below it scipy clamps rtol, and the compiled BDF's
+        raise ValueError(f"rtol must be in [{_RTOL_MIN:.3g}, 1), got {rtol!r}")  # Newton stalls
     atol = DEFAULT_ATOL if atol is None else _v.real("atol", atol, positive=True)
     max_step = _v.real("max_step", max_step, positive=True)
     check_method(method)

@@ -235,7 +235,11 @@ API = {
     # --- simulate (test_simulate covers duration, mode, rtol 0, dt, ...) ----
     "simulate method unknown": (lambda: _sim(method="Euler"), ValueError,
                                 r"unknown method 'Euler'; use one of RK45, .*LSODA"),
-    "simulate rtol >= 1": (lambda: _sim(rtol=1.0), ValueError, r"rtol must be < 1, got 1\.0"),
+    "simulate rtol >= 1": (lambda: _sim(rtol=1.0), ValueError,
+                           r"rtol must be in \[2\.22e-14, 1\), got 1\.0"),
+    # below 100 eps the compiled BDF's Newton tolerance passes 1 (it failed as "stiff")
+    "simulate rtol tiny": (lambda: _sim(rtol=1e-16), ValueError,
+                           r"rtol must be in \[2\.22e-14, 1\), got 1e-16"),
     "simulate rtol nan": (lambda: _sim(rtol=NAN), ValueError, r"rtol must be finite"),
     "simulate atol str": (lambda: _sim(atol="1e-8"), TypeError,
                           r"atol must be a real number, got '1e-8'"),

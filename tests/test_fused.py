@@ -284,3 +284,28 @@ def test_compiled_bdf_converges_to_lsoda(case):
     fused.simulate_fused(cfg, mode, pc.references.make_reference(ref), pc.time_grid(1.0),
                          rtol=1e-6, atol=1e-8, stats=stats, **kwargs)
     assert stats["status"] == 0 and stats["steps"] > 0
+
+
+def test_compiled_divergence_is_reported_where_it_happens():
+    """The compiled BDF's own divergence stop (a compiled reference: no LSODA fallback),
+    in a run cut into segments shorter than the output step by the noise samples: once
+    reported at t = 0, since such a segment owns no output sample."""
+    noise = pc.MeasurementNoise(w_std=1e-3, seed=1, sample_time=1e-3)
+    messages = []
+    for backend in ("fused", "blocks"):
+        with pytest.raises(pc.SimulationError, match="diverged") as info:
+            pc.simulate(None, "linear", pc.Sine(amplitude=2e7), 1.0, backend=backend,
+                        noise=noise)
+        messages.append(str(info.value))
+    assert messages[0] == messages[1]
+    assert "failed at t = 0.18 s" in messages[0]
+
+
+@pytest.mark.parametrize("backend, method", [("fused", "auto"), ("fused", "LSODA"),
+                                             ("blocks", "auto")])
+def test_a_blow_up_between_two_samples_is_divergence_on_every_path(backend, method):
+    """The state passes DIVERGENCE_LIMIT before the first output sample: the solve_ivp
+    paths once said "solver stopped early (a very stiff ... loop)" instead."""
+    with pytest.raises(pc.SimulationError, match=r"failed at t = 0 s: diverged"):
+        pc.simulate(None, "linear", pc.Sine(amplitude=1e11), 1.0, backend=backend,
+                    method=method)
