@@ -18,8 +18,8 @@ from pathlib import Path
 from setuptools import setup
 from setuptools.command.build_py import build_py
 
-#: the numba cache files a built package may hold (and the digests of what they compile in)
-CACHE_GLOBS = ("*.nbi", "*.nbc", "pwlcomp_*_kernels.sha256")
+#: the numba cache files a built package may hold
+CACHE_GLOBS = ("*.nbi", "*.nbc")
 #: the values of PWLCOMP_PRECOMPILE that turn the compilation off
 OFF = {"0", "false", "no", "off"}
 

@@ -10,8 +10,9 @@ equation to drift out of step.
 numba keys its on-disk cache of a compiled function on that function's own
 source file only, while the compiled code holds every kernel and every
 module-level constant it reads from other modules. :func:`check_cache` keeps
-such a cache honest: it drops it when any module the compiled one imports
-from (transitively, within pwlcomp) changed.
+such a cache honest: it ties it to every module the compiled one imports
+from (transitively, within pwlcomp), so an entry compiled from other sources
+is never loaded.
 """
 
 from __future__ import annotations
@@ -109,19 +110,22 @@ def _digest(files) -> str:
     return h.hexdigest()
 
 
-def check_cache(dispatchers, stamp_name: str) -> str:
-    """Drop numba's on-disk cache of ``dispatchers`` if a source they compile in changed.
+def check_cache(dispatchers) -> str:
+    """Tie numba's on-disk cache of ``dispatchers`` to every source they compile in.
 
-    The stamp file ``stamp_name``, next to the cache, holds a hash of the
-    :func:`source_closure` of the dispatchers' modules (and numba's version).
-    Call it at import, before any of them can load from the cache.
+    numba stamps each cached function with its own file's content hash and
+    ignores an index whose stamp differs. This makes that stamp
+    ``(numba's stamp, digest)``, the digest a hash of the :func:`source_closure`
+    of the dispatchers' modules (and numba's version): an entry compiled from
+    other kernels is never loaded, whichever process wrote it and when (a
+    process that imported the old kernels and compiles after an edit writes
+    under the old digest). Call it at import, before any of them compiles or
+    loads.
 
     Parameters
     ----------
     dispatchers : iterable of numba dispatchers
-        The compiled functions (``cache=True``) that share the stamp.
-    stamp_name : str
-        The stamp's file name.
+        The compiled functions (``cache=True``).
 
     Returns
     -------
@@ -131,21 +135,15 @@ def check_cache(dispatchers, stamp_name: str) -> str:
     if not HAVE_NUMBA:  # pragma: no cover
         return ""
     dispatchers = list(dispatchers)
-    caches = [c for c in (getattr(d, "_cache", None) for d in dispatchers)
-              if c is not None and hasattr(c, "cache_path")]
-    if not caches:  # pragma: no cover - caching disabled
+    files = [f for f in (getattr(d, "_cache", None) for d in dispatchers)
+             if f is not None and hasattr(f, "_cache_file")]
+    if not files:  # pragma: no cover - caching disabled
         return ""
     sources = {d.py_func.__code__.co_filename for d in dispatchers}
-    files = sorted({f for src in sources for f in source_closure(src)})
-    digest = _digest(files)
-    stamp = Path(caches[0].cache_path) / stamp_name
-    try:
-        if stamp.exists() and stamp.read_text().strip() == digest:
-            return digest
-        for c in caches:
-            c.flush()
-        stamp.parent.mkdir(parents=True, exist_ok=True)
-        stamp.write_text(digest + "\n")
-    except OSError:  # pragma: no cover - read-only cache: numba recompiles anyway
-        pass
+    digest = _digest(sorted({f for src in sources for f in source_closure(src)}))
+    for cache in files:
+        index = cache._cache_file
+        own = index._source_stamp
+        if not (isinstance(own, tuple) and len(own) == 2 and own[1] == digest):
+            index._source_stamp = (own, digest)
     return digest

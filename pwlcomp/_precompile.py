@@ -56,9 +56,7 @@ def precompile(progress=None) -> float:
     """Compile (or load) the continuous and the sampled fused loop, side by side.
 
     The sampled loop compiles in a second process while this one compiles the
-    continuous loop (they share no compiled function), after this process's
-    import of :mod:`pwlcomp.fused` has checked the cache's stamp (which may
-    drop a stale cache: not while the other process writes it).
+    continuous loop (they share no compiled function).
 
     Parameters
     ----------
@@ -75,8 +73,6 @@ def precompile(progress=None) -> float:
     RuntimeError
         If the second process failed.
     """
-    from . import fused  # noqa: F401, PLC0415 - checks (or resets) the cache's digest first
-
     say = progress or (lambda _line: None)
     t0 = time.perf_counter()
     say("pwlcomp: compiling the fused loops (numba, once for this machine)")

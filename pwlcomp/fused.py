@@ -22,8 +22,8 @@ This module packs the parameters, drives the run and checks the result.
   machine, once: ``cache=True`` stores it on disk and later processes load it
   in about 0.15 s; ``pip install .`` ships it, see :mod:`pwlcomp._precompile`).
   numba's cache only watches a function's own file, so a hash of every module
-  the compiled ones import from is kept next to it and a change there drops
-  the cache (``_KERNEL_DIGEST``): an edited kernel can never run stale here.
+  the compiled ones import from is part of its stamp (``_KERNEL_DIGEST``): an
+  entry compiled from an edited kernel's old version is never loaded.
 * The built-in references and the sensor noise are evaluated inside the
   compiled code; a step disturbance is constant over each segment and read
   once per segment; any other Python callable (a reference, a disturbance)
@@ -168,10 +168,10 @@ def _compiled() -> list:
             if hasattr(f, "py_func") and getattr(f.py_func, "__module__", "") == mod.__name__]
 
 
-#: the hash of every source compiled into the fused backend, as its cache's stamp holds it
-#: (:func:`pwlcomp._jit.check_cache`: an edited kernel, or a constant such as
-#: ``solver.DIVERGENCE_LIMIT``, drops the cache before anything loads from it)
-_KERNEL_DIGEST = _jit.check_cache(_compiled(), "pwlcomp_fused_kernels.sha256")
+#: the hash of every source compiled into the fused backend, part of its cache's stamp
+#: (:func:`pwlcomp._jit.check_cache`: an entry compiled from another kernel, or another
+#: constant such as ``solver.DIVERGENCE_LIMIT``, is never loaded)
+_KERNEL_DIGEST = _jit.check_cache(_compiled())
 
 
 # --------------------------------------------------------------------------

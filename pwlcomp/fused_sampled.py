@@ -98,8 +98,8 @@ def _run(t, ext, ref_code, rp, x0, cp, layout, gains, ik, iv, isl, ip, plant, n_
 
 
 #: the hash of every source compiled into :func:`_run` (``discrete``'s steps, the
-#: kernels, their constants), as its cache's stamp holds it: a change drops the cache
-_KERNEL_DIGEST = check_cache([_run], "pwlcomp_sampled_kernels.sha256")
+#: kernels, their constants), part of its cache's stamp: after a change the cache misses
+_KERNEL_DIGEST = check_cache([_run])
 
 
 def _external(ref, disturbance, noise, t, compiled):

@@ -10,7 +10,6 @@ period (2π s), 5.5 s of the square includes its first edge (at 5 s).
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -145,14 +144,11 @@ def test_compiled_jacobian_matches_finite_differences():
         np.testing.assert_allclose(J[:, j], col, rtol=1e-4, atol=1e-4 * np.max(np.abs(col)))
 
 
-def test_cache_stamp_follows_the_kernels():
+def test_every_compiled_function_carries_the_kernel_digest():
     if not fused.HAVE_NUMBA:  # pragma: no cover
         pytest.skip("numba is not installed")
-    pc.simulate(mode="linear", duration=0.1, backend="fused")
-    cache = fused._rhs._cache
-    stamp = Path(cache.cache_path) / "pwlcomp_fused_kernels.sha256"
-    if stamp.exists():  # absent only if the cache directory is not writable
-        assert stamp.read_text().strip() == fused._KERNEL_DIGEST
+    stamps = [f._cache._cache_file._source_stamp for f in fused._compiled()]
+    assert len(stamps) >= 10 and all(s[1] == fused._KERNEL_DIGEST for s in stamps)
 
 
 def test_cache_digest_covers_the_modules_compiled_in():
@@ -168,30 +164,29 @@ def test_cache_digest_covers_the_modules_compiled_in():
     assert {"discrete.py", "compensator.py", "actuator_kernels.py", "solver.py"} <= samp
 
 
-def test_check_cache_drops_the_cache_when_a_compiled_in_source_changed(tmp_path):
+def test_an_entry_compiled_from_other_kernels_is_never_loaded(tmp_path):
+    """check_cache makes numba's stamp (own stamp, digest); numba then ignores an index
+    written under another digest -- by any process, at any time (a process that had
+    imported the old kernels and compiled after an edit). This holds numba's part of
+    that contract to account, on its own index class."""
+    from numba.core.caching import IndexDataCacheFile
+
     from pwlcomp import _jit, fused_sampled
-
-    if not _jit.HAVE_NUMBA:  # pragma: no cover
-        pytest.skip("numba is not installed")
-
-    class Cache:
-        cache_path = str(tmp_path)
-        flushed = 0
-
-        def flush(self):
-            Cache.flushed += 1
 
     class Dispatcher:
         py_func = fused_sampled._run.py_func
-        _cache = Cache()
 
-    digest = _jit.check_cache([Dispatcher()], "stamp.sha256")
-    assert Cache.flushed == 1 and (tmp_path / "stamp.sha256").read_text().strip() == digest
-    _jit.check_cache([Dispatcher()], "stamp.sha256")       # unchanged: kept
-    assert Cache.flushed == 1
-    (tmp_path / "stamp.sha256").write_text("a kernel of an earlier version\n")
-    _jit.check_cache([Dispatcher()], "stamp.sha256")       # changed: dropped
-    assert Cache.flushed == 2 and (tmp_path / "stamp.sha256").read_text().strip() == digest
+        class _cache:
+            _cache_file = IndexDataCacheFile(str(tmp_path), "f", "own")
+
+    digest = _jit.check_cache([Dispatcher()])
+    index = Dispatcher._cache._cache_file
+    assert index._source_stamp == ("own", digest)
+    assert _jit.check_cache([Dispatcher()]) == digest and index._source_stamp == ("own", digest)
+    index.save("signature", b"compiled from the old kernels")
+    assert index.load("signature") == b"compiled from the old kernels"
+    edited = IndexDataCacheFile(str(tmp_path), "f", ("own", "another digest"))
+    assert edited.load("signature") is None
 
 
 @pytest.mark.parametrize("backend", ["blocks", "fused"])
