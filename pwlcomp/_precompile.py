@@ -4,7 +4,7 @@
 ``setup.py``'s build step runs ``python -m pwlcomp._precompile`` on the built
 package. The cache files numba writes into the built package's
 ``__pycache__`` then ship in the wheel, so that the first simulation after the
-install loads the compiled loops (about 0.2 s) instead of compiling them (10 to
+install loads the compiled loops (about 0.15 s) instead of compiling them (10 to
 20 s).
 
 numba finds such a cache after the install moved the files: it keys each
