@@ -449,8 +449,10 @@ def leaderboard_markdown(result: dict) -> str:
               "|---|---|---|---|---|"]
         for r in claim:
             s = r.get("pi_gain_scale", r.get("gain_scale"))
+            e = r["rms_error"]        # None in leaderboard.json where the run failed
+            e_text = "—" if e is None or not math.isfinite(e) else f"{e:.4g}"
             L.append(f"| {r['case']} | {r['sampling']} | {r['compensator']} | "
-                     f"{r['rms_error']:.4g} | {'—' if s is None else f'{s:.3g}'} |")
+                     f"{e_text} | {'—' if s is None else f'{s:.3g}'} |")
         L.append("")
     L.append("## Per case\n")
     for case in result["cases"]:

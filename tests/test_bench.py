@@ -141,3 +141,18 @@ def test_nothing_to_compensate_is_not_ranked():
     assert all(r["error"].startswith("n/a: PI alone deviates by") for r in res["rows"])
     assert res["ranking"] == []
     assert "No case to rank: PI alone does not deviate" in leaderboard_markdown(res)
+
+
+def test_markdown_from_the_json_with_a_failed_gain_matched_row():
+    """leaderboard_markdown takes leaderboard.json read back, where a failed run's
+    numbers are null: the claim table once crashed on its rms error."""
+    from pwlcomp._io import json_text
+    from pwlcomp.bench import leaderboard_markdown
+
+    row = dict.fromkeys(ROW_KEYS)
+    row.update(case="c", sampling="continuous", compensator="PI, gain-matched",
+               bounded=False, error="diverged", rms_error=None, gain_scale=None)
+    res = {"rows": [row], "cases": ["c"], "compensators": ["PI, gain-matched"],
+           "samplings": ["continuous"], "ranking": ranking([row])}
+    text = leaderboard_markdown(json.loads(json_text(res)))
+    assert "| c | continuous | PI, gain-matched | — | — |" in text
