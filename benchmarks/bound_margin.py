@@ -15,8 +15,8 @@ script runs a wide healthy set, 20 s each, and prints ``max |w| / bound``:
 * the paper's loop with a dead zone, a saturation, a backlash, friction, the
   feedforward f̂, the robust term v1, a unit-slope filter, without the network;
 * the three faults of ``pwlcomp reproduce`` (pwl and nn);
-* 20 random actuators on random plants (the draw of test_reliability.py, seed
-  2024), pwl and nn.
+* 20 random actuators on random plants (:func:`pwlcomp.sweeps.random_configs`,
+  seed 2024), pwl and nn.
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ from pwlcomp.bounds import BOUND_FACTOR  # noqa: E402
 from pwlcomp.config import load_config  # noqa: E402
 from pwlcomp.reproduction import fault_scenarios  # noqa: E402
 from pwlcomp.solver import UnboundedRunWarning  # noqa: E402
+from pwlcomp.sweeps import random_configs  # noqa: E402
 
 DURATION = 20.0
 
@@ -59,18 +60,6 @@ def variants() -> dict:
     }
 
 
-def random_loop(rng):
-    """The draw of tests/test_reliability.py::_random_loop."""
-    M, B = float(rng.uniform(0.005, 0.05)), float(rng.uniform(0.3, 2.0))
-    k = int(rng.integers(2, 7))
-    while True:
-        b = np.sort(rng.uniform(-1.2 * B, 1.2 * B, k))
-        if np.all(np.diff(b) >= 0.04 * B):
-            break
-    act = pc.PiecewiseLinear(tuple(map(float, b)), tuple(map(float, rng.uniform(0.3, 3, k + 1))))
-    return dataclasses.replace(pc.PaperConfig(), plant=pc.PlantParams(M=M, B=B), actuator=act)
-
-
 def main() -> int:
     warnings.simplefilter("ignore", UnboundedRunWarning)
     t0 = time.perf_counter()
@@ -89,9 +78,7 @@ def main() -> int:
         for ref in ("sine", "square"):
             for mode in ("pwl", "nn"):
                 run(sc["fault"], c, mode, ref, **sc["kwargs"])
-    rng = np.random.default_rng(2024)
-    for i in range(20):
-        cfg = random_loop(rng)
+    for i, cfg in enumerate(random_configs(20, seed=2024)):
         for ref in ("sine", "square"):
             for mode in ("pwl", "nn"):
                 run(f"random {i}", cfg, mode, ref)
