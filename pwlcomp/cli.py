@@ -470,7 +470,7 @@ def _cmd_deploy(args) -> int:
     def progress(line):
         print(f"{PROG} deploy: {line}", file=sys.stderr, flush=True)
 
-    sample_times = sorted(set(args.Ts or SAMPLE_TIMES))  # --Ts 1e-3 --Ts 2e-3: both, once
+    sample_times = sorted(args.Ts or SAMPLE_TIMES)  # --Ts 1e-3 --Ts 2e-3: both (once each)
     res = deploy_study(cfg, sample_times, delay=args.delay, duration=args.duration,
                        progress=None if args.quiet else progress)
     files = {"deploy.md": deploy_markdown(res, cfg), "deploy.json": json_text(res)}

@@ -65,7 +65,7 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
     config : PaperConfig, optional
         The continuous design (its ``sampling``, if any, is replaced).
     sample_times : sequence of float
-        Sample times (s); each must divide ``duration``.
+        Sample times (s); each must divide ``duration``. One given twice runs once.
     delay : int
         Samples of computation delay.
     duration : float
@@ -95,8 +95,8 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
     delay = _v.integer("delay", delay, minimum=0)
     if isinstance(sample_times, (str, bytes)) or not len(sample_times):
         raise ValueError(f"sample_times must be a non-empty sequence, got {sample_times!r}")
-    sample_times = [_v.real(f"sample_times[{i}]", Ts, positive=True)
-                    for i, Ts in enumerate(sample_times)]
+    sample_times = list(dict.fromkeys(_v.real(f"sample_times[{i}]", Ts, positive=True)
+                                      for i, Ts in enumerate(sample_times)))  # each once
     if isinstance(references, (str, bytes)) or not len(references):
         raise ValueError(f"references must be a non-empty sequence, got {references!r}")
     for ref in references:

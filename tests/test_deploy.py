@@ -129,3 +129,8 @@ def test_cli_deploy_takes_every_ts_once(capsys, tmp_path):
     rows = json.loads((out / "deploy.json").read_text())["rows"]
     assert sorted({r["Ts"] for r in rows}) == [1e-3, 2e-3]
     assert len(rows) == 2 * 2 * len(SETTINGS)          # Ts x reference x setting, once each
+
+
+def test_study_runs_a_sample_time_given_twice_once():
+    res = deploy_study(sample_times=(2e-3, 1e-3, 2e-3), duration=0.01, references=("sine",))
+    assert [r["Ts"] for r in res["rows"]][::len(SETTINGS)] == [2e-3, 1e-3]
