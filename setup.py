@@ -24,6 +24,12 @@ CACHE_GLOBS = ("*.nbi", "*.nbc")
 OFF = {"0", "false", "no", "off"}
 
 
+def _remove_cache(folder: Path) -> None:
+    for pattern in CACHE_GLOBS:
+        for path in folder.glob(pattern):
+            path.unlink()
+
+
 class BuildPyCompiled(build_py):
     """build_py, then numba's cache of the fused loops compiled into the built package."""
 
@@ -32,11 +38,8 @@ class BuildPyCompiled(build_py):
         off = os.environ.get("PWLCOMP_PRECOMPILE", "1").strip().lower() in OFF
         if getattr(self, "editable_mode", False) or off:
             return
-        pkg = Path(self.build_lib) / "pwlcomp"
-        cache = pkg / "__pycache__"
-        for pattern in CACHE_GLOBS:          # nothing stale from an earlier build
-            for old in cache.glob(pattern):
-                old.unlink()
+        cache = Path(self.build_lib) / "pwlcomp" / "__pycache__"
+        _remove_cache(cache)                 # nothing stale from an earlier build
         env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
         # the built package first; pip's isolated build environment reaches its own
         # packages through PYTHONPATH too, so that is kept
@@ -49,9 +52,7 @@ class BuildPyCompiled(build_py):
         if done.returncode != 0:
             self.warn("pwlcomp: the fused loops were not compiled at build time "
                       f"(exit {done.returncode}); they compile on first use instead")
-            for pattern in CACHE_GLOBS:
-                for part in cache.glob(pattern):
-                    part.unlink()
+            _remove_cache(cache)             # no half-written cache in the wheel
 
 
 setup(cmdclass={"build_py": BuildPyCompiled})

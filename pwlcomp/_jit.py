@@ -56,7 +56,8 @@ def _dotted(path: Path) -> str:
 @functools.lru_cache(maxsize=None)
 def _imports_of(f: Path) -> tuple[Path, ...]:
     """The pwlcomp modules ``f`` imports (relative imports, deferred ones too)."""
-    here = _dotted(f).split(".") if _dotted(f) else []
+    dotted = _dotted(f)
+    here = dotted.split(".") if dotted else []
     package = here if f.name == "__init__.py" else here[:-1]
     found = []
     stack: list = list(ast.parse(f.read_bytes()).body)
@@ -135,13 +136,13 @@ def check_cache(dispatchers) -> str:
     if not HAVE_NUMBA:  # pragma: no cover
         return ""
     dispatchers = list(dispatchers)
-    files = [f for f in (getattr(d, "_cache", None) for d in dispatchers)
-             if f is not None and hasattr(f, "_cache_file")]
-    if not files:  # pragma: no cover - caching disabled
+    caches = [c for c in (getattr(d, "_cache", None) for d in dispatchers)
+              if c is not None and hasattr(c, "_cache_file")]
+    if not caches:  # pragma: no cover - caching disabled
         return ""
     sources = {d.py_func.__code__.co_filename for d in dispatchers}
     digest = _digest(sorted({f for src in sources for f in source_closure(src)}))
-    for cache in files:
+    for cache in caches:
         index = cache._cache_file
         own = index._source_stamp
         if not (isinstance(own, tuple) and len(own) == 2 and own[1] == digest):
