@@ -333,7 +333,9 @@ def test_saturation_cycle_sits_at_the_phase_crossover():
     x = 0.5 / lc["amplitude"]
     assert 2 / math.pi * (math.asin(x) + x * math.sqrt(1 - x * x)) == pytest.approx(
         1 / abs(G(1j * w)), rel=1e-10)
-    assert lc["stable"] and lc["bias"] == 0.0
+    # an odd map balances at b = 0 exactly; zero_mean_bias's brentq stops within its
+    # xtol = 1e-14 (-4.4e-16 on one CPU, 0.0 on another)
+    assert lc["stable"] and abs(lc["bias"]) <= 1e-14
 
 
 def test_saturation_and_dead_zone_in_the_critical_case():

@@ -1,13 +1,20 @@
 """Every tutorial notebook runs from a clean kernel, and its saved outputs are current.
 
-Saved text outputs are compared with a fresh run number by number (relative 1e-3, so
-that the last digits of a solver on another CPU do not matter) and word for word
-otherwise; the count of plots must match too.
+A saved number and a fresh one agree when they differ by at most one unit in their last
+printed digit: a value computed on another CPU may round to the neighbouring digits, and
+nothing finer than the printed digits is claimed. That holds only if every number a
+notebook prints is *computed* to better than its last digit, so the notebooks print with
+explicit formats and run the loops whose small deviations they print at tight tolerances
+(rtol 1e-10: at simulate's default 1e-6 the nn loop's 2e-5 rad/s deviation moves by 1 % from
+CPU to CPU). Integers (counts, sizes) must be equal, a saved number with more than six
+significant digits (an unformatted repr) is refused, everything else is compared word for
+word; the count of plots must match too.
 """
 
 from __future__ import annotations
 
 import re
+from decimal import Decimal
 from pathlib import Path
 
 import nbformat
@@ -16,6 +23,8 @@ from nbclient import NotebookClient
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "tutorials").glob("*.ipynb"))
 _NUM = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
+#: more significant digits than this in a saved number: an unformatted repr
+MAX_DIGITS = 6
 
 
 def _texts_and_images(nb):
@@ -36,16 +45,52 @@ def _texts_and_images(nb):
     return texts, images
 
 
+def _last_unit(text: str) -> Decimal:
+    """One unit in the last printed digit of a number as printed (0 for an integer)."""
+    d = Decimal(text)
+    if not re.search(r"[.eE]", text):
+        return Decimal(0)
+    return Decimal((0, (1,), d.as_tuple().exponent))
+
+
+def _significant(text: str) -> int:
+    return len(Decimal(text).as_tuple().digits) if float(text) else 1
+
+
+def _same_number(saved: str, fresh: str) -> bool:
+    unit = max(_last_unit(saved), _last_unit(fresh))
+    return abs(Decimal(saved) - Decimal(fresh)) <= unit
+
+
 def _same_text(saved: str, fresh: str) -> bool:
     # line order may differ (connection_table iterates over a set of signal names)
     saved, fresh = ("\n".join(sorted(x.splitlines())) for x in (saved, fresh))
     if _NUM.sub("#", saved) != _NUM.sub("#", fresh):
         return False
-    for a, b in zip(_NUM.findall(saved), _NUM.findall(fresh), strict=True):
-        x, y = float(a), float(b)
-        if abs(x - y) > 1e-3 * max(abs(x), abs(y)) + 1e-9:
-            return False
-    return True
+    return all(_same_number(a, b)
+               for a, b in zip(_NUM.findall(saved), _NUM.findall(fresh), strict=True))
+
+
+@pytest.mark.parametrize("saved, fresh, same", [
+    ("dev 2.30e-05", "dev 2.31e-05", True),     # one unit: the two sides of a rounding
+    ("dev 2.30e-05", "dev 2.29e-05", True),
+    ("dev 2.30e-05", "dev 2.32e-05", False),    # two units: a change
+    ("dev 2.33e-05", "dev 2.30e-05", False),    # 1.3 %: what rtol 1e-6 gave on two CPUs
+    ("rms 0.3990", "rms 0.3991", True),
+    ("rms 0.3990", "rms 0.3992", False),
+    ("P = 1.3000", "P = 1.3001", True),
+    ("P = 1.3000", "P = 1.4000", False),
+    ("61 states", "61 states", True),
+    ("61 states", "62 states", False),          # integers are counts: exact
+    ("ratio 19.86 %", "ratio 19.87 %", True),
+    ("ratio 19.86 %", "ratio 19.88 %", False),
+    ("bounded: True", "bounded: False", False),  # words are compared as they are
+    ("a 1.0e-3", "a 1.0e-03", True),
+    ("x = 4.0e-04", "x = 4.1e-04", True),
+    ("x = 4.0e-04", "x = 4.2e-04", False),
+])
+def test_same_text_allows_one_unit_in_the_last_digit(saved, fresh, same):
+    assert _same_text(saved, fresh) is same
 
 
 def test_there_are_four_tutorials():
@@ -53,6 +98,13 @@ def test_there_are_four_tutorials():
     assert names[:2] == ["01_pi_vs_pi_nn.ipynb", "02_linear_analysis.ipynb"]
     assert any(n.startswith("03_") for n in names)
     assert any(n.startswith("04_") for n in names)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_saved_numbers_carry_only_the_digits_they_are_computed_to(path):
+    texts, _ = _texts_and_images(nbformat.read(path, as_version=4))
+    long = [n for t in texts for n in _NUM.findall(t) if _significant(n) > MAX_DIGITS]
+    assert not long, f"print these with an explicit format: {long[:5]}"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
