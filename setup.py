@@ -1,8 +1,8 @@
 """The build step that ships numba's compiled loops in the wheel (the rest is pyproject.toml).
 
-After the usual ``build_py``, ``python -m pwlcomp._precompile`` runs on the built
+After the usual ``build_py``, ``python -m pwlcomp.simulation.fused.precompile`` runs on the built
 package, so that numba's cache lands in its ``__pycache__`` and the first run
-after ``pip install .`` does not compile (see ``pwlcomp/_precompile.py``). It
+after ``pip install .`` does not compile (see ``pwlcomp/simulation/fused/precompile.py``). It
 costs the build the compilation (10 to 20 s) and the build environment the
 runtime dependencies (``[build-system] requires``). Set
 ``PWLCOMP_PRECOMPILE=0`` (or false, no, off) to build a wheel without it (for another machine,
@@ -24,9 +24,9 @@ CACHE_GLOBS = ("*.nbi", "*.nbc")
 OFF = {"0", "false", "no", "off"}
 
 
-def _remove_cache(folder: Path) -> None:
+def _remove_cache(package: Path) -> None:
     for pattern in CACHE_GLOBS:
-        for path in folder.glob(pattern):
+        for path in package.rglob(pattern):
             path.unlink()
 
 
@@ -38,8 +38,8 @@ class BuildPyCompiled(build_py):
         off = os.environ.get("PWLCOMP_PRECOMPILE", "1").strip().lower() in OFF
         if getattr(self, "editable_mode", False) or off:
             return
-        cache = Path(self.build_lib) / "pwlcomp" / "__pycache__"
-        _remove_cache(cache)                 # nothing stale from an earlier build
+        package = Path(self.build_lib) / "pwlcomp"
+        _remove_cache(package)               # nothing stale from an earlier build
         env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
         # the built package first; pip's isolated build environment reaches its own
         # packages through PYTHONPATH too, so that is kept
@@ -47,12 +47,12 @@ class BuildPyCompiled(build_py):
                                             if p)
         env["PYTHONDONTWRITEBYTECODE"] = "1"   # the wheel ships the cache, not .pyc files
         env["MPLBACKEND"] = "Agg"
-        done = subprocess.run([sys.executable, "-m", "pwlcomp._precompile"], env=env,
+        done = subprocess.run([sys.executable, "-m", "pwlcomp.simulation.fused.precompile"], env=env,
                               cwd=self.build_lib, check=False)
         if done.returncode != 0:
             self.warn("pwlcomp: the fused loops were not compiled at build time "
                       f"(exit {done.returncode}); they compile on first use instead")
-            _remove_cache(cache)             # no half-written cache in the wheel
+            _remove_cache(package)           # no half-written cache in the wheel
 
 
 setup(cmdclass={"build_py": BuildPyCompiled})

@@ -54,8 +54,8 @@ from numba import njit  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
 import pwlcomp as pc  # noqa: E402
-from pwlcomp import fused  # noqa: E402
-from pwlcomp.solver import DEFAULT_ATOL, DEFAULT_MAX_STEP, DEFAULT_RTOL  # noqa: E402
+from pwlcomp.simulation.fused import continuous as fused  # noqa: E402
+from pwlcomp.simulation.guard import DEFAULT_ATOL, DEFAULT_MAX_STEP, DEFAULT_RTOL  # noqa: E402
 
 HORIZON = 20.0  # the figures are per 20 s of simulated time
 TOLS = {"rtol 1e-3, atol 1e-6": (1e-3, 1e-6),
@@ -235,7 +235,7 @@ def backends(args):
 
 # -- compilation ----------------------------------------------------------------------
 _PROBE = (
-    "import time; t0 = time.perf_counter(); import pwlcomp.fused as f; "
+    "import time; t0 = time.perf_counter(); import pwlcomp.simulation.fused.continuous as f; "
     "t1 = time.perf_counter(); w = f.warm_up(); "
     "print(f'{t1 - t0:.3f} {w:.3f}')"
 )
@@ -335,7 +335,7 @@ def main(argv=None) -> int:
         (imp_c, cold), (imp_w, warm) = compile_cost()
         print(f"\nfirst call of the fused loop: {cold:.2f} s with an empty numba cache "
               f"(compilation), {warm:.2f} s in a later process (cache hit); importing "
-              f"pwlcomp.fused: {imp_w:.2f} s")
+              f"pwlcomp.simulation.fused.continuous: {imp_w:.2f} s")
     fused.warm_up()
     yardstick_run(pc.PaperConfig(), 0.1, 1e-3, 1e-6)()  # compile (or load) the yardstick
     backends(args)

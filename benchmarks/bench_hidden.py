@@ -17,7 +17,7 @@ import sys
 import time
 
 import pwlcomp as pc
-from pwlcomp import params
+from pwlcomp.params import paper as params
 
 
 def main(sizes):

@@ -5,7 +5,7 @@ Run from the repository root::
     python benchmarks/bound_margin.py        # about a minute on one core
 
 ``pwlcomp.simulate`` flags a run as unbounded when ``max |w|`` exceeds
-``BOUND_FACTOR`` times :func:`pwlcomp.bounds.linear_bound` (the most the
+``BOUND_FACTOR`` times :func:`pwlcomp.analysis.bounds.linear_bound` (the most the
 linear PI loop can produce for the same reference, disturbance and noise, with
 the ideal actuator or any single actuator slope). The factor must sit well
 above every healthy run and below the runaways of ``weak_spot_map.py``. This
@@ -15,7 +15,7 @@ script runs a wide healthy set, 20 s each, and prints ``max |w| / bound``:
 * the paper's loop with a dead zone, a saturation, a backlash, friction, the
   feedforward f̂, the robust term v1, a unit-slope filter, without the network;
 * the three faults of ``pwlcomp reproduce`` (pwl and nn);
-* 20 random actuators on random plants (:func:`pwlcomp.sweeps.random_configs`,
+* 20 random actuators on random plants (:func:`pwlcomp.studies.sweeps.random_configs`,
   seed 2024), pwl and nn.
 """
 
@@ -34,11 +34,11 @@ if str(ROOT) not in sys.path:  # run from a checkout without installing
 import numpy as np  # noqa: E402
 
 import pwlcomp as pc  # noqa: E402
-from pwlcomp.bounds import BOUND_FACTOR  # noqa: E402
-from pwlcomp.config import load_config  # noqa: E402
+from pwlcomp.analysis.bounds import BOUND_FACTOR  # noqa: E402
+from pwlcomp.errors import UnboundedRunWarning  # noqa: E402
+from pwlcomp.params.toml import load_config  # noqa: E402
 from pwlcomp.reproduction import fault_scenarios  # noqa: E402
-from pwlcomp.solver import UnboundedRunWarning  # noqa: E402
-from pwlcomp.sweeps import random_configs  # noqa: E402
+from pwlcomp.studies.sweeps import random_configs  # noqa: E402
 
 DURATION = 20.0
 

@@ -26,8 +26,8 @@ Each cell gives, for the worse of the two references, ``rms |w_nn - w_linear|``
 over ``rms |w_pwl - w_linear|`` (below 1: better than no compensation), and
 marks
 
-* ``R`` a *runaway*: ``max |w|`` beyond :data:`pwlcomp.bounds.BOUND_FACTOR`
-  times the most the linear loop can produce (:func:`pwlcomp.bounds.linear_bound`),
+* ``R`` a *runaway*: ``max |w|`` beyond :data:`pwlcomp.analysis.bounds.BOUND_FACTOR`
+  times the most the linear loop can produce (:func:`pwlcomp.analysis.bounds.linear_bound`),
   which is what ``simulate`` warns about (``UnboundedRunWarning``);
 * ``↑`` a deviation still growing at the end (the peak of ``|w - w_linear|``
   over the last quarter of the run is more than 1.5 times that over the second
@@ -51,9 +51,9 @@ if str(ROOT) not in sys.path:  # run from a checkout without installing
 import numpy as np  # noqa: E402
 
 import pwlcomp as pc  # noqa: E402
-from pwlcomp.bounds import BOUND_FACTOR, BOUND_FLOOR  # noqa: E402
-from pwlcomp.config import load_config  # noqa: E402
-from pwlcomp.solver import UnboundedRunWarning  # noqa: E402
+from pwlcomp.analysis.bounds import BOUND_FACTOR, BOUND_FLOOR  # noqa: E402
+from pwlcomp.errors import UnboundedRunWarning  # noqa: E402
+from pwlcomp.params.toml import load_config  # noqa: E402
 
 KBS = (0.1, 0.4, 1.0, 4.0, 10.0, 40.0)
 SCALES = (0.5, 1.0, 2.0)

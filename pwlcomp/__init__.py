@@ -9,7 +9,7 @@ submodule that defines ``X`` on first use. So ``import pwlcomp`` and
 ``pwlcomp --help`` do not pay for python-control, which imports
 ``matplotlib.pyplot`` and scipy.signal (about 1 s); ``pwlcomp.PaperConfig()``
 does not import them either. ``__all__`` and ``dir(pwlcomp)`` list the public
-API as before; a submodule (``pwlcomp.fused``) is imported on attribute access
+API as before; a submodule (``pwlcomp.simulation.fused.continuous``) is imported on attribute access
 too.
 """
 
@@ -37,48 +37,48 @@ _EXPORTS = {
     "CompensatorParams": "params",
     "PaperConfig": "params",
     "SamplingParams": "params",
-    "design_for_sampling": "design",
+    "design_for_sampling": "compensators.design",
     "plant": "blocks",
     "pi_controller": "blocks",
     "derivative_filter": "blocks",
     "actuator": "blocks",
-    "inverse_actuator": "blocks",
+    "inverse_actuator": "compensators.inverse",
     "signal_source": "blocks",
-    "nn_compensator": "compensator",
-    "nn_initial_state": "compensator",
-    "nn_state_names": "compensator",
-    "closed_loop": "loop",
+    "nn_compensator": "compensators.nn",
+    "nn_initial_state": "compensators.nn",
+    "nn_state_names": "compensators.nn",
+    "closed_loop": "loops.continuous",
     "initial_state": "blocks",
-    "MODES": "loop",
-    "LOOP_OUTPUTS": "loop",
-    "Reference": "references",
-    "Sine": "references",
-    "Square": "references",
-    "FunctionReference": "references",
+    "MODES": "loops.continuous",
+    "LOOP_OUTPUTS": "loops.continuous",
+    "Reference": "signals.references",
+    "Sine": "signals.references",
+    "Square": "signals.references",
+    "FunctionReference": "signals.references",
     "simulate": "simulation",
-    "metrics": "measure",
+    "metrics": "studies.measure",
     "time_grid": "simulation",
-    "SimulationError": "solver",
-    "PwlcompWarning": "solver",
-    "UnboundedRunWarning": "solver",
-    "OutputGridWarning": "solver",
-    "SlowRunWarning": "solver",
-    "linear_bound": "bounds",
-    "StepDisturbance": "faults",
-    "MeasurementNoise": "faults",
-    "ActuatorChange": "faults",
-    "sweep": "sweeps",
-    "monte_carlo": "sweeps",
-    "draw_configs": "sweeps",
-    "analyze": "analysis",
-    "theorem2": "analysis",
-    "absolute_stability": "stability",
-    "predict_limit_cycles": "stability",
-    "biased_describing_function": "descfcn",
-    "ConfigError": "config",
-    "load_config": "config",
-    "loads_config": "config",
-    "dumps_config": "config",
+    "SimulationError": "errors",
+    "PwlcompWarning": "errors",
+    "UnboundedRunWarning": "errors",
+    "OutputGridWarning": "errors",
+    "SlowRunWarning": "errors",
+    "linear_bound": "analysis.bounds",
+    "StepDisturbance": "signals.faults",
+    "MeasurementNoise": "signals.faults",
+    "ActuatorChange": "signals.faults",
+    "sweep": "studies.sweeps",
+    "monte_carlo": "studies.sweeps",
+    "draw_configs": "studies.sweeps",
+    "analyze": "analysis.linear",
+    "theorem2": "analysis.linear",
+    "absolute_stability": "analysis",
+    "predict_limit_cycles": "analysis",
+    "biased_describing_function": "nonlinearity.descfcn",
+    "ConfigError": "params.toml",
+    "load_config": "params.toml",
+    "loads_config": "params.toml",
+    "dumps_config": "params.toml",
 }
 
 #: the public API (the keys of _EXPORTS; tests/test_import.py checks they agree)
@@ -140,45 +140,38 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:  # what type checkers and IDEs see: the eager imports of old
-    from .analysis import analyze, theorem2
-    from .blocks import (
-        actuator,
-        derivative_filter,
-        initial_state,
-        inverse_actuator,
-        pi_controller,
-        plant,
-        signal_source,
-    )
-    from .bounds import linear_bound
-    from .compensator import nn_compensator, nn_initial_state, nn_state_names
-    from .config import ConfigError, dumps_config, load_config, loads_config
-    from .descfcn import biased_describing_function
-    from .design import design_for_sampling
-    from .faults import ActuatorChange, MeasurementNoise, StepDisturbance
-    from .loop import LOOP_OUTPUTS, MODES, closed_loop
-    from .measure import metrics
-    from .nonlinearity import Backlash, DeadZone, Nonlinearity, PiecewiseLinear, Saturation
-    from .params import (
-        CompensatorParams,
-        FilterParams,
-        Friction,
-        PaperConfig,
-        PIParams,
-        PlantParams,
-        SamplingParams,
-    )
-    from .references import FunctionReference, Reference, Sine, Square
-    from .simulation import simulate, time_grid
-    from .solver import (
+    from .analysis import absolute_stability, predict_limit_cycles
+    from .analysis.bounds import linear_bound
+    from .analysis.linear import analyze, theorem2
+    from .blocks.actuator import actuator
+    from .blocks.filter import derivative_filter
+    from .blocks.pi import pi_controller
+    from .blocks.plant import plant
+    from .blocks.sources import initial_state, signal_source
+    from .compensators.design import design_for_sampling
+    from .compensators.inverse import inverse_actuator
+    from .compensators.nn import nn_compensator, nn_initial_state, nn_state_names
+    from .errors import (
         OutputGridWarning,
         PwlcompWarning,
         SimulationError,
         SlowRunWarning,
         UnboundedRunWarning,
     )
-    from .stability import absolute_stability, predict_limit_cycles
-    from .sweeps import draw_configs, monte_carlo, sweep
+    from .loops.continuous import LOOP_OUTPUTS, MODES, closed_loop
+    from .nonlinearity import Backlash, DeadZone, Nonlinearity, PiecewiseLinear, Saturation
+    from .nonlinearity.descfcn import biased_describing_function
+    from .params.compensators import CompensatorParams
+    from .params.loop import FilterParams, Friction, PIParams, PlantParams
+    from .params.paper import PaperConfig
+    from .params.sampling import SamplingParams
+    from .params.toml import ConfigError, dumps_config, load_config, loads_config
+    from .signals.faults import ActuatorChange, MeasurementNoise, StepDisturbance
+    from .signals.references import FunctionReference, Reference, Sine, Square
+    from .simulation.driver import simulate
+    from .simulation.grid import time_grid
+    from .studies.measure import metrics
+    from .studies.sweeps import draw_configs, monte_carlo, sweep
 
 # matplotlib refuses to import under an invalid MPLBACKEND, and python-control
 # imports it: import it now without the variable if it is invalid (cheap
@@ -192,7 +185,7 @@ def __getattr__(name: str):
     if module is None:
         if name.startswith("_") or importlib.util.find_spec(f"{__name__}.{name}") is None:
             raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-        return importlib.import_module(f".{name}", __name__)  # a submodule: pwlcomp.fused
+        return importlib.import_module(f".{name}", __name__)  # a subpackage: pwlcomp.simulation
     value = getattr(importlib.import_module(f".{module}", __name__), name)
     _mpl.warn_if_ignored(stacklevel=2)  # at the caller's line
     globals()[name] = value  # the next access is a plain attribute

@@ -71,7 +71,7 @@ def warn_if_ignored(stacklevel: int = 2) -> None:
     if ignored_backend is None or _warned:
         return
     _warned = True
-    from .solver import PwlcompWarning  # noqa: PLC0415
+    from .errors import PwlcompWarning  # noqa: PLC0415
 
     warnings.warn(f"MPLBACKEND={ignored_backend!r} is not a matplotlib backend; ignored "
                   "(pwlcomp draws on matplotlib's Agg canvas, whatever the backend)",

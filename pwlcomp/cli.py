@@ -151,11 +151,11 @@ def _solver_arguments(p) -> None:
         "--backend", default="auto",
         help="simulation backend: 'fused' (compiled, fast) when it is available, "
              "else 'blocks' (python-control interconnection); default: %(default)s"),
-        ".solver", "BACKENDS", ("auto",))
+        ".simulation.guard", "BACKENDS", ("auto",))
     _choose(p.add_argument("--method", default="auto", help="solver: 'auto' (the fused "
                            "backend's compiled BDF, LSODA for the blocks) or a solve_ivp "
                            "method (Radau or BDF for a very stiff loop); default: %(default)s"),
-            ".solver", "METHODS")
+            ".simulation.guard", "METHODS")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -205,11 +205,11 @@ def build_parser() -> argparse.ArgumentParser:
     _choose(p.add_argument("--mode", default="nn",
                            help="loop: linear (ideal actuator), pwl (PI only), inverse (fixed "
                                 "inverse), nn (NN compensator); default: %(default)s"),
-            ".loop", "MODES")
+            ".loops.continuous", "MODES")
     _choose(p.add_argument("--reference", default="sine",
                            help="w_d: sine = sin t, square = ±1 with period 10 s; "
                                 "default: %(default)s"),
-            ".references", "REFERENCE_NAMES")
+            ".signals.references", "REFERENCE_NAMES")
     p.add_argument("--duration", metavar="S", type=_duration, default=20.0,
                    help="simulated time in seconds (default: %(default)s)")
     p.add_argument("--plot", metavar="FILE.png", type=_figure_path,
@@ -277,7 +277,8 @@ def _add_digital_drive(sub, common) -> None:
                     "u = pwlcomp_step(state, w_d, w, T).",
         epilog=_EPILOG)
     _choose(p.add_argument("--mode", default="nn", help="nn (the compensator, default), inverse "
-                           "(fixed inverse), or pwl/linear (PI only)"), ".loop", "MODES")
+                           "(fixed inverse), or pwl/linear (PI only)"),
+            ".loops.continuous", "MODES")
     p.add_argument("--out", metavar="DIR", type=_folder, required=True,
                    help="output folder, created if needed")
     common(p, backend=False)
@@ -310,15 +311,15 @@ def _add_digital_drive(sub, common) -> None:
 # the commands
 # ---------------------------------------------------------------------------
 def _load(args):
-    from .config import load_config
-    from .params import PaperConfig
+    from .params.paper import PaperConfig
+    from .params.toml import load_config
 
     return PaperConfig() if args.config is None else load_config(args.config)
 
 
 def _check_duration(cfg, duration: float) -> None:
     """A continuous run reports every DEFAULT_DT: ``--duration`` must hold one step."""
-    from .solver import DEFAULT_DT
+    from .simulation.guard import DEFAULT_DT
 
     if not cfg.sampled and duration < DEFAULT_DT:
         raise UsageError(f"argument --duration: must be at least the output step "
@@ -345,7 +346,7 @@ def _write(func, path, what):
 
 def _cmd_reproduce(args) -> int:
     from .reproduction import reproduce, summary_table, write_reproduction
-    from .simulation import resolve_backend
+    from .simulation.driver import resolve_backend
 
     cfg = _load(args)
     _check_duration(cfg, args.duration)
@@ -371,9 +372,9 @@ def _cmd_reproduce(args) -> int:
 
 def _cmd_simulate(args) -> int:
     from ._io import json_text, save_figure
-    from .measure import metrics
-    from .plots import run_figure
-    from .simulation import resolve_backend, simulate
+    from .simulation.driver import resolve_backend, simulate
+    from .studies.measure import metrics
+    from .studies.plots import run_figure
 
     cfg = _load(args)
     _check_duration(cfg, args.duration)
@@ -410,8 +411,8 @@ def _fmt(x, spec=".4g"):
 
 def _cmd_analyze(args) -> int:
     from ._io import json_text, save_figure
-    from .analysis import analyze, beyond_linearisation_text, theorem2_warnings
-    from .plots import analysis_figure
+    from .analysis.linear import analyze, beyond_linearisation_text, theorem2_warnings
+    from .studies.plots import analysis_figure
 
     cfg = _load(args)
     if args.plot is not None:
@@ -455,8 +456,8 @@ def _cmd_analyze(args) -> int:
 
 def _cmd_deploy(args) -> int:
     from ._io import atomic_write_text, figure_bytes, json_text
-    from .config import dumps_config
-    from .deploy import (
+    from .params.toml import dumps_config
+    from .studies.deploy import (
         SAMPLE_TIMES,
         deploy_figure,
         deploy_markdown,
@@ -517,7 +518,7 @@ def _cmd_bench(args) -> int:
     from concurrent.futures import ProcessPoolExecutor
 
     from ._io import atomic_write_bytes, figure_bytes, json_text
-    from .bench import (
+    from .studies.leaderboard import (
         COMPENSATORS,
         adaptation_figure,
         cases,
@@ -584,8 +585,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     where = f"{PROG} {args.command}"
     from . import _mpl
-    from .config import ConfigError
-    from .solver import PwlcompWarning, SimulationError
+    from .errors import PwlcompWarning, SimulationError
+    from .params.toml import ConfigError
 
     def one_line_warning(message, category, filename, lineno, file=None, line=None):
         text = " ".join(str(message).split())

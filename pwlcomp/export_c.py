@@ -1,6 +1,6 @@
 """The digital controller as C99: :func:`export_c`.
 
-The generated ``pwlcomp_controller.c`` is :func:`pwlcomp.discrete.controller_step`
+The generated ``pwlcomp_controller.c`` is :func:`pwlcomp.loops.discrete.controller_step`
 for one configuration and mode, with every parameter and the initial weights
 baked in as constants (hexadecimal floating literals: exact), no heap, only
 ``<math.h>`` (``tanh``, ``sqrt``, ``exp``, ``fabs``) and this interface::
@@ -19,7 +19,7 @@ they mirror (``pi_output``, ``filter_output``/``filter_update``,
 ``nn_derivatives_into``, ``nn_update_into``, the inverse maps), in the same
 order, with the same C library functions numba calls: the test suite compiles
 the file with ``cc -std=c99 -Wall -Wextra -Werror -O2`` and checks it **bit
-for bit** against the compiled :func:`~pwlcomp.discrete.controller_step` at
+for bit** against the compiled :func:`~pwlcomp.loops.discrete.controller_step` at
 random states, and over a 20 s closed loop against :func:`pwlcomp.simulate`.
 """
 
@@ -32,11 +32,11 @@ import numpy as np
 
 from . import _validate as _v
 from ._io import atomic_write_set
-from .actuator_kernels import PLAY
-from .compensator import N_XNN, G, nn_state_size
-from .discrete import CP, LAYOUT, NN, controller_arrays
-from .loop import MODES, check_mode
-from .params import as_config, sampling_of
+from .compensators.nn import N_XNN, G, nn_state_size
+from .loops.continuous import MODES, check_mode
+from .loops.discrete import CP, LAYOUT, NN, controller_arrays
+from .nonlinearity.kernels import PLAY
+from .params.paper import as_config, sampling_of
 
 __all__ = ["export_c", "c_source", "compile_c", "CController", "drive", "HEADER", "SOURCE",
            "CFLAGS"]
@@ -555,12 +555,16 @@ def drive(config, step, reference="sine", duration: float = 20.0, *, mode: str =
     dict
         ``t``, ``w``, ``u`` and ``T`` at the sample instants (arrays).
     """
-    from .actuator_kernels import actuator_output, actuator_sample  # noqa: PLC0415
-    from .blocks import _friction_args  # noqa: PLC0415
-    from .discrete import plant_step, plant_substeps, quantize  # noqa: PLC0415
+    from .blocks.plant import (  # noqa: PLC0415
+        _friction_args,  # noqa: PLC0415
+        plant_step,
+        plant_substeps,
+    )
+    from .loops.discrete import quantize  # noqa: PLC0415
     from .nonlinearity import IDEAL  # noqa: PLC0415
-    from .references import make_reference  # noqa: PLC0415
-    from .sampled import sample_grid  # noqa: PLC0415
+    from .nonlinearity.kernels import actuator_output, actuator_sample  # noqa: PLC0415
+    from .signals.references import make_reference  # noqa: PLC0415
+    from .simulation.grid import sample_grid  # noqa: PLC0415
 
     cfg = as_config(config)
     s = sampling_of(cfg)

@@ -28,12 +28,13 @@ import pytest
 
 import pwlcomp as pc
 from pwlcomp.cli import main
-from pwlcomp.config import ConfigError, load_config, loads_config
-from pwlcomp.faults import ActuatorChange, MeasurementNoise, StepDisturbance
 from pwlcomp.nonlinearity import Backlash, DeadZone, Saturation
-from pwlcomp.params import MAX_HIDDEN
-from pwlcomp.references import FunctionReference, Reference, Sine, Square
-from pwlcomp.simulation import MAX_BREAKS, MAX_SAMPLES, SIGNAL_LIMIT, time_grid
+from pwlcomp.params.compensators import MAX_HIDDEN
+from pwlcomp.params.toml import ConfigError, load_config, loads_config
+from pwlcomp.signals.faults import ActuatorChange, MeasurementNoise, StepDisturbance
+from pwlcomp.signals.references import FunctionReference, Reference, Sine, Square
+from pwlcomp.simulation.driver import MAX_BREAKS, SIGNAL_LIMIT
+from pwlcomp.simulation.grid import MAX_SAMPLES, time_grid
 
 PAPER = pc.PiecewiseLinear.from_paper()
 NAN, INF = math.nan, math.inf
@@ -585,10 +586,10 @@ def _many_slopes(n):
 
 
 @pytest.mark.parametrize("call", [pc.analyze, lambda cfg: __import__(
-    "pwlcomp.plots", fromlist=["analysis_figure"]).analysis_figure(cfg)],
+    "pwlcomp.studies.plots", fromlist=["analysis_figure"]).analysis_figure(cfg)],
     ids=["analyze", "analysis_figure"])
 def test_analyze_too_many_slopes(call):
-    from pwlcomp.analysis import MAX_ANALYZED_SLOPES
+    from pwlcomp.analysis.linear import MAX_ANALYZED_SLOPES
 
     cfg = pc.PaperConfig(actuator=_many_slopes(MAX_ANALYZED_SLOPES + 1))
     with pytest.raises(ValueError, match=rf"config\.actuator has {MAX_ANALYZED_SLOPES + 1} "
@@ -917,7 +918,7 @@ def test_cli_config_directory(capsys, tmp_path):
 
 
 def test_cli_config_too_large(capsys, tmp_path):
-    from pwlcomp.config import MAX_CONFIG_BYTES
+    from pwlcomp.params.toml import MAX_CONFIG_BYTES
 
     path = tmp_path / "huge.toml"
     with open(path, "wb") as fh:  # sparse: no megabyte is written
@@ -955,7 +956,7 @@ def test_cli_internal_error_is_one_line(capsys, monkeypatch):
     def bug(*args, **kwargs):
         raise AttributeError("'NoneType' object has no attribute 'time'")
 
-    monkeypatch.setattr(sys.modules["pwlcomp.simulation"], "simulate", bug)
+    monkeypatch.setattr(sys.modules["pwlcomp.simulation.driver"], "simulate", bug)
     status, out, err = _run(capsys, "simulate", "--duration", "1")
     assert status == 3 and out == ""
     _one_line(err, "pwlcomp simulate: error: internal error (please report it): "
@@ -969,7 +970,7 @@ def test_cli_out_of_memory_is_one_line(capsys, monkeypatch):
     def hungry(*args, **kwargs):
         raise MemoryError
 
-    monkeypatch.setattr(sys.modules["pwlcomp.simulation"], "simulate", hungry)
+    monkeypatch.setattr(sys.modules["pwlcomp.simulation.driver"], "simulate", hungry)
     status, _, err = _run(capsys, "simulate", "--duration", "1")
     assert status == 1
     _one_line(err, "pwlcomp simulate: error: out of memory")

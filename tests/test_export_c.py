@@ -1,6 +1,6 @@
 """The exported C controller: compiles warning-free, bit for bit the discrete step.
 
-The C mirrors :func:`pwlcomp.discrete.controller_step` operation for operation
+The C mirrors :func:`pwlcomp.loops.discrete.controller_step` operation for operation
 and calls the same C library functions numba does, so single steps are
 compared for exact equality, and a 20 s closed loop driven by the C step is
 required to reproduce :func:`pwlcomp.simulate` to 1e-9 in w (the issue's
@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 
 import pwlcomp as pc
-from pwlcomp.discrete import controller_arrays, controller_step
 from pwlcomp.export_c import CController, compile_c, drive, export_c
+from pwlcomp.loops.discrete import controller_arrays, controller_step
 
 pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
 

@@ -108,9 +108,9 @@ def test_the_cycle_finder_finds_a_planted_cycle():
 
 def test_solver_is_below_both_backends():
     graph = _graph()
-    assert "pwlcomp.solver" in graph["pwlcomp.fused"]
-    assert "pwlcomp.simulation" not in graph["pwlcomp.fused"]
-    assert graph["pwlcomp.solver"] <= {"pwlcomp._validate"}
+    assert "pwlcomp.simulation.guard" in graph["pwlcomp.simulation.fused.continuous"]
+    assert "pwlcomp.simulation" not in graph["pwlcomp.simulation.fused.continuous"]
+    assert graph["pwlcomp.simulation.guard"] <= {"pwlcomp._validate", "pwlcomp.errors"}
 
 
 @pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(PACKAGE)))

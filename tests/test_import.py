@@ -61,7 +61,7 @@ def test_the_lazy_package_has_the_whole_api():
     namespace = {}
     exec("from pwlcomp import *", namespace)  # noqa: S102 - __all__ through __getattr__
     assert set(pwlcomp.__all__) <= set(namespace)
-    assert pwlcomp.fused is sys.modules["pwlcomp.fused"]  # a submodule on access
+    assert pwlcomp.simulation is sys.modules["pwlcomp.simulation"]  # a subpackage on access
     with pytest.raises(AttributeError, match="module 'pwlcomp' has no attribute 'simulat'"):
         pwlcomp.simulat  # noqa: B018
 

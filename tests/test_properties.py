@@ -24,10 +24,10 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import pwlcomp as pc
-from pwlcomp.actuator_kernels import inverse_map, pwl_map
-from pwlcomp.bounds import l1_norm
-from pwlcomp.faults import MeasurementNoise
+from pwlcomp.analysis.bounds import l1_norm
 from pwlcomp.nonlinearity import DeadZone
+from pwlcomp.nonlinearity.kernels import inverse_map, pwl_map
+from pwlcomp.signals.faults import MeasurementNoise
 
 PROFILE = settings(max_examples=150, deadline=None, derandomize=True,
                    suppress_health_check=[HealthCheck.too_slow])

@@ -26,15 +26,16 @@ from scipy.integrate import quad
 from scipy.linalg import expm
 
 import pwlcomp as pc
-from pwlcomp import bounds, solver
-from pwlcomp.actuator_kernels import STATIC_MAP, ActuatorKernel
-from pwlcomp.config import load_config
-from pwlcomp.faults import MeasurementNoise
+from pwlcomp.analysis import bounds as bounds
+from pwlcomp.errors import SimulationError, UnboundedRunWarning  # noqa: E402
 from pwlcomp.nonlinearity import Nonlinearity
+from pwlcomp.nonlinearity.kernels import STATIC_MAP, ActuatorKernel
+from pwlcomp.params.toml import load_config
 from pwlcomp.reproduction import fault_scenarios
-from pwlcomp.sweeps import random_configs
+from pwlcomp.signals.faults import MeasurementNoise
+from pwlcomp.simulation import guard as solver
+from pwlcomp.studies.sweeps import random_configs
 
-SimulationError, UnboundedRunWarning = solver.SimulationError, solver.UnboundedRunWarning
 BACKENDS = ("fused", "blocks")
 USER_LOOP = Path(__file__).resolve().parents[1] / "examples" / "six_segments.toml"
 

@@ -1,7 +1,7 @@
 """Local Sphinx extension of the pwlcomp docs.
 
 * ``pwlcomp.simulate`` and the other public names of ``pwlcomp.__all__`` are
-  documented where they are defined (``pwlcomp.simulation.simulate``); a
+  documented where they are defined (``pwlcomp.simulation.driver.simulate``); a
   cross-reference to the public name (``:func:`pwlcomp.simulate```), to a
   name a package re-exports (``pwlcomp.reproduction.reproduce``) or to a
   name the docstring's module imports (``:class:`SimulationError``` in

@@ -7,13 +7,13 @@ inverse model, its linear segments and slopes, a worn copy and a Monte Carlo
 draw. Callers ask; they never test the type. A new actuator kind is one class
 in this package (plus its tests) as long as its output is a piecewise-linear map or a
 play (backlash); a genuinely new kind of kernel adds one branch to
-:func:`~pwlcomp.actuator_kernels.actuator_output` /
-:func:`~pwlcomp.actuator_kernels.actuator_rate`, which both backends call.
+:func:`~pwlcomp.nonlinearity.kernels.actuator_output` /
+:func:`~pwlcomp.nonlinearity.kernels.actuator_rate`, which both backends call.
 
 ``PiecewiseLinear`` is the paper's actuator characteristic ``T = P(u)``
 (Eq. 5) generalised to any number of segments. Its evaluation is the kernel
-:func:`~pwlcomp.actuator_kernels.pwl_map`, shared by the block-diagram and the
-fused backends (:mod:`pwlcomp.actuator_kernels` holds every actuator kernel).
+:func:`~pwlcomp.nonlinearity.kernels.pwl_map`, shared by the block-diagram and the
+fused backends (:mod:`pwlcomp.nonlinearity.kernels` holds every actuator kernel).
 
 ::
 

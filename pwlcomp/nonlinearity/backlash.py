@@ -7,7 +7,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .. import _validate as _v
-from ..actuator_kernels import (
+from .base import Nonlinearity, relative_factors
+from .kernels import (
     BACKLASH_INVERSE_DELTA,
     PLAY,
     ActuatorKernel,
@@ -16,8 +17,7 @@ from ..actuator_kernels import (
     backlash_output,
     backlash_rate,
 )
-from ..actuator_kernels import as_arrays as _arrays
-from .base import Nonlinearity, relative_factors
+from .kernels import as_arrays as _arrays
 
 __all__ = ["Backlash"]
 
@@ -90,7 +90,7 @@ class Backlash(Nonlinearity):
         Returns
         -------
         ActuatorKernel
-            Of kind :data:`~pwlcomp.actuator_kernels.PLAY`.
+            Of kind :data:`~pwlcomp.nonlinearity.kernels.PLAY`.
         """
         return ActuatorKernel(PLAY, *_arrays((), (), (self.slope,),
                                              (self.width / 2, self.slope, self.time_constant)))
@@ -102,7 +102,7 @@ class Backlash(Nonlinearity):
         Returns
         -------
         InverseKernel
-            Of kind :data:`~pwlcomp.actuator_kernels.PLAY`, ``params =
+            Of kind :data:`~pwlcomp.nonlinearity.kernels.PLAY`, ``params =
             (width / 2, slope, BACKLASH_INVERSE_DELTA)``.
         """
         return InverseKernel(PLAY, *_arrays((), (), (self.slope,),
@@ -187,7 +187,7 @@ class Backlash(Nonlinearity):
         Returns
         -------
         float
-            :func:`~pwlcomp.actuator_kernels.backlash_output`.
+            :func:`~pwlcomp.nonlinearity.kernels.backlash_output`.
 
         Raises
         ------
@@ -210,7 +210,7 @@ class Backlash(Nonlinearity):
         Returns
         -------
         float
-            :func:`~pwlcomp.actuator_kernels.backlash_rate`: 0 inside the play.
+            :func:`~pwlcomp.nonlinearity.kernels.backlash_rate`: 0 inside the play.
 
         Raises
         ------

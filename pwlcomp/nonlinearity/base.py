@@ -11,7 +11,12 @@ from dataclasses import fields
 
 import numpy as np
 
-from ..actuator_kernels import (
+from .descfcn import (
+    actuator_describing_function,
+    actuator_mean_output,
+    biased_describing_function,
+)
+from .kernels import (
     N_INVERSE_PARAMS,
     N_PARAMS,
     PLAY,
@@ -20,9 +25,8 @@ from ..actuator_kernels import (
     InverseKernel,
     pwl_map,
 )
-from ..actuator_kernels import as_arrays as _arrays
-from ..descfcn import actuator_describing_function, actuator_mean_output, biased_describing_function
-from ..sectors import map_sector
+from .kernels import as_arrays as _arrays
+from .sectors import map_sector
 
 __all__ = ["Nonlinearity", "check_actuator", "check_inverse_kernel", "relative_factors"]
 
@@ -42,7 +46,7 @@ class Nonlinearity:
     The base class takes no parameters; a subclass is usually a frozen,
     validated dataclass (:class:`PiecewiseLinear`, :class:`DeadZone`,
     :class:`Saturation`, :class:`Backlash`), whose fields
-    :meth:`to_dict` and the TOML files of :mod:`pwlcomp.config` use.
+    :meth:`to_dict` and the TOML files of :mod:`pwlcomp.params.toml` use.
 
     Examples
     --------
@@ -65,7 +69,7 @@ class Nonlinearity:
         -------
         ActuatorKernel
             A static piecewise-linear map or a play (see
-            :mod:`pwlcomp.actuator_kernels`).
+            :mod:`pwlcomp.nonlinearity.kernels`).
 
         Raises
         ------
@@ -281,15 +285,15 @@ class Nonlinearity:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in out.items()}
 
     # -- describing functions and sector (python-control's interface) -------
-    # Generic: each asks the kernel and dispatches on its kind (pwlcomp.descfcn,
-    # pwlcomp.sectors), so a new actuator kind with one of the kernels gets them.
+    # Generic: each asks the kernel and dispatches on its kind (pwlcomp.nonlinearity.descfcn,
+    # pwlcomp.nonlinearity.sectors), so a new actuator kind with one of the kernels gets them.
     def describing_function(self, A):
         """Closed-form describing function ``N(A)`` (complex), python-control's method.
 
         ``control.describing_function(actuator, A)`` calls it, so
         ``describing_function_response`` and ``describing_function_plot``
         take a pwlcomp actuator directly. See
-        :func:`pwlcomp.descfcn.actuator_describing_function`.
+        :func:`pwlcomp.nonlinearity.descfcn.actuator_describing_function`.
 
         Parameters
         ----------
@@ -314,7 +318,7 @@ class Nonlinearity:
     def mean_output(self, A, bias=0.0):
         """Mean (DC) output for the input ``bias + A sin θ``.
 
-        See :func:`pwlcomp.descfcn.actuator_mean_output`; every finite bias is
+        See :func:`pwlcomp.nonlinearity.descfcn.actuator_mean_output`; every finite bias is
         in the domain (the maps extend linearly), a non-finite one is a
         ``ValueError``.
 
@@ -339,7 +343,7 @@ class Nonlinearity:
     def biased_describing_function(self, A, bias):
         """``(N0, N1)``, the dual-input describing function for ``bias + A sin θ``.
 
-        See :func:`pwlcomp.descfcn.biased_describing_function` (which takes
+        See :func:`pwlcomp.nonlinearity.descfcn.biased_describing_function` (which takes
         ``(nl, bias, amplitude)``: mind the order).
 
         Parameters
@@ -364,7 +368,7 @@ class Nonlinearity:
     def sector(self) -> tuple[float, float]:
         """``(k1, k2)`` with ``k1 <= P(σ)/σ <= k2`` for ``σ ≠ 0`` (a static map).
 
-        See :func:`pwlcomp.sectors.map_sector`.
+        See :func:`pwlcomp.nonlinearity.sectors.map_sector`.
 
         Returns
         -------

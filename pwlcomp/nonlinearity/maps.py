@@ -19,9 +19,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .. import _validate as _v
-from ..actuator_kernels import STATIC_MAP, ActuatorKernel, InverseKernel, inverse_map
-from ..actuator_kernels import as_arrays as _arrays
 from .base import Nonlinearity, _real_array, relative_factors
+from .kernels import STATIC_MAP, ActuatorKernel, InverseKernel, inverse_map
+from .kernels import as_arrays as _arrays
 
 __all__ = ["PiecewiseLinear", "DeadZone", "Saturation", "IDEAL"]
 
@@ -95,7 +95,7 @@ class _PiecewiseMap(Nonlinearity):
         Returns
         -------
         ActuatorKernel
-            Of kind :data:`~pwlcomp.actuator_kernels.STATIC_MAP`.
+            Of kind :data:`~pwlcomp.nonlinearity.kernels.STATIC_MAP`.
         """
         return ActuatorKernel(STATIC_MAP, *_arrays(self._b, self._values, self._s, ()))
 

@@ -20,11 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from ..measure import metrics, ratio
+from ..errors import SimulationError
 from ..nonlinearity import Backlash, DeadZone, Saturation
-from ..params import PaperConfig, as_config
-from ..simulation import simulate
-from ..solver import SimulationError
+from ..params.paper import PaperConfig, as_config
+from ..simulation.driver import simulate
+from ..studies.measure import metrics, ratio
 from .settings import MIN_DEVIATION
 
 __all__ = ["CASES", "study", "runs"]

@@ -13,19 +13,13 @@ from pathlib import Path
 from typing import Any
 
 from .._io import atomic_write_set, figure_bytes, json_text
-from ..bounds import BOUND_FACTOR
-from ..measure import ratio
-from ..sweeps import local_pool, map_jobs
+from ..analysis.bounds import BOUND_FACTOR
+from ..studies.measure import ratio
+from ..studies.sweeps import local_pool, map_jobs
 from .claims import claim_text, fmt, unmeasurable
 from .figures import beyond_figure, comparison_figure, fault_figure
 from .runs import Reproduction
-from .settings import (
-    BEYOND_FIGURE,
-    EDGE_SKIP,
-    FAULT_FIGURE,
-    RECOVERY_TARGET,
-    REFERENCES,
-)
+from .settings import BEYOND_FIGURE, EDGE_SKIP, FAULT_FIGURE, RECOVERY_TARGET, REFERENCES
 
 __all__ = ["write_reproduction", "metrics_document", "summary_table", "report_markdown"]
 
@@ -187,7 +181,7 @@ def _slow_pole(config) -> float:
     """The slowest pole (rad/s) of the linearised PI loop with an ideal actuator."""
     import numpy as np  # noqa: PLC0415
 
-    from ..analysis import segment_loops  # noqa: PLC0415 - python-control only when writing
+    from ..analysis.linear import segment_loops  # noqa: PLC0415 - python-control only when writing
 
     return float(max(np.real(segment_loops(config, 1.0)[1].poles())))
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..plots import MODE_LABEL, MODE_STYLE, REFERENCE_TEXT, UNITS, new_figure, output
-from ..references import make_reference
+from ..signals.references import make_reference
+from ..studies.plots import MODE_LABEL, MODE_STYLE, REFERENCE_TEXT, UNITS, new_figure, output
 from .settings import REFERENCES
 
 __all__ = ["comparison_figure", "fault_figure", "beyond_figure"]

@@ -40,17 +40,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analysis import eq49_bound, theorem2
-from ..faults import ActuatorChange, MeasurementNoise, StepDisturbance
-from ..fused import warm_up
-from ..loop import PAPER_MODES
-from ..measure import metrics, ratio, rms, smallest_scale
-from ..params import PaperConfig, as_config
-from ..plots import output
-from ..references import make_reference
-from ..simulation import resolve_backend, simulate
-from ..solver import PwlcompWarning, SimulationError, check_method
-from ..sweeps import local_pool, map_jobs
+from ..analysis.linear import eq49_bound, theorem2
+from ..errors import PwlcompWarning, SimulationError
+from ..loops.continuous import PAPER_MODES
+from ..params.paper import PaperConfig, as_config
+from ..signals.faults import ActuatorChange, MeasurementNoise, StepDisturbance
+from ..signals.references import make_reference
+from ..simulation.driver import resolve_backend, simulate
+from ..simulation.fused.continuous import warm_up
+from ..simulation.guard import check_method
+from ..studies.measure import metrics, ratio, rms, smallest_scale
+from ..studies.plots import output
+from ..studies.sweeps import local_pool, map_jobs
 from .beyond import runs as beyond_runs
 from .beyond import study as beyond_study
 from .claims import Evidence, check_claims, unmeasurable
@@ -102,7 +103,7 @@ class Reproduction:
     ablation : list of dict
         Per reference and variant of the compensator.
     theorem2 : dict
-        :func:`pwlcomp.analysis.theorem2` of the configuration.
+        :func:`pwlcomp.analysis.linear.theorem2` of the configuration.
     claims : list of dict
         ``{"id", "claim", "paper", "criterion", "measured", "holds"}``.
     simulations : int
@@ -280,7 +281,7 @@ def reproduce(
     duration : float
         Length of every run in seconds (the paper's figures: 20 s).
     backend : {None, 'auto', 'blocks', 'fused'}
-        Simulation backend (see :func:`pwlcomp.simulation.resolve_backend`).
+        Simulation backend (see :func:`pwlcomp.simulation.driver.resolve_backend`).
     method : str
         The solver of every run (:func:`pwlcomp.simulate`): ``"auto"`` (the
         fused backend's compiled BDF, LSODA for the blocks) or a ``solve_ivp``

@@ -6,7 +6,7 @@ repeat the ones a reader needs.
 
 from __future__ import annotations
 
-from ..measure import MIN_DEVIATION  # the reproduction's, the leaderboard's and beyond's
+from ..studies.measure import MIN_DEVIATION
 
 __all__ = ["REFERENCES", "EDGE_SKIP", "RATIO_TARGET", "MUCH_HIGHER", "KB_FACTORS",
            "KB_SHRINK", "FAULT_TIME", "FAULT_STEP", "FAULT_WEAR", "FAULT_NOISE",

@@ -1,0 +1,443 @@
+"""Bounds from the linear PI loop: exact L1 norms, and what a run may reach.
+
+One routine, :func:`l1_norm`, computes the L1 norm of the impulse response
+``∫₀^∞ |h(t)| dt`` of a (strictly proper) second-order transfer function in
+closed form; everything else here is built on it:
+
+* :func:`linear_bound` — the largest ``|w|`` the linear PI loop can produce for
+  inputs of given sizes, for the ideal actuator and every actuator slope;
+  :func:`pwlcomp.simulate` checks each finished run against it
+  (:func:`check_bounded`);
+* :func:`ideal_torque_bound` — the worst-case ``|T_des|`` of the ideal loop,
+  the ``T_M`` of Theorem 2's bounds (:func:`pwlcomp.analysis.linear.theorem2`).
+
+The PI loop with actuator gain ``m`` closed around the plant
+``M ẇ + B w = m T_des`` has the characteristic polynomial
+``M s² + (B + m Kp) s + m Ki`` (:func:`loop_polynomial`).
+"""
+
+from __future__ import annotations
+
+import cmath
+import functools
+import math
+import warnings
+
+import numpy as np
+
+from .. import _validate as _v
+from ..errors import SimulationError, UnboundedRunWarning
+from ..params.paper import PaperConfig
+
+__all__ = [
+    "l1_norm",
+    "discrete_l1_norm",
+    "loop_polynomial",
+    "linear_bound",
+    "ideal_torque_bound",
+    "check_bounded",
+    "BOUND_FACTOR",
+    "BOUND_FLOOR",
+]
+
+#: ``max |w|`` beyond BOUND_FACTOR x linear_bound(...) (+ BOUND_FLOOR) flags a run as
+#: unbounded. Measured (README, "Reliability"): 244 healthy runs (every mode, the
+#: paper's and tutorial 03's loops, dead zone, saturation, backlash, friction,
+#: feedforward, the three faults, 20 random actuators, the full design over the
+#: weak-spot map) peak at 1.00 x the bound; the no-v2 runaways of the map reach
+#: 3.4 to 500 x at 20 s, while no-v2 runs that do no worse than PI alone stay
+#: below 1.24 x. 3 leaves a threefold margin on the healthy side.
+BOUND_FACTOR = 3.0
+#: absolute floor (rad/s) of that limit, for runs whose inputs are all zero
+BOUND_FLOOR = 1e-6
+
+
+def l1_norm(num, den) -> float:
+    """``∫₀^∞ |h(t)| dt`` of ``H(s) = (b1 s + b0) / (a2 s² + a1 s + a0)``, exactly.
+
+    ``num = (b1, b0)``, ``den = (a2, a1, a0)`` with ``a2 > 0`` (``a0 = 0`` with
+    ``b0 = 0`` is the first-order ``b1 / (a2 s + a1)``). The L1 norm of the
+    impulse response is the largest peak ``|y|`` that an input bounded by 1 can
+    drive, so ``l1_norm * max|input|`` bounds the output of the linear system.
+    Returns ``inf`` for an unstable or marginally stable ``H``, and for one
+    whose closed form leaves the floating-point range (no finite bound is
+    claimed then). Extreme but valid loops are evaluated without cancellation:
+    the small real pole from ``p1 p2 = a0 / a2`` and the decay per half-period
+    of a nearly undamped pair with ``expm1`` (``M = 1e300`` or a slope of
+    ``1e-16`` used to divide by zero here).
+
+    Parameters
+    ----------
+    num : (float, float)
+        ``(b1, b0)``, the numerator's coefficients, highest power first.
+    den : (float, float, float)
+        ``(a2, a1, a0)``, the denominator's, ``a2 > 0``.
+
+    Returns
+    -------
+    float
+        The L1 norm (``inf`` if ``H`` is not asymptotically stable, or has an
+        integrator that ``num`` does not cancel).
+
+    Raises
+    ------
+    ValueError
+        If ``a2 <= 0``.
+
+    Examples
+    --------
+    >>> round(l1_norm((0.0, 2.0), (1.0, 3.0, 2.0)), 12)   # 2/((s+1)(s+2)) >= 0: H(0)
+    1.0
+    """
+    b1, b0 = map(float, num)
+    a2, a1, a0 = map(float, den)
+    if not a2 > 0:
+        raise ValueError(f"den[0] must be > 0, got {a2!r}")
+    try:
+        n = _l1_closed_form(b1, b0, a2, a1, a0)
+    except (ZeroDivisionError, OverflowError):  # beyond the float range: no finite bound
+        return math.inf
+    return n if math.isfinite(n) else math.inf
+
+
+def _l1_closed_form(b1, b0, a2, a1, a0) -> float:
+    """:func:`l1_norm` for checked float coefficients (may raise on float overflow)."""
+    if a0 == 0.0:
+        if b0 != 0.0:
+            return math.inf  # an integrator
+        return abs(b1) / a1 if a1 > 0 else math.inf
+    if not (a1 > 0 and a0 > 0):
+        return math.inf
+    disc = a1 * a1 - 4.0 * a2 * a0
+    scale = a1 / (2.0 * a2)
+    if disc < 0:  # complex poles s = sig ± j om
+        sig, om = -scale, math.sqrt(-disc) / (2.0 * a2)
+        p = complex(sig, om)
+        r = (b1 * p + b0) / (a2 * (p - p.conjugate()))
+        amp, phi = 2.0 * abs(r), cmath.phase(r)   # h = amp e^{sig t} cos(om t + phi)
+
+        def F(a, b):  # ∫_a^b h
+            def g(x):
+                return math.exp(sig * x) * (sig * math.cos(om * x + phi)
+                                            + om * math.sin(om * x + phi))
+            return amp * (g(b) - g(a)) / (sig * sig + om * om)
+
+        t0 = ((math.pi / 2 - phi) % math.pi) / om  # first zero of the cosine
+        half = math.pi / om
+        one_minus_q = -math.expm1(sig * half)     # each half-period shrinks by q
+        return abs(F(0.0, t0)) + abs(F(t0, t0 + half)) / one_minus_q
+    root = math.sqrt(disc) / (2.0 * a2)
+    if root <= 1e-6 * scale:  # a double pole p: h = (c0 + c1 t) e^{pt}
+        p = -scale
+        c0, c1 = b1 / a2, (b1 * p + b0) / a2
+
+        def F(a, b):
+            def g(x):
+                return 0.0 if math.isinf(x) else math.exp(p * x) * ((c0 + c1 * x) / p
+                                                                     - c1 / (p * p))
+            return g(b) - g(a)
+
+        ts = -c0 / c1 if c1 != 0 else -1.0
+    else:  # two real poles: h = r1 e^{p1 t} + r2 e^{p2 t}
+        p1 = -scale - root
+        p2 = a0 / (a2 * p1)  # = -scale + root, without its cancellation for a0 << a1²
+        r1 = (b1 * p1 + b0) / (a2 * (p1 - p2))
+        r2 = (b1 * p2 + b0) / (a2 * (p2 - p1))
+
+        def F(a, b):
+            def g(x):
+                return 0.0 if math.isinf(x) else (r1 * math.exp(p1 * x) / p1
+                                                  + r2 * math.exp(p2 * x) / p2)
+            return g(b) - g(a)
+
+        ts = (math.log(-r2 / r1) / (p1 - p2)) if r1 != 0 and r2 / r1 < 0 else -1.0
+    if ts > 0:  # h changes sign once, at ts
+        return abs(F(0.0, ts)) + abs(F(ts, math.inf))
+    return abs(F(0.0, math.inf))
+
+
+def loop_polynomial(M: float, B: float, Kp: float, Ki: float, m: float):
+    """``(M, B + m Kp, m Ki)``: the PI loop's characteristic polynomial, highest power first.
+
+    Parameters
+    ----------
+    M, B : float
+        Plant inertia and damping.
+    Kp, Ki : float
+        PI gains.
+    m : float
+        Actuator gain.
+
+    Returns
+    -------
+    tuple of float
+
+    Examples
+    --------
+    >>> loop_polynomial(1.0, 2.0, 3.0, 4.0, 0.5)
+    (1.0, 3.5, 2.0)
+    """
+    return (M, B + m * Kp, m * Ki)
+
+
+@functools.lru_cache(maxsize=4096)
+def _loop_l1(M, B, Kp, Ki, m):
+    """L1 norms of the linear PI loop with actuator gain ``m``: ``w_d -> w`` and
+    a torque at the plant input ``-> w``."""
+    den = loop_polynomial(M, B, Kp, Ki, m)
+    return l1_norm((m * Kp, m * Ki), den), l1_norm((1.0, 0.0), den)
+
+
+def discrete_l1_norm(num, den, *, max_samples: int = 5_000_000) -> float:
+    """``Σ_k |h_k|`` of the causal discrete system ``num(z) / den(z)`` (powers of z, highest first).
+
+    The impulse response is computed by ``scipy.signal.lfilter`` until it has
+    decayed by 30 of its slowest time constants (``|z|^k <= e^-30``); the tail
+    beyond is below 1e-13 of the sum. Returns ``inf`` if a pole lies on or
+    outside the unit circle, or the decay would take more than
+    ``max_samples`` samples.
+
+    Parameters
+    ----------
+    num, den : sequence of float
+        Polynomial coefficients, ``len(num) <= len(den)`` (causal), ``den[0] != 0``.
+    max_samples : int
+        The longest impulse response computed.
+
+    Returns
+    -------
+    float
+        The L1 norm (``inf`` as above).
+
+    Raises
+    ------
+    ValueError
+        If the system is not causal or ``den[0] == 0``.
+
+    Examples
+    --------
+    >>> round(discrete_l1_norm([0.5], [1.0, -0.5]), 12)   # 0.5 + 0.25 + 0.125 + ...
+    1.0
+    """
+    from scipy.signal import lfilter  # noqa: PLC0415 - only sampled loops need it
+
+    num = np.atleast_1d(np.asarray(num, dtype=float))
+    den = np.atleast_1d(np.asarray(den, dtype=float))
+    if len(num) > len(den) or den[0] == 0:
+        raise ValueError(f"num/den must be causal with den[0] != 0, got {num!r} / {den!r}")
+    r = float(np.max(np.abs(np.roots(den)))) if len(den) > 1 else 0.0
+    if not r < 1.0:
+        return math.inf
+    n = 2 + (int(math.ceil(30.0 / -math.log(r))) if r > 0 else len(den))
+    if n > max_samples:
+        return math.inf
+    b = np.concatenate((np.zeros(len(den) - len(num)), num))
+    impulse = np.zeros(n)
+    impulse[0] = 1.0
+    return float(np.sum(np.abs(lfilter(b, den, impulse))))
+
+
+@functools.lru_cache(maxsize=4096)
+def _sampled_loop_l1(M, B, Kp, Ki, m, Ts, delay):
+    """L1 norms of the sampled linear PI loop with actuator gain ``m`` (at the samples):
+    ``w_d -> w`` and a held plant-input torque ``-> w``.
+
+    Plant (ZOH): ``w+ = a w + b T``, ``a = exp(-B Ts/M)``, ``b = (1 - a)/B``
+    (``Ts/M`` for ``B = 0``); PI (forward Euler): ``(Kp (z - 1) + Ki Ts)/(z - 1)``;
+    the delay ``z^-d``. The loop gain is ``m b (Kp z + Ki Ts - Kp) / ((z - a)(z - 1) z^d)``.
+    """
+    a = math.exp(-B * Ts / M)
+    b = (1.0 - a) / B if B > 0 else Ts / M
+    open_den = np.polymul(np.polymul([1.0, -a], [1.0, -1.0]), np.r_[1.0, np.zeros(delay)])
+    open_num = m * b * np.array([Kp, Ki * Ts - Kp])
+    den = np.polyadd(open_den, open_num)
+    h = discrete_l1_norm(open_num, den)
+    g = discrete_l1_norm(b * np.polymul([1.0, -1.0], np.r_[1.0, np.zeros(delay)]), den)
+    return h, g
+
+
+def linear_bound(config: PaperConfig, w_d_max: float, *, torque_max: float = 0.0,
+                 demand_max: float = 0.0, actuators=(), ideal_only: bool = False) -> float:
+    """The largest ``|w|`` the linear PI loop can produce for inputs of these sizes.
+
+    For the ideal actuator (gain 1) and for every slope ``m`` of the config's
+    actuator (and of ``actuators``), the loop ``M ẇ + (B + F_v) w = m T_des +
+    d``, ``T_des = Kp e + Ki ∫e`` is linear; its peak ``|w|`` is at most
+    ``‖H_m‖₁ · w_d_max + ‖G_m‖₁ · (torque_max + m · demand_max)`` where
+    ``H_m: w_d → w`` and ``G_m``: plant-input torque ``→ w`` (:func:`l1_norm`).
+    The maximum over the slopes is returned. For a sampled loop
+    (``config.sampling`` set) the same holds at the sample instants, with the
+    L1 norms of the sampled linear loop (:func:`discrete_l1_norm`: ZOH plant,
+    forward-Euler PI, the computation delay). A nonlinear loop whose slopes stay
+    in that set is not bound by it in theory, but a healthy one stays close
+    (README, "Reliability"), which is what :func:`~pwlcomp.simulate`'s check uses.
+
+    Parameters
+    ----------
+    config : PaperConfig
+        Plant and PI gains, and the actuator whose slopes count.
+    w_d_max : float
+        ``max |w_d|`` plus ``max |n_w|`` (sensor noise enters with ``w_d``).
+    torque_max : float
+        Bound on torques at the plant input: ``|T_d|``, Coulomb friction,
+        ``|n_T|``, a backlash's initial output.
+    demand_max : float
+        Bound on torques added to ``T_des`` (feedforward ``f̂``, ``v1``).
+    actuators : sequence of Nonlinearity
+        More actuators whose slopes count (an :class:`~pwlcomp.ActuatorChange`).
+    ideal_only : bool
+        Only the ideal actuator (mode ``'linear'``).
+
+    Returns
+    -------
+    float
+        ``inf`` if some slope leaves the linear loop unstable or undamped.
+
+    Examples
+    --------
+    >>> from pwlcomp import PaperConfig
+    >>> round(linear_bound(PaperConfig(), 1.0), 3)
+    1.0
+    """
+    p, pi = config.plant, config.pi
+    B = p.B + (p.friction.viscous if p.friction is not None else 0.0)
+    slopes = {1.0}
+    if not ideal_only:
+        for a in (config.actuator, *actuators):
+            slopes.update(a.segment_slopes())
+    worst = 0.0
+    for m in slopes:
+        if not math.isfinite(m):
+            return math.inf
+        if config.sampling is None:
+            h, g = _loop_l1(p.M, B, pi.Kp, pi.Ki, m)
+        else:
+            h, g = _sampled_loop_l1(p.M, B, pi.Kp, pi.Ki, m, config.sampling.Ts,
+                                    config.sampling.delay)
+        worst = max(worst, h * w_d_max + g * (torque_max + m * demand_max))
+    return worst
+
+
+def ideal_torque_bound(config: PaperConfig | None = None, theta_d: float = 1.0) -> float:
+    """Worst-case ``|T_des|`` of the ideal loop (slope 1) for ``|w_d| <= theta_d``.
+
+    The L∞-induced gain of the linear ``w_d -> T_des`` system of the loop
+    linearised at rest, in closed form: with ``C = Kp + Ki/s`` and the plant
+    ``1/(M s + B_0)`` (``B_0 = B`` plus the friction's slope at ``w = 0``),
+    ``T_des/w_d = C/(1 + C P) = Kp + ((Ki M - Kp²) s + Ki (B_0 - Kp)) /
+    (M s² + (B_0 + Kp) s + Ki)``: its direct feedthrough ``|Kp|`` plus the
+    :func:`l1_norm` of the strictly proper rest.
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The configuration (paper's by default).
+    theta_d : float
+        Bound on the reference, ``> 0``.
+
+    Returns
+    -------
+    float
+        The bound ``T_M`` (``inf`` if the ideal loop is not stable).
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a ``config`` that is not a :class:`~pwlcomp.PaperConfig` (or
+        ``None``), or a ``theta_d`` that is not a positive real.
+
+    Examples
+    --------
+    >>> round(ideal_torque_bound(), 4)
+    1.0367
+    """
+    cfg = _v.instance("config", config, PaperConfig, default=PaperConfig)
+    theta_d = _v.real("theta_d", theta_d, positive=True)
+    p, Kp, Ki = cfg.plant, cfg.pi.Kp, cfg.pi.Ki
+    B0 = p.B
+    if p.friction is not None:  # d/dw of Fc tanh(w/vs) + Fv w at w = 0
+        B0 += p.friction.viscous + p.friction.coulomb / p.friction.velocity_scale
+    rest = l1_norm((Ki * p.M - Kp * Kp, Ki * (B0 - Kp)), loop_polynomial(p.M, B0, Kp, Ki, 1.0))
+    return theta_d * (abs(Kp) + rest)
+
+
+def check_bounded(resp, cfg, mode, ref, disturbance, noise, change, on_unbounded) -> None:
+    """Attach ``bounded``, ``max_abs_w``, ``w_bound``, ``w_limit`` to a finished run.
+
+    Then warn (:class:`~pwlcomp.UnboundedRunWarning`) or raise
+    (:class:`~pwlcomp.SimulationError`) per ``on_unbounded`` if ``max |w|``
+    exceeds ``BOUND_FACTOR * linear_bound(...) + BOUND_FLOOR``.
+
+    Parameters
+    ----------
+    resp : control.TimeResponseData
+        The run (outputs ``w`` and ``w_d``).
+    cfg : PaperConfig
+        Its configuration.
+    mode : str
+        Its loop (``'linear'`` counts the ideal actuator only).
+    ref : Reference
+        Its reference (for the feedforward's size).
+    disturbance : callable or None
+        Its load disturbance ``t -> T_d`` (with ``breaks``).
+    noise : MeasurementNoise or None
+        Its sensor noise.
+    change : ActuatorChange or None
+        Its actuator change (the new actuator's slopes count too).
+    on_unbounded : {'warn', 'raise', 'ignore'}
+        What to do with an unbounded run.
+
+    Raises
+    ------
+    SimulationError
+        With ``on_unbounded='raise'``, for an unbounded run.
+
+    Warns
+    -----
+    UnboundedRunWarning
+        With ``on_unbounded='warn'``, for an unbounded run.
+    """
+    t = np.asarray(resp.time, dtype=float)
+    w = np.abs(np.asarray(resp.outputs["w"], dtype=float))
+    w_d_max = float(np.max(np.abs(np.asarray(resp.outputs["w_d"], dtype=float))))
+    torque = 0.0
+    if disturbance is not None:
+        points = np.unique(np.concatenate([t, disturbance.breaks(float(t[-1]))]))
+        torque += max(abs(disturbance(s)) for s in points)
+    if noise is not None:
+        n = np.abs(np.array([noise(s) for s in t]))
+        w_d_max += float(n[:, 0].max())
+        torque += float(n[:, 1].max())
+    fr = cfg.plant.friction
+    if fr is not None:
+        torque += fr.coulomb
+    torque += cfg.actuator.rest_output_bound()
+    if cfg.sampling is not None:  # a quantised measurement is off by at most half a quantum
+        w_d_max += 0.5 * cfg.sampling.w_quantum
+        torque += 0.5 * cfg.sampling.T_quantum
+    demand = cfg.pi.robust_gain
+    if cfg.pi.feedforward:
+        Bf = cfg.plant.B + (fr.viscous if fr is not None else 0.0)
+        Fc = fr.coulomb if fr is not None else 0.0
+        demand += max(cfg.plant.M * abs(dwd) + Bf * abs(wd) + Fc
+                      for wd, dwd in (ref(s) for s in t))
+    # mode linear has the ideal actuator only (a change does not reach it)
+    bound = linear_bound(cfg, w_d_max, torque_max=torque, demand_max=demand,
+                         actuators=() if change is None else (change.actuator,),
+                         ideal_only=mode == "linear")
+    limit = BOUND_FACTOR * bound + BOUND_FLOOR
+    i = int(np.argmax(w))
+    resp.max_abs_w, resp.w_bound, resp.w_limit = float(w[i]), float(bound), float(limit)
+    resp.bounded = bool(w[i] <= limit)
+    if resp.bounded or on_unbounded == "ignore":
+        return
+    msg = (f"unbounded run: max |w| = {w[i]:.4g} rad/s at t = {t[i]:.4g} s is more than "
+           f"{BOUND_FACTOR:g} x {bound:.4g} rad/s, the most the linear PI loop could produce "
+           "for this reference, disturbance and noise")
+    comp = cfg.compensator
+    if mode == "nn" and not comp.use_robust:
+        msg += (f"; the compensator without v2 (use_robust=False, K_b = {comp.Kb:g}) is known "
+                "to run away (README, 'Reliability'): keep v2 or raise K_b")
+    if on_unbounded == "raise":
+        raise SimulationError(mode, float(t[i]), msg)
+    warnings.warn(f"mode {mode!r}: {msg}", UnboundedRunWarning, stacklevel=3)

@@ -1,0 +1,671 @@
+"""The linearised PI-only loop, segment by segment, and the Theorem 2 numbers.
+
+Linear analysis
+---------------
+The actuator ``P`` is piecewise linear, so a single linearisation at the
+origin is not the whole story: ``control.linearize`` takes a one-sided finite
+difference and, at the kink ``u = 0``, silently returns the slope on one side.
+:func:`segment_loops` therefore builds, for every segment slope ``m``, the
+loop ``PI -> T = m·T_des -> plant`` from the same python-control blocks the
+simulations use (:func:`pwlcomp.pi_controller`, :func:`pwlcomp.actuator`
+with ``PiecewiseLinear((), (m,))``, :func:`pwlcomp.plant`) and linearises it
+with ``control.linearize``. Poles, damping, margins, bandwidth and step
+figures then come from python-control's own ``poles``, ``damp``,
+``stability_margins``, ``bandwidth`` and ``step_info``.
+
+Only the PI law ``Kp e + Ki ∫e`` is linearised: the optional feedforward
+``f̂`` and the robustifying ``v1`` of :class:`~pwlcomp.PIParams` are left out
+(the first is an exogenous input, the second a sign function). Without
+friction the closed-loop characteristic polynomial is
+``M s² + (B + Kp m) s + Ki m``; with friction the plant is linearised at
+``w = 0``, where the smooth Coulomb term adds ``Fc / velocity_scale`` to ``B``.
+
+Theorem 2
+---------
+:func:`theorem2` checks the gain conditions ``K_Z1 > √L``, ``K_Z2 > 1``,
+``K_Z3 > c1 √L`` and evaluates the ultimate bounds of Eqs. (49) and (50)::
+
+    a       = (Z_M k + C1) / (2 k)
+    |T̃|    <= (k a² + C0) / K_b                  (49)
+    ‖Z̃‖_F  <= a + sqrt(a² + C0 / k)             (50)
+    C0 = ε_N + 2 Z_M √L,   C1 = √L (c0 + Θ_d)
+
+The paper leaves ``ε_N``, ``c0``, ``c1`` and ``Z_M`` open. Here they are
+fixed as follows (and every value is returned, so a reader can redo them):
+
+* ``c0, c1`` from Eq. (31) and the NN input ``x_nn = [1, e, w_d, T̃, T, ‖Ẑ‖_F]``:
+  ``‖x_nn‖ <= 1 + |e| + |w_d| + |T̃| + |T| + ‖Ẑ‖_F`` and ``‖Ẑ‖_F <= Z_M + ‖Z̃‖_F``
+  give ``c1 = 1`` and ``c0 = 1 + T_M + Z_M``, where ``T_M`` bounds ``|T|``.
+* ``T_M`` (assumed): the worst-case ``|T_des|`` of the *ideal* loop (slope 1)
+  for ``|w_d| <= Θ_d``, i.e. ``Θ_d`` times the L1 norm of its ``w_d -> T_des``
+  impulse response. That is exact for the ideal loop; for the compensated loop
+  it assumes ``T ≈ T_des``.
+* ``ε_N`` (assumed): 0, the value most favourable to the paper (any ``ε_N > 0``
+  only raises both bounds).
+* ``Z_M`` (assumed): ``CompensatorParams.ZM``, the value the robustifying
+  term ``v2`` uses (the paper does not state one).
+* ``Θ_d``: the reference amplitude, 1 for the built-in references.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from typing import Any
+
+import control as ct
+import numpy as np
+
+from .. import _validate as _v
+from ..blocks.actuator import actuator as actuator_block
+from ..blocks.pi import pi_controller
+from ..blocks.plant import plant as plant_block
+from ..nonlinearity import PiecewiseLinear
+from ..params.loop import PIParams
+from ..params.paper import PaperConfig, as_config
+from ._freqpoly import omega_scale
+from .absolute import absolute_stability
+from .bounds import ideal_torque_bound
+from .limit_cycles import phase_crossovers, predict_limit_cycles
+from .lure import loop_transfer_function, numden
+
+__all__ = [
+    "MAX_ANALYZED_SLOPES",
+    "analyzed_slopes",
+    "segment_loops",
+    "analyze_segment",
+    "analyze",
+    "theorem2",
+    "eq49_bound",
+    "eq50_bound",
+    "theorem2_warnings",
+    "sector_report",
+    "limit_cycle_report",
+    "beyond_linearisation_text",
+]
+
+
+#: most distinct segment slopes :func:`analyze` (and ``pwlcomp analyze --plot``)
+#: linearises: each costs a linearisation, margins and a step response, about 0.07 s
+#: (measured, 2-core machine), so 64 take about 5 s; segments with equal slopes share
+#: one analysis (they are the same linear loop). A 3 000-breakpoint actuator with
+#: 3 001 different slopes would take about 4 min: it is refused, with this number.
+MAX_ANALYZED_SLOPES = 64
+#: seconds per analysed slope (measured), for that message
+_SECONDS_PER_SLOPE = 0.07
+
+
+def analyzed_slopes(config: PaperConfig | None) -> list[float]:
+    """The distinct segment slopes of the actuator, in order, as :func:`analyze` sees them.
+
+    Parameters
+    ----------
+    config : PaperConfig or None
+
+    Returns
+    -------
+    list of float
+
+    Raises
+    ------
+    ValueError
+        If there are more than :data:`MAX_ANALYZED_SLOPES` of them (the message
+        says how long they would take, and how to analyse chosen slopes).
+
+    Examples
+    --------
+    >>> analyzed_slopes(PaperConfig(actuator=PiecewiseLinear((-1.0, 1.0), (2.0, 1.0, 2.0))))
+    [2.0, 1.0]
+    """
+    cfg = as_config(config)
+    segments = cfg.actuator.segments
+    slopes = list(dict.fromkeys(float(m) for _, _, m in segments))
+    if len(slopes) > MAX_ANALYZED_SLOPES:
+        raise ValueError(
+            f"config.actuator has {len(segments)} segments with {len(slopes)} distinct "
+            f"slopes; analyze linearises the loop once per distinct slope, at most "
+            f"{MAX_ANALYZED_SLOPES} (about {_SECONDS_PER_SLOPE:g} s each: these would take "
+            f"about {len(slopes) * _SECONDS_PER_SLOPE / 60:.0f} min); analyse chosen slopes "
+            "with pwlcomp.analysis.linear.analyze_segment(config, m)")
+    return slopes
+
+
+def segment_loops(config: PaperConfig | None, slope: float):
+    """The PI-only loop with actuator gain ``slope``, linearised by python-control.
+
+    Parameters
+    ----------
+    config : PaperConfig or None
+        Plant and PI gains (the paper's by default).
+    slope : float
+        Actuator slope ``m >= 0`` of one segment (0: a flat segment, e.g. a
+        dead zone, where the loop is open).
+
+    Returns
+    -------
+    open_loop : control.StateSpace
+        ``e -> w`` (the loop transfer function ``L = m C P``).
+    closed_loop : control.StateSpace
+        ``w_d -> [w, T_des]`` with ``e = w_d - w``. With ``Ki = 0`` both are
+        first order: the PI block's integrator state, which then feeds
+        nothing, is removed (exactly).
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a wrong config or a negative (or non-finite) slope.
+
+    Examples
+    --------
+    >>> ol, cl = segment_loops(None, 1.0)
+    >>> sorted(np.round(np.real(cl.poles()), 3))
+    [np.float64(-82.511), np.float64(-0.889)]
+    """
+    cfg = as_config(config)
+    m = _v.real("slope", slope, nonnegative=True)
+    pi = pi_controller(PIParams(Kp=cfg.pi.Kp, Ki=cfg.pi.Ki), name="pi")
+    if m > 0:
+        act = actuator_block(PiecewiseLinear((), (m,)), input="T_des", name="actuator")
+    else:  # a flat segment: T = 0 (PiecewiseLinear needs slopes > 0)
+        act = ct.nlsys(None, lambda t, x, u, params: np.zeros(1), inputs=["T_des"],
+                       outputs=["T"], name="actuator")
+    pl = plant_block(cfg.plant, name="plant")
+    err = ct.summing_junction(inputs=["w_d", "-w"], output="e", name="error")
+    tag = f"m{m:g}".replace(".", "p").replace("-", "_").replace("+", "")  # no '.' in names
+    ol = ct.interconnect(
+        [pi, act, pl], inputs=["e"], outputs=["w"], ignore_inputs=["T_d"],
+        name=f"open_loop_{tag}",
+    )
+    cl = ct.interconnect(
+        [err, pi, act, pl], inputs=["w_d"], outputs=["w", "T_des"],
+        ignore_inputs=["T_d"], name=f"closed_loop_{tag}",
+    )
+    ol_lin = ct.linearize(ol, np.zeros(ol.nstates), [0.0], copy_names=True,
+                          name=ol.name)
+    cl_lin = ct.linearize(cl, np.zeros(cl.nstates), [0.0], copy_names=True,
+                          name=cl.name)
+    if cfg.pi.Ki == 0:  # a P-only loop: the integral of e feeds nothing
+        return _without_state(ol_lin, "pi_xi"), _without_state(cl_lin, "pi_xi")
+    return ol_lin, cl_lin
+
+
+def _without_state(lin, name):
+    """``lin`` without a state that drives nothing (its column of A and C is zero).
+
+    With ``Ki = 0`` the PI block's ``xi = ∫e`` is integrated but never used: it
+    would stay in the linearisation as a pole at 0 (uncontrollable from the loop's
+    output's point of view, unobservable), make the loop look marginally stable
+    and its step response never settle. Removing it is exact: what is left is the
+    first-order P loop ``M ẇ + (B + m Kp) w = m Kp w_d``.
+    """
+    i = lin.state_labels.index(name)
+    keep = [j for j in range(lin.nstates) if j != i]
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (lin.A, lin.B, lin.C, lin.D))
+    if np.any(A[keep, i]) or np.any(C[:, i]):  # pragma: no cover - Ki = 0 guarantees it
+        raise RuntimeError(f"state {name!r} drives the loop; it cannot be dropped")
+    return ct.ss(A[np.ix_(keep, keep)], B[keep, :], C[:, keep], D, name=lin.name,
+                 inputs=lin.input_labels, outputs=lin.output_labels,
+                 states=[lin.state_labels[j] for j in keep])
+
+
+def _num(x):
+    """A plain float (inf and nan kept; the JSON writer maps them to null)."""
+    return float(x)
+
+
+def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
+    """Linear figures of the PI loop with actuator gain ``slope``.
+
+    Parameters
+    ----------
+    config : PaperConfig or None
+        The configuration (paper's by default).
+    slope : float
+        The segment slope ``m``.
+
+    Returns
+    -------
+    dict
+        ``slope``; ``poles`` as ``[[re, im], ...]`` (closed loop ``w_d -> w``);
+        ``natural_frequency`` (rad/s) and ``damping`` per pole (``ct.damp``);
+        ``stable``; ``gain_margin`` (absolute; ``inf`` when the phase never
+        crosses -180°), ``phase_margin_deg``, ``phase_crossover`` and
+        ``gain_crossover`` (rad/s; ``nan`` when there is none); ``bandwidth``
+        (rad/s, -3 dB of the closed loop); ``step`` (``ct.step_info`` of
+        ``w_d -> w``: rise/settling times in s, overshoot in %, ...). A flat
+        segment (``slope = 0``) has only its poles, ``stable`` and a ``note``
+        (the loop is open); the other figures are ``nan`` or empty. A P-only
+        loop (``Ki = 0``) is analysed as the first-order loop it is (the unused
+        integrator state is dropped, :func:`segment_loops`), with a ``note``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a wrong config or a negative (or non-finite) slope.
+
+    Examples
+    --------
+    >>> d = analyze_segment(None, 2.0)
+    >>> d["stable"], round(d["phase_margin_deg"], 1)
+    (True, 126.4)
+    """
+    m = _v.real("slope", slope, nonnegative=True)
+    ol, cl = segment_loops(config, m)
+    cl_w = cl[0, 0]
+    if m == 0:
+        poles = ct.poles(cl_w)
+        nan = float("nan")
+        return {
+            "slope": m,
+            "poles": [[float(p.real), float(p.imag)] for p in np.sort_complex(poles)],
+            "natural_frequency": [], "damping": [],
+            "stable": bool(np.all(np.real(poles) < 0)),
+            "gain_margin": nan, "phase_margin_deg": nan, "phase_crossover": nan,
+            "gain_crossover": nan, "bandwidth": nan, "step": {},
+            "note": "flat segment: the actuator passes nothing, the loop is open",
+        }
+    poles = ct.poles(cl_w)
+    poles = poles[np.lexsort((np.imag(poles), np.real(poles)))]
+    wn, zeta, pd = ct.damp(cl_w, doprint=False)
+    order = np.lexsort((np.imag(pd), np.real(pd)))
+    gm, pm, _sm, wpc, wgc, _wms = ct.stability_margins(ol)
+    info = ct.step_info(cl_w)
+    out = {
+        "slope": m,
+        "poles": [[float(p.real), float(p.imag)] for p in poles],
+        "natural_frequency": [float(wn[i]) for i in order],
+        "damping": [float(zeta[i]) for i in order],
+        "stable": bool(np.all(np.real(poles) < 0)),
+        "gain_margin": _num(gm),
+        "phase_margin_deg": _num(pm),
+        "phase_crossover": _num(wpc),
+        "gain_crossover": _num(wgc),
+        "bandwidth": _num(ct.bandwidth(cl_w)),
+        "step": {k: float(v) for k, v in info.items()},
+    }
+    if as_config(config).pi.Ki == 0:
+        out["note"] = (f"P-only (Ki = 0): a first-order loop whose step settles at "
+                       f"{float(np.real(ct.dcgain(cl_w))):.3g}, not 1 (no integral action)")
+    return out
+
+
+def _completed_square_centre(k: float, ZM: float, C1: float) -> float:
+    """``a = (Z_M k + C1) / (2k)``, the centre of the square completed in Eq. (46)."""
+    return (ZM * k + C1) / (2.0 * k)
+
+
+def eq49_bound(Kb: float, *, k: float, ZM: float, C0: float, C1: float) -> float:
+    """Eq. (49): ``|T̃| <= (k a² + C0) / K_b`` with ``a = (Z_M k + C1) / (2k)``.
+
+    Parameters
+    ----------
+    Kb, k : float
+        ``K_b > 0`` and the e-modification gain ``k > 0``.
+    ZM, C0, C1 : float
+        The constants of the proof (see the module docstring).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> eq49_bound(2.0, k=1.0, ZM=1.0, C0=0.0, C1=1.0)
+    0.5
+    """
+    Kb = _v.real("Kb", Kb, positive=True)
+    k = _v.real("k", k, positive=True)
+    a = _completed_square_centre(k, ZM, C1)
+    return (k * a * a + C0) / Kb
+
+
+def eq50_bound(*, k: float, ZM: float, C0: float, C1: float) -> float:
+    """Eq. (50): ``‖Z̃‖_F <= a + sqrt(a² + C0 / k)``, ``a = (Z_M k + C1) / (2k)``.
+
+    Parameters
+    ----------
+    k : float
+        The e-modification gain, ``> 0``.
+    ZM, C0, C1 : float
+        The constants of the proof (see the module docstring).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> eq50_bound(k=1.0, ZM=1.0, C0=0.0, C1=1.0)
+    2.0
+    """
+    k = _v.real("k", k, positive=True)
+    a = _completed_square_centre(k, ZM, C1)
+    return a + math.sqrt(a * a + C0 / k)
+
+
+def theorem2(
+    config: PaperConfig | None = None,
+    *,
+    theta_d: float = 1.0,
+    eps_N: float = 0.0,
+    T_max: float | None = None,
+) -> dict:
+    """Theorem 2's gain conditions and the bounds of Eqs. (49), (50).
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The configuration (paper's by default).
+    theta_d : float
+        ``Θ_d``, bound on ``|w_d|``.
+    eps_N : float
+        Assumed NN approximation error bound ``ε_N >= 0``.
+    T_max : float, optional
+        Bound ``T_M`` on ``|T|``; :func:`ideal_torque_bound` by default.
+
+    Returns
+    -------
+    dict
+        ``conditions``: a list of ``{"condition", "gain", "value",
+        "threshold", "holds"}``; ``constants``: every number that went into
+        the bounds (``L, k, Kb, Z_M, eps_N, Theta_d, T_M, c0, c1, C0, C1``);
+        ``bound_T_tilde`` (Eq. 49), ``bound_Z_tilde`` (Eq. 50); and
+        ``assumptions``, a list of sentences saying which values are assumed.
+
+    Raises
+    ------
+    ValueError
+        If ``k`` or ``K_b`` is zero (the bounds are then infinite).
+
+    Examples
+    --------
+    >>> r = theorem2()
+    >>> [c["holds"] for c in r["conditions"]]
+    [True, True, True]
+    """
+    cfg = as_config(config)
+    p = cfg.compensator
+    theta_d = _v.real("theta_d", theta_d, positive=True)
+    eps_N = _v.real("eps_N", eps_N, nonnegative=True)
+    if p.k <= 0 or p.Kb <= 0:
+        raise ValueError(
+            f"Theorem 2 needs k > 0 and Kb > 0, got k = {p.k!r}, Kb = {p.Kb!r}"
+        )
+    T_M = (ideal_torque_bound(cfg, theta_d) if T_max is None
+           else _v.real("T_max", T_max, positive=True))
+    L = p.hidden
+    sL = math.sqrt(L)
+    c1 = 1.0
+    c0 = 1.0 + T_M + p.ZM
+    C0 = eps_N + 2.0 * p.ZM * sL
+    C1 = sL * (c0 + theta_d)
+    conditions: list[dict[str, Any]] = [
+        {"condition": "K_Z1 > sqrt(L)", "gain": "KZ1", "value": p.KZ1, "threshold": sL},
+        {"condition": "K_Z2 > 1", "gain": "KZ2", "value": p.KZ2, "threshold": 1.0},
+        {"condition": "K_Z3 > c1 sqrt(L)", "gain": "KZ3", "value": p.KZ3,
+         "threshold": c1 * sL},
+    ]
+    for c in conditions:
+        c["holds"] = bool(c["value"] > c["threshold"])
+    consts = dict(k=p.k, ZM=p.ZM, C0=C0, C1=C1)
+    return {
+        "conditions": conditions,
+        "constants": {
+            "L": L, "k": p.k, "Kb": p.Kb, "Z_M": p.ZM, "eps_N": eps_N,
+            "Theta_d": theta_d, "T_M": T_M, "c0": c0, "c1": c1, "C0": C0, "C1": C1,
+        },
+        "bound_T_tilde": eq49_bound(p.Kb, **consts),
+        "bound_Z_tilde": eq50_bound(**consts),
+        "assumptions": [
+            "c1 = 1 and c0 = 1 + T_M + Z_M follow from x_nn = [1, e, w_d, T~, T, |Z^|_F] "
+            "and |Z^|_F <= Z_M + |Z~|_F (Eq. 31)",
+            "T_M (a bound on |T|) is assumed to be the worst-case |T_des| of the ideal "
+            "linear loop for |w_d| <= Theta_d",
+            "eps_N = {:g} is assumed (the paper gives no value; larger only raises the "
+            "bounds)".format(eps_N),
+            "Z_M = CompensatorParams.ZM = {:g} is assumed (not stated in the paper)".format(
+                p.ZM),
+            "Theta_d = {:g} is the reference amplitude".format(theta_d),
+        ],
+        "use_robust": p.use_robust,
+    }
+
+
+def theorem2_warnings(result: dict) -> list[str]:
+    """One sentence per violated gain condition of a :func:`theorem2` result.
+
+    Parameters
+    ----------
+    result : dict
+        From :func:`theorem2`.
+
+    Returns
+    -------
+    list of str
+        Empty when every condition holds (and ``v2`` is on).
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> cfg = PaperConfig()
+    >>> cfg = replace(cfg, compensator=replace(cfg.compensator, KZ2=0.5))
+    >>> theorem2_warnings(theorem2(cfg))
+    ['Theorem 2 condition K_Z2 > 1 is violated: KZ2 = 0.5 <= 1']
+    """
+    out = [
+        f"Theorem 2 condition {c['condition']} is violated: "
+        f"{c['gain']} = {c['value']:g} <= {c['threshold']:.4g}"
+        for c in result["conditions"] if not c["holds"]
+    ]
+    if not result.get("use_robust", True):
+        out.append("Theorem 2 assumes the robustifying term v2; use_robust is False")
+    return out
+
+
+def analyze(config: PaperConfig | None = None, *, theta_d: float = 1.0,
+            eps_N: float = 0.0) -> dict:
+    """Everything ``pwlcomp analyze`` reports.
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The configuration (paper's by default).
+    theta_d, eps_N : float
+        Passed to :func:`theorem2`.
+
+    Returns
+    -------
+    dict
+        ``segments``: one :func:`analyze_segment` dict per actuator segment,
+        left to right, each with its ``u_low``/``u_high`` (``±inf`` at the
+        ends); ``origin_linearization``: the slope ``control.linearize``
+        reports for the true actuator at ``u = 0`` (``None`` for an actuator
+        with memory); ``theorem2``: see :func:`theorem2`; ``sector``: the
+        absolute-stability verdicts, :func:`sector_report`;
+        ``limit_cycles``: the describing-function prediction,
+        :func:`limit_cycle_report`. Values may be ``inf``/``nan`` (written as
+        JSON ``null``).
+
+    Raises
+    ------
+    ValueError
+        For an actuator with more than :data:`MAX_ANALYZED_SLOPES` distinct
+        segment slopes (:func:`analyzed_slopes`).
+
+    Examples
+    --------
+    >>> [s["slope"] for s in analyze()["segments"]]
+    [0.5, 0.7, 1.0, 2.0]
+    """
+    cfg = as_config(config)
+    by_slope = {m: analyze_segment(cfg, m) for m in analyzed_slopes(cfg)}
+    segments = []
+    for i, (lo, hi, m) in enumerate(cfg.actuator.segments):
+        d = {"index": i, "u_low": float(lo), "u_high": float(hi)}
+        d.update(copy.deepcopy(by_slope[float(m)]))  # equal slopes: the same loop
+        segments.append(d)
+    origin = None
+    if cfg.actuator.nstates == 0:  # a static map: what one linearisation at 0 sees
+        lin = ct.linearize(actuator_block(cfg.actuator, name="actuator"), [], [0.0])
+        origin = {
+            "slope": float(lin.D[0, 0]),
+            "note": "control.linearize at u = 0 returns one side's slope only",
+        }
+    return {
+        "segments": segments,
+        "origin_linearization": origin,
+        "theorem2": theorem2(cfg, theta_d=theta_d, eps_N=eps_N),
+        "sector": sector_report(cfg),
+        "limit_cycles": limit_cycle_report(cfg),
+    }
+
+
+def sector_report(config: PaperConfig | None = None) -> dict:
+    """The ``sector`` object of ``pwlcomp analyze``: is the loop stable for every map?
+
+    :func:`pwlcomp.analysis.absolute_stability` of the PI-only loop (no
+    added lag), flattened: the actuator's sector next to the verdicts.
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The configuration (paper's by default).
+
+    Returns
+    -------
+    dict (JSON-ready; ``None`` for infinite or not applicable)
+        ``m_min``, ``m_max`` (the sector of ``P(u)/u``; ``None`` without
+        one: a backlash, a map that is zero everywhere), ``slope_min``,
+        ``slope_max``, ``static``, ``open_sector``, ``zero_interval``,
+        ``note``; ``circle``, ``popov`` (each with ``holds``: True, False, or
+        ``None`` where the criterion does not apply, then a ``reason``);
+        ``guaranteed_sector`` (``{"lower", "upper", "lower_open"}``, upper
+        ``None`` = unbounded; ``None`` when nothing is guaranteed);
+        ``popov_from_zero``; ``notes``.
+
+    Examples
+    --------
+    >>> s = sector_report()
+    >>> s["m_min"], s["m_max"], s["circle"]["holds"], s["popov"]["holds"]
+    (0.5, 2.0, True, True)
+    >>> s["guaranteed_sector"]
+    {'lower': 0.5, 'upper': None, 'lower_open': False}
+    """
+    r = absolute_stability(as_config(config))
+    out = dict(r["sector"])
+    out.update({k: r[k] for k in ("circle", "popov", "guaranteed_sector", "popov_from_zero",
+                                  "notes")})
+    return out
+
+
+def limit_cycle_report(config: PaperConfig | None = None) -> dict:
+    """The ``limit_cycles`` object of ``pwlcomp analyze``: cycles predicted, and why (not).
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The configuration (paper's by default).
+
+    Returns
+    -------
+    dict (JSON-ready)
+        ``predicted``: :func:`pwlcomp.analysis.predict_limit_cycles` (a list,
+        empty when none is predicted); ``phase_crossovers`` (rad/s, where
+        ``G(jω)`` is real and negative); ``phase_range_deg`` (the range of
+        ``arg G(jω)`` over 10 decades around the loop's poles and zeros);
+        ``note``: the reason in one sentence.
+
+    Examples
+    --------
+    >>> r = limit_cycle_report()
+    >>> r["predicted"], r["phase_crossovers"], [round(p, 1) for p in r["phase_range_deg"]]
+    ([], [], [-90.0, -27.0])
+    """
+    cfg = as_config(config)
+    G = loop_transfer_function(cfg)
+    cycles = predict_limit_cycles(cfg)
+    crossings = phase_crossovers(G)
+    num, den = numden(G)
+    w = omega_scale(num, den) * np.logspace(-5.0, 5.0, 2001)
+    phase = np.degrees(np.unwrap(np.angle(G(1j * w))))
+    if cycles:
+        stable = sum(d["stable"] for d in cycles)
+        note = f"{len(cycles)} predicted ({stable} stable by Loeb's criterion)"
+    elif cfg.actuator._isstatic() and not crossings:
+        note = ("none: a static map's describing function is real and positive, so a cycle "
+                "needs G(jω) on the negative real axis, and the phase of G stays in "
+                f"[{phase.min():.1f}°, {phase.max():.1f}°], never -180°")
+    elif cfg.actuator._isstatic():
+        note = ("none: at the phase crossover(s) the first-harmonic gain (at the bias the "
+                "integrator sets) never reaches -1/G(jω)")
+    else:
+        note = ("none: the curve -1/N(A) of the actuator with memory never meets G(jω) "
+                f"(the phase of G stays in [{phase.min():.1f}°, {phase.max():.1f}°]; a "
+                "backlash's -1/N(A) has its phase in [-180°, -90°))")
+    return {"predicted": cycles, "phase_crossovers": crossings,
+            "phase_range_deg": [float(phase.min()), float(phase.max())], "note": note}
+
+
+def _g(x, spec=".4g") -> str:
+    return "inf" if x is None or x == math.inf else format(x, spec)
+
+
+def _verdict(d: dict, sector: str) -> str:
+    if d["holds"] is None:
+        return f"does not apply: {d['reason']}"
+    where = "" if d.get("frequency") is None else f" at w = {d['frequency']:.4g} rad/s"
+    q = "" if d.get("q") in (None, 0.0) else f"q = {d['q']:.4g}, "
+    if d["holds"]:
+        return f"holds on {sector} ({q}margin {d['margin']:.4g}{where})"
+    if d.get("margin") is None:
+        return f"fails: {d['reason']}"
+    return f"fails on {sector} (best {q}margin {d['margin']:.4g}{where})"
+
+
+def beyond_linearisation_text(result: dict) -> str:
+    """The text of ``pwlcomp analyze`` for its ``sector`` and ``limit_cycles`` objects.
+
+    Parameters
+    ----------
+    result : dict
+        From :func:`analyze`.
+
+    Returns
+    -------
+    str
+        A few lines, no final newline.
+
+    Examples
+    --------
+    >>> print(beyond_linearisation_text(analyze()))  # doctest: +ELLIPSIS
+    Beyond linearisation (the PI-only loop, every static map in the sector):
+      sector of P(u)/u: [0.5, 2] (segment slopes 0.5 .. 2)
+      circle criterion: holds on [0.5, 2] (margin 0.6667)
+      Popov criterion: holds on [0.5, 2] (margin 0.6667)
+      guaranteed globally stable for every static map in [0.5, inf)
+    Limit cycles (describing function at the bias the integrator sets):
+      none: a static map's describing function is real and positive, ...
+    """
+    s, lc = result["sector"], result["limit_cycles"]
+    lines = ["Beyond linearisation (the PI-only loop, every static map in the sector):"]
+    if s["m_min"] is None:
+        lines.append(f"  sector: none ({s['note']})")
+    else:
+        sector = f"[{s['m_min']:.4g}, {s['m_max']:.4g}]"
+        lines.append(f"  sector of P(u)/u: {sector} (segment slopes {s['slope_min']:.4g} .. "
+                     f"{s['slope_max']:.4g})" + (f"; {s['note']}" if s["note"] else ""))
+        lines.append(f"  circle criterion: {_verdict(s['circle'], sector)}")
+        lines.append(f"  Popov criterion: {_verdict(s['popov'], sector)}")
+        gs = s["guaranteed_sector"]
+        if gs is not None:
+            lo = "(" if gs["lower_open"] else "["
+            lines.append(f"  guaranteed globally stable for every static map in {lo}"
+                         f"{gs['lower']:.4g}, {_g(gs['upper'])})")
+    lines += [f"  note: {n}" for n in s["notes"]]
+    lines.append("Limit cycles (describing function at the bias the integrator sets):")
+    lines.append(f"  {lc['note']}")
+    for d in lc["predicted"]:
+        lines.append(f"  A = {d['amplitude']:.4g} around {d['bias']:.4g}, w = "
+                     f"{d['frequency']:.4g} rad/s (period {d['period']:.4g} s): "
+                     f"{'stable' if d['stable'] else 'unstable'}")
+    return "\n".join(lines)

@@ -1,0 +1,342 @@
+"""The NN compensator of the paper (Eqs. 24, 27, 32, 33): math and factory.
+
+::
+
+    e ──────┐
+    w_d ────┤      ┌───────────────────────────────┐
+    T_des ──┼─────▶│ u̇_hat = φ̂ (Eq. 27)            │──▶ u = u_hat
+    dT_des ─┤      │ V̇, Ẇ   = tuning law (Eq. 33)  │
+    T ──────┘      └───────────────────────────────┘
+
+State layout (``1 + 6 L + (L + 1)`` entries, ``L = hidden``):
+``[u_hat, V[0,0], V[0,1], ..., V[5,L-1], W[0], ..., W[L]]`` where ``V[i,j]``
+joins input ``i`` of ``x_nn = [1, e, w_d, T̃, T, ‖Ẑ‖_F]`` to hidden node ``j``
+and ``W[0]`` is the output bias (``σ̂ = [1, tanh(Vᵀ x_nn)]``).
+
+The right-hand side :func:`nn_derivatives` is the one implementation of the
+equations; both the block-diagram and the fused backends call it.
+"""
+
+from __future__ import annotations
+
+import math
+from enum import IntEnum
+
+import control as ct
+import numpy as np
+
+from .._jit import jitable
+from ..params.compensators import CompensatorParams
+
+__all__ = [
+    "NN_INPUTS",
+    "nn_state_names",
+    "nn_gains",
+    "nn_initial_state",
+    "nn_derivatives",
+    "nn_derivatives_into",
+    "G",
+    "smooth_sign",
+    "nn_compensator",
+    "nn_state_size",
+    "N_XNN",
+]
+
+#: names of the compensator block's inputs, in order
+NN_INPUTS = ("e", "w_d", "T_des", "dT_des", "T")
+#: length of x_nn = [1, e, w_d, T̃, T, ‖Ẑ‖_F], the network's input (V is N_XNN x L)
+N_XNN = 6
+
+
+@jitable
+def nn_state_size(L):
+    """Entries of the compensator state for ``L`` hidden nodes: ``u_hat``, V, W.
+
+    Parameters
+    ----------
+    L : int
+        Number of hidden nodes.
+
+    Returns
+    -------
+    int
+        ``1 + 6 L + (L + 1)`` (58 for the paper's ``L = 8``).
+    """
+    return 1 + N_XNN * L + L + 1
+
+
+@jitable
+def smooth_sign(x, delta):
+    """``tanh(x / delta)``, or the exact ``sign(x)`` (0 at 0) when ``delta == 0``.
+
+    Parameters
+    ----------
+    x : float
+        The argument.
+    delta : float
+        Width of the smoothing, ``>= 0``.
+
+    Returns
+    -------
+    float
+        In ``[-1, 1]``.
+
+    Examples
+    --------
+    >>> float(smooth_sign(-2.0, 0.0)), round(float(smooth_sign(0.01, 0.01)), 4)
+    (-1.0, 0.7616)
+    """
+    if delta > 0.0:
+        return math.tanh(x / delta)
+    if x > 0.0:
+        return 1.0
+    if x < 0.0:
+        return -1.0
+    return 0.0
+
+
+#: the entries of the gain vector :func:`nn_derivatives` reads, by name
+G = IntEnum("G", ["S", "Q", "k", "Kb", "KZ1", "KZ2", "KZ3", "ZM", "delta", "use_nn",
+                  "use_robust", "T_lo", "T_hi"], start=0)
+
+
+def nn_gains(p: CompensatorParams, T_range=None) -> np.ndarray:
+    """Pack the gains as the float vector that :func:`nn_derivatives` reads (by :data:`G`).
+
+    Parameters
+    ----------
+    p : CompensatorParams
+        The compensator's gains and switches.
+    T_range : (float, float), optional
+        The actuator's achievable output range (``Nonlinearity.output_range``);
+        with ``p.anti_windup`` the compensator asks for ``clip(T_des, T_lo,
+        T_hi)`` instead of an unreachable ``T_des``. Unbounded by default (and
+        ignored when ``p.anti_windup`` is off).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``len(G)`` floats, in the order of :data:`G`: ``S, Q, k, Kb, KZ1, KZ2,
+        KZ3, ZM, delta``, ``use_nn`` and ``use_robust`` as 1.0/0.0, and ``T_lo,
+        T_hi``.
+
+    Examples
+    --------
+    >>> g = nn_gains(CompensatorParams(), T_range=(-0.5, 0.5))
+    >>> g.shape, g[-2:].tolist()
+    ((13,), [-0.5, 0.5])
+    """
+    lo, hi = (-np.inf, np.inf) if T_range is None or not p.anti_windup else T_range
+    values = {"S": p.S, "Q": p.Q, "k": p.k, "Kb": p.Kb, "KZ1": p.KZ1, "KZ2": p.KZ2,
+              "KZ3": p.KZ3, "ZM": p.ZM, "delta": p.delta, "use_nn": float(p.use_nn),
+              "use_robust": float(p.use_robust), "T_lo": float(lo), "T_hi": float(hi)}
+    out = np.empty(len(G))
+    for name, member in G.__members__.items():
+        out[member] = values[name]
+    return out
+
+
+@jitable
+def nn_derivatives_into(out, xc, e, w_d, T_des, dT_des, T, L, gains):
+    """:func:`nn_derivatives` written into ``out`` (no allocation); returns ``out``.
+
+    Plain loops over scalars, in a fixed order, with ``math`` functions: the
+    same operations, bit for bit, interpreted, compiled by numba, or in the
+    exported C (:mod:`pwlcomp.export_c`).
+
+    Parameters
+    ----------
+    out : numpy.ndarray
+        Where the derivative is written, of the shape of ``xc``.
+    xc : numpy.ndarray
+        Compensator state, as for :func:`nn_derivatives`.
+    e, w_d, T_des, dT_des, T : float
+        The compensator's inputs, as for :func:`nn_derivatives`.
+    L : int
+        Number of hidden nodes.
+    gains : numpy.ndarray
+        From :func:`nn_gains`.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``out``.
+    """
+    S = gains[G.S]
+    Q = gains[G.Q]
+    k = gains[G.k]
+    use_nn = gains[G.use_nn] > 0.5
+    nV = N_XNN * L
+    # T̃, Eq. (17); anti-windup: only demand what the actuator can deliver
+    Tt = min(max(T_des, gains[G.T_lo]), gains[G.T_hi]) - T
+    ss = 0.0
+    for i in range(1, 2 + nV + L):                 # ‖Ẑ‖_F over V and W
+        ss += xc[i] * xc[i]
+    Zn = math.sqrt(ss)
+    xnn = (1.0, e, w_d, Tt, T, Zn)                  # NN input of Eq. (24)
+    aT = abs(Tt)
+    w0 = 1 + nV                                     # W[0], the output bias
+    nn_out = xc[w0]                                 # Ŵᵀσ̂ with σ̂ = [1, tanh(Vᵀ x_nn)]
+    for j in range(L):
+        a = 0.0
+        for i in range(N_XNN):
+            a += xnn[i] * xc[1 + i * L + j]
+        h = math.tanh(a)
+        nn_out += xc[w0 + 1 + j] * h
+        if use_nn:                                  # tuning law, Eq. (33)
+            for i in range(N_XNN):
+                v = 1 + i * L + j
+                out[v] = -Q * aT * xnn[i] * h - k * Q * aT * xc[v]
+            out[w0 + 1 + j] = -S * h * Tt - k * S * aT * xc[w0 + 1 + j]
+    if use_nn:
+        out[w0] = -S * Tt - k * S * aT * xc[w0]
+    else:                                           # frozen weights, no network term
+        for i in range(1, 2 + nV + L):
+            out[i] = 0.0
+        nn_out = 0.0
+    # robustifying term v2, Eq. (32), signs smoothed by tanh(·/delta)
+    v2 = 0.0
+    if gains[G.use_robust] > 0.5:
+        s = smooth_sign(Tt, gains[G.delta])
+        ae = abs(e)
+        Zb = Zn + gains[G.ZM]
+        v2 = (-gains[G.KZ1] * Zb * (Tt + ae * s) - gains[G.KZ2] * ae * s
+              - gains[G.KZ3] * Zb * Zb * s)
+    out[0] = gains[G.Kb] * Tt + dT_des - nn_out - v2   # φ̂, Eq. (27)
+    return out
+
+
+@jitable
+def nn_derivatives(xc, e, w_d, T_des, dT_des, T, L, gains):
+    """Right-hand side of the compensator: ``d/dt [u_hat, V, W]``.
+
+    Parameters
+    ----------
+    xc : ndarray, shape (nn_state_size(L),)
+        Compensator state (layout in the module docstring).
+    e, w_d, T_des, dT_des, T : float
+        Tracking error, reference, desired actuator output, its filtered
+        derivative and the measured actuator output.
+    L : int
+        Number of hidden nodes.
+    gains : ndarray
+        From :func:`nn_gains`.
+
+    Returns
+    -------
+    numpy.ndarray
+        The derivative of every state, same layout as ``xc``: ``φ̂`` of
+        Eq. (27) first, then the tuning law (33) for ``V`` and ``W`` (zero
+        when ``use_nn`` is off).
+    """
+    return nn_derivatives_into(np.empty(xc.shape[0]), xc, e, w_d, T_des, dT_des, T, L, gains)
+
+
+def nn_state_names(hidden: int) -> list[str]:
+    """``['u_hat', 'V[0,0]', ..., 'V[5,L-1]', 'W[0]', ..., 'W[L]']``.
+
+    Parameters
+    ----------
+    hidden : int
+        Number of hidden nodes ``L``.
+
+    Returns
+    -------
+    list of str
+        :func:`nn_state_size` names, in the order of the state vector.
+
+    Examples
+    --------
+    >>> names = nn_state_names(2)
+    >>> len(names), names[:3], names[-1]
+    (16, ['u_hat', 'V[0,0]', 'V[0,1]'], 'W[2]')
+    """
+    names = ["u_hat"]
+    names += [f"V[{i},{j}]" for i in range(N_XNN) for j in range(hidden)]
+    names += [f"W[{k}]" for k in range(hidden + 1)]
+    return names
+
+
+def nn_initial_state(p: CompensatorParams) -> np.ndarray:
+    """``u_hat = 0``, ``V ~ U[-1, 1]`` from ``default_rng(seed)``, ``W = 0``.
+
+    Parameters
+    ----------
+    p : CompensatorParams
+        ``hidden`` and ``seed`` are used.
+
+    Returns
+    -------
+    numpy.ndarray
+        The initial compensator state, in the order of
+        :func:`nn_state_names` (the same for the same seed).
+
+    Examples
+    --------
+    >>> x0 = nn_initial_state(CompensatorParams(hidden=2))
+    >>> x0.shape, float(x0[0]), bool(abs(x0[1:13]).max() <= 1), x0[13:].tolist()
+    ((16,), 0.0, True, [0.0, 0.0, 0.0])
+    """
+    L = p.hidden
+    V0 = np.random.default_rng(p.seed).uniform(-1.0, 1.0, size=(N_XNN, L))
+    return np.concatenate(([0.0], V0.ravel(), np.zeros(L + 1)))
+
+
+def nn_compensator(
+    params: CompensatorParams | None = None, name: str = "nn", T_range=None
+):
+    """The adaptive NN compensator as a ``control.NonlinearIOSystem``.
+
+    Parameters
+    ----------
+    params : CompensatorParams, optional
+        Gains and options; the paper's values by default.
+    name : str
+        Block name (prefixes its states in an interconnection: ``nn_W[3]``).
+    T_range : (float, float), optional
+        The actuator's achievable output range, for the anti-windup of
+        :func:`nn_gains`; unbounded by default.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``e, w_d, T_des, dT_des, T``; output ``u``; states ``u_hat``,
+        ``V[i,j]``, ``W[k]``. The attribute ``x0`` holds the initial state of
+        :func:`nn_initial_state` (``V`` random, seeded). ``control.interconnect``
+        does not carry it into your own interconnection, and
+        ``control.input_output_response`` starts from zero by default, which
+        would silently zero the random weights: simulate a loop you wire
+        yourself with ``X0=pwlcomp.initial_state(sys)``
+        (:func:`pwlcomp.initial_state`).
+
+    Raises
+    ------
+    TypeError
+        If ``params`` is not a :class:`~pwlcomp.CompensatorParams`.
+
+    Examples
+    --------
+    >>> sys = nn_compensator()
+    >>> sys.ninputs, sys.noutputs, sys.nstates
+    (5, 1, 58)
+    """
+    p = CompensatorParams() if params is None else params
+    if not isinstance(p, CompensatorParams):
+        raise TypeError(f"params must be a CompensatorParams, got {p!r}")
+    L = p.hidden
+    gains = nn_gains(p, T_range)
+
+    def updfcn(t, x, u, params):
+        return nn_derivatives(
+            np.asarray(x, dtype=float), u[0], u[1], u[2], u[3], u[4], L, gains
+        )
+
+    def outfcn(t, x, u, params):
+        return np.array([x[0]])
+
+    sys = ct.NonlinearIOSystem(
+        updfcn, outfcn, inputs=list(NN_INPUTS), outputs=["u"],
+        states=nn_state_names(L), name=name,
+    )
+    sys.x0 = nn_initial_state(p)
+    return sys

@@ -1,0 +1,79 @@
+"""What a failed or doubtful run raises or warns: pwlcomp's exception and warnings.
+
+* :class:`SimulationError` — the one exception a failed run raises.
+* :class:`PwlcompWarning` and its subclasses — a run that finished but whose
+  grid, cost or bound deserves a word.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "SimulationError",
+    "PwlcompWarning",
+    "OutputGridWarning",
+    "SlowRunWarning",
+    "UnboundedRunWarning",
+]
+
+
+class SimulationError(RuntimeError):
+    """The solver failed or the state left the finite numbers.
+
+    The one exception a failed run raises (see :func:`pwlcomp.simulate`). The
+    attributes ``mode``, ``t`` and ``solver_message`` hold the parameters; the
+    message reads ``simulation of mode 'nn' failed at t = 3.2 s: ...``. It
+    pickles with them (a process pool hands it back whole).
+
+    Parameters
+    ----------
+    mode : str
+        The loop that failed.
+    t : float
+        The simulated time reached (s; NaN if unknown).
+    solver_message : str
+        What went wrong.
+
+    Examples
+    --------
+    >>> str(SimulationError("nn", 3.2, "diverged"))
+    "simulation of mode 'nn' failed at t = 3.2 s: diverged"
+    """
+
+    def __init__(self, mode, t, solver_message):
+        self.mode, self.t, self.solver_message = mode, t, solver_message
+        super().__init__(
+            f"simulation of mode {mode!r} failed at t = {t:.6g} s: {solver_message}"
+        )
+
+    def __reduce__(self):  # pickles across process pools with its attributes
+        return (type(self), (self.mode, self.t, self.solver_message))
+
+
+class PwlcompWarning(UserWarning):
+    """Base class of pwlcomp's warnings."""
+
+
+class OutputGridWarning(PwlcompWarning):
+    """The output grid does not show the run as asked.
+
+    Either the reference is faster than the grid can represent (a sine above
+    the grid's Nyquist frequency ``π/dt``, a square wave whose half-period is
+    shorter than ``dt``: the reported signals are aliased), or ``dt`` does not
+    divide the duration and the grid's spacing was rounded (the message says
+    the spacing used). See :func:`pwlcomp.time_grid` and :func:`pwlcomp.simulate`.
+    """
+
+
+class SlowRunWarning(PwlcompWarning):
+    """A run about to start will take minutes; the message says why and about how long.
+
+    See :func:`pwlcomp.simulate` (a slow Python reference, a large network on the
+    blocks backend).
+    """
+
+
+class UnboundedRunWarning(PwlcompWarning):
+    """A run finished, but its velocity went far beyond what the loop can produce.
+
+    See :func:`pwlcomp.simulate` (``on_unbounded``) and :func:`pwlcomp.linear_bound`.
+    """

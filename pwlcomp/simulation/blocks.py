@@ -1,0 +1,150 @@
+"""The ``"blocks"`` backends: the python-control interconnections, run by python-control.
+
+The continuous loop (:func:`pwlcomp.closed_loop`) is integrated by
+``control.input_output_response``; the sampled loop
+(:func:`pwlcomp.loops.sampled.sampled_loop`) is stepped by it, in chunks, so
+that a diverging run stops at the sample where it left the limits.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import control as ct
+import numpy as np
+
+from ..errors import SimulationError
+from ..loops.continuous import closed_loop
+from ..loops.sampled import sampled_loop
+from .guard import (
+    DIVERGED,
+    DIVERGENCE_LIMIT,
+    check_response,
+    check_sampled_response,
+)
+
+__all__ = ["simulate_sampled_blocks", "CHUNK"]
+
+
+def _simulate_blocks(cfg, mode, ref, t, *, rtol, atol, method, max_step, guard,
+                     disturbance=None, noise=None, actuator_change=None, inverse_model=None):
+    """The ``"blocks"`` backend: ``closed_loop`` through ``control.input_output_response``."""
+    sys = closed_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
+                      actuator_change=actuator_change, inverse_model=inverse_model)
+    kwargs = {"rtol": rtol, "atol": atol, "max_step": max_step, "events": guard}
+    try:
+        with warnings.catch_warnings():
+            # solve_ivp warns (and keeps going) on some failures; we check below
+            warnings.simplefilter("ignore", RuntimeWarning)
+            resp = ct.input_output_response(
+                sys, t, 0, sys.x0, solve_ivp_method=method,
+                solve_ivp_kwargs=kwargs, ignore_errors=True,
+            )
+    except SimulationError:
+        raise
+    except (ValueError, TypeError, RuntimeError) as exc:  # raised inside a block
+        message = str(exc)
+        if "algebraic loop" in message:  # python-control's word for a NaN signal
+            message = (f"a signal became non-finite (python-control: {message}); check the "
+                       "actuator model and the parameters' magnitudes")
+        # the time of the last step the solver completed
+        raise SimulationError(mode, guard.t_prev, message) from exc
+    check_response(resp, mode, t, guard)
+    return resp
+
+
+def simulate_sampled_blocks(cfg, mode, ref, t, *, disturbance=None, noise=None,
+                            actuator_change=None, inverse_model=None, **_solver):
+    """The ``"blocks"`` backend of a sampled loop: ``control.input_output_response``.
+
+    Parameters
+    ----------
+    cfg : PaperConfig
+        With ``sampling`` set.
+    mode : str
+        The loop.
+    ref : Reference
+        The reference (checked by :func:`pwlcomp.simulate`).
+    t : numpy.ndarray
+        The sample instants (:func:`~pwlcomp.simulation.grid.sample_grid`).
+    disturbance : callable, optional
+        As in :func:`sampled_loop`.
+    noise : MeasurementNoise, optional
+        As in :func:`sampled_loop`.
+    actuator_change : ActuatorChange, optional
+        As in :func:`sampled_loop`.
+    inverse_model : Nonlinearity, optional
+        As in :func:`sampled_loop`.
+    **_solver
+        The continuous solver's settings; a sampled loop needs none.
+
+    Returns
+    -------
+    control.TimeResponseData
+
+    Raises
+    ------
+    SimulationError
+        At the first sample where a state leaves ``±DIVERGENCE_LIMIT`` or an
+        output is not finite (:func:`check_sampled_response`), or where
+        ``control.input_output_response`` raises (a non-finite signal; a
+        Python reference or disturbance that raises is reported the same
+        way, with the message :data:`DIVERGED`).
+    """
+    sys = sampled_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
+                       actuator_change=actuator_change, inverse_model=inverse_model)
+    parts, x, k = [], np.array(sys.x0, dtype=float), 0
+    while k < len(t) - 1:           # in chunks, so that a diverging run stops where it left
+        seg = t[k:k + CHUNK + 1]    # the limits (as the fused loop does), before overflowing
+        resp = _chunk(sys, seg, x, mode)
+        if resp is None or not (np.abs(resp.states) < DIVERGENCE_LIMIT).all():
+            resp = _single_steps(sys, seg, x, mode)      # find the sample, one at a time
+        parts.append(resp)
+        check_sampled_response(resp, mode)
+        x, k = resp.states[:, -1], k + len(seg) - 1
+    if not parts:                   # a one-sample run
+        parts.append(_chunk(sys, t, x, mode))
+    out = _joined(sys, parts)
+    check_sampled_response(out, mode)
+    return out
+
+
+#: samples per call of control.input_output_response in the blocks backend
+CHUNK = 500
+
+
+def _chunk(sys, seg, x, mode):
+    """``input_output_response`` over the samples ``seg`` from ``x``; None if it failed."""
+    try:
+        with np.errstate(all="ignore"):
+            return ct.input_output_response(sys, seg, 0, x)
+    except SimulationError:  # a Python reference or disturbance failed: its own message
+        raise
+    except (ValueError, TypeError, ArithmeticError, RuntimeError):  # a non-finite signal
+        return None
+
+
+def _single_steps(sys, seg, x, mode):
+    """The samples of ``seg`` one at a time, up to the first beyond the limits."""
+    parts = []
+    for i in range(len(seg) - 1):
+        r = _chunk(sys, seg[i:i + 2], x, mode)
+        if r is None:
+            raise SimulationError(mode, float(seg[i]), DIVERGED)
+        parts.append(r)
+        if not (np.abs(r.states) < DIVERGENCE_LIMIT).all():
+            break
+        x = r.states[:, -1]
+    return _joined(sys, parts)
+
+
+def _joined(sys, parts):
+    """One response from chunks that share their boundary samples."""
+    t = np.concatenate([parts[0].time] + [r.time[1:] for r in parts[1:]])
+    X = np.hstack([parts[0].states] + [r.states[:, 1:] for r in parts[1:]])
+    Y = np.hstack([parts[0].outputs] + [r.outputs[:, 1:] for r in parts[1:]])
+    return ct.TimeResponseData(
+        t, Y, X, np.zeros((0, len(t))), issiso=sys.issiso(), output_labels=sys.output_labels,
+        input_labels=sys.input_labels, state_labels=sys.state_labels, sysname=sys.name,
+        title="Input/output response for " + sys.name, transpose=False, return_x=False,
+        squeeze=None)

@@ -1,0 +1,215 @@
+"""The ``"fused"`` backend of the sampled-data loop: one compiled loop over the samples.
+
+No ODE solver: between two samples the plant and the actuator step exactly
+(:func:`pwlcomp.blocks.plant.plant_step`,
+:func:`~pwlcomp.nonlinearity.kernels.actuator_sample`) and the controller is
+:func:`pwlcomp.loops.discrete.controller_step` — the kernels the discrete blocks of
+:func:`pwlcomp.loops.sampled.sampled_loop` call, compiled in, so the two backends do
+the same arithmetic. The state layout, labels and initial state come from the
+block diagram (built in a few milliseconds); Python callables (a reference, a
+disturbance, sensor noise) are evaluated at the sample instants before the
+loop runs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import control as ct
+import numpy as np
+
+from ..._jit import HAVE_NUMBA, check_cache
+from ...blocks.plant import _friction_args, plant_step, plant_substeps
+from ...errors import SimulationError
+from ...loops.discrete import controller_arrays, controller_step, quantize
+from ...loops.sampled import sampled_loop
+from ...nonlinearity import IDEAL
+from ...nonlinearity.kernels import actuator_sample
+from ...signals.references import compiled_kernel, reference_kernel
+from ..guard import DIVERGED, DIVERGENCE_LIMIT, check_sampled_response
+
+if HAVE_NUMBA:
+    from numba import njit
+else:  # pragma: no cover - numba is a dependency
+
+    def njit(**_options):  # type: ignore[no-redef]
+        return lambda func: func
+
+__all__ = ["simulate_sampled_fused"]
+
+#: the Python-evaluated signals at each sample: [w_d, T_d, n_w, n_T]
+N_EXT = 4
+
+
+@njit(cache=True)
+def _run(t, ext, ref_code, rp, x0, cp, layout, gains, ik, iv, isl, ip, plant, n_sub,
+         a1, a2, t_change, m0, T0, delay, qw, qT):
+    """The sampled loop over ``t``; returns outputs, states and the samples reached.
+
+    ``plant = [M, B, fc, fv, vs, Ts]``; ``a1``/``a2`` the actuator kernel
+    before/after a change, as ``(kind, knots, values, slopes, params)``.
+    """
+    n1 = t.shape[0]
+    nc = x0.shape[0]
+    Y = np.empty((n1, 6))
+    Xc = np.empty((n1, nc))
+    D = np.zeros((n1, max(delay, 1)))
+    P = np.empty((n1, 3))
+    x = x0.copy()
+    xn = np.empty(nc)
+    scratch = np.empty(max(nc, 1))
+    buf = np.zeros(max(delay, 1))
+    M, B, fc, fv, vs, Ts = plant[0], plant[1], plant[2], plant[3], plant[4], plant[5]
+    w, T_held, m = 0.0, T0, m0
+    for k in range(n1):
+        Xc[k] = x
+        D[k, :delay] = buf[:delay]
+        P[k, 0], P[k, 1], P[k, 2] = w, T_held, m
+        big = max(abs(w), abs(T_held), abs(m))
+        for i in range(nc):
+            big = max(big, abs(x[i]))
+        for i in range(delay):                 # every state, as the blocks' guard sees them
+            big = max(big, abs(buf[i]))
+        if not big < DIVERGENCE_LIMIT:         # diverged (or NaN): stop here
+            return Y, Xc, D, P, k
+        if ref_code >= 0:
+            w_d = reference_kernel(ref_code, rp, t[k])[0]
+        else:
+            w_d = ext[k, 0]
+        w_m = quantize(w + ext[k, 2], qw)
+        T_m = quantize(T_held + ext[k, 3], qT)
+        u, T_des = controller_step(x, xn, w_d, w_m, T_m, cp, layout, gains, ik, iv, isl, ip,
+                                   scratch)
+        if delay == 0:
+            u_app = u
+        else:
+            u_app = buf[0]
+            for i in range(delay - 1):
+                buf[i] = buf[i + 1]
+            buf[delay - 1] = u
+        if t[k] >= t_change:
+            T, m_next = actuator_sample(a2[0], m, u_app, a2[1], a2[2], a2[3], a2[4], Ts)
+        else:
+            T, m_next = actuator_sample(a1[0], m, u_app, a1[1], a1[2], a1[3], a1[4], Ts)
+        Y[k, 0], Y[k, 1], Y[k, 2], Y[k, 3], Y[k, 4], Y[k, 5] = w, w_d, w_d - w_m, T_des, u, T
+        w = plant_step(w, T, ext[k, 1], M, B, fc, fv, vs, Ts, n_sub)
+        T_held, m = T, m_next
+        x, xn = xn, x
+    return Y, Xc, D, P, n1
+
+
+#: the hash of every source compiled into :func:`_run` (``discrete``'s steps, the
+#: kernels, their constants), part of its cache's stamp: after a change the cache misses
+_KERNEL_DIGEST = check_cache([_run])
+
+
+def _external(ref, disturbance, noise, t, compiled):
+    """``[w_d, T_d, n_w, n_T]`` at each sample, from the Python-evaluated signals."""
+    ext = np.zeros((t.shape[0], N_EXT))
+    if compiled is None:
+        ext[:, 0] = [ref(s)[0] for s in t]
+    if disturbance is not None:
+        ext[:, 1] = [disturbance(s) for s in t]
+    if noise is not None:
+        ext[:, 2:4] = np.array([noise(s) for s in t]).reshape(-1, 2)
+    return ext
+
+
+def _kernel_tuple(nl):
+    k = nl.kernel()
+    return (int(k.kind), k.knots, k.values, k.slopes, k.params)
+
+
+def simulate_sampled_fused(cfg, mode, ref, t, *, disturbance=None, noise=None,
+                           actuator_change=None, inverse_model=None, **_solver):
+    """Simulate ``sampled_loop(cfg, mode, ref)`` through the compiled loop.
+
+    Parameters
+    ----------
+    cfg : PaperConfig
+        With ``sampling`` set.
+    mode : str
+        The loop.
+    ref : Reference
+        The reference (checked by :func:`pwlcomp.simulate`).
+    t : numpy.ndarray
+        The sample instants.
+    disturbance : callable, optional
+        ``t -> T_d``, read at the sample instants.
+    noise : MeasurementNoise, optional
+        Sensor noise ``t -> (n_w, n_T)``, read at the sample instants.
+    actuator_change : ActuatorChange, optional
+        The actuator changes from the first sample at or after its ``time``
+        on (ignored in mode linear).
+    inverse_model : Nonlinearity, optional
+        The fixed inverse's assumed model (mode inverse).
+    **_solver
+        The continuous solver's settings; a sampled loop needs none.
+
+    Returns
+    -------
+    control.TimeResponseData
+        The same outputs, states and labels as the ``"blocks"`` backend.
+
+    Raises
+    ------
+    SimulationError
+        If the loop diverges, or a Python signal fails.
+    """
+    loop = sampled_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
+                        actuator_change=actuator_change, inverse_model=inverse_model)
+    t = np.ascontiguousarray(t, dtype=float)
+    s = cfg.sampling
+    cp, layout, gains, inv, xc0, names = controller_arrays(cfg, mode, inverse_model)
+    nl = IDEAL if mode == "linear" else cfg.actuator
+    change = None if mode == "linear" else actuator_change
+    memory = nl.nstates > 0
+    m0 = float(nl.initial_state()[0]) if memory else 0.0
+    labels = list(loop.state_labels)
+    T0 = float(loop.x0[labels.index("plant_T_held")])
+    fc, fv, vs = _friction_args(cfg.plant)
+    n_sub = plant_substeps(s.Ts, cfg.plant.M, cfg.plant.B, fc, fv, vs)
+    kernel = compiled_kernel(ref)
+    ref_code, rp = (-1, (0.0, 0.0)) if kernel is None else kernel
+    try:
+        ext = _external(ref, disturbance, noise, t, kernel)
+    except (ValueError, TypeError) as exc:   # raised by a Python reference/disturbance
+        raise SimulationError(mode, float("nan"), str(exc)) from exc
+    a1 = _kernel_tuple(nl)
+    a2 = a1 if change is None else _kernel_tuple(change.actuator)
+    plant = np.array([cfg.plant.M, cfg.plant.B, fc, fv, vs, s.Ts])
+    Y, Xc, D, P, n = _run(t, ext, ref_code, np.array(rp, dtype=float), xc0, cp, layout, gains,
+                          *inv, plant, n_sub, a1, a2,
+                          math.inf if change is None else float(change.time), m0, T0,
+                          s.delay, s.w_quantum, s.T_quantum)
+    X = _assemble(labels, names, _PREFIX.get(mode, ""), s.delay, memory, Xc, D, P)
+    n_out = min(n, len(t))
+    resp = ct.TimeResponseData(
+        t[:n_out], Y[:n_out].T, X[:, :n_out], np.zeros((0, n_out)), params=None,
+        issiso=loop.issiso(), output_labels=loop.output_labels, input_labels=loop.input_labels,
+        state_labels=loop.state_labels, sysname=loop.name,
+        title="Input/output response for " + loop.name, transpose=False, return_x=False,
+        squeeze=None,
+    )
+    if n < len(t):  # stopped at sample n: a state left the limits (or the numbers)
+        raise SimulationError(mode, float(t[n]), DIVERGED)
+    check_sampled_response(resp, mode)
+    return resp
+
+
+#: the block name of each compensator (its states' prefix in the interconnection)
+_PREFIX = {"nn": "nn_", "torque_loop": "torque_loop_", "adaptive_inverse": "adaptive_"}
+
+
+def _assemble(labels, ctrl_names, comp_prefix, delay, memory, Xc, D, P):
+    """The state history in the interconnection's order (``labels``)."""
+    cols = {}
+    prefix = {"xi": "pi_", "z": "filter_"}
+    for i, name in enumerate(ctrl_names):
+        cols[prefix.get(name, comp_prefix) + name] = Xc[:, i]
+    for i in range(delay):
+        cols[f"delay_u[{i}]"] = D[:, i]
+    cols["plant_w"], cols["plant_T_held"] = P[:, 0], P[:, 1]
+    if memory:
+        cols["plant_m"] = P[:, 2]
+    return np.array([cols[name] for name in labels])

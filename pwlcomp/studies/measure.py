@@ -1,0 +1,212 @@
+"""Numbers from runs: :func:`metrics`, and the small helpers every report uses.
+
+:func:`rms` and :func:`ratio` are the one definition of each (the reproduction,
+the sweeps and the leaderboard all call them), with their edge cases stated.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import _validate as _v
+
+__all__ = ["metrics", "rms", "ratio", "total_variation", "smallest_scale", "MIN_DEVIATION"]
+
+#: the smallest rms deviation of PI alone from the linear loop (rad/s) on which a
+#: compensation verdict is given: 100 x the integration error in w (about 1e-5 at
+#: simulate's rtol 1e-6), so that a 5 % criterion still resolves 5 x that error.
+#: Below it the actuator's nonlinearity has not acted in the run (0.05 s of sin t
+#: never leaves the unit-slope segment) and every ratio to it (claims, fault
+#: recoveries, ablation, the leaderboard) is noise: "not judged", no number.
+MIN_DEVIATION = 1e-3
+
+
+def rms(x) -> float:
+    """Root mean square of ``x``; ``nan`` for an empty input.
+
+    Parameters
+    ----------
+    x : array_like
+        Real values.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> rms([1.0, -1.0, 1.0]), math.isnan(rms([]))
+    (1.0, True)
+    """
+    a = np.asarray(x, dtype=float)
+    if a.size == 0:
+        return math.nan
+    return float(math.sqrt(float(np.mean(np.square(a)))))
+
+
+def ratio(a, b) -> float:
+    """``a / b`` for non-negative figures such as two rms deviations.
+
+    ``nan`` if either is ``nan``; ``0/0 = 0`` (nothing to remove, nothing left);
+    ``a/0 = inf`` for ``a > 0``.
+
+    Parameters
+    ----------
+    a, b : float
+        Numerator and denominator, ``>= 0`` (or NaN).
+
+    Returns
+    -------
+    float
+        ``a / b`` with the edge cases above.
+
+    Examples
+    --------
+    >>> ratio(1.0, 4.0), ratio(0.0, 0.0), ratio(2.0, 0.0), math.isnan(ratio(math.nan, 1.0))
+    (0.25, 0.0, inf, True)
+    """
+    a, b = float(a), float(b)
+    if math.isnan(a) or math.isnan(b):
+        return math.nan
+    if b == 0.0:
+        return 0.0 if a == 0.0 else math.inf
+    return a / b
+
+
+def smallest_scale(error_at, target: float, lo: float, hi: float, steps: int) -> dict:
+    """The smallest scale ``s`` in ``[lo, hi]`` with ``error_at(s) <= target``, by log-bisection.
+
+    Assumes ``error_at`` decreases with ``s`` (a PI gain scale against the
+    tracking error it leaves). ``error_at(lo)`` is known to exceed ``target``
+    (the caller checked); ``error_at(hi)`` is evaluated first.
+
+    Parameters
+    ----------
+    error_at : callable
+        ``s -> error``.
+    target : float
+        The error to reach.
+    lo, hi : float
+        The search range, ``0 < lo < hi``.
+    steps : int
+        Bisection steps (each halves the bracket on a log scale).
+
+    Returns
+    -------
+    dict
+        ``reached`` (bool), ``scale`` (``None`` if not reached),
+        ``scale_interval`` ``[lo, hi]`` (``[hi, None]`` if not reached) and
+        ``rms_error_at_scale`` (the error at ``scale``, or at ``hi``).
+
+    Examples
+    --------
+    >>> r = smallest_scale(lambda s: 1.0 / s, 0.25, 1.0, 16.0, 8)
+    >>> r["reached"], round(r["scale"], 2)
+    (True, 4.0)
+    """
+    e_hi = error_at(hi)
+    if e_hi > target:
+        return {"reached": False, "scale": None, "scale_interval": [hi, None],
+                "rms_error_at_scale": e_hi}
+    e_at = e_hi
+    for _ in range(steps):
+        mid = math.sqrt(lo * hi)
+        e = error_at(mid)
+        if e <= target:
+            hi, e_at = mid, e
+        else:
+            lo = mid
+    return {"reached": True, "scale": hi, "scale_interval": [lo, hi], "rms_error_at_scale": e_at}
+
+
+def total_variation(x, duration: float) -> float:
+    """``Σ |x[k+1] - x[k]|`` per second of ``duration``: how much a signal chatters.
+
+    Parameters
+    ----------
+    x : array_like
+        Samples of the signal.
+    duration : float
+        The time they span (s), ``> 0``.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> total_variation([0.0, 1.0, 0.0, 1.0], 3.0)
+    1.0
+    """
+    duration = _v.real("duration", duration, positive=True)
+    a = np.asarray(x, dtype=float).reshape(-1)
+    return float(np.sum(np.abs(np.diff(a)))) / duration if a.size > 1 else 0.0
+
+
+def _signal(resp, name):
+    try:
+        return np.asarray(resp.outputs[name], dtype=float)
+    except (KeyError, ValueError, IndexError) as exc:
+        raise ValueError(f"response has no output {name!r}") from exc
+
+
+def metrics(resp, baseline=None, *, t_min: float | None = None) -> dict:
+    """Tracking figures of a run, and its deviation from a baseline run.
+
+    Parameters
+    ----------
+    resp : TimeResponseData
+        A run from :func:`simulate`.
+    baseline : TimeResponseData, optional
+        Normally mode ``"linear"`` with the same reference and time grid.
+    t_min : float, optional
+        Only samples with ``t >= t_min`` count (e.g. the last half of a run).
+
+    Returns
+    -------
+    dict
+        ``rms_error`` and ``max_error`` of ``e = w_d - w``; with a baseline
+        also ``rms_deviation``, ``max_deviation`` (of ``w``) and
+        ``rms_actuator_deviation`` (of ``T``), all floats.
+
+    Raises
+    ------
+    TypeError
+        If ``resp`` or ``baseline`` is not a time response.
+    ValueError
+        If the baseline's time grid differs or no sample is left.
+    """
+    _check_response_like("resp", resp)
+    if baseline is not None:
+        _check_response_like("baseline", baseline)
+    t = np.asarray(resp.time, dtype=float)
+    keep = np.ones_like(t, dtype=bool)
+    if t_min is not None:
+        t_min = _v.real("t_min", t_min)
+        keep = t >= t_min
+        if not keep.any():
+            raise ValueError(f"t_min = {t_min!r} leaves no sample (run ends at {t[-1]})")
+    e = _signal(resp, "e")[keep]
+    out = {
+        "rms_error": rms(e),
+        "max_error": float(np.max(np.abs(e))),
+    }
+    if baseline is not None:
+        tb = np.asarray(baseline.time, dtype=float)
+        if tb.shape != t.shape or not np.allclose(tb, t, rtol=0, atol=1e-12):
+            raise ValueError("baseline must be on the same time grid as resp")
+        dw = (_signal(resp, "w") - _signal(baseline, "w"))[keep]
+        dT = (_signal(resp, "T") - _signal(baseline, "T"))[keep]
+        out.update(
+            rms_deviation=rms(dw),
+            max_deviation=float(np.max(np.abs(dw))),
+            rms_actuator_deviation=rms(dT),
+        )
+    return out
+
+
+def _check_response_like(name, obj):
+    if not (hasattr(obj, "time") and hasattr(obj, "outputs")):
+        raise TypeError(f"{name} must be a TimeResponseData from pwlcomp.simulate, got {obj!r}")
