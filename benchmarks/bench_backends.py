@@ -54,8 +54,14 @@ from numba import njit  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
 import pwlcomp as pc  # noqa: E402
+from pwlcomp.loops.scenario import Scenario  # noqa: E402
 from pwlcomp.simulation.fused import continuous as fused  # noqa: E402
-from pwlcomp.simulation.guard import DEFAULT_ATOL, DEFAULT_MAX_STEP, DEFAULT_RTOL  # noqa: E402
+from pwlcomp.simulation.guard import (  # noqa: E402
+    DEFAULT_ATOL,
+    DEFAULT_MAX_STEP,
+    DEFAULT_RTOL,
+    Solver,
+)
 
 HORIZON = 20.0  # the figures are per 20 s of simulated time
 TOLS = {"rtol 1e-3, atol 1e-6": (1e-3, 1e-6),
@@ -225,8 +231,9 @@ def backends(args):
         print(f"  fused / yardstick, pair by pair: median {statistics.median(pairs):.2f} "
               f"(min-max {min(pairs):.2f}-{max(pairs):.2f}; issue 14: <= 0.5)")
         stats = {}
-        fused.simulate_fused(cfg, "nn", pc.Sine(), pc.time_grid(d), rtol=rtol, atol=atol,
-                             max_step=DEFAULT_MAX_STEP, stats=stats)
+        fused.simulate_fused(Scenario(cfg, "nn", pc.Sine(), t=pc.time_grid(d)),
+                             Solver(rtol=rtol, atol=atol, max_step=DEFAULT_MAX_STEP),
+                             stats=stats)
         print("  fused's BDF: {steps:.0f} steps, {nrej:.0f} rejected, {nfev:.0f} rhs "
               "evaluations, {njev:.0f} full and {npjev:.0f} partial Jacobians, "
               "{nlu:.0f} LU".format(**stats))
@@ -294,7 +301,7 @@ def pattern():
     """Which entries of the nn loop's Jacobian are ever nonzero (20 random states)."""
     cfg = pc.PaperConfig()
     loop = pc.closed_loop(cfg, "nn", "sine")
-    p = fused.pack(cfg, "nn", pc.Sine(), loop.state_labels)
+    p = fused.pack(Scenario(cfg, "nn", pc.Sine()))
     rng = np.random.default_rng(0)
     ext = np.zeros(fused.N_EXT)
     nz = np.zeros((loop.nstates, loop.nstates), dtype=bool)

@@ -151,7 +151,7 @@ def _solver_arguments(p) -> None:
         "--backend", default="auto",
         help="simulation backend: 'fused' (compiled, fast) when it is available, "
              "else 'blocks' (python-control interconnection); default: %(default)s"),
-        ".simulation.guard", "BACKENDS", ("auto",))
+        ".simulation.guard", "BACKEND_NAMES", ("auto",))
     _choose(p.add_argument("--method", default="auto", help="solver: 'auto' (the fused "
                            "backend's compiled BDF, LSODA for the blocks) or a solve_ivp "
                            "method (Radau or BDF for a very stiff loop); default: %(default)s"),

@@ -34,7 +34,8 @@ from . import _validate as _v
 from ._io import atomic_write_set
 from .compensators.nn import N_XNN, G, nn_state_size
 from .loops.continuous import MODES, check_mode
-from .loops.discrete import CP, LAYOUT, NN, controller_arrays
+from .loops.discrete import CP, LAYOUT, controller_arrays
+from .loops.modes import NN
 from .nonlinearity.kernels import PLAY
 from .params.paper import as_config, sampling_of
 
@@ -324,7 +325,7 @@ def c_source(config, mode: str = "nn") -> tuple[str, str]:
     lines = [f"#define {k} {_c(v)}" for k, v in defines.items()]
     lines.append(f"#define NX {len(x0)}")
     parts = [_SIGN, _PI]
-    iz, inn = int(layout[LAYOUT.z]), int(layout[LAYOUT.nn])
+    iz, inn = int(layout[LAYOUT.z]), int(layout[LAYOUT.comp])
     body = []
     if iz >= 0:
         parts.append(_FILTER)

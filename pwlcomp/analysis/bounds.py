@@ -361,7 +361,7 @@ def ideal_torque_bound(config: PaperConfig | None = None, theta_d: float = 1.0) 
     return theta_d * (abs(Kp) + rest)
 
 
-def check_bounded(resp, cfg, mode, ref, disturbance, noise, change, on_unbounded) -> None:
+def check_bounded(resp, scenario, on_unbounded) -> None:
     """Attach ``bounded``, ``max_abs_w``, ``w_bound``, ``w_limit`` to a finished run.
 
     Then warn (:class:`~pwlcomp.UnboundedRunWarning`) or raise
@@ -372,18 +372,11 @@ def check_bounded(resp, cfg, mode, ref, disturbance, noise, change, on_unbounded
     ----------
     resp : control.TimeResponseData
         The run (outputs ``w`` and ``w_d``).
-    cfg : PaperConfig
-        Its configuration.
-    mode : str
-        Its loop (``'linear'`` counts the ideal actuator only).
-    ref : Reference
-        Its reference (for the feedforward's size).
-    disturbance : callable or None
-        Its load disturbance ``t -> T_d`` (with ``breaks``).
-    noise : MeasurementNoise or None
-        Its sensor noise.
-    change : ActuatorChange or None
-        Its actuator change (the new actuator's slopes count too).
+    scenario : pwlcomp.loops.scenario.Scenario
+        What was run: its configuration, its mode (``'linear'`` counts the
+        ideal actuator only), its reference (for the feedforward's size), its
+        load disturbance (with ``breaks``), its sensor noise and its actuator
+        change (the new actuator's slopes count too).
     on_unbounded : {'warn', 'raise', 'ignore'}
         What to do with an unbounded run.
 
@@ -397,6 +390,8 @@ def check_bounded(resp, cfg, mode, ref, disturbance, noise, change, on_unbounded
     UnboundedRunWarning
         With ``on_unbounded='warn'``, for an unbounded run.
     """
+    cfg, mode, ref = scenario.config, scenario.mode, scenario.reference
+    disturbance, noise, change = scenario.disturbance, scenario.noise, scenario.actuator_change
     t = np.asarray(resp.time, dtype=float)
     w = np.abs(np.asarray(resp.outputs["w"], dtype=float))
     w_d_max = float(np.max(np.abs(np.asarray(resp.outputs["w_d"], dtype=float))))

@@ -41,7 +41,8 @@ import numpy as np
 from .._jit import jitable
 from ..nonlinearity.kernels import pwl_map
 from ..params.compensators import AdaptiveInverseParams
-from ..params.paper import PaperConfig
+from ..params.paper import PaperConfig, sampling_of
+from .base import Compensator
 from .common import _positive_slopes
 from .inner_loop import MARGIN
 
@@ -55,8 +56,7 @@ __all__ = [
     "adaptive_inverse_output",
     "adaptive_rates_into",
     "adaptive_state_names",
-    "adaptive_inverse_compensator",
-]
+    "adaptive_inverse_compensator", "AdaptiveInverse", "ADAPTIVE_INVERSE", "adaptive_update_into"]
 
 
 # --------------------------------------------------------------------------
@@ -399,3 +399,131 @@ def adaptive_inverse_compensator(config: PaperConfig, name: str = "adaptive"):
                                states=adaptive_state_names(n), name=name)
     sys.x0 = x0
     return sys
+
+
+@jitable
+def adaptive_update_into(xn, xc, T_des, T, knots, Ts, gamma, m_lo, m_hi, T_lo, T_hi, n, n_hist,
+                         scratch):
+    """The adaptive inverse's step; its state ``[θ̂ (n), P (n²), u_{k-1} ... u_{k-n_hist}]``.
+
+    The measured ``T`` is the actuator output over the previous interval,
+    produced by the command issued ``n_hist = delay + 1`` samples ago: that
+    command is the regressor's ``u`` (the controller remembers what it sent).
+    ``θ̂, P`` move one Euler step of :func:`adaptive_rates_into`; the command
+    is the inverse with the updated estimates. Returns ``u``.
+
+    The command is :func:`adaptive_inverse_output` of ``clip(T_des, T_lo,
+    T_hi)`` with the updated ``θ̂``; it becomes the newest entry of the
+    history, whose other entries move one place back (the oldest is dropped).
+
+    Parameters
+    ----------
+    xn : numpy.ndarray
+        Where the next state is written, of ``xc``'s length (a different
+        array from ``xc``).
+    xc : numpy.ndarray
+        The state at this sample: ``θ̂`` (``n``), ``P`` (``n²``, row-major),
+        then the commands sent, newest first (``n_hist``); length
+        ``n + n² + n_hist``.
+    T_des : float
+        The PI output at this sample.
+    T : float
+        The measured actuator output (held over the previous interval).
+    knots : numpy.ndarray
+        The ``n - 1`` known breakpoints of the actuator model
+        (:func:`adaptive_knots`).
+    Ts : float
+        Sample time (s).
+    gamma, m_lo, m_hi : float
+        The adaptation rate and the slopes' bounds (:func:`adaptive_rate`,
+        :func:`adaptive_bounds`).
+    T_lo, T_hi : float
+        The actuator's output range (``±inf`` when unbounded).
+    n : int
+        Number of segments (estimated slopes), ``len(knots) + 1``.
+    n_hist : int
+        Commands remembered, ``delay + 1``: the oldest is the regressor's
+        ``u``.
+    scratch : numpy.ndarray
+        Work array of at least ``n + n²`` entries; overwritten.
+
+    Returns
+    -------
+    float
+        The command ``u`` (also ``xn[n + n²]``).
+    """
+    m = n + n * n
+    adaptive_rates_into(scratch, xc, xc[m + n_hist - 1], T, knots, gamma, m_lo, m_hi)
+    for i in range(m):
+        xn[i] = xc[i] + Ts * scratch[i]
+    u = adaptive_inverse_output(min(max(T_des, T_lo), T_hi), xn[:n], knots, m_lo, m_hi)
+    for i in range(n_hist - 1, 0, -1):
+        xn[m + i] = xc[m + i - 1]
+    xn[m] = u
+    return u
+
+
+class AdaptiveInverse(Compensator):
+    """The rival adaptive inverse, mode ``"adaptive_inverse"`` (block ``adaptive``).
+
+    Continuous: :func:`adaptive_inverse_compensator`. Sampled
+    (:func:`adaptive_update_into`): one Euler step of the estimates; the
+    controller also remembers the ``delay + 1`` commands it sent
+    (``u_sent[i]``, newest first), the oldest being the one the measured
+    ``T`` answers. It reads no ``dT_des``.
+    """
+
+    mode = "adaptive_inverse"
+    block_name = "adaptive"
+
+    def uses_filter(self, config, model):
+        return False
+
+    def state_names(self, config, sampled=False):
+        names = adaptive_state_names(len(adaptive_knots(config)) + 1)
+        if sampled:
+            names += [f"u_sent[{i}]" for i in range(sampling_of(config).delay + 1)]
+        return names
+
+    def initial_state(self, config, sampled=False):
+        x0 = list(adaptive_initial_state(config))
+        if sampled:
+            x0 += [0.0] * (sampling_of(config).delay + 1)
+        return np.array(x0, dtype=float)
+
+    def block(self, config, model):
+        return adaptive_inverse_compensator(config, name=self.block_name)
+
+    def discrete_block(self, config, model, measured_T="T_m"):
+        import control as ct  # noqa: PLC0415 - blocks only
+
+        p = self.compiled_params(config, model)
+        knots, n, n_hist = p["knots"], p["n_theta"], p["n_hist"]
+        gamma, m_lo, m_hi = p["gamma"], p["m_lo"], p["m_hi"]
+        Ts = sampling_of(config).Ts
+        lo, hi = config.actuator.output_range
+
+        def step(x, u):
+            x = np.asarray(x, dtype=float)
+            xn = np.empty(x.shape[0])
+            u_k = adaptive_update_into(xn, x, u[0], u[1], knots, Ts, gamma, m_lo, m_hi, lo, hi,
+                                       n, n_hist, np.empty(x.shape[0]))
+            return xn, u_k
+
+        sys = ct.nlsys(lambda t, x, u, params: step(x, u)[0],
+                       lambda t, x, u, params: np.array([step(x, u)[1]]),
+                       inputs=["T_des", measured_T], outputs=["u"],
+                       states=self.state_names(config, True), name=self.block_name, dt=Ts)
+        sys.x0 = self.initial_state(config, True)
+        return sys
+
+    def compiled_params(self, config, model):
+        lo, hi = adaptive_bounds(config)
+        knots = np.ascontiguousarray(adaptive_knots(config), dtype=float)
+        return {"gamma": adaptive_rate(config), "m_lo": lo, "m_hi": hi, "knots": knots,
+                "n_theta": len(knots) + 1,
+                "n_hist": sampling_of(config).delay + 1 if config.sampled else 1}
+
+
+#: the adaptive inverse (:class:`AdaptiveInverse`)
+ADAPTIVE_INVERSE = AdaptiveInverse()

@@ -48,7 +48,7 @@ import numpy as np
 from .. import _validate as _v
 from ..params.paper import PaperConfig, as_config
 from ..params.sampling import MAX_DELAY, SamplingParams
-from .inner_loop import MARGIN, critical_gain
+from .inner_loop import gain_budget
 from .nn import nn_initial_state
 
 __all__ = ["design_for_sampling", "inner_loop_gain", "LIN_SHARE"]
@@ -140,7 +140,7 @@ def design_for_sampling(config: PaperConfig | None, Ts: float, delay: int = 1, *
         raise ValueError(f"design_for_sampling needs an actuator with a positive slope, got "
                          f"{cfg.actuator!r}")
     Zb = _weights_bound(cfg)
-    budget = MARGIN * critical_gain(delay) / (m_max * sampling.Ts)   # the largest g
+    budget = gain_budget(m_max, delay, sampling.Ts)                   # the largest g
     Kb, KZ1 = p.Kb, p.KZ1
     lin = Kb + KZ1 * Zb
     if lin > LIN_SHARE * budget:                                     # slow sampling

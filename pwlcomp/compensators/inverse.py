@@ -10,8 +10,10 @@ from ..blocks.filter import inverse_rate_scale
 from ..nonlinearity import Nonlinearity, check_actuator, check_inverse_kernel
 from ..nonlinearity.kernels import inverse_output
 from ..params.loop import FilterParams
+from ..params.paper import sampling_of
+from .base import Compensator
 
-__all__ = ["inverse_actuator"]
+__all__ = ["inverse_actuator", "FixedInverse", "INVERSE"]
 
 
 def inverse_actuator(
@@ -72,3 +74,38 @@ def inverse_actuator(
     sys = ct.NonlinearIOSystem(None, outfcn, inputs=inputs, outputs=["u"], name=name, dt=dt)
     sys.x0 = np.zeros(0)
     return sys
+
+
+class FixedInverse(Compensator):
+    """The fixed inverse of an assumed actuator model, mode ``"inverse"`` (block ``inverse``).
+
+    A static map of ``T_des`` (and, for a model whose inverse needs the demand's
+    direction, of ``dT_des``): no state, no measured ``T``. The model is the
+    scenario's ``inverse_model``, the configuration's actuator by default.
+    """
+
+    mode = "inverse"
+    block_name = "inverse"
+    measures_T = False
+    #: the filter's block comes after the inverse and the actuator in the diagram
+    filter_first = False
+
+    def uses_filter(self, config, model):
+        return bool(model.inverse_needs_rate)
+
+    def state_names(self, config, sampled=False):
+        return []
+
+    def block(self, config, model):
+        return inverse_actuator(model, name=self.block_name, filter=config.filter)
+
+    def discrete_block(self, config, model, measured_T="T_m"):
+        return inverse_actuator(model, name=self.block_name, filter=config.filter,
+                                dt=sampling_of(config).Ts)
+
+    def compiled_params(self, config, model):
+        return {"inverse": check_inverse_kernel(model)}
+
+
+#: the fixed inverse (:class:`FixedInverse`)
+INVERSE = FixedInverse()

@@ -27,6 +27,9 @@ import numpy as np
 
 from .._jit import jitable
 from ..params.compensators import CompensatorParams
+from ..params.paper import sampling_of
+from .base import Compensator
+from .inner_loop import capped_gain
 
 __all__ = [
     "NN_INPUTS",
@@ -40,6 +43,9 @@ __all__ = [
     "nn_compensator",
     "nn_state_size",
     "N_XNN",
+    "nn_update_into",
+    "NNCompensator",
+    "NN",
 ]
 
 #: names of the compensator block's inputs, in order
@@ -340,3 +346,121 @@ def nn_compensator(
     )
     sys.x0 = nn_initial_state(p)
     return sys
+
+
+@jitable
+def nn_update_into(xn, xc, e, w_d, T_des, dT_des, T, L, gains, Ts, cap, scratch):
+    """One step of the compensator state ``xc`` into ``xn``; returns ``u = xn[0]``.
+
+    ``cap = 0`` is forward Euler; ``cap > 0`` caps the gain per sample of the
+    ``T̃``-driven part of the ``u_hat`` update (module docstring). ``scratch``
+    is a work array of ``xc``'s length (its content is overwritten).
+
+    Every state moves one forward Euler step along
+    :func:`~pwlcomp.compensators.nn.nn_derivatives_into`. With ``cap > 0`` and
+    ``T̃ = T_c - T != 0`` (``T_c = clip(T_des, T_lo, T_hi)`` of ``gains``),
+    the derivatives are evaluated a second time at ``T = T_c`` (``T̃ = 0``);
+    the difference of the two ``u_hat`` rates, of secant gain
+    ``g = difference / T̃``, is taken with the step ``min(Ts, cap / g)`` (for
+    ``g > 0``), the rest of the ``u_hat`` rate with ``Ts``. ``V`` and ``W``
+    keep their Euler step.
+
+    Parameters
+    ----------
+    xn : numpy.ndarray
+        Where the next compensator state is written, of ``xc``'s length (a
+        different array from ``xc``).
+    xc : numpy.ndarray
+        The compensator state ``[u_hat, V, W]`` at this sample, of length
+        :func:`~pwlcomp.compensators.nn.nn_state_size` ``(L)``.
+    e, w_d, T_des, dT_des : float
+        The error, the reference, the PI output and the derivative filter's
+        output at this sample.
+    T : float
+        The measured actuator output (held over the previous interval).
+    L : int
+        Number of hidden nodes.
+    gains : numpy.ndarray
+        From :func:`~pwlcomp.compensators.nn.nn_gains` (read by
+        :data:`~pwlcomp.compensators.nn.G`).
+    Ts : float
+        Sample time (s).
+    cap : float
+        The capped method's largest gain per sample (:func:`capped_gain`);
+        0 for forward Euler.
+    scratch : numpy.ndarray
+        Work array of ``xc``'s length; overwritten.
+
+    Returns
+    -------
+    float
+        ``xn[0]``: the updated ``u_hat``, the command.
+    """
+    nn_derivatives_into(scratch, xc, e, w_d, T_des, dT_des, T, L, gains)
+    for i in range(xc.shape[0]):
+        xn[i] = xc[i] + Ts * scratch[i]
+    if cap > 0.0:
+        T_c = min(max(T_des, gains[G.T_lo]), gains[G.T_hi])  # the demand nn_derivatives sees
+        Tt = T_c - T
+        if Tt != 0.0:
+            phi = scratch[0]
+            nn_derivatives_into(scratch, xc, e, w_d, T_des, dT_des, T_c, L, gains)
+            stiff = phi - scratch[0]                     # the T̃-driven part of φ̂
+            g = stiff / Tt                               # its secant gain
+            h = Ts
+            if g * Ts > cap:
+                h = cap / g
+            xn[0] = xc[0] + Ts * scratch[0] + h * stiff
+    return xn[0]
+
+
+class NNCompensator(Compensator):
+    """The paper's NN compensator, mode ``"nn"`` (block ``nn``).
+
+    Continuous: :func:`nn_compensator`. Sampled: every state one forward Euler
+    step of :func:`nn_derivatives_into` (:func:`nn_update_into`, capped with
+    ``SamplingParams(method="capped")``); the command is the *updated*
+    ``u_hat`` (returning the old one would add a second sample of delay to the
+    inner torque loop).
+    """
+
+    mode = "nn"
+    block_name = "nn"
+
+    def state_names(self, config, sampled=False):
+        return nn_state_names(config.compensator.hidden)
+
+    def initial_state(self, config, sampled=False):
+        return nn_initial_state(config.compensator)
+
+    def block(self, config, model):
+        return nn_compensator(config.compensator, name=self.block_name,
+                              T_range=config.actuator.output_range)
+
+    def discrete_block(self, config, model, measured_T="T_m"):
+        s, p = sampling_of(config), config.compensator
+        Ts, L = s.Ts, p.hidden
+        cap = capped_gain(config.actuator, s.delay) if s.method == "capped" else 0.0
+        gains = nn_gains(p, T_range=config.actuator.output_range)
+
+        def step(x, u):
+            xn = np.empty(x.shape[0])
+            u_k = nn_update_into(xn, np.asarray(x, dtype=float), u[0], u[1], u[2], u[3], u[4],
+                                 L, gains, Ts, cap, np.empty(x.shape[0]))
+            return xn, u_k
+
+        def updfcn(t, x, u, params):
+            return step(x, u)[0]
+
+        def outfcn(t, x, u, params):
+            return np.array([step(x, u)[1]])
+
+        sys = ct.nlsys(updfcn, outfcn, inputs=list(NN_INPUTS[:-1]) + [measured_T],
+                       outputs=["u"], states=self.state_names(config, True),
+                       name=self.block_name, dt=Ts)
+        sys.x0 = self.initial_state(config, True)
+        return sys
+
+
+#: the NN compensator (:class:`NNCompensator`)
+NN = NNCompensator()

@@ -26,11 +26,14 @@ import math
 import numpy as np
 
 from .._jit import jitable
-from ..params.paper import PaperConfig
+from ..blocks.filter import inverse_rate_scale
+from ..params.paper import PaperConfig, sampling_of
+from .base import Compensator
 from .common import _positive_slopes
-from .inner_loop import MARGIN, critical_gain
+from .inner_loop import gain_budget
 
-__all__ = ["torque_loop_rate", "torque_loop_gain", "nominal_slope", "torque_loop_compensator"]
+__all__ = ["torque_loop_rate", "torque_loop_gain", "nominal_slope", "torque_loop_compensator",
+           "torque_loop_update", "TorqueLoop", "TORQUE_LOOP"]
 
 
 # --------------------------------------------------------------------------
@@ -119,8 +122,7 @@ def torque_loop_gain(config: PaperConfig) -> float:
         K_T = p.bandwidth_factor * rate / min(_positive_slopes(config.actuator))
     s = config.sampling
     if s is not None:  # the delayed inner loop's gain per sample, as design_for_sampling
-        K_T = min(K_T, MARGIN * critical_gain(s.delay) / (max(_positive_slopes(
-            config.actuator)) * s.Ts))
+        K_T = min(K_T, gain_budget(max(_positive_slopes(config.actuator)), s.delay, s.Ts))
     return K_T
 
 
@@ -152,8 +154,6 @@ def torque_loop_compensator(config: PaperConfig, name: str = "torque_loop"):
     """
     import control as ct  # noqa: PLC0415 - blocks only
 
-    from ..blocks.filter import inverse_rate_scale  # noqa: PLC0415
-
     K_T, m0 = torque_loop_gain(config), nominal_slope(config)
     scale = inverse_rate_scale(config.filter)
     lo, hi = config.actuator.output_range
@@ -170,3 +170,78 @@ def torque_loop_compensator(config: PaperConfig, name: str = "torque_loop"):
     return sys
 
 
+@jitable
+def torque_loop_update(u, T_des, dT_des_rate, T, Ts, K_T, m0, T_lo, T_hi):
+    """The torque loop's step: forward Euler of :func:`torque_loop_rate`.
+
+    Parameters
+    ----------
+    u : float
+        The torque loop's state, its command, at this sample.
+    T_des : float
+        The PI output at this sample.
+    dT_des_rate : float
+        ``dT_des/dt``: the derivative filter's output times ``pole / gain``.
+    T : float
+        The measured actuator output (held over the previous interval).
+    Ts : float
+        Sample time (s).
+    K_T, m0, T_lo, T_hi : float
+        As for :func:`torque_loop_rate`.
+
+    Returns
+    -------
+    float
+        The command ``u`` at the next sample.
+
+    Examples
+    --------
+    >>> round(torque_loop_update(0.0, 2.0, 0.3, 0.5, 1e-3, 10.0, 1.5, -1.0, 1.0), 12)
+    0.0052
+    """
+    return u + Ts * torque_loop_rate(T_des, dT_des_rate, T, K_T, m0, T_lo, T_hi)
+
+
+class TorqueLoop(Compensator):
+    """The rival torque loop, mode ``"torque_loop"`` (block ``torque_loop``).
+
+    Continuous: :func:`torque_loop_compensator`. Sampled: forward Euler of
+    its rate (:func:`torque_loop_update`), ``K_T`` capped by the sampled inner
+    loop's rule (:func:`torque_loop_gain`).
+    """
+
+    mode = "torque_loop"
+    block_name = "torque_loop"
+
+    def state_names(self, config, sampled=False):
+        return ["u"]
+
+    def block(self, config, model):
+        return torque_loop_compensator(config, name=self.block_name)
+
+    def discrete_block(self, config, model, measured_T="T_m"):
+        import control as ct  # noqa: PLC0415 - blocks only
+
+        Ts = sampling_of(config).Ts
+        p = self.compiled_params(config, model)
+        K_T, m0 = p["K_T"], p["m0"]
+        scale = inverse_rate_scale(config.filter)
+        lo, hi = config.actuator.output_range
+
+        def step(x, u):
+            nxt = torque_loop_update(x[0], u[0], scale * u[1], u[2], Ts, K_T, m0, lo, hi)
+            return np.array([nxt]), nxt
+
+        sys = ct.nlsys(lambda t, x, u, params: step(x, u)[0],
+                       lambda t, x, u, params: np.array([step(x, u)[1]]),
+                       inputs=["T_des", "dT_des", measured_T], outputs=["u"],
+                       states=self.state_names(config, True), name=self.block_name, dt=Ts)
+        sys.x0 = self.initial_state(config, True)
+        return sys
+
+    def compiled_params(self, config, model):
+        return {"K_T": torque_loop_gain(config), "m0": nominal_slope(config)}
+
+
+#: the torque loop (:class:`TorqueLoop`)
+TORQUE_LOOP = TorqueLoop()

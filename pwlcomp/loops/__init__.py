@@ -1,11 +1,25 @@
 """The closed loops: the paper's Fig. 5 and its baselines, continuous and sampled.
 
-:func:`closed_loop` wires the blocks with ``control.interconnect``
-(:mod:`~.continuous`); with ``config.sampling`` set it builds the sampled-data
-loop instead (:mod:`~.sampled`), whose digital controller is one pure step
-(:mod:`~.discrete`).
+====================================  =========================================
+:mod:`~pwlcomp.loops.modes`           the modes there are, their codes in the
+                                      compiled loops, the loops' outputs
+:mod:`~pwlcomp.loops.scenario`        :class:`Scenario`: one loop to build or
+                                      run, checked once
+:mod:`~pwlcomp.loops.continuous`      :func:`closed_loop`: the continuous
+                                      interconnection
+:mod:`~pwlcomp.loops.sampled`         the sampled-data loop (``config.sampling``
+                                      set)
+:mod:`~pwlcomp.loops.discrete`        the digital controller's one pure step
+:mod:`~pwlcomp.loops.layout`          a loop's states without building it (what
+                                      the compiled backends read)
+====================================  =========================================
 """
 
-from .continuous import LOOP_OUTPUTS, MODES, closed_loop
+from .continuous import closed_loop
+from .layout import Layout, layout
+from .modes import LOOP_OUTPUTS, MODES, PAPER_MODES, check_mode
+from .sampled import sampled_loop
+from .scenario import Scenario
 
-__all__ = ["closed_loop", "MODES", "LOOP_OUTPUTS"]
+__all__ = ["closed_loop", "sampled_loop", "Scenario", "layout", "Layout", "MODES",
+           "PAPER_MODES", "LOOP_OUTPUTS", "check_mode"]

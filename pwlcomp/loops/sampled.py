@@ -43,27 +43,15 @@ from ..blocks.filter import filter_output, filter_update
 from ..blocks.pi import pi_output, pi_update
 from ..blocks.plant import _friction_args, plant_step, plant_substeps
 from ..blocks.sources import initial_state, signal_source
-from ..compensators.inverse import inverse_actuator
-from ..compensators.nn import NN_INPUTS, nn_compensator
-from ..nonlinearity import IDEAL
 from ..nonlinearity.kernels import actuator_output, actuator_sample
 from ..params.paper import PaperConfig, as_config, sampling_of
 from ..signals.faults import ActuatorChange
-from ..signals.references import make_reference
-from .discrete import (
-    CP,
-    LAYOUT,
-    adaptive_update_into,
-    controller_arrays,
-    nn_update_into,
-    quantize,
-    torque_loop_update,
-)
+from .discrete import quantize
+from .modes import MEASURES_T
+from .scenario import Part, Scenario
 
-__all__ = ["sampled_loop", "LOOP_STATES"]
+__all__ = ["sampled_loop", "diagram", "parts", "LOOP_STATES"]
 
-#: the compensators that measure the actuator output (as in :mod:`pwlcomp.loops.continuous`)
-MEASURES_T = ("nn", "torque_loop", "adaptive_inverse")
 #: the states of the sampled plant block (then the actuator's own, e.g. ``m``)
 LOOP_STATES = ("w", "T_held")
 
@@ -97,15 +85,24 @@ def _sampled_plant(cfg: PaperConfig, actuator, change: ActuatorChange | None, na
     def outfcn(t, x, u, params):
         return np.array([x[0], x[1], sample(t, x, u[0])[0]])
 
-    states = list(LOOP_STATES) + list(actuator.state_names)
     sys = ct.nlsys(updfcn, outfcn, inputs=["u_app", "T_d"], outputs=["w", "T_held", "T"],
-                   states=states, name=name, dt=Ts)
+                   states=_plant_states(actuator), name=name, dt=Ts)
+    sys.x0 = _plant_x0(actuator)
+    return sys
+
+
+def _plant_states(actuator) -> list[str]:
+    return list(LOOP_STATES) + list(actuator.state_names)
+
+
+def _plant_x0(actuator) -> np.ndarray:
+    """``[w, T_held, m...]`` at rest: ``T_held = T(0⁻)``, the actuator's output at ``u = 0``."""
+    memory = actuator.nstates > 0
     m0 = actuator.initial_state()
     k0 = actuator.kernel()
     T0 = actuator_output(k0.kind, m0[0] if memory else 0.0, 0.0, k0.knots, k0.values,
-                         k0.slopes, k0.params)          # T(0⁻): the actuator at rest
-    sys.x0 = np.concatenate(([0.0, float(T0)], m0))
-    return sys
+                         k0.slopes, k0.params)
+    return np.concatenate(([0.0, float(T0)], m0))
 
 
 def _pi_block(cfg, name="pi"):
@@ -138,61 +135,6 @@ def _filter_block(cfg, name="filter"):
     return sys
 
 
-def _nn_block(cfg, measured_T, name="nn"):
-    """The compensator's discrete step; its output is the *updated* ``u_hat``."""
-    cp, layout, gains, *_ = controller_arrays(cfg, "nn")
-    Ts, cap, L = cp[CP.Ts], cp[CP.cap], int(layout[LAYOUT.L])
-    cont = nn_compensator(cfg.compensator)       # names and initial state, as continuous
-
-    def step(x, u):
-        xn = np.empty(x.shape[0])
-        u_k = nn_update_into(xn, np.asarray(x, dtype=float), u[0], u[1], u[2], u[3], u[4],
-                             L, gains, Ts, cap, np.empty(x.shape[0]))
-        return xn, u_k
-
-    def updfcn(t, x, u, params):
-        return step(x, u)[0]
-
-    def outfcn(t, x, u, params):
-        return np.array([step(x, u)[1]])
-
-    inputs = list(NN_INPUTS[:-1]) + [measured_T]
-    sys = ct.nlsys(updfcn, outfcn, inputs=inputs, outputs=["u"],
-                   states=list(cont.state_labels), name=name, dt=Ts)
-    sys.x0 = np.array(cont.x0, dtype=float)
-    return sys
-
-
-def _rival_block(cfg, mode, measured_T):
-    """A rival compensator's discrete step (:mod:`pwlcomp.compensators`); output: its command."""
-    cp, layout, _, inv, x0, names = controller_arrays(cfg, mode)
-    a = int(layout[LAYOUT.rival])
-    n, n_hist, knots = int(layout[LAYOUT.n_theta]), int(layout[LAYOUT.n_hist]), inv[0]
-    Ts = sampling_of(cfg).Ts
-    if mode == "torque_loop":
-        inputs = ["T_des", "dT_des", measured_T]
-
-        def step(x, u):
-            nxt = torque_loop_update(x[0], u[0], u[1], u[2], cp)
-            return np.array([nxt]), nxt
-    else:
-        inputs = ["T_des", measured_T]
-
-        def step(x, u):
-            x = np.asarray(x, dtype=float)
-            xn = np.empty(x.shape[0])
-            u_k = adaptive_update_into(xn, x, u[0], u[1], knots, cp, n, n_hist,
-                                       np.empty(x.shape[0]))
-            return xn, u_k
-
-    name = "torque_loop" if mode == "torque_loop" else "adaptive"
-    sys = ct.nlsys(lambda t, x, u, params: step(x, u)[0],
-                   lambda t, x, u, params: np.array([step(x, u)[1]]),
-                   inputs=inputs, outputs=["u"], states=names[a:], name=name, dt=Ts)
-    sys.x0 = np.array(x0[a:], dtype=float)
-    return sys
-
-
 def _delay_block(delay: int, Ts: float, signal: str, name="delay"):
     """``u_app[k] = u[k - delay]`` (zero before), as ``delay`` states; none for 0."""
     if delay == 0:
@@ -218,13 +160,109 @@ def _sensor(inputs, output, q, Ts, name):
     return ct.nlsys(None, outfcn, inputs=inputs, outputs=[output], name=name, dt=Ts)
 
 
+def parts(scenario: Scenario) -> list[Part]:
+    """The blocks of the sampled loop that have states, in the diagram's order.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A sampled loop's scenario.
+
+    Returns
+    -------
+    list of Part
+        The PI law, then (by mode) the compensator and the derivative filter,
+        the delay line and the sampled plant (with the actuator's memory).
+
+    Examples
+    --------
+    >>> from pwlcomp import PaperConfig, SamplingParams
+    >>> cfg = PaperConfig(sampling=SamplingParams(1e-3))
+    >>> [(p.name, p.states) for p in parts(Scenario(cfg, "pwl"))]
+    [('pi', ['xi']), ('delay', ['u[0]']), ('plant', ['w', 'T_held'])]
+    """
+    cfg, comp, model = scenario.config, scenario.compensator, scenario.model
+    s = sampling_of(cfg)
+    out = [Part("pi", ["xi"], np.zeros(1), lambda: _pi_block(cfg))]
+    if comp is not None:
+        mine = [Part(comp.block_name, comp.state_names(cfg, True), comp.initial_state(cfg, True),
+                     lambda: comp.discrete_block(cfg, model, "T_m"))]
+        if comp.uses_filter(cfg, model):
+            filt = Part("filter", ["z"], np.zeros(1), lambda: _filter_block(cfg))
+            mine = [filt, *mine] if comp.filter_first else [*mine, filt]
+        out += mine
+    u_signal = "T_des" if comp is None else "u"
+    out.append(Part("delay", [f"u[{i}]" for i in range(s.delay)], np.zeros(s.delay),
+                    lambda: _delay_block(s.delay, s.Ts, u_signal)))
+    nl = scenario.actuator
+    out.append(Part("plant", _plant_states(nl), _plant_x0(nl),
+                    lambda: _sampled_plant(cfg, nl, scenario.change)))
+    return out
+
+
+def diagram(scenario: Scenario, name: str | None = None):
+    """The sampled loop of ``scenario`` as a discrete-time ``control.interconnect``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A sampled loop's scenario.
+    name : str, optional
+        The system's name (default ``"sampled_<mode>"``).
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        As :func:`sampled_loop` describes.
+    """
+    cfg, mode, noise = scenario.config, scenario.mode, scenario.noise
+    disturbance, reference = scenario.disturbance, scenario.reference
+    s = sampling_of(cfg)
+    Ts = s.Ts
+    blocks = [p.build() for p in parts(scenario)]
+    u_signal = "T_des" if scenario.compensator is None else "u"
+    noisy = noise is not None
+    blocks.append(_sensor(["w", "n_w"] if noisy else ["w"], "w_m", s.w_quantum, Ts,
+                          "sensor_w"))
+    blocks.append(ct.summing_junction(inputs=["w_d", "-w_m"], output="e", name="error", dt=Ts))
+    ignore_in, ignore_out = [], []
+    if mode in MEASURES_T:
+        blocks.append(_sensor(["T_held", "n_T"] if noisy else ["T_held"], "T_m", s.T_quantum,
+                              Ts, "sensor_T"))
+    else:
+        ignore_out.append("T_held")
+        if noisy:
+            ignore_out.append("n_T")
+    if disturbance is None:
+        ignore_in.append("T_d")
+    else:
+        blocks.append(signal_source(lambda t: [disturbance(t)], ["T_d"], "disturbance", dt=Ts))
+    if noise is not None:
+        blocks.append(signal_source(noise, ["n_w", "n_T"], "noise", dt=Ts))
+    inputs = []
+    if reference is None:
+        inputs = ["w_d"]
+    else:
+        blocks.insert(0, signal_source(reference, ["w_d", "dw_d"], "reference", dt=Ts))
+        ignore_out.append("dw_d")
+    sys = ct.interconnect(
+        blocks, inputs=inputs,
+        outlist=["w", "error.w_d", "e", "T_des", u_signal, "T"],
+        outputs=["w", "w_d", "e", "T_des", "u", "T"],
+        ignore_inputs=ignore_in, ignore_outputs=ignore_out,
+        name=name or f"sampled_{mode}", dt=Ts,
+    )
+    sys.x0 = initial_state(sys)
+    sys.mode = mode
+    return sys
+
+
 def sampled_loop(config: PaperConfig, mode: str = "nn", reference=None, *, disturbance=None,
                  noise=None, actuator_change=None, inverse_model=None,
                  name: str | None = None):
     """The sampled-data loop as a discrete-time ``control.interconnect`` (``dt = Ts``).
 
-    Called by :func:`pwlcomp.closed_loop` when ``config.sampling`` is set
-    (same arguments, already checked there).
+    :func:`pwlcomp.closed_loop` builds it when ``config.sampling`` is set.
 
     Parameters
     ----------
@@ -252,6 +290,12 @@ def sampled_loop(config: PaperConfig, mode: str = "nn", reference=None, *, distu
     control.InterconnectedSystem
         Discrete-time, outputs ``w, w_d, e, T_des, u, T``; attribute ``x0``.
 
+    Raises
+    ------
+    ValueError, TypeError
+        As :class:`~pwlcomp.loops.scenario.Scenario`; a ``ValueError`` if
+        ``config.sampling`` is not set.
+
     Examples
     --------
     >>> from pwlcomp import PaperConfig, SamplingParams
@@ -259,65 +303,9 @@ def sampled_loop(config: PaperConfig, mode: str = "nn", reference=None, *, distu
     >>> sys.dt, sys.state_labels
     (0.001, ['pi_xi', 'delay_u[0]', 'plant_w', 'plant_T_held'])
     """
-    cfg = as_config(config)
-    s = sampling_of(cfg)
-    Ts = s.Ts
-    blocks = [_pi_block(cfg)]
-    u_signal = "T_des"
-    actuator = cfg.actuator
-    if mode == "linear":
-        actuator, actuator_change = IDEAL, None
-    elif mode == "inverse":
-        model = cfg.actuator if inverse_model is None else inverse_model
-        blocks.append(inverse_actuator(model, filter=cfg.filter, dt=Ts))
-        if model.inverse_needs_rate:
-            blocks.append(_filter_block(cfg))
-        u_signal = "u"
-    elif mode == "nn":
-        blocks += [_filter_block(cfg), _nn_block(cfg, "T_m")]
-        u_signal = "u"
-    elif mode == "torque_loop":
-        blocks += [_filter_block(cfg), _rival_block(cfg, mode, "T_m")]
-        u_signal = "u"
-    elif mode == "adaptive_inverse":
-        blocks.append(_rival_block(cfg, mode, "T_m"))
-        u_signal = "u"
-    blocks += [_delay_block(s.delay, Ts, u_signal), _sampled_plant(cfg, actuator,
-                                                                    actuator_change)]
-    noisy = noise is not None
-    blocks.append(_sensor(["w", "n_w"] if noisy else ["w"], "w_m", s.w_quantum, Ts,
-                          "sensor_w"))
-    blocks.append(ct.summing_junction(inputs=["w_d", "-w_m"], output="e", name="error", dt=Ts))
-    ignore_in, ignore_out = [], []
-    if mode in MEASURES_T:
-        blocks.append(_sensor(["T_held", "n_T"] if noisy else ["T_held"], "T_m", s.T_quantum,
-                              Ts, "sensor_T"))
-    else:
-        ignore_out.append("T_held")
-        if noisy:
-            ignore_out.append("n_T")
-    if disturbance is None:
-        ignore_in.append("T_d")
-    else:
-        blocks.append(signal_source(lambda t: [disturbance(t)], ["T_d"], "disturbance", dt=Ts))
-    if noisy:
-        blocks.append(signal_source(noise, ["n_w", "n_T"], "noise", dt=Ts))
-    inputs = []
-    if reference is None:
-        inputs = ["w_d"]
-    else:
-        blocks.insert(0, signal_source(make_reference(reference), ["w_d", "dw_d"],
-                                       "reference", dt=Ts))
-        ignore_out.append("dw_d")
-    sys = ct.interconnect(
-        blocks, inputs=inputs,
-        outlist=["w", "error.w_d", "e", "T_des", u_signal, "T"],
-        outputs=["w", "w_d", "e", "T_des", "u", "T"],
-        ignore_inputs=ignore_in, ignore_outputs=ignore_out,
-        name=name or f"sampled_{mode}", dt=Ts,
-    )
-    sys.x0 = initial_state(sys)
-    sys.mode = mode
-    return sys
+    scenario = Scenario(as_config(config), mode, reference, disturbance, noise,
+                        actuator_change, inverse_model)
+    sampling_of(scenario.config)
+    return diagram(scenario, name)
 
 

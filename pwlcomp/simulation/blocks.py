@@ -14,24 +14,49 @@ import control as ct
 import numpy as np
 
 from ..errors import SimulationError
-from ..loops.continuous import closed_loop
-from ..loops.sampled import sampled_loop
+from ..loops import continuous, sampled
+from ..loops.scenario import Scenario
 from .guard import (
     DIVERGED,
     DIVERGENCE_LIMIT,
+    RunGuard,
+    Solver,
     check_response,
     check_sampled_response,
 )
 
-__all__ = ["simulate_sampled_blocks", "CHUNK"]
+__all__ = ["simulate_blocks", "simulate_sampled_blocks", "CHUNK"]
 
 
-def _simulate_blocks(cfg, mode, ref, t, *, rtol, atol, method, max_step, guard,
-                     disturbance=None, noise=None, actuator_change=None, inverse_model=None):
-    """The ``"blocks"`` backend: ``closed_loop`` through ``control.input_output_response``."""
-    sys = closed_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
-                      actuator_change=actuator_change, inverse_model=inverse_model)
-    kwargs = {"rtol": rtol, "atol": atol, "max_step": max_step, "events": guard}
+def simulate_blocks(scenario: Scenario, solver: Solver, guard: RunGuard):
+    """The continuous loop's diagram through ``control.input_output_response``.
+
+    A runner of :data:`pwlcomp.simulation.backends.BACKENDS` (its rules).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A continuous loop, with its grid ``t``.
+    solver : Solver
+        Any ``solve_ivp`` method (``"auto"`` is LSODA here).
+    guard : RunGuard
+        The run's divergence stop and step budget (``solve_ivp``'s event).
+
+    Returns
+    -------
+    control.TimeResponseData
+
+    Raises
+    ------
+    SimulationError
+        As :func:`~pwlcomp.simulation.guard.check_response`, or where a block
+        raises (a non-finite signal).
+    """
+    mode, t = scenario.mode, scenario.grid
+    sys = continuous.diagram(scenario)
+    method = "LSODA" if solver.method == "auto" else solver.method
+    kwargs = {"rtol": solver.rtol, "atol": solver.atol, "max_step": solver.max_step,
+              "events": guard}
     try:
         with warnings.catch_warnings():
             # solve_ivp warns (and keeps going) on some failures; we check below
@@ -53,30 +78,20 @@ def _simulate_blocks(cfg, mode, ref, t, *, rtol, atol, method, max_step, guard,
     return resp
 
 
-def simulate_sampled_blocks(cfg, mode, ref, t, *, disturbance=None, noise=None,
-                            actuator_change=None, inverse_model=None, **_solver):
+def simulate_sampled_blocks(scenario: Scenario, solver: Solver, guard: RunGuard):
     """The ``"blocks"`` backend of a sampled loop: ``control.input_output_response``.
+
+    A runner of :data:`pwlcomp.simulation.backends.BACKENDS` (its rules).
 
     Parameters
     ----------
-    cfg : PaperConfig
-        With ``sampling`` set.
-    mode : str
-        The loop.
-    ref : Reference
-        The reference (checked by :func:`pwlcomp.simulate`).
-    t : numpy.ndarray
-        The sample instants (:func:`~pwlcomp.simulation.grid.sample_grid`).
-    disturbance : callable, optional
-        As in :func:`sampled_loop`.
-    noise : MeasurementNoise, optional
-        As in :func:`sampled_loop`.
-    actuator_change : ActuatorChange, optional
-        As in :func:`sampled_loop`.
-    inverse_model : Nonlinearity, optional
-        As in :func:`sampled_loop`.
-    **_solver
-        The continuous solver's settings; a sampled loop needs none.
+    scenario : Scenario
+        A sampled loop, with its sample instants ``t``
+        (:func:`~pwlcomp.simulation.grid.sample_grid`).
+    solver : Solver
+        Unused: the sampled loop is exact between samples.
+    guard : RunGuard
+        Unused: every sample is checked against the limits instead.
 
     Returns
     -------
@@ -91,8 +106,8 @@ def simulate_sampled_blocks(cfg, mode, ref, t, *, disturbance=None, noise=None,
         Python reference or disturbance that raises is reported the same
         way, with the message :data:`DIVERGED`).
     """
-    sys = sampled_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
-                       actuator_change=actuator_change, inverse_model=inverse_model)
+    mode, t = scenario.mode, scenario.grid
+    sys = sampled.diagram(scenario)
     parts, x, k = [], np.array(sys.x0, dtype=float), 0
     while k < len(t) - 1:           # in chunks, so that a diverging run stops where it left
         seg = t[k:k + CHUNK + 1]    # the limits (as the fused loop does), before overflowing

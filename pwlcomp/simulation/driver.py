@@ -7,15 +7,19 @@ of about 1e-4 s while the plant's is 1.6e-2 s and the PI loop's about 1 s. The
 problem is stiff: RK45 needs ~10⁵ steps (about 150 s through the block
 diagram), while LSODA switches to a BDF method and needs a few thousand. The
 default ``method="auto"`` is therefore an implicit one: the fused backend's
-compiled variable-order BDF (:mod:`pwlcomp.simulation.fused.continuous`, no step returns to Python),
-LSODA for the blocks; ``method=`` takes any ``solve_ivp`` method too.
+compiled variable-order BDF (:mod:`pwlcomp.simulation.fused.continuous`, no
+step returns to Python), LSODA for the blocks; ``method=`` takes any
+``solve_ivp`` method too.
 
-Two backends integrate the same loop: ``"fused"`` (:mod:`pwlcomp.simulation.fused.continuous`, one
-compiled right-hand side) and ``"blocks"`` (the python-control
-interconnection of :func:`pwlcomp.closed_loop`, integrated by
-``control.input_output_response``, here). Both get the run's
-:class:`~pwlcomp.simulation.guard.RunGuard` from :func:`simulate` and end with
-:func:`~pwlcomp.simulation.guard.check_response`.
+:func:`simulate` checks its arguments once, into a
+:class:`~pwlcomp.loops.scenario.Scenario` (with the grid), a
+:class:`~pwlcomp.simulation.guard.Solver` and the run's
+:class:`~pwlcomp.simulation.guard.RunGuard`, and hands them to the runner of
+:data:`pwlcomp.simulation.backends.BACKENDS` for the loop's domain and the
+``backend`` asked for: ``"fused"`` (the loop compiled by numba) or
+``"blocks"`` (the python-control interconnection of
+:func:`pwlcomp.closed_loop`, run by ``control.input_output_response``). Every
+runner follows the same numbered rules (that module's docstring).
 
 Reliability (README, "Reliability"). :func:`simulate` never hands back a run
 that it knows to be wrong:
@@ -49,20 +53,20 @@ import numpy as np
 from .. import _validate as _v
 from ..analysis.bounds import check_bounded
 from ..errors import OutputGridWarning, SimulationError, SlowRunWarning
-from ..loops.continuous import check_mode
+from ..loops.modes import check_mode
+from ..loops.scenario import Scenario
 from ..params.paper import PaperConfig, as_config
 from ..signals.references import Reference, Sine, Square, compiled_kernel, make_reference
-from .blocks import _simulate_blocks, simulate_sampled_blocks
-from .fused import continuous as fused
-from .fused.sampled import simulate_sampled_fused
+from .backends import BACKENDS
 from .grid import _grid
 from .guard import (
-    BACKENDS,
+    BACKEND_NAMES,
     DEFAULT_ATOL,
     DEFAULT_MAX_STEP,
     DEFAULT_RTOL,
     STEPS_PER_SECOND,
     RunGuard,
+    Solver,
     check_method,
 )
 
@@ -407,9 +411,7 @@ def simulate(
     atol = DEFAULT_ATOL if atol is None else _v.real("atol", atol, positive=True)
     max_step = _v.real("max_step", max_step, positive=True)
     check_method(method)
-    if method == "auto" and backend == "blocks":
-        method = "LSODA"
-    _v.choice("backend", backend, BACKENDS)
+    _v.choice("backend", backend, BACKEND_NAMES)
     if not isinstance(on_unbounded, str) or on_unbounded not in ON_UNBOUNDED:
         raise ValueError(f"on_unbounded must be one of {', '.join(ON_UNBOUNDED)}, "
                          f"got {on_unbounded!r}")
@@ -419,13 +421,14 @@ def simulate(
     ref_run, dist_run, watched = _guard_inputs(ref, disturbance, mode, t)
     _warn_aliasing(ref, t)
     _warn_cost(cfg, mode, backend, ref_run, t)
-    run = _RUNNERS[cfg.sampled, backend]
+    scenario = Scenario(cfg, mode, ref_run, dist_run, noise, actuator_change, inverse_model,
+                        t=t)
+    run = BACKENDS["sampled" if scenario.sampled else "continuous", backend]
+    solver = Solver(rtol, atol, method, max_step)
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            resp = run(cfg, mode, ref_run, t, rtol=rtol, atol=atol, method=method,
-                       max_step=max_step, guard=guard, disturbance=dist_run, noise=noise,
-                       actuator_change=actuator_change, inverse_model=inverse_model)
+            resp = run(scenario, solver, guard)
     except SimulationError as exc:
         t_fail = exc.t
         if math.isnan(t_fail) and watched:  # raised inside a callable: say when
@@ -442,17 +445,8 @@ def simulate(
     # the loop has no exogenous input (w_d is made inside it): plot the outputs only,
     # as python-control's own step_response does, so that resp.plot() works as is
     resp.plot_inputs = False
-    check_bounded(resp, cfg, mode, ref_run, dist_run, noise, actuator_change, on_unbounded)
+    check_bounded(resp, scenario, on_unbounded)
     return resp
-
-
-#: (sampled?, backend) -> the function that runs the loop
-_RUNNERS = {
-    (False, "fused"): fused.simulate_fused,
-    (False, "blocks"): _simulate_blocks,
-    (True, "fused"): simulate_sampled_fused,
-    (True, "blocks"): simulate_sampled_blocks,
-}
 
 
 def resolve_backend(backend: str | None = None) -> str:
@@ -480,4 +474,4 @@ def resolve_backend(backend: str | None = None) -> str:
     """
     if backend in (None, "auto"):
         return "fused"
-    return _v.choice("backend", backend, ("auto", *BACKENDS))
+    return _v.choice("backend", backend, ("auto", *BACKEND_NAMES))

@@ -17,6 +17,8 @@ backend, which passes it to ``solve_ivp`` as its terminal event and to
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .. import _validate as _v
@@ -26,7 +28,8 @@ __all__ = [
     "RunGuard",
     "check_response",
     "check_method",
-    "BACKENDS",
+    "BACKEND_NAMES",
+    "Solver",
     "SOLVE_IVP_METHODS",
     "IMPLICIT_METHODS",
     "METHODS",
@@ -40,8 +43,8 @@ __all__ = [
     "DIVERGED",
 ]
 
-#: the simulation backends of :func:`pwlcomp.simulate`
-BACKENDS = ("blocks", "fused")
+#: the simulation backends of :func:`pwlcomp.simulate`, by name
+BACKEND_NAMES = ("blocks", "fused")
 #: the methods of scipy.integrate.solve_ivp
 SOLVE_IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 #: solve_ivp methods that use a Jacobian (the fused backend passes its compiled one)
@@ -64,6 +67,29 @@ DEFAULT_ATOL = 1e-8
 DEFAULT_DT = 0.01
 #: largest solver step (s): no reference feature can be stepped over
 DEFAULT_MAX_STEP = 0.05
+
+
+@dataclass(frozen=True)
+class Solver:
+    """The continuous solver's settings of one run (a sampled loop needs none).
+
+    :func:`pwlcomp.simulate` checks them and hands them to the backend.
+
+    Parameters
+    ----------
+    rtol, atol : float
+        The tolerances (:data:`DEFAULT_RTOL`, :data:`DEFAULT_ATOL`).
+    method : str
+        ``"auto"`` (the backend's own) or a ``solve_ivp`` method
+        (:data:`METHODS`).
+    max_step : float
+        The largest step (s), :data:`DEFAULT_MAX_STEP`.
+    """
+
+    rtol: float = DEFAULT_RTOL
+    atol: float = DEFAULT_ATOL
+    method: str = "auto"
+    max_step: float = DEFAULT_MAX_STEP
 
 
 def check_method(method) -> str:

@@ -16,8 +16,10 @@ import numpy as np
 import pytest
 
 import pwlcomp as pc
+from pwlcomp.loops.scenario import Scenario
 from pwlcomp.nonlinearity import Backlash, DeadZone, Saturation
 from pwlcomp.simulation.fused import continuous as fused
+from pwlcomp.simulation.guard import Solver
 
 TOL_W = 1e-3  # the agreement criterion
 DURATION = {"sine": 6.5, "square": 5.5}
@@ -120,8 +122,7 @@ def test_square_edges_are_segment_edges():
 
 def test_reference_takes_left_value_up_to_the_edge():
     cfg = pc.PaperConfig()
-    loop = pc.closed_loop(cfg, "pwl", pc.Square())
-    p = fused.pack(cfg, "pwl", pc.Square(), loop.state_labels)
+    p = fused.pack(Scenario(cfg, "pwl", pc.Square()))
     x, ext = np.zeros(2), np.zeros(fused.N_EXT)
     at_edge_left = fused._rhs(5.0, x, ext, np.nextafter(5.0, 0.0), p)
     at_edge_right = fused._rhs(5.0, x, ext, np.inf, p)
@@ -131,7 +132,7 @@ def test_reference_takes_left_value_up_to_the_edge():
 def test_compiled_jacobian_matches_finite_differences():
     cfg = pc.PaperConfig()
     loop = pc.closed_loop(cfg, "nn", pc.Sine())
-    p = fused.pack(cfg, "nn", pc.Sine(), loop.state_labels)
+    p = fused.pack(Scenario(cfg, "nn", pc.Sine()))
     rng = np.random.default_rng(1)
     x = np.array(loop.x0) + 0.1 * rng.standard_normal(loop.nstates)
     ext = np.zeros(fused.N_EXT)
@@ -288,8 +289,8 @@ def test_compiled_bdf_converges_to_lsoda(case):
         err = float(np.max(np.abs(r.outputs["w"] - truth)))
         assert err <= bound, (rtol, err)
     stats = {}  # and it was the compiled integrator that ran, not solve_ivp
-    fused.simulate_fused(cfg, mode, pc.signals.make_reference(ref), pc.time_grid(1.0),
-                         rtol=1e-6, atol=1e-8, stats=stats, **kwargs)
+    fused.simulate_fused(Scenario(cfg, mode, ref, t=pc.time_grid(1.0), **kwargs),
+                         Solver(rtol=1e-6, atol=1e-8), stats=stats)
     assert stats["status"] == 0 and stats["steps"] > 0
 
 

@@ -35,10 +35,12 @@ This module packs the parameters, drives the run and checks the result.
 * ``method="LSODA"`` (or any ``solve_ivp`` method) integrates the same
   compiled right-hand side through ``solve_ivp``; the implicit ones get the
   compiled finite-difference Jacobian.
-* The state layout, labels, initial state and argument checks come from the
-  block diagram itself (``closed_loop`` builds in about 2 ms), and the
-  divergence stop, step budget and final checks are :mod:`pwlcomp.simulation.guard`'s
-  (the run's :class:`~pwlcomp.simulation.guard.RunGuard`: the compiled BDF counts its
+* The state layout, labels and initial state come from the loop's parts,
+  which the block diagram is built from too (:func:`pwlcomp.loops.layout.layout`;
+  no ``NonlinearIOSystem`` is built); the arguments were checked once, into the
+  :class:`~pwlcomp.loops.scenario.Scenario`; the divergence stop, step budget
+  and final checks are :mod:`pwlcomp.simulation.guard`'s (the run's
+  :class:`~pwlcomp.simulation.guard.RunGuard`: the compiled BDF counts its
   accepted steps against the same budget), so the two backends cannot
   disagree on them.
 * Parameters reach the compiled code by name: :data:`IP` and :data:`FP` list
@@ -60,12 +62,12 @@ from ... import _jit
 from ..._jit import HAVE_NUMBA
 from ...blocks.filter import inverse_rate_scale
 from ...blocks.plant import _friction_args
-from ...compensators.adaptive_inverse import adaptive_bounds, adaptive_knots, adaptive_rate
 from ...compensators.nn import nn_gains
-from ...compensators.torque_loop import nominal_slope, torque_loop_gain
 from ...errors import SimulationError
-from ...loops.continuous import closed_loop
-from ...nonlinearity import IDEAL, check_inverse_kernel
+from ...loops.discrete import COMPENSATOR_CP
+from ...loops.layout import Layout, layout
+from ...loops.modes import LOOP_OUTPUTS, MODE_CODE
+from ...loops.scenario import Scenario
 from ...nonlinearity.kernels import STATIC_MAP
 from ...signals.references import compiled_kernel
 from ..guard import (
@@ -73,12 +75,13 @@ from ..guard import (
     IMPLICIT_METHODS,
     STEPS_PER_SECOND,
     RunGuard,
+    Solver,
     check_response,
 )
 from . import bdf as fused_bdf
 from . import rhs as fused_rhs
 from .bdf import _BUDGET, _DIVERGED, _FAILED, _INFO, _NONFINITE, _integrate
-from .rhs import EXTERNAL, FP, IP, MODE_CODE, N_EXT, _jac, _outputs, _rhs
+from .rhs import EXTERNAL, FP, IP, N_EXT, _jac, _outputs, _rhs
 
 __all__ = ["simulate_fused", "pack", "FusedLoop", "warm_up", "compiled_cache_is_warm"]
 
@@ -178,65 +181,46 @@ def _farray(a) -> np.ndarray:
     return np.ascontiguousarray(np.asarray(a, dtype=float).reshape(-1))
 
 
-def pack(cfg, mode: str, ref, state_labels, actuator_change=None,
-         inverse_model=None, noise=None, t_end: float = 0.0) -> FusedLoop:
-    """The typed arrays the compiled loop reads, for ``cfg`` in ``mode``.
+def pack(scenario: Scenario, lay: Layout | None = None) -> FusedLoop:
+    """The typed arrays the compiled loop reads, for ``scenario``'s continuous loop.
 
-    ``state_labels`` are those of ``closed_loop(cfg, mode)``: the state indices
-    are looked up by name, so the layout is the block diagram's. Every
-    parameter is bound here exactly as ``closed_loop`` binds it, by name
-    (:data:`IP`, :data:`FP`).
+    The state indices are looked up by name in the loop's layout
+    (:func:`pwlcomp.loops.layout.layout`, the block diagram's), and every
+    parameter is bound by name (:data:`IP`, :data:`FP`) from the blocks' own
+    parameters and the compensator's
+    (:meth:`~pwlcomp.compensators.base.Compensator.compiled_params`).
 
     Parameters
     ----------
-    cfg : PaperConfig
-        The configuration.
-    mode : str
-        The loop (one of :data:`pwlcomp.MODES`).
-    ref : Reference
-        The reference; a built-in one is compiled in (its checked
-        :func:`~pwlcomp.signals.references.compiled_kernel`), any other is evaluated
-        in Python.
-    state_labels : sequence of str
-        The loop's state names.
-    actuator_change : ActuatorChange, optional
-        A mid-run actuator change.
-    inverse_model : Nonlinearity, optional
-        The fixed inverse's assumed model (mode inverse); the true actuator
-        by default.
-    noise : MeasurementNoise, optional
-        Sensor noise, evaluated in the compiled code from its samples.
-    t_end : float
-        The run's end (s): how many noise samples are needed.
+    scenario : Scenario
+        The continuous loop, with its grid ``t`` (how many noise samples are
+        needed).
+    lay : Layout, optional
+        Its layout (computed if not given).
 
     Returns
     -------
     FusedLoop
     """
-    labels = list(state_labels)
-
-    def index(name):
-        return labels.index(name) if name in labels else -1
-
-    nl = cfg.actuator
-    if mode == "linear":                       # closed_loop: actuator(None), T = T_des
-        nl, actuator_change = IDEAL, None
-    act = nl.kernel()
-    act2 = act if actuator_change is None else actuator_change.actuator.kernel()
-    model = cfg.actuator if inverse_model is None else inverse_model
-    inv = (check_inverse_kernel(model) if mode == "inverse"  # blocks.inverse_actuator(model)
-           else act._replace(kind=STATIC_MAP, params=np.zeros(2)))
-    kernel = compiled_kernel(ref)
+    cfg, mode, comp, noise = scenario.config, scenario.mode, scenario.compensator, scenario.noise
+    lay = layout(scenario) if lay is None else lay
+    act = scenario.actuator.kernel()
+    change = scenario.change
+    act2 = act if change is None else change.actuator.kernel()
+    params = {} if comp is None else comp.compiled_params(cfg, scenario.model)
+    inv = params.get("inverse", act._replace(kind=STATIC_MAP, params=np.zeros(2)))
+    kernel = compiled_kernel(scenario.reference)
     ref_code, rp = (EXTERNAL, (0.0, 0.0)) if kernel is None else kernel
-    rv = _rival_params(cfg, mode)
+    knots = params.get("knots", ())
+    names = [] if comp is None else [f"{comp.block_name}_{n}" for n in comp.state_names(cfg)]
+    start = lay.position(names[0]) if names else -1
     ip = _by_name(IP, {
         "mode": MODE_CODE[mode], "ref": ref_code, "act_kind": act.kind,
-        "act_memory": int(nl.nstates > 0), "inv_kind": inv.kind,
+        "act_memory": int(scenario.actuator.nstates > 0), "inv_kind": inv.kind,
         "L": cfg.compensator.hidden, "feedforward": int(cfg.pi.feedforward),
-        "w": index("plant_w"), "xi": index("pi_xi"), "z": index("filter_z"),
-        "nn": index("nn_u_hat"), "m": index("actuator_m"),
-        "rival": max(index("torque_loop_u"), index("adaptive_theta[0]")),
-        "n_theta": len(rv["knots"]) + 1, "noise": int(noise is not None),
+        "w": lay.position("plant_w"), "xi": lay.position("pi_xi"), "z": lay.position("filter_z"),
+        "comp": start, "m": lay.position("actuator_m"),
+        "n_theta": len(knots) + 1, "noise": int(noise is not None),
     }, np.int64)
     fc, fv, vs = _friction_args(cfg.plant)
     pl, pi, fl = cfg.plant, cfg.pi, cfg.filter
@@ -246,33 +230,22 @@ def pack(cfg, mode: str, ref, state_labels, actuator_change=None,
         "M_hat": pl.M, "B_hat": pl.B, "fc_hat": fc, "fv_hat": fv, "vs_hat": vs,
         "Kp": pi.Kp, "Ki": pi.Ki, "robust_gain": pi.robust_gain, "delta": pi.delta,
         "pole": fl.pole, "gain": fl.gain,
-        "t_change": math.inf if actuator_change is None else float(actuator_change.time),
+        "t_change": math.inf if change is None else float(change.time),
         "inv_scale": inverse_rate_scale(fl),
-        "K_T": rv["K_T"], "m0": rv["m0"], "gamma": rv["gamma"], "m_lo": rv["m_lo"],
-        "m_hi": rv["m_hi"], "T_lo": cfg.actuator.output_range[0],
-        "T_hi": cfg.actuator.output_range[1],
+        **{k: params.get(k, v0) for k, v0 in COMPENSATOR_CP.items()},
+        "T_lo": cfg.actuator.output_range[0], "T_hi": cfg.actuator.output_range[1],
         "noise_dt": 1.0 if noise is None else noise.sample_time,
         "noise_w_std": 0.0 if noise is None else noise.w_std,
         "noise_T_std": 0.0 if noise is None else noise.T_std,
     }, float)
     gains = nn_gains(cfg.compensator, T_range=cfg.actuator.output_range)
+    t_end = 0.0 if scenario.t is None else float(scenario.t[-1])
     z = (np.zeros((2, 2)) if noise is None
          else np.ascontiguousarray(noise.standard_samples(t_end), dtype=float))
     # the fields in declaration order (mypy cannot count starred arguments)
     return FusedLoop(ip, fp, _farray(rp), *(_farray(a) for a in act[1:]),  # type: ignore[call-arg]
                      *(_farray(a) for a in act2[1:]), *(_farray(a) for a in inv[1:]),
-                     _farray(gains), _farray(rv["knots"]), z)
-
-
-def _rival_params(cfg, mode):
-    """The rival compensators' parameters (placeholders for the other modes)."""
-    out = {"K_T": 1.0, "m0": 1.0, "gamma": 1.0, "m_lo": 1.0, "m_hi": 1.0, "knots": ()}
-    if mode == "torque_loop":
-        out.update(K_T=torque_loop_gain(cfg), m0=nominal_slope(cfg))
-    elif mode == "adaptive_inverse":
-        lo, hi = adaptive_bounds(cfg)
-        out.update(gamma=adaptive_rate(cfg), m_lo=lo, m_hi=hi, knots=adaptive_knots(cfg))
-    return out
+                     _farray(gains), _farray(knots), z)
 
 
 def _external(ref, disturbance):
@@ -334,55 +307,33 @@ def _piecewise_constant(sig) -> bool:
     return isinstance(sig, StepDisturbance)
 
 
-def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="auto", max_step=np.inf,
-                   guard=None, disturbance=None, noise=None, actuator_change=None,
-                   inverse_model=None, stats=None):
-    """Simulate ``closed_loop(cfg, mode, ref)`` through the compiled loop.
+def simulate_fused(scenario: Scenario, solver: Solver, guard: RunGuard | None = None, *,
+                   stats=None):
+    """Simulate ``scenario``'s continuous loop through the compiled loop.
 
-    Called by :func:`pwlcomp.simulate` with ``backend="fused"`` (arguments
-    already checked there). Returns a ``control.TimeResponseData`` with the
-    same outputs, states, labels and time grid as the ``"blocks"`` backend.
+    A runner of :data:`pwlcomp.simulation.backends.BACKENDS` (its rules):
+    the same outputs, states, labels and time grid as the ``"blocks"``
+    backend, the layout and initial state from
+    :func:`pwlcomp.loops.layout.layout`.
 
     Parameters
     ----------
-    cfg : PaperConfig
-        The configuration, without ``sampling`` (a sampled loop runs in
-        :func:`~pwlcomp.simulation.fused.sampled.simulate_sampled_fused`).
-    mode : str
-        The loop, one of :data:`pwlcomp.MODES`.
-    ref : Reference or callable
-        The reference object (:func:`~pwlcomp.signals.references.make_reference`'s
-        result, not a name): a built-in one is compiled in, any other is
-        called as ``ref(t) -> (w_d, dw_d)`` in Python.
-    t : array_like
-        The output time grid (s), increasing: the run starts from the loop's
-        initial state at ``t[0]`` and ends at ``t[-1]``.
-    rtol, atol : float
-        The solver's tolerances.
-    method : str
-        ``"auto"`` (the default): the compiled BDF (:func:`_integrate`: no
-        step returns to Python) whenever every signal is compiled in or
-        constant between its breaks, else LSODA through ``solve_ivp``. A
-        ``solve_ivp`` method integrates the compiled right-hand side through
-        ``solve_ivp``; the implicit ones
-        (:data:`~pwlcomp.simulation.guard.IMPLICIT_METHODS`) get the compiled
-        finite-difference Jacobian.
-    max_step : float
-        The largest solver step (s).
+    scenario : Scenario
+        A continuous loop, with its output grid ``t``. A built-in reference
+        is compiled in, any other is called as ``ref(t) -> (w_d, dw_d)`` in
+        Python; a step disturbance is read once per segment, any other
+        disturbance at every evaluation (then through ``solve_ivp``).
+    solver : Solver
+        ``method="auto"``: the compiled BDF (:func:`_integrate`: no step
+        returns to Python) whenever every signal is compiled in or constant
+        between its breaks, else LSODA through ``solve_ivp``. A ``solve_ivp``
+        method integrates the compiled right-hand side through ``solve_ivp``;
+        the implicit ones (:data:`~pwlcomp.simulation.guard.IMPLICIT_METHODS`)
+        get the compiled finite-difference Jacobian.
     guard : RunGuard, optional
         The run's divergence stop and step budget; by default a new one of
-        :data:`~pwlcomp.simulation.guard.STEPS_PER_SECOND` steps per simulated second
-        (at least 5 seconds' worth), as :func:`pwlcomp.simulate` gives.
-    disturbance : callable, optional
-        ``t -> T_d``, evaluated in Python.
-    noise : MeasurementNoise, optional
-        Sensor noise, evaluated in the compiled code from its samples
-        (:func:`pack`).
-    actuator_change : ActuatorChange, optional
-        A mid-run actuator change (ignored in mode linear).
-    inverse_model : Nonlinearity, optional
-        The fixed inverse's assumed model (mode inverse); the true actuator
-        by default.
+        :data:`~pwlcomp.simulation.guard.STEPS_PER_SECOND` steps per simulated
+        second (at least 5 seconds' worth), as :func:`pwlcomp.simulate` gives.
     stats : dict, optional
         Receives the compiled BDF's counts (steps, rejections, right-hand
         side evaluations, Jacobians, LU factorisations; :data:`_INFO`).
@@ -390,42 +341,39 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="auto", max_step=np.
     Returns
     -------
     control.TimeResponseData
-        Outputs ``w, w_d, e, T_des, u, T`` and the states of
-        ``closed_loop(cfg, mode, ref)``, labelled as there, on ``t``
+        Outputs ``w, w_d, e, T_des, u, T`` and the loop's states on ``t``
         (:func:`pwlcomp.simulate` adds the attributes ``mode``,
-        ``reference`` and the boundedness check).
+        ``reference`` and the bounded-ness check).
 
     Raises
     ------
     SimulationError
         If the solver fails or stops short, a state becomes non-finite or
         reaches the divergence limit, the step budget runs out
-        (:func:`~pwlcomp.simulation.guard.check_response`), or a Python reference or
-        disturbance raises ``ValueError``/``TypeError`` (then the error's time
-        is NaN).
-    ValueError, TypeError
-        For bad arguments, from :func:`~pwlcomp.loops.continuous.closed_loop`.
+        (:func:`~pwlcomp.simulation.guard.check_response`), or a Python
+        reference or disturbance raises ``ValueError``/``TypeError`` (then the
+        error's time is NaN).
     """
+    mode, ref, disturbance = scenario.mode, scenario.reference, scenario.disturbance
+    noise = scenario.noise
+    t = scenario.grid
     if guard is None:  # called directly: the budget simulate() would give
         guard = RunGuard(int(STEPS_PER_SECOND * max(float(t[-1]), 5.0)))
-    # the block diagram validates the arguments and fixes labels, layout and x0
-    loop = closed_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
-                       actuator_change=actuator_change, inverse_model=inverse_model)
-    p = pack(cfg, mode, ref, loop.state_labels, actuator_change, inverse_model, noise,
-             float(t[-1]))
-    t = np.asarray(t, dtype=float)
+    lay = layout(scenario)
+    p = pack(scenario, lay)
     ext_fn = _external(ref, disturbance)
-    change = actuator_change if mode != "linear" else None
+    change = scenario.change
+    method, rtol, atol, max_step = solver.method, solver.rtol, solver.atol, solver.max_step
     compiled = (HAVE_NUMBA and method == "auto" and compiled_kernel(ref) is not None
                 and (disturbance is None or _piecewise_constant(disturbance)))
     if compiled:
         edges, owned = _segments(t, ref, disturbance, change,
                                  None if noise is None else _SampleBreaks(noise.sample_time))
-        X, reached, message = _run_compiled(loop, p, t, edges, owned, ext_fn, mode, rtol,
+        X, reached, message = _run_compiled(lay, p, t, edges, owned, ext_fn, mode, rtol,
                                             atol, max_step, guard, stats)
     else:
         edges, owned = _segments(t, ref, disturbance, change)
-        X, reached, message = _run_solve_ivp(loop, p, t, edges, owned, ext_fn, mode,
+        X, reached, message = _run_solve_ivp(lay, p, t, edges, owned, ext_fn, mode,
                                              "LSODA" if method == "auto" else method, rtol,
                                              atol, max_step, guard)
     ts, X = t[:reached], X[:, :reached]
@@ -438,10 +386,10 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="auto", max_step=np.
             raise SimulationError(mode, float("nan"), str(exc)) from exc
     Y = _outputs(ts, np.ascontiguousarray(X.T), EXTT, p)
     resp = ct.TimeResponseData(
-        ts, Y, X, np.zeros((0, reached)), params=None, issiso=loop.issiso(),
-        output_labels=loop.output_labels, input_labels=loop.input_labels,
-        state_labels=loop.state_labels, sysname=loop.name,
-        title="Input/output response for " + loop.name,
+        ts, Y, X, np.zeros((0, reached)), params=None, issiso=False,
+        output_labels=list(LOOP_OUTPUTS), input_labels=lay.input_labels,
+        state_labels=lay.state_labels, sysname=lay.name,
+        title="Input/output response for " + lay.name,
         transpose=False, return_x=False, squeeze=None, success=message is None,
         message=message,
     )
@@ -449,7 +397,7 @@ def simulate_fused(cfg, mode, ref, t, *, rtol, atol, method="auto", max_step=np.
     return resp
 
 
-def _run_compiled(loop, p, t, edges, owned, ext_fn, mode, rtol, atol, max_step, guard, stats):
+def _run_compiled(lay, p, t, edges, owned, ext_fn, mode, rtol, atol, max_step, guard, stats):
     """The whole run in :func:`_integrate`; ``(X, samples reached, failure message)``."""
     n_seg = len(edges) - 1
     edges_a = np.asarray(edges, dtype=float)
@@ -462,11 +410,11 @@ def _run_compiled(loop, p, t, edges, owned, ext_fn, mode, rtol, atol, max_step, 
         raise SimulationError(mode, float("nan"), str(exc)) from exc
     lo = np.array([o[0] if len(o) else 0 for o in owned], dtype=np.int64)
     hi = np.array([o[-1] + 1 if len(o) else 0 for o in owned], dtype=np.int64)
-    X = np.empty((loop.nstates, len(t)))
+    X = np.empty((len(lay.x0), len(t)))
     info = np.zeros(len(_INFO))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        status = _integrate(np.array(loop.x0, dtype=float), edges_a, t_his, ext_seg, t, lo, hi,
+        status = _integrate(np.array(lay.x0, dtype=float), edges_a, t_his, ext_seg, t, lo, hi,
                             X, p, float(rtol), float(atol), float(max_step),
                             int(guard.max_steps), info)
     reached = int(info[_INFO.n_out])
@@ -490,13 +438,13 @@ def _run_compiled(loop, p, t, edges, owned, ext_fn, mode, rtol, atol, max_step, 
     return X, reached, None
 
 
-def _run_solve_ivp(loop, p, t, edges, owned, ext_fn, mode, method, rtol, atol, max_step,
+def _run_solve_ivp(lay, p, t, edges, owned, ext_fn, mode, method, rtol, atol, max_step,
                    guard):
     """Each segment through ``solve_ivp``; ``(X, samples reached, failure message)``."""
     zeros = np.zeros(N_EXT)
     use_jac = HAVE_NUMBA and isinstance(method, str) and method in IMPLICIT_METHODS
-    X = np.empty((loop.nstates, len(t)))
-    x = np.array(loop.x0, dtype=float)
+    X = np.empty((len(lay.x0), len(t)))
+    x = np.array(lay.x0, dtype=float)
     reached, message = 0, None
     try:
         with warnings.catch_warnings():
@@ -592,8 +540,8 @@ def warm_up(progress=None) -> float:
     if cold:
         progress("compiling the fused loop for this machine, once (10 to 20 s; numba "
                  "caches it on disk)")
-    cfg, ref = PaperConfig(), Sine()
-    simulate_fused(cfg, "nn", ref, np.linspace(0.0, 0.01, 2), rtol=1e-3, atol=1e-6)
+    scenario = Scenario(PaperConfig(), "nn", Sine(), t=np.linspace(0.0, 0.01, 2))
+    simulate_fused(scenario, Solver(rtol=1e-3, atol=1e-6))
     seconds = time.perf_counter() - t0
     if cold:
         progress(f"compiled in {seconds:.1f} s")

@@ -27,6 +27,7 @@ from ...blocks.plant import plant_accel
 from ...compensators.adaptive_inverse import adaptive_inverse_output, adaptive_rates_into
 from ...compensators.nn import nn_derivatives_into, nn_state_size
 from ...compensators.torque_loop import torque_loop_rate
+from ...loops.modes import ADAPTIVE, INVERSE, NN, TORQUE_LOOP
 from ...nonlinearity.kernels import actuator_output, actuator_rate, inverse_output
 from ...signals.references import reference_kernel
 
@@ -40,19 +41,17 @@ else:  # pragma: no cover - numba is a dependency; without it this runs as numpy
         return lambda func: func
 
 
-__all__ = ["IP", "FP", "N_EXT", "EXTERNAL", "MODE_CODE"]
+__all__ = ["IP", "FP", "N_EXT", "EXTERNAL"]
 
-LINEAR, PWL, INVERSE, NN, TORQUE_LOOP, ADAPTIVE = 0, 1, 2, 3, 4, 5
-MODE_CODE = {"linear": LINEAR, "pwl": PWL, "inverse": INVERSE, "nn": NN,
-              "torque_loop": TORQUE_LOOP, "adaptive_inverse": ADAPTIVE}
 #: reference code meaning "w_d, dw_d are passed in by the Python wrapper"
 EXTERNAL = -1
 #: the Python-evaluated signals ``ext = [w_d, dw_d, T_d, n_w, n_T]``
 N_EXT = 5
 
-#: the int64 entries of FusedLoop.ip, by name: flags, then state indices (-1: absent)
+#: the int64 entries of FusedLoop.ip, by name: flags, then state indices (-1: absent;
+#: ``comp`` is the compensator's first state)
 IP = IntEnum("IP", ["mode", "ref", "act_kind", "act_memory", "inv_kind", "L", "feedforward",
-                    "w", "xi", "z", "nn", "m", "rival", "n_theta", "noise"], start=0)
+                    "w", "xi", "z", "comp", "m", "n_theta", "noise"], start=0)
 #: the float64 entries of FusedLoop.fp, by name: the plant, the plant model of f̂,
 #: PI, filter, the time of an actuator change and the inverse's rate scale
 FP = IntEnum("FP", ["M", "B", "fc", "fv", "vs", "M_hat", "B_hat", "fc_hat", "fv_hat", "vs_hat",
@@ -93,11 +92,11 @@ def _signals(t_sig, x, ext, p):
     if ip[IP.z] >= 0:                          # the derivative filter is in the loop
         dT_des = filter_output(x[ip[IP.z]], T_des, fp[FP.pole], fp[FP.gain])
     if mode == NN:
-        u = x[ip[IP.nn]]                       # u = u_hat
+        u = x[ip[IP.comp]]                       # u = u_hat
     elif mode == TORQUE_LOOP:
-        u = x[ip[IP.rival]]
+        u = x[ip[IP.comp]]
     elif mode == ADAPTIVE:
-        a = ip[IP.rival]
+        a = ip[IP.comp]
         u = adaptive_inverse_output(min(max(T_des, fp[FP.T_lo]), fp[FP.T_hi]),
                                     x[a:a + ip[IP.n_theta]], p.knots, fp[FP.m_lo], fp[FP.m_hi])
     elif mode == INVERSE:
@@ -155,14 +154,14 @@ def _rhs_into(t, x, ext, t_hi, p, dx):
         dx[iz] = filter_rate(x[iz], T_des, fp[FP.pole])
     if ip[IP.mode] == NN:
         L = ip[IP.L]
-        a = ip[IP.nn]
+        a = ip[IP.comp]
         b = a + nn_state_size(L)
         nn_derivatives_into(dx[a:b], x[a:b], e, w_d, T_des, dT_des, T_m, L, p.gains)
     elif ip[IP.mode] == TORQUE_LOOP:
-        dx[ip[IP.rival]] = torque_loop_rate(T_des, fp[FP.inv_scale] * dT_des, T_m,
+        dx[ip[IP.comp]] = torque_loop_rate(T_des, fp[FP.inv_scale] * dT_des, T_m,
                                             fp[FP.K_T], fp[FP.m0], fp[FP.T_lo], fp[FP.T_hi])
     elif ip[IP.mode] == ADAPTIVE:
-        a = ip[IP.rival]
+        a = ip[IP.comp]
         n = ip[IP.n_theta]
         b = a + n + n * n
         adaptive_rates_into(dx[a:b], x[a:b], u, T_m, p.knots, fp[FP.gamma],
@@ -215,7 +214,7 @@ def _weight_columns(p):
     """
     if p.ip[IP.mode] != NN:
         return 0, 0
-    a = p.ip[IP.nn]
+    a = p.ip[IP.comp]
     return a + 1, a + nn_state_size(p.ip[IP.L])
 
 

@@ -22,11 +22,13 @@ from ..._jit import HAVE_NUMBA, check_cache
 from ...blocks.plant import _friction_args, plant_step, plant_substeps
 from ...errors import SimulationError
 from ...loops.discrete import controller_arrays, controller_step, quantize
-from ...loops.sampled import sampled_loop
-from ...nonlinearity import IDEAL
+from ...loops.layout import layout
+from ...loops.modes import LOOP_OUTPUTS
+from ...loops.scenario import Scenario
 from ...nonlinearity.kernels import actuator_sample
+from ...params.paper import sampling_of
 from ...signals.references import compiled_kernel, reference_kernel
-from ..guard import DIVERGED, DIVERGENCE_LIMIT, check_sampled_response
+from ..guard import DIVERGED, DIVERGENCE_LIMIT, RunGuard, Solver, check_sampled_response
 
 if HAVE_NUMBA:
     from numba import njit
@@ -120,31 +122,25 @@ def _kernel_tuple(nl):
     return (int(k.kind), k.knots, k.values, k.slopes, k.params)
 
 
-def simulate_sampled_fused(cfg, mode, ref, t, *, disturbance=None, noise=None,
-                           actuator_change=None, inverse_model=None, **_solver):
-    """Simulate ``sampled_loop(cfg, mode, ref)`` through the compiled loop.
+def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
+                           guard: RunGuard | None = None):
+    """Simulate ``scenario``'s sampled loop through the compiled loop over its samples.
+
+    A runner of :data:`pwlcomp.simulation.backends.BACKENDS` (its rules): the
+    same outputs, states and labels as the ``"blocks"`` backend, the layout and
+    initial state from :func:`pwlcomp.loops.layout.layout`. Python signals (a
+    reference, a disturbance, sensor noise) are read at the sample instants
+    before the loop runs; an actuator change acts from the first sample at or
+    after its ``time`` (none in mode linear).
 
     Parameters
     ----------
-    cfg : PaperConfig
-        With ``sampling`` set.
-    mode : str
-        The loop.
-    ref : Reference
-        The reference (checked by :func:`pwlcomp.simulate`).
-    t : numpy.ndarray
-        The sample instants.
-    disturbance : callable, optional
-        ``t -> T_d``, read at the sample instants.
-    noise : MeasurementNoise, optional
-        Sensor noise ``t -> (n_w, n_T)``, read at the sample instants.
-    actuator_change : ActuatorChange, optional
-        The actuator changes from the first sample at or after its ``time``
-        on (ignored in mode linear).
-    inverse_model : Nonlinearity, optional
-        The fixed inverse's assumed model (mode inverse).
-    **_solver
-        The continuous solver's settings; a sampled loop needs none.
+    scenario : Scenario
+        A sampled loop, with its sample instants ``t``.
+    solver : Solver, optional
+        Unused: the loop is exact between samples.
+    guard : RunGuard, optional
+        Unused: every sample's state is checked against the limits instead.
 
     Returns
     -------
@@ -156,17 +152,16 @@ def simulate_sampled_fused(cfg, mode, ref, t, *, disturbance=None, noise=None,
     SimulationError
         If the loop diverges, or a Python signal fails.
     """
-    loop = sampled_loop(cfg, mode, ref, disturbance=disturbance, noise=noise,
-                        actuator_change=actuator_change, inverse_model=inverse_model)
-    t = np.ascontiguousarray(t, dtype=float)
-    s = cfg.sampling
-    cp, layout, gains, inv, xc0, names = controller_arrays(cfg, mode, inverse_model)
-    nl = IDEAL if mode == "linear" else cfg.actuator
-    change = None if mode == "linear" else actuator_change
+    cfg, mode, ref = scenario.config, scenario.mode, scenario.reference
+    disturbance, noise = scenario.disturbance, scenario.noise
+    lay = layout(scenario)
+    t = np.ascontiguousarray(scenario.grid)
+    s = sampling_of(cfg)
+    cp, layout_, gains, inv, xc0, names = controller_arrays(cfg, mode, scenario.inverse_model)
+    nl, change = scenario.actuator, scenario.change
     memory = nl.nstates > 0
     m0 = float(nl.initial_state()[0]) if memory else 0.0
-    labels = list(loop.state_labels)
-    T0 = float(loop.x0[labels.index("plant_T_held")])
+    T0 = float(lay.x0[lay.position("plant_T_held")])
     fc, fv, vs = _friction_args(cfg.plant)
     n_sub = plant_substeps(s.Ts, cfg.plant.M, cfg.plant.B, fc, fv, vs)
     kernel = compiled_kernel(ref)
@@ -178,27 +173,26 @@ def simulate_sampled_fused(cfg, mode, ref, t, *, disturbance=None, noise=None,
     a1 = _kernel_tuple(nl)
     a2 = a1 if change is None else _kernel_tuple(change.actuator)
     plant = np.array([cfg.plant.M, cfg.plant.B, fc, fv, vs, s.Ts])
-    Y, Xc, D, P, n = _run(t, ext, ref_code, np.array(rp, dtype=float), xc0, cp, layout, gains,
-                          *inv, plant, n_sub, a1, a2,
+    # (numba's Dispatcher.__call__ is typed with fewer parameters than _run has)
+    Y, Xc, D, P, n = _run(t, ext, ref_code, np.array(rp, dtype=float),  # type: ignore[call-arg]
+                          xc0, cp, layout_, gains, *inv, plant, n_sub, a1, a2,
                           math.inf if change is None else float(change.time), m0, T0,
                           s.delay, s.w_quantum, s.T_quantum)
-    X = _assemble(labels, names, _PREFIX.get(mode, ""), s.delay, memory, Xc, D, P)
+    comp = scenario.compensator
+    prefix = "" if comp is None else comp.block_name + "_"
+    X = _assemble(lay.state_labels, names, prefix, s.delay, memory, Xc, D, P)
     n_out = min(n, len(t))
     resp = ct.TimeResponseData(
         t[:n_out], Y[:n_out].T, X[:, :n_out], np.zeros((0, n_out)), params=None,
-        issiso=loop.issiso(), output_labels=loop.output_labels, input_labels=loop.input_labels,
-        state_labels=loop.state_labels, sysname=loop.name,
-        title="Input/output response for " + loop.name, transpose=False, return_x=False,
+        issiso=False, output_labels=list(LOOP_OUTPUTS), input_labels=lay.input_labels,
+        state_labels=lay.state_labels, sysname=lay.name,
+        title="Input/output response for " + lay.name, transpose=False, return_x=False,
         squeeze=None,
     )
     if n < len(t):  # stopped at sample n: a state left the limits (or the numbers)
         raise SimulationError(mode, float(t[n]), DIVERGED)
     check_sampled_response(resp, mode)
     return resp
-
-
-#: the block name of each compensator (its states' prefix in the interconnection)
-_PREFIX = {"nn": "nn_", "torque_loop": "torque_loop_", "adaptive_inverse": "adaptive_"}
 
 
 def _assemble(labels, ctrl_names, comp_prefix, delay, memory, Xc, D, P):
