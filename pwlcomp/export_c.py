@@ -556,7 +556,7 @@ def drive(config, step, reference="sine", duration: float = 20.0, *, mode: str =
     dict
         ``t``, ``w``, ``u`` and ``T`` at the sample instants (arrays).
     """
-    from .blocks.plant import (  # noqa: PLC0415
+    from .blocks.servo import (  # noqa: PLC0415
         _friction_args,  # noqa: PLC0415
         plant_step,
         plant_substeps,

@@ -20,7 +20,7 @@ false), so the other modules answer the two further questions:
                                        (:func:`absolute_stability`,
                                        :func:`circle_criterion`,
                                        :func:`popov_criterion`)
-:mod:`~pwlcomp.analysis.limit_cycles`  where does it oscillate?
+:mod:`~pwlcomp.analysis.cycles`  where does it oscillate?
                                        (:func:`predict_limit_cycles` by
                                        describing functions, :func:`oscillation`
                                        to measure a simulated cycle)
@@ -45,32 +45,27 @@ limit cycle (its phase stays in (-90°, 0°)).
 
 from __future__ import annotations
 
-from ..nonlinearity.sectors import map_sector
-from ._freqpoly import popov_polynomials
-from .absolute import absolute_stability, actuator_sector, circle_criterion, popov_criterion
+from ..nonlinearity.sectors import map_sector as map_sector
+from ._freqpoly import popov_polynomials as popov_polynomials
+from .absolute import absolute_stability
+from .absolute import actuator_sector as actuator_sector
+from .absolute import circle_criterion as circle_criterion
+from .absolute import popov_criterion as popov_criterion
 from .bounds import linear_bound
-from .limit_cycles import limit_cycles, oscillation, phase_crossovers, predict_limit_cycles
-from .linear import analyze, analyze_segment, limit_cycle_report, segment_loops, theorem2
-from .lure import loop_transfer_function, lure_loop, simulate_lure
+from .cycles import limit_cycles as limit_cycles
+from .cycles import oscillation as oscillation
+from .cycles import phase_crossovers as phase_crossovers
+from .cycles import predict_limit_cycles
+from .linear import analyze
+from .linear import analyze_segment as analyze_segment
+from .linear import limit_cycle_report as limit_cycle_report
+from .linear import segment_loops as segment_loops
+from .lure import loop_transfer_function as loop_transfer_function
+from .lure import lure_loop as lure_loop
+from .lure import simulate_lure as simulate_lure
+from .theorem import theorem2
 
-__all__ = [
-    "analyze",
-    "analyze_segment",
-    "segment_loops",
-    "theorem2",
-    "limit_cycle_report",
-    "linear_bound",
-    "loop_transfer_function",
-    "map_sector",
-    "actuator_sector",
-    "popov_polynomials",
-    "circle_criterion",
-    "popov_criterion",
-    "absolute_stability",
-    "phase_crossovers",
-    "limit_cycles",
-    "predict_limit_cycles",
-    "lure_loop",
-    "simulate_lure",
-    "oscillation",
-]
+#: the public names of this layer (part of ``pwlcomp.__all__``); the tools of its
+#: modules above are reachable here too (``pwlcomp.analysis.simulate_lure``)
+__all__ = ["analyze", "theorem2", "linear_bound", "absolute_stability",
+           "predict_limit_cycles"]

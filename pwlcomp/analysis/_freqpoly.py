@@ -1,7 +1,7 @@
 """Frequency conditions as polynomials in ``x = ω²``: no frequency grid.
 
 Every condition of the circle and Popov criteria (:mod:`pwlcomp.analysis.absolute`)
-and the phase crossovers of the limit-cycle search (:mod:`pwlcomp.analysis.limit_cycles`)
+and the phase crossovers of the limit-cycle search (:mod:`pwlcomp.analysis.cycles`)
 is the sign of a real rational function of ``x = ω²``:
 ``Re[(1 + jωq) G_T(jω)] = (A(x) + q B(x)) / Q(x)`` (:func:`popov_polynomials`),
 so positivity on ``x >= 0`` is checked by real roots, and an infimum over

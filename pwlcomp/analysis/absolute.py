@@ -5,7 +5,7 @@ actuator's sector ``[k1, k2]`` of ``φ(σ)/σ`` is :meth:`pwlcomp.Nonlinearity.s
 (:func:`pwlcomp.nonlinearity.sectors.map_sector`). An actuator with memory (backlash) lies
 in no sector, and neither does a map that is zero everywhere: for those
 :func:`absolute_stability` answers ``holds: None`` with the reason (the
-documented answer), and :mod:`pwlcomp.analysis.limit_cycles` is the tool to use.
+documented answer), and :mod:`pwlcomp.analysis.cycles` is the tool to use.
 
 Criteria (all grid-free)
 ------------------------

@@ -9,7 +9,7 @@ closed form; everything else here is built on it:
   :func:`pwlcomp.simulate` checks each finished run against it
   (:func:`check_bounded`);
 * :func:`ideal_torque_bound` — the worst-case ``|T_des|`` of the ideal loop,
-  the ``T_M`` of Theorem 2's bounds (:func:`pwlcomp.analysis.linear.theorem2`).
+  the ``T_M`` of Theorem 2's bounds (:func:`pwlcomp.analysis.theorem.theorem2`).
 
 The PI loop with actuator gain ``m`` closed around the plant
 ``M ẇ + B w = m T_des`` has the characteristic polynomial

@@ -11,7 +11,7 @@ a negative-feedback loop of the linear ``G`` (:func:`loop_transfer_function`)
 and the actuator ``φ = P``. ``L`` is an optional chain of first-order lags
 between actuator and plant (``actuator_lag``; none in the paper), there to
 show configurations where the guarantees of :mod:`pwlcomp.analysis.absolute` fail
-and the limit cycles of :mod:`pwlcomp.analysis.limit_cycles` appear. What is left
+and the limit cycles of :mod:`pwlcomp.analysis.cycles` appear. What is left
 out of ``G``, and why:
 
 * the viscous friction ``Fv`` is linear and joins ``B``; the smooth Coulomb
@@ -47,10 +47,10 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .. import _validate as _v
-from ..blocks.actuator import actuator as actuator_block
+from ..blocks.actuation import actuator as actuator_block
 from ..blocks.pi import pi_controller, pi_output
-from ..blocks.plant import plant as plant_block
-from ..blocks.plant import plant_accel
+from ..blocks.servo import plant as plant_block
+from ..blocks.servo import plant_accel
 from ..nonlinearity.kernels import actuator_output, actuator_rate
 from ..params.loop import PIParams
 from ..params.paper import PaperConfig, as_config

@@ -17,11 +17,12 @@ between the PI law and the actuator are in :mod:`pwlcomp.compensators`.
 ==================  ==========================================================
 """
 
-from .actuator import actuator
+from .actuation import actuator
 from .filter import derivative_filter
 from .pi import pi_controller
-from .plant import plant
+from .servo import plant
 from .sources import initial_state, signal_source
 
+#: the public names of this layer (part of ``pwlcomp.__all__``)
 __all__ = ["plant", "pi_controller", "derivative_filter", "actuator", "signal_source",
            "initial_state"]

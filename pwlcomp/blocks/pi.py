@@ -8,7 +8,7 @@ import numpy as np
 from .._jit import jitable
 from ..params.loop import PIParams, PlantParams
 from ._common import _check
-from .plant import _friction_args, friction_torque
+from .servo import _friction_args, friction_torque
 
 __all__ = ["pi_output", "feedforward_torque", "pi_controller", "pi_update"]
 

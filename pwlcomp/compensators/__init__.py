@@ -24,7 +24,7 @@ parameters are a dataclass of :mod:`pwlcomp.params.compensators`.
 """
 
 from .adaptive_inverse import ADAPTIVE_INVERSE
-from .base import Compensator
+from .base import Compensator as Compensator
 from .design import design_for_sampling
 from .inverse import INVERSE, inverse_actuator
 from .nn import NN, nn_compensator, nn_initial_state, nn_state_names
@@ -34,5 +34,6 @@ from .torque_loop import TORQUE_LOOP
 COMPENSATORS: dict[str, Compensator] = {
     c.mode: c for c in (INVERSE, NN, TORQUE_LOOP, ADAPTIVE_INVERSE)}
 
-__all__ = ["COMPENSATORS", "Compensator", "nn_compensator", "nn_initial_state",
-           "nn_state_names", "inverse_actuator", "design_for_sampling"]
+#: the public names of this layer (part of ``pwlcomp.__all__``)
+__all__ = ["nn_compensator", "nn_initial_state", "nn_state_names", "inverse_actuator",
+           "design_for_sampling"]

@@ -16,10 +16,13 @@
 """
 
 from .continuous import closed_loop
-from .layout import Layout, layout
-from .modes import LOOP_OUTPUTS, MODES, PAPER_MODES, check_mode
-from .sampled import sampled_loop
-from .scenario import Scenario
+from .layout import Layout as Layout
+from .layout import state_layout as state_layout
+from .modes import LOOP_OUTPUTS, MODES
+from .modes import PAPER_MODES as PAPER_MODES
+from .modes import check_mode as check_mode
+from .sampled import sampled_loop as sampled_loop
+from .scenario import Scenario as Scenario
 
-__all__ = ["closed_loop", "sampled_loop", "Scenario", "layout", "Layout", "MODES",
-           "PAPER_MODES", "LOOP_OUTPUTS", "check_mode"]
+#: the public names of this layer (part of ``pwlcomp.__all__``)
+__all__ = ["closed_loop", "MODES", "LOOP_OUTPUTS"]

@@ -11,7 +11,7 @@
 The modes are those of :mod:`pwlcomp.loops.modes`; a compensator's block is
 the one its object gives (:mod:`pwlcomp.compensators`). :func:`parts` lists the
 loop's blocks with their states, in the diagram's order, without building
-them: it is where :func:`pwlcomp.loops.layout.layout` reads the state layout
+them: it is where :func:`pwlcomp.loops.layout.state_layout` reads the state layout
 that the compiled backend shares with the diagram.
 """
 
@@ -20,10 +20,10 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-from ..blocks.actuator import actuator
+from ..blocks.actuation import actuator
 from ..blocks.filter import derivative_filter
 from ..blocks.pi import pi_controller
-from ..blocks.plant import plant as plant_block
+from ..blocks.servo import plant as plant_block
 from ..blocks.sources import initial_state, signal_source
 from ..nonlinearity import Nonlinearity
 from ..params.paper import PaperConfig, as_config

@@ -39,7 +39,7 @@ Discretisations (``SamplingParams.method``):
     ``δ``. It costs a second evaluation of ``nn_derivatives`` per sample.
 
 The plant between samples (``T`` and ``T_d`` held over the interval, see
-:func:`~pwlcomp.blocks.plant.plant_step`): exact for ``M ẇ + (B + F_v) w = T - T_d`` (zero-order
+:func:`~pwlcomp.blocks.servo.plant_step`): exact for ``M ẇ + (B + F_v) w = T - T_d`` (zero-order
 hold), classical RK4 sub-steps when there is Coulomb friction. The actuator
 output is constant over an interval for a held ``u``, the backlash too
 (:func:`~pwlcomp.nonlinearity.kernels.actuator_sample`).

@@ -16,7 +16,7 @@ import numpy as np
 from . import continuous, sampled
 from .scenario import Scenario
 
-__all__ = ["Layout", "layout"]
+__all__ = ["Layout", "state_layout"]
 
 
 class Layout(NamedTuple):
@@ -54,7 +54,7 @@ class Layout(NamedTuple):
         return self.state_labels.index(label) if label in self.state_labels else -1
 
 
-def layout(scenario: Scenario) -> Layout:
+def state_layout(scenario: Scenario) -> Layout:
     """The name, inputs, state labels and initial state of ``scenario``'s loop.
 
     The same as those of :func:`pwlcomp.closed_loop` for the scenario (tested
@@ -72,7 +72,7 @@ def layout(scenario: Scenario) -> Layout:
     Examples
     --------
     >>> from pwlcomp import PaperConfig
-    >>> lay = layout(Scenario(PaperConfig(), "nn", "sine"))
+    >>> lay = state_layout(Scenario(PaperConfig(), "nn", "sine"))
     >>> lay.name, lay.state_labels[:4], len(lay.x0)
     ('loop_nn', ['plant_w', 'pi_xi', 'filter_z', 'nn_u_hat'], 61)
     """

@@ -16,7 +16,7 @@ output held over the previous interval; it updates its state
 (:func:`pwlcomp.loops.discrete.controller_step`) and returns ``u_k``. With
 ``delay = 0``, ``u_k`` is applied on ``[t_k, t_{k+1})``; with ``delay = d`` on
 ``[t_{k+d}, t_{k+d+1})`` (``u = 0`` before). The plant and actuator step
-exactly over an interval for a frictionless plant (:func:`pwlcomp.blocks.plant.plant_step`,
+exactly over an interval for a frictionless plant (:func:`pwlcomp.blocks.servo.plant_step`,
 :func:`~pwlcomp.nonlinearity.kernels.actuator_sample`); Coulomb friction is
 integrated by RK4 sub-steps; a disturbance, sensor noise and an actuator
 change are read at ``t_k`` and held over the interval.
@@ -41,7 +41,7 @@ import numpy as np
 
 from ..blocks.filter import filter_output, filter_update
 from ..blocks.pi import pi_output, pi_update
-from ..blocks.plant import _friction_args, plant_step, plant_substeps
+from ..blocks.servo import _friction_args, plant_step, plant_substeps
 from ..blocks.sources import initial_state, signal_source
 from ..nonlinearity.kernels import actuator_output, actuator_sample
 from ..params.paper import PaperConfig, as_config, sampling_of

@@ -5,7 +5,7 @@ configuration, the mode, the reference, the faults (a load disturbance,
 sensor noise, an actuator change) and the fixed inverse's assumed model —
 and, set by :func:`pwlcomp.simulate`, the output grid. Its fields are checked
 when it is made, so that :func:`~pwlcomp.loops.continuous.closed_loop`,
-:func:`~pwlcomp.loops.layout.layout` and the backends take it as it is.
+:func:`~pwlcomp.loops.layout.state_layout` and the backends take it as it is.
 """
 
 from __future__ import annotations

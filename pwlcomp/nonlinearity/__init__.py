@@ -31,17 +31,14 @@ The package: :mod:`~pwlcomp.nonlinearity.base` (the interface and its checks),
 """
 
 from .backlash import Backlash
-from .base import Nonlinearity, check_actuator, check_inverse_kernel, relative_factors
-from .maps import IDEAL, DeadZone, PiecewiseLinear, Saturation
+from .base import Nonlinearity
+from .base import check_actuator as check_actuator
+from .base import check_inverse_kernel as check_inverse_kernel
+from .base import relative_factors as relative_factors
+from .describing import biased_describing_function
+from .maps import IDEAL as IDEAL
+from .maps import DeadZone, PiecewiseLinear, Saturation
 
-__all__ = [
-    "Nonlinearity",
-    "PiecewiseLinear",
-    "DeadZone",
-    "Saturation",
-    "Backlash",
-    "IDEAL",
-    "check_actuator",
-    "check_inverse_kernel",
-    "relative_factors",
-]
+#: the public names of this layer (part of ``pwlcomp.__all__``)
+__all__ = ["PiecewiseLinear", "DeadZone", "Saturation", "Backlash", "Nonlinearity",
+           "biased_describing_function"]

@@ -11,7 +11,7 @@ from dataclasses import fields
 
 import numpy as np
 
-from .descfcn import (
+from .describing import (
     actuator_describing_function,
     actuator_mean_output,
     biased_describing_function,
@@ -293,7 +293,7 @@ class Nonlinearity:
         ``control.describing_function(actuator, A)`` calls it, so
         ``describing_function_response`` and ``describing_function_plot``
         take a pwlcomp actuator directly. See
-        :func:`pwlcomp.nonlinearity.descfcn.actuator_describing_function`.
+        :func:`pwlcomp.nonlinearity.describing.actuator_describing_function`.
 
         Parameters
         ----------
@@ -318,7 +318,7 @@ class Nonlinearity:
     def mean_output(self, A, bias=0.0):
         """Mean (DC) output for the input ``bias + A sin θ``.
 
-        See :func:`pwlcomp.nonlinearity.descfcn.actuator_mean_output`; every finite bias is
+        See :func:`pwlcomp.nonlinearity.describing.actuator_mean_output`; every finite bias is
         in the domain (the maps extend linearly), a non-finite one is a
         ``ValueError``.
 
@@ -343,7 +343,7 @@ class Nonlinearity:
     def biased_describing_function(self, A, bias):
         """``(N0, N1)``, the dual-input describing function for ``bias + A sin θ``.
 
-        See :func:`pwlcomp.nonlinearity.descfcn.biased_describing_function` (which takes
+        See :func:`pwlcomp.nonlinearity.describing.biased_describing_function` (which takes
         ``(nl, bias, amplitude)``: mind the order).
 
         Parameters

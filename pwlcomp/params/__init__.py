@@ -16,29 +16,15 @@ the paper's Section 5 as its defaults.
 =========================  ====================================================
 """
 
-from .compensators import MAX_HIDDEN, AdaptiveInverseParams, CompensatorParams, TorqueLoopParams
+from .compensators import AdaptiveInverseParams, CompensatorParams, TorqueLoopParams
 from .loop import FilterParams, Friction, PIParams, PlantParams
-from .paper import PaperConfig, as_config, sampling_of
-from .sampling import MAX_DELAY, SAMPLING_METHODS, SamplingParams
+from .paper import PaperConfig
+from .paper import as_config as as_config
+from .paper import sampling_of as sampling_of
+from .sampling import SamplingParams
 from .toml import ConfigError, dumps_config, load_config, loads_config
 
-__all__ = [
-    "Friction",
-    "PlantParams",
-    "PIParams",
-    "FilterParams",
-    "CompensatorParams",
-    "TorqueLoopParams",
-    "AdaptiveInverseParams",
-    "SamplingParams",
-    "PaperConfig",
-    "ConfigError",
-    "load_config",
-    "loads_config",
-    "dumps_config",
-    "as_config",
-    "sampling_of",
-    "MAX_HIDDEN",
-    "MAX_DELAY",
-    "SAMPLING_METHODS",
-]
+#: the public names of this layer (part of ``pwlcomp.__all__``)
+__all__ = ["Friction", "PlantParams", "PIParams", "FilterParams", "CompensatorParams",
+           "TorqueLoopParams", "AdaptiveInverseParams", "SamplingParams", "PaperConfig",
+           "ConfigError", "load_config", "loads_config", "dumps_config"]

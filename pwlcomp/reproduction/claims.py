@@ -40,13 +40,13 @@ class Evidence(NamedTuple):
     gain_scale : list of dict
         Per reference, the PI gain scale search.
     theorem2 : dict
-        :func:`pwlcomp.analysis.linear.theorem2` of the configuration.
+        :func:`pwlcomp.analysis.theorem.theorem2` of the configuration.
     """
 
     by: dict            #: (reference, mode) -> row of the main runs
     kb_sweep: list      #: the K_b sweep rows
     gain_scale: list    #: per reference, the PI gain scale search
-    theorem2: dict      #: pwlcomp.analysis.linear.theorem2 of the configuration
+    theorem2: dict      #: pwlcomp.analysis.theorem.theorem2 of the configuration
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from typing import Any
 from .._io import atomic_write_set, figure_bytes, json_text
 from ..analysis.bounds import BOUND_FACTOR
 from ..studies.measure import ratio
-from ..studies.sweeps import local_pool, map_jobs
+from ..studies.pool import local_pool, map_jobs
 from .claims import claim_text, fmt, unmeasurable
 from .figures import beyond_figure, comparison_figure, fault_figure
 from .runs import Reproduction

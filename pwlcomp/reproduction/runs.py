@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analysis.linear import eq49_bound, theorem2
+from ..analysis.theorem import eq49_bound, theorem2
 from ..errors import PwlcompWarning, SimulationError
 from ..loops.continuous import PAPER_MODES
 from ..params.paper import PaperConfig, as_config
@@ -49,9 +49,9 @@ from ..signals.references import make_reference
 from ..simulation.driver import resolve_backend, simulate
 from ..simulation.fused.continuous import warm_up
 from ..simulation.guard import check_method
-from ..studies.measure import metrics, ratio, rms, smallest_scale
+from ..studies.measure import metrics, pi_gain_match, ratio, rms, scaled_pi
 from ..studies.plots import output
-from ..studies.sweeps import local_pool, map_jobs
+from ..studies.pool import local_pool, map_jobs
 from .beyond import runs as beyond_runs
 from .beyond import study as beyond_study
 from .claims import Evidence, check_claims, unmeasurable
@@ -103,7 +103,7 @@ class Reproduction:
     ablation : list of dict
         Per reference and variant of the compensator.
     theorem2 : dict
-        :func:`pwlcomp.analysis.linear.theorem2` of the configuration.
+        :func:`pwlcomp.analysis.theorem.theorem2` of the configuration.
     claims : list of dict
         ``{"id", "claim", "paper", "criterion", "measured", "holds"}``.
     simulations : int
@@ -547,13 +547,9 @@ def _gain_scale(cfg, ref, target, at_one, run) -> dict:
     lo, hi = SCALE_RANGE
 
     def err(s):
-        sub = _replace(cfg, "pi", Kp=cfg.pi.Kp * s, Ki=cfg.pi.Ki * s)
-        return metrics(run(sub, "pwl", ref, f"(gain scale {s:.3g})"))["rms_error"]
+        return metrics(run(scaled_pi(cfg, s), "pwl", ref, f"(gain scale {s:.3g})"))["rms_error"]
 
     out = {"reference": ref, "target_rms_error": target, "rms_error_at_1": at_one,
-           "range": [lo, hi], "reached": True}
-    if at_one <= target:
-        out.update(scale=1.0, scale_interval=[1.0, 1.0], rms_error_at_scale=at_one)
-        return out
-    out.update(smallest_scale(err, target, lo, hi, SCALE_STEPS))
+           "range": [lo, hi]}
+    out.update(pi_gain_match(err, target, at_one, lo, hi, SCALE_STEPS))
     return out

@@ -7,15 +7,9 @@ change mid-run (wear).
 """
 
 from .faults import ActuatorChange, MeasurementNoise, StepDisturbance
-from .references import FunctionReference, Reference, Sine, Square, make_reference
+from .references import FunctionReference, Reference, Sine, Square
+from .references import make_reference as make_reference
 
-__all__ = [
-    "Reference",
-    "Sine",
-    "Square",
-    "FunctionReference",
-    "make_reference",
-    "StepDisturbance",
-    "MeasurementNoise",
-    "ActuatorChange",
-]
+#: the public names of this layer (part of ``pwlcomp.__all__``)
+__all__ = ["Reference", "Sine", "Square", "FunctionReference", "StepDisturbance",
+           "MeasurementNoise", "ActuatorChange"]

@@ -25,7 +25,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _validate as _v
+from .._jit import jitable
 from ..nonlinearity import Nonlinearity, check_actuator
+from .references import step_breaks
 
 __all__ = ["StepDisturbance", "MeasurementNoise", "ActuatorChange"]
 
@@ -93,7 +95,53 @@ class StepDisturbance:
         list of float
             ``[time]`` if ``0 < time < t_end``, else empty.
         """
-        return [self.time] if 0.0 < self.time < t_end else []
+        return step_breaks(self.time, t_end)
+
+
+@jitable
+def noise_point(t, sample_time):
+    """``(k, frac)``: ``t`` lies ``frac`` of the way from noise sample ``k`` to ``k + 1``.
+
+    The one rule of where the sensor noise is between its samples, for
+    :class:`MeasurementNoise` and the compiled loop alike.
+
+    Parameters
+    ----------
+    t : float
+        Time (s); a negative time is treated as 0.
+    sample_time : float
+        The noise's sample time (s).
+
+    Returns
+    -------
+    (int, float)
+
+    Examples
+    --------
+    >>> noise_point(0.25, 0.1)[0], round(noise_point(0.25, 0.1)[1], 12)
+    (2, 0.5)
+    """
+    s = max(t, 0.0) / sample_time
+    k = int(math.floor(s))
+    return k, s - k
+
+
+@jitable
+def noise_join(a, b, frac):
+    """``a (1 - frac) + b frac``: the noise's samples joined linearly.
+
+    Parameters
+    ----------
+    a, b : float or numpy.ndarray
+        The samples at ``k`` and ``k + 1``.
+    frac : float
+        From :func:`noise_point`.
+
+    Returns
+    -------
+    float or numpy.ndarray
+    """
+    return a * (1.0 - frac) + b * frac
 
 
 @dataclass(frozen=True)
@@ -202,10 +250,8 @@ class MeasurementNoise:
         (float, float)
             The noise on ``w`` and on ``T``: a pure function of ``t``.
         """
-        s = max(t, 0.0) / self.sample_time
-        k = int(math.floor(s))
-        frac = s - k
-        z = self._sample(k) * (1.0 - frac) + self._sample(k + 1) * frac
+        k, frac = noise_point(t, self.sample_time)
+        z = noise_join(self._sample(k), self._sample(k + 1), frac)
         return float(self.w_std * z[0]), float(self.T_std * z[1])
 
 
@@ -303,4 +349,4 @@ class ActuatorChange:
         list of float
             ``[time]`` if ``0 < time < t_end``, else empty.
         """
-        return [self.time] if 0.0 < self.time < t_end else []
+        return step_breaks(self.time, t_end)

@@ -24,6 +24,8 @@ __all__ = [
     "REFERENCE_NAMES",
     "reference_kernel",
     "compiled_kernel",
+    "step_breaks",
+    "breaks_of",
 ]
 
 SINE, SQUARE = 0, 1
@@ -112,6 +114,56 @@ class Reference:
             Increasing jump times; empty for a continuous reference.
         """
         return []
+
+
+def step_breaks(time: float, t_end: float) -> list[float]:
+    """A signal that jumps once, at ``time``: its breaks in a run of ``t_end`` seconds.
+
+    Parameters
+    ----------
+    time : float
+        When it jumps (s).
+    t_end : float
+        End of the run (s).
+
+    Returns
+    -------
+    list of float
+        ``[time]`` if ``0 < time < t_end``, else empty.
+
+    Examples
+    --------
+    >>> step_breaks(2.0, 5.0), step_breaks(5.0, 5.0)
+    ([2.0], [])
+    """
+    return [time] if 0.0 < time < t_end else []
+
+
+def breaks_of(signal, t_end: float) -> list[float]:
+    """The times in ``(0, t_end)`` where ``signal`` jumps: its ``breaks``, or none.
+
+    Any signal of a loop (a reference, a disturbance, an actuator change) may
+    tell where it is discontinuous by a method ``breaks(t_end)``; a signal
+    without one (a plain callable, ``None``) never jumps.
+
+    Parameters
+    ----------
+    signal : object or None
+        The signal.
+    t_end : float
+        End of the run (s).
+
+    Returns
+    -------
+    list of float
+
+    Examples
+    --------
+    >>> breaks_of(Square(period=4.0), 10.0), breaks_of(None, 10.0)
+    ([2.0, 4.0, 6.0, 8.0], [])
+    """
+    breaks = getattr(signal, "breaks", None)
+    return list(breaks(t_end)) if signal is not None and callable(breaks) else []
 
 
 @dataclass(frozen=True)

@@ -14,4 +14,5 @@
 from .driver import simulate
 from .grid import time_grid
 
+#: the public names of this layer (part of ``pwlcomp.__all__``)
 __all__ = ["simulate", "time_grid"]

@@ -13,7 +13,7 @@ runner alike:
 2. It starts from the loop's initial state at ``t[0]`` and returns the
    outputs :data:`~pwlcomp.loops.modes.LOOP_OUTPUTS` and every state at each
    time of ``t``, the states named and ordered as
-   :func:`pwlcomp.loops.layout.layout` gives them (the block diagram's), the
+   :func:`pwlcomp.loops.layout.state_layout` gives them (the block diagram's), the
    system named as there.
 3. It computes every equation with the blocks' and the compensators' own
    kernels (:mod:`pwlcomp.blocks`, :mod:`pwlcomp.compensators`,

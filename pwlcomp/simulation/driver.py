@@ -56,7 +56,14 @@ from ..errors import OutputGridWarning, SimulationError, SlowRunWarning
 from ..loops.modes import check_mode
 from ..loops.scenario import Scenario
 from ..params.paper import PaperConfig, as_config
-from ..signals.references import Reference, Sine, Square, compiled_kernel, make_reference
+from ..signals.references import (
+    Reference,
+    Sine,
+    Square,
+    breaks_of,
+    compiled_kernel,
+    make_reference,
+)
 from .backends import BACKENDS
 from .grid import _grid
 from .guard import (
@@ -135,8 +142,7 @@ class _Watched:
         return f
 
     def breaks(self, t_end):
-        breaks = getattr(self.inner, "breaks", None)
-        return list(breaks(t_end)) if callable(breaks) else []
+        return breaks_of(self.inner, t_end)
 
 
 class _GuardedReference(_Watched, Reference):

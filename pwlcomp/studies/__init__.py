@@ -12,4 +12,5 @@
 from .measure import metrics
 from .sweeps import draw_configs, monte_carlo, sweep
 
+#: the public names of this layer (part of ``pwlcomp.__all__``)
 __all__ = ["metrics", "sweep", "monte_carlo", "draw_configs"]

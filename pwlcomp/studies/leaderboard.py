@@ -46,8 +46,9 @@ from ..params.loop import PlantParams
 from ..params.paper import PaperConfig, as_config
 from ..signals.faults import ActuatorChange, MeasurementNoise, StepDisturbance
 from ..simulation.driver import simulate
-from .measure import MIN_DEVIATION, metrics, ratio, smallest_scale, total_variation
-from .sweeps import map_jobs, random_configs
+from .measure import MIN_DEVIATION, metrics, pi_gain_match, ratio, scaled_pi, total_variation
+from .pool import map_jobs
+from .sweeps import random_configs
 
 __all__ = [
     "COMPENSATORS",
@@ -262,18 +263,13 @@ def _pi_scale(cfg, ref, sim, target):
     Returns ``(scale, config)``; ``scale`` is ``None`` (and ``config`` the
     largest scale tried) when the search range does not reach it.
     """
-    def scaled(s):
-        return dataclasses.replace(cfg, pi=dataclasses.replace(cfg.pi, Kp=cfg.pi.Kp * s,
-                                                               Ki=cfg.pi.Ki * s))
-
     def err(s):
-        return metrics(simulate(scaled(s), "pwl", ref, DURATION, **sim))["rms_error"]
+        return metrics(simulate(scaled_pi(cfg, s), "pwl", ref, DURATION, **sim))["rms_error"]
 
     lo, hi = SCALE_RANGE
-    if err(lo) <= target:
-        return 1.0, scaled(1.0)
-    res = smallest_scale(err, target, lo, hi, SCALE_STEPS)
-    return (res["scale"], scaled(res["scale"])) if res["reached"] else (None, scaled(hi))
+    res = pi_gain_match(err, target, err(lo), lo, hi, SCALE_STEPS)
+    return ((res["scale"], scaled_pi(cfg, res["scale"])) if res["reached"]
+            else (None, scaled_pi(cfg, hi)))
 
 
 def _gain_matched(label, cfg, ref, sim, lin, base_dev, target, sampling):

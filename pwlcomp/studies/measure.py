@@ -6,13 +6,15 @@ the sweeps and the leaderboard all call them), with their edge cases stated.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
 from .. import _validate as _v
 
-__all__ = ["metrics", "rms", "ratio", "total_variation", "smallest_scale", "MIN_DEVIATION"]
+__all__ = ["metrics", "rms", "ratio", "total_variation", "smallest_scale", "scaled_pi",
+           "pi_gain_match", "MIN_DEVIATION"]
 
 #: the smallest rms deviation of PI alone from the linear loop (rad/s) on which a
 #: compensation verdict is given: 100 x the integration error in w (about 1e-5 at
@@ -119,6 +121,64 @@ def smallest_scale(error_at, target: float, lo: float, hi: float, steps: int) ->
         else:
             lo = mid
     return {"reached": True, "scale": hi, "scale_interval": [lo, hi], "rms_error_at_scale": e_at}
+
+
+def scaled_pi(config, scale: float):
+    """``config`` with both PI gains ``Kp`` and ``Ki`` multiplied by ``scale``.
+
+    Parameters
+    ----------
+    config : PaperConfig
+        The configuration.
+    scale : float
+        The factor on both gains.
+
+    Returns
+    -------
+    PaperConfig
+    """
+    return dataclasses.replace(config, pi=dataclasses.replace(
+        config.pi, Kp=config.pi.Kp * scale, Ki=config.pi.Ki * scale))
+
+
+def pi_gain_match(error_at, target: float, at_one: float, lo: float, hi: float,
+                  steps: int) -> dict:
+    """The smallest scale of both PI gains at which PI alone's error reaches ``target``.
+
+    The rule behind "PI alone requires much higher gain": scale 1 if the
+    unscaled gains already meet it (``at_one <= target``), else
+    :func:`smallest_scale` over ``[lo, hi]``.
+
+    Parameters
+    ----------
+    error_at : callable
+        ``s -> error`` of PI alone with its gains scaled by ``s``
+        (:func:`scaled_pi`).
+    target : float
+        The error to reach (the compensated loop's).
+    at_one : float
+        ``error_at(1.0)``, already known.
+    lo, hi : float
+        The search range.
+    steps : int
+        Bisection steps.
+
+    Returns
+    -------
+    dict
+        As :func:`smallest_scale`.
+
+    Examples
+    --------
+    >>> pi_gain_match(lambda s: 1.0 / s, 0.25, 1.0, 1.0, 16.0, 8)["scale"]
+    4.0
+    >>> pi_gain_match(lambda s: 1.0 / s, 2.0, 1.0, 1.0, 16.0, 8)["scale"]
+    1.0
+    """
+    if at_one <= target:
+        return {"reached": True, "scale": 1.0, "scale_interval": [1.0, 1.0],
+                "rms_error_at_scale": at_one}
+    return smallest_scale(error_at, target, lo, hi, steps)
 
 
 def total_variation(x, duration: float) -> float:

@@ -12,15 +12,8 @@ import pytest
 
 import pwlcomp as pc
 from pwlcomp.analysis.bounds import ideal_torque_bound
-from pwlcomp.analysis.linear import (
-    analyze,
-    analyze_segment,
-    eq49_bound,
-    eq50_bound,
-    segment_loops,
-    theorem2,
-    theorem2_warnings,
-)
+from pwlcomp.analysis.linear import analyze, analyze_segment, segment_loops
+from pwlcomp.analysis.theorem import eq49_bound, eq50_bound, theorem2, theorem2_warnings
 from pwlcomp.nonlinearity import DeadZone
 
 OTHER = dataclasses.replace(

@@ -18,7 +18,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import pwlcomp as pc
-from pwlcomp.blocks.plant import plant_step, plant_substeps
+from pwlcomp.blocks.servo import plant_step, plant_substeps
 from pwlcomp.loops.discrete import quantize
 from pwlcomp.nonlinearity.kernels import actuator_sample
 from pwlcomp.params.sampling import SamplingParams

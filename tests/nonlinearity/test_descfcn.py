@@ -24,16 +24,18 @@ import pytest
 
 import pwlcomp as pc
 from pwlcomp.nonlinearity.descfcn import (
-    actuator_describing_function,
-    actuator_mean_output,
-    actuator_zero_mean_bias,
     backlash_describing_function,
-    biased_describing_function,
     incremental_dc_gain,
     pwl_biased_describing_function,
     pwl_describing_function,
     pwl_mean_output,
     zero_mean_bias,
+)
+from pwlcomp.nonlinearity.describing import (
+    actuator_describing_function,
+    actuator_mean_output,
+    actuator_zero_mean_bias,
+    biased_describing_function,
 )
 from pwlcomp.nonlinearity.kernels import (
     STATIC_MAP,

@@ -169,11 +169,11 @@ def test_cache_digest_covers_the_modules_compiled_in():
     # DIVERGENCE_LIMIT is imported by name (a float: no module object to follow)
     assert {"simulation/fused/rhs.py", "simulation/guard.py", "compensators/nn.py",
             "nonlinearity/kernels.py", "signals/references.py", "compensators/torque_loop.py",
-            "compensators/adaptive_inverse.py", "blocks/plant.py", "blocks/pi.py",
+            "compensators/adaptive_inverse.py", "blocks/servo.py", "blocks/pi.py",
             "blocks/filter.py", "_jit.py"} <= cont
     samp = closure(fused_sampled)
     assert {"loops/discrete.py", "compensators/nn.py", "nonlinearity/kernels.py",
-            "simulation/guard.py", "blocks/plant.py"} <= samp
+            "simulation/guard.py", "blocks/servo.py"} <= samp
 
 
 def test_an_entry_compiled_from_other_kernels_is_never_loaded(tmp_path):

@@ -36,7 +36,7 @@ This module packs the parameters, drives the run and checks the result.
   compiled right-hand side through ``solve_ivp``; the implicit ones get the
   compiled finite-difference Jacobian.
 * The state layout, labels and initial state come from the loop's parts,
-  which the block diagram is built from too (:func:`pwlcomp.loops.layout.layout`;
+  which the block diagram is built from too (:func:`pwlcomp.loops.layout.state_layout`;
   no ``NonlinearIOSystem`` is built); the arguments were checked once, into the
   :class:`~pwlcomp.loops.scenario.Scenario`; the divergence stop, step budget
   and final checks are :mod:`pwlcomp.simulation.guard`'s (the run's
@@ -61,15 +61,15 @@ from scipy.integrate import solve_ivp
 from ... import _jit
 from ..._jit import HAVE_NUMBA
 from ...blocks.filter import inverse_rate_scale
-from ...blocks.plant import _friction_args
+from ...blocks.servo import _friction_args
 from ...compensators.nn import nn_gains
 from ...errors import SimulationError
 from ...loops.discrete import COMPENSATOR_CP
-from ...loops.layout import Layout, layout
+from ...loops.layout import Layout, state_layout
 from ...loops.modes import LOOP_OUTPUTS, MODE_CODE
 from ...loops.scenario import Scenario
 from ...nonlinearity.kernels import STATIC_MAP
-from ...signals.references import compiled_kernel
+from ...signals.references import breaks_of, compiled_kernel
 from ..guard import (
     DIVERGENCE_LIMIT,
     IMPLICIT_METHODS,
@@ -185,7 +185,7 @@ def pack(scenario: Scenario, lay: Layout | None = None) -> FusedLoop:
     """The typed arrays the compiled loop reads, for ``scenario``'s continuous loop.
 
     The state indices are looked up by name in the loop's layout
-    (:func:`pwlcomp.loops.layout.layout`, the block diagram's), and every
+    (:func:`pwlcomp.loops.layout.state_layout`, the block diagram's), and every
     parameter is bound by name (:data:`IP`, :data:`FP`) from the blocks' own
     parameters and the compensator's
     (:meth:`~pwlcomp.compensators.base.Compensator.compiled_params`).
@@ -203,7 +203,7 @@ def pack(scenario: Scenario, lay: Layout | None = None) -> FusedLoop:
     FusedLoop
     """
     cfg, mode, comp, noise = scenario.config, scenario.mode, scenario.compensator, scenario.noise
-    lay = layout(scenario) if lay is None else lay
+    lay = state_layout(scenario) if lay is None else lay
     act = scenario.actuator.kernel()
     change = scenario.change
     act2 = act if change is None else change.actuator.kernel()
@@ -274,9 +274,7 @@ def _segments(t, *signals):
     t_end = float(t[-1])
     cuts = set()
     for sig in signals:
-        breaks = getattr(sig, "breaks", None)
-        if sig is not None and callable(breaks):
-            cuts.update(float(b) for b in breaks(t_end) if t[0] < b < t_end)
+        cuts.update(float(b) for b in breaks_of(sig, t_end) if t[0] < b < t_end)
     edges = [float(t[0]), *sorted(cuts), t_end]
     owned = []
     for k in range(len(edges) - 1):
@@ -314,7 +312,7 @@ def simulate_fused(scenario: Scenario, solver: Solver, guard: RunGuard | None = 
     A runner of :data:`pwlcomp.simulation.backends.BACKENDS` (its rules):
     the same outputs, states, labels and time grid as the ``"blocks"``
     backend, the layout and initial state from
-    :func:`pwlcomp.loops.layout.layout`.
+    :func:`pwlcomp.loops.layout.state_layout`.
 
     Parameters
     ----------
@@ -359,7 +357,7 @@ def simulate_fused(scenario: Scenario, solver: Solver, guard: RunGuard | None = 
     t = scenario.grid
     if guard is None:  # called directly: the budget simulate() would give
         guard = RunGuard(int(STEPS_PER_SECOND * max(float(t[-1]), 5.0)))
-    lay = layout(scenario)
+    lay = state_layout(scenario)
     p = pack(scenario, lay)
     ext_fn = _external(ref, disturbance)
     change = scenario.change

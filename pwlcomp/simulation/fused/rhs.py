@@ -3,7 +3,7 @@
 :func:`_rhs_into` *composes the very kernels the blocks call*
 (:func:`~pwlcomp.nonlinearity.kernels.actuator_output` for the actuator maps and the
 backlash, :func:`~pwlcomp.nonlinearity.kernels.inverse_output`,
-:func:`~pwlcomp.blocks.plant.plant_accel`, :func:`~pwlcomp.blocks.pi.pi_output`,
+:func:`~pwlcomp.blocks.servo.plant_accel`, :func:`~pwlcomp.blocks.pi.pi_output`,
 :func:`~pwlcomp.blocks.filter.filter_output`, :func:`~pwlcomp.compensators.nn.nn_derivatives_into`,
 :func:`~pwlcomp.blocks.filter.filter_rate`, :func:`~pwlcomp.blocks.pi.feedforward_torque`,
 :func:`~pwlcomp.signals.references.reference_kernel`, the rivals' rates): this module only
@@ -23,12 +23,13 @@ import numpy as np
 from ..._jit import HAVE_NUMBA
 from ...blocks.filter import filter_output, filter_rate
 from ...blocks.pi import feedforward_torque, pi_output
-from ...blocks.plant import plant_accel
+from ...blocks.servo import plant_accel
 from ...compensators.adaptive_inverse import adaptive_inverse_output, adaptive_rates_into
 from ...compensators.nn import nn_derivatives_into, nn_state_size
 from ...compensators.torque_loop import torque_loop_rate
 from ...loops.modes import ADAPTIVE, INVERSE, NN, TORQUE_LOOP
 from ...nonlinearity.kernels import actuator_output, actuator_rate, inverse_output
+from ...signals.faults import noise_join, noise_point
 from ...signals.references import reference_kernel
 
 # error_model="numpy": a division by zero gives inf or NaN (which the integrator
@@ -114,10 +115,8 @@ def _noise(t, p, which):
     if p.ip[IP.noise] == 0:
         return 0.0
     fp = p.fp
-    s = max(t, 0.0) / fp[FP.noise_dt]
-    k = int(math.floor(s))
-    frac = s - k
-    z = p.noise[which, k] * (1.0 - frac) + p.noise[which, k + 1] * frac
+    k, frac = noise_point(t, fp[FP.noise_dt])
+    z = noise_join(p.noise[which, k], p.noise[which, k + 1], frac)
     return (fp[FP.noise_w_std] if which == 0 else fp[FP.noise_T_std]) * z
 
 

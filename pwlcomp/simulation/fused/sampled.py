@@ -1,7 +1,7 @@
 """The ``"fused"`` backend of the sampled-data loop: one compiled loop over the samples.
 
 No ODE solver: between two samples the plant and the actuator step exactly
-(:func:`pwlcomp.blocks.plant.plant_step`,
+(:func:`pwlcomp.blocks.servo.plant_step`,
 :func:`~pwlcomp.nonlinearity.kernels.actuator_sample`) and the controller is
 :func:`pwlcomp.loops.discrete.controller_step` — the kernels the discrete blocks of
 :func:`pwlcomp.loops.sampled.sampled_loop` call, compiled in, so the two backends do
@@ -19,10 +19,10 @@ import control as ct
 import numpy as np
 
 from ..._jit import HAVE_NUMBA, check_cache
-from ...blocks.plant import _friction_args, plant_step, plant_substeps
+from ...blocks.servo import _friction_args, plant_step, plant_substeps
 from ...errors import SimulationError
 from ...loops.discrete import controller_arrays, controller_step, quantize
-from ...loops.layout import layout
+from ...loops.layout import state_layout
 from ...loops.modes import LOOP_OUTPUTS
 from ...loops.scenario import Scenario
 from ...nonlinearity.kernels import actuator_sample
@@ -128,7 +128,7 @@ def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
 
     A runner of :data:`pwlcomp.simulation.backends.BACKENDS` (its rules): the
     same outputs, states and labels as the ``"blocks"`` backend, the layout and
-    initial state from :func:`pwlcomp.loops.layout.layout`. Python signals (a
+    initial state from :func:`pwlcomp.loops.layout.state_layout`. Python signals (a
     reference, a disturbance, sensor noise) are read at the sample instants
     before the loop runs; an actuator change acts from the first sample at or
     after its ``time`` (none in mode linear).
@@ -154,7 +154,7 @@ def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
     """
     cfg, mode, ref = scenario.config, scenario.mode, scenario.reference
     disturbance, noise = scenario.disturbance, scenario.noise
-    lay = layout(scenario)
+    lay = state_layout(scenario)
     t = np.ascontiguousarray(scenario.grid)
     s = sampling_of(cfg)
     cp, layout_, gains, inv, xc0, names = controller_arrays(cfg, mode, scenario.inverse_model)

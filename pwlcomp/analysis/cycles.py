@@ -39,7 +39,7 @@ from scipy.optimize import brentq, root
 
 from .. import _validate as _v
 from ..nonlinearity import check_actuator
-from ..nonlinearity.descfcn import actuator_zero_mean_bias, biased_describing_function
+from ..nonlinearity.describing import actuator_zero_mean_bias, biased_describing_function
 from ..nonlinearity.kernels import PLAY
 from ..params.paper import PaperConfig, as_config
 from ._freqpoly import even_odd, mirror, omega_scale, real_nonneg_roots
@@ -182,7 +182,7 @@ def limit_cycles(G, actuator, *, amplitudes=None) -> list[dict]:
     actuator : pwlcomp.Nonlinearity
         Any actuator (a static map or a play); its closed-form describing
         function is used, taken at the bias that balances the loop at DC
-        (:func:`pwlcomp.nonlinearity.descfcn.actuator_zero_mean_bias`, with ``G(0)``; an
+        (:func:`pwlcomp.nonlinearity.describing.actuator_zero_mean_bias`, with ``G(0)``; an
         integrator in ``G`` makes it the bias of zero mean output).
     amplitudes : sequence of float, optional
         The amplitude grid searched (then refined); by default 600

@@ -171,7 +171,7 @@ def plant_step(w, T, T_d, M, B, fc, fv, vs, Ts, n_sub):
     ``M ẇ + (B + F_v) w = T - T_d``, ``w+ = a w + (1 - a)(T - T_d)/(B + F_v)``
     with ``a = exp(-(B + F_v) Ts / M)`` (``w + Ts (T - T_d)/M`` without
     damping). Otherwise ``n_sub`` classical RK4 steps of
-    :func:`~pwlcomp.blocks.plant.plant_accel`.
+    :func:`~pwlcomp.blocks.servo.plant_accel`.
 
     Parameters
     ----------

@@ -1,0 +1,96 @@
+"""The ``pwlcomp`` command: ``reproduce``, ``simulate``, ``analyze``, ``deploy``, ``export-c``.
+
+``python -m pwlcomp`` is the same command. Every subcommand has ``--help``.
+
+Exit status: 0 on success; 2 for bad input (a usage error, a bad config
+file, an output path that cannot be written), always with one line on
+stderr that names the argument, file or key; 1 when a simulation fails (or
+memory runs out); 3 for an unexpected internal error (a bug: one line that
+says so; ``PWLCOMP_TRACEBACK=1`` shows the traceback); 130 on Ctrl-C. No
+traceback is shown for any of these. Warnings (pwlcomp's, such as an
+unbounded run, :class:`pwlcomp.UnboundedRunWarning`, and the solver's)
+are one line each on stderr too.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import warnings
+
+from ._args import PROG, UsageError
+from ._stdout import _RESULTS_ON_STDOUT, _fail, _silence_stdout, _Stdout, _StdoutError
+from .commands import COMMANDS
+from .parser import build_parser
+
+__all__ = ["main", "build_parser", "COMMANDS"]
+
+
+def main(argv=None) -> int:
+    """Run the ``pwlcomp`` command.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status (see the module docstring). Usage errors found by
+        argparse exit through ``SystemExit(2)``.
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    where = f"{PROG} {args.command}"
+    from .. import _mpl
+    from ..errors import PwlcompWarning, SimulationError
+    from ..params.toml import ConfigError
+
+    def one_line_warning(message, category, filename, lineno, file=None, line=None):
+        text = " ".join(str(message).split())
+        if not issubclass(category, PwlcompWarning):  # e.g. scipy's lsoda complaints
+            text = f"{category.__name__}: {text}"
+        print(f"{where}: warning: {text}", file=sys.stderr if file is None else file)
+
+    if sys.stdout is None and args.command in _RESULTS_ON_STDOUT:  # e.g. `pwlcomp ... >&-`
+        return _fail(where, f"standard output is closed, and {where} prints its results "
+                            "there; redirect it to a file instead", 2)
+    real_stdout = sys.stdout
+    try:
+        if real_stdout is not None:
+            sys.stdout = _Stdout(real_stdout)
+        with warnings.catch_warnings():
+            warnings.showwarning = one_line_warning
+            _mpl.warn_if_ignored()  # a bad MPLBACKEND, ignored: one line like the others
+            status = COMMANDS[args.command](args)
+            if sys.stdout is not None:
+                sys.stdout.flush()  # a full disk is found here, not at exit
+            return status
+    except _StdoutError as exc:
+        _silence_stdout()
+        return _fail(where, f"cannot write to standard output: {exc}", 2)
+    except ConfigError as exc:
+        return _fail(where, f"argument --config: {exc}", 2)
+    except UsageError as exc:
+        return _fail(where, str(exc), 2)
+    except SimulationError as exc:  # the library's hint, in the command's words
+        return _fail(where, str(exc).replace("method='Radau' or 'BDF'",
+                                             "--method Radau or --method BDF"), 1)
+    except (ValueError, TypeError) as exc:  # the library refused a value
+        return _fail(where, str(exc), 2)
+    except KeyboardInterrupt:
+        return _fail(where, "interrupted", 130)
+    except BrokenPipeError:  # e.g. `pwlcomp analyze --json | head`
+        _silence_stdout()
+        return 1
+    except MemoryError:
+        return _fail(where, "out of memory (a shorter --duration may help)", 1)
+    except Exception as exc:  # noqa: BLE001 - a bug: still one line, never a traceback
+        if os.environ.get("PWLCOMP_TRACEBACK"):
+            raise
+        return _fail(where, f"internal error (please report it): {type(exc).__name__}: "
+                            f"{exc} (PWLCOMP_TRACEBACK=1 shows the traceback)", 3)
+    finally:
+        if isinstance(sys.stdout, _Stdout):
+            sys.stdout = real_stdout

@@ -1,0 +1,64 @@
+"""Standard output while a command runs: a full disk or a closed pipe is one line."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+__all__ = []
+
+
+#: the commands whose results are what they print (the others write files)
+_RESULTS_ON_STDOUT = ("simulate", "analyze")
+
+
+class _StdoutError(Exception):
+    """Standard output cannot be written (a full disk, a closed descriptor): exit 2."""
+
+
+class _Stdout:
+    """``sys.stdout`` while a command runs: a failed write is a :class:`_StdoutError`.
+
+    A broken pipe stays a ``BrokenPipeError`` (``| head`` is not an error of ours).
+    """
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def _do(self, method, *args):
+        try:
+            return getattr(self._stream, method)(*args)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise _StdoutError(exc.strerror or str(exc)) from None
+
+    def write(self, text):
+        return self._do("write", text)
+
+    def flush(self):
+        return self._do("flush")
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
+def _silence_stdout() -> None:
+    """Point standard output at the null device, so that the final flush at exit
+    neither fails nor prints a second message."""
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, sys.stdout.fileno())
+        os.close(null)
+    except (OSError, ValueError, AttributeError):  # no real descriptor (tests, closed)
+        pass
+    try:
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - for the rest of this process
+    except OSError:
+        pass
+
+
+def _fail(where: str, message: str, status: int) -> int:
+    message = " ".join(message.split())  # one line, whatever the library wrote
+    print(f"{where}: error: {message}", file=sys.stderr)
+    return status

@@ -1,0 +1,275 @@
+"""What each subcommand does, once its arguments are parsed."""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+from ._args import PROG, UsageError
+
+__all__ = ["COMMANDS"]
+
+
+# ---------------------------------------------------------------------------
+# the commands
+# ---------------------------------------------------------------------------
+def _load(args):
+    from ..params.paper import PaperConfig
+    from ..params.toml import load_config
+
+    return PaperConfig() if args.config is None else load_config(args.config)
+
+
+def _check_duration(cfg, duration: float) -> None:
+    """A continuous run reports every DEFAULT_DT: ``--duration`` must hold one step."""
+    from ..simulation.guard import DEFAULT_DT
+
+    if not cfg.sampled and duration < DEFAULT_DT:
+        raise UsageError(f"argument --duration: must be at least the output step "
+                         f"{DEFAULT_DT:g} s, got {duration!r}")
+
+
+def _prepare_folder(path: Path, what: str) -> None:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"argument {what}: cannot create folder {str(path)!r}: "
+                         f"{exc.strerror or exc}") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise UsageError(f"argument {what}: folder {str(path)!r} is not writable")
+
+
+def _write(func, path, what):
+    try:
+        return func()
+    except OSError as exc:
+        raise UsageError(f"argument {what}: cannot write {str(path)!r}: "
+                         f"{exc.strerror or exc}") from None
+
+
+def _cmd_reproduce(args) -> int:
+    from ..reproduction import reproduce, summary_table, write_reproduction
+    from ..simulation.driver import resolve_backend
+
+    cfg = _load(args)
+    _check_duration(cfg, args.duration)
+    backend = resolve_backend(args.backend)
+    _prepare_folder(args.out, "--out")  # fail before minutes of simulation, not after
+
+    def progress(line):
+        print(f"{PROG} reproduce: {line}", file=sys.stderr, flush=True)
+
+    if not args.quiet:
+        progress(f"backend {backend}, method {args.method}, {args.duration:g} s per run, "
+                 f"writing into {args.out}")
+    rep = reproduce(cfg, duration=args.duration, backend=backend, method=args.method,
+                    progress=None if args.quiet else progress)
+    paths = _write(lambda: write_reproduction(rep, args.out), args.out, "--out")
+    print(summary_table(rep))
+    print(f"\n{rep.simulations} simulations in {rep.seconds:.1f} s (backend {rep.backend})")
+    print("wrote:")
+    for p in paths:
+        print(f"  {p}")
+    return 0
+
+
+def _cmd_simulate(args) -> int:
+    from .._io import json_text, save_figure
+    from ..simulation.driver import resolve_backend, simulate
+    from ..studies.measure import metrics
+    from ..studies.plots import run_figure
+
+    cfg = _load(args)
+    _check_duration(cfg, args.duration)
+    backend = resolve_backend(args.backend)
+    if args.plot is not None:
+        _prepare_folder(args.plot.parent, "--plot")
+    t0 = time.perf_counter()
+    resp = simulate(cfg, args.mode, args.reference, args.duration, backend=backend,
+                    method=args.method)
+    base = resp if args.mode == "linear" else simulate(
+        cfg, "linear", args.reference, args.duration, backend=backend, method=args.method)
+    m = metrics(resp, base)
+    if args.plot is not None:
+        fig = run_figure(resp, base)
+        _write(lambda: save_figure(fig, args.plot), args.plot, "--plot")
+    if args.json:
+        sys.stdout.write(json_text({"mode": args.mode, "reference": args.reference,
+                                    "duration": args.duration, "method": args.method,
+                                    "metrics": m}))
+    else:
+        print(f"mode {args.mode}, reference {args.reference}, {args.duration:g} s "
+              f"(backend {backend}, method {args.method}, {time.perf_counter() - t0:.1f} s); "
+              "deviations are from the linear loop")
+        for k, v in m.items():
+            print(f"  {k:24s} {v:.6g}")
+        if args.plot is not None:
+            print(f"wrote: {args.plot}")
+    return 0
+
+
+def _fmt(x, spec=".4g"):
+    return "inf" if x == math.inf else ("-" if x != x else format(x, spec))
+
+
+def _cmd_analyze(args) -> int:
+    from .._io import json_text, save_figure
+    from ..analysis.linear import analyze, beyond_linearisation_text
+    from ..analysis.theorem import theorem2_warnings
+    from ..studies.plots import analysis_figure
+
+    cfg = _load(args)
+    if args.plot is not None:
+        _prepare_folder(args.plot.parent, "--plot")
+    res = analyze(cfg)
+    for w in theorem2_warnings(res["theorem2"]):
+        print(f"{PROG} analyze: warning: {w}", file=sys.stderr)
+    if args.plot is not None:
+        fig = analysis_figure(cfg)
+        _write(lambda: save_figure(fig, args.plot), args.plot, "--plot")
+    if args.json:
+        sys.stdout.write(json_text(res))
+        return 0
+    print("Linearised PI-only loop per actuator segment "
+          f"(Kp = {cfg.pi.Kp:g}, Ki = {cfg.pi.Ki:g}, M = {cfg.plant.M:g}, B = {cfg.plant.B:g})")
+    print(f"{'u range':>17s} {'slope':>6s} {'closed-loop poles (1/s)':>26s} {'GM':>5s} "
+          f"{'PM(deg)':>8s} {'BW(rad/s)':>10s} {'t_rise(s)':>9s} {'t_set(s)':>9s}")
+    for s in res["segments"]:
+        rng = f"[{_fmt(s['u_low'], '.3g')}, {_fmt(s['u_high'], '.3g')}]"
+        poles = ", ".join(f"{re:.4g}" + (f"{im:+.3g}j" if im else "") for re, im in s["poles"])
+        step = s["step"]
+        print(f"{rng:>17s} {s['slope']:6.3g} {poles:>26s} {_fmt(s['gain_margin']):>5s} "
+              f"{_fmt(s['phase_margin_deg'], '.1f'):>8s} {_fmt(s['bandwidth']):>10s} "
+              f"{_fmt(step.get('RiseTime', math.nan)):>9s} "
+              f"{_fmt(step.get('SettlingTime', math.nan)):>9s}")
+        if "note" in s:
+            print(f"{'':17s} note: {s['note']}")
+    th = res["theorem2"]
+    print("\nTheorem 2 gain conditions:")
+    for c in th["conditions"]:
+        print(f"  {c['condition']:18s} {c['gain']} = {c['value']:g} vs {c['threshold']:.4g}: "
+              f"{'ok' if c['holds'] else 'VIOLATED'}")
+    print(f"Eq. (49) bound |T~| <= {th['bound_T_tilde']:.4g} N·m;  "
+          f"Eq. (50) bound |Z~|_F <= {th['bound_Z_tilde']:.4g}")
+    print("  assumed: " + "; ".join(th["assumptions"][1:]))
+    print("\n" + beyond_linearisation_text(res))
+    if args.plot is not None:
+        print(f"wrote: {args.plot}")
+    return 0
+
+
+def _cmd_deploy(args) -> int:
+    from .._io import atomic_write_text, figure_bytes, json_text
+    from ..params.toml import dumps_config
+    from ..studies.deploy import (
+        SAMPLE_TIMES,
+        deploy_figure,
+        deploy_markdown,
+        deploy_study,
+        recommended_config,
+    )
+
+    cfg = _load(args)
+    _prepare_folder(args.out, "--out")
+
+    def progress(line):
+        print(f"{PROG} deploy: {line}", file=sys.stderr, flush=True)
+
+    sample_times = sorted(args.Ts or SAMPLE_TIMES)  # --Ts 1e-3 --Ts 2e-3: both (once each)
+    res = deploy_study(cfg, sample_times, delay=args.delay, duration=args.duration,
+                       progress=None if args.quiet else progress)
+    files = {"deploy.md": deploy_markdown(res, cfg), "deploy.json": json_text(res)}
+    rec = recommended_config(res, cfg)
+    if rec is not None:
+        files["recommended.toml"] = dumps_config(rec)
+    png = figure_bytes(deploy_figure(res))
+
+    def write():
+        from .._io import atomic_write_bytes
+
+        out = [atomic_write_bytes(args.out / "deploy.png", png)]
+        return out + [atomic_write_text(args.out / name, text) for name, text in files.items()]
+
+    paths = _write(write, args.out, "--out")
+    for name, Ts in res["largest_Ts"].items():
+        print(f"largest Ts with ratio <= {100 * res['target']:g} % (sine), {name}: "
+              + ("none" if Ts is None else f"{Ts:g} s"))
+    print(f"{len(res['rows'])} rows in {res['seconds']:.1f} s; wrote:")
+    for p in paths:
+        print(f"  {p}")
+    return 0
+
+
+def _cmd_export_c(args) -> int:
+    from ..export_c import export_c
+
+    cfg = _load(args)
+    if cfg.sampling is None:
+        raise UsageError("argument --config: the configuration has no [sampling] table; the "
+                         "controller's sample time is baked into the C code (pwlcomp deploy "
+                         "writes a recommended.toml with one)")
+    _prepare_folder(args.out, "--out")
+    paths = _write(lambda: export_c(cfg, args.out, mode=args.mode), args.out, "--out")
+    s = cfg.sampling
+    print(f"controller for mode {args.mode}, Ts = {s.Ts:g} s, method {s.method} "
+          f"(apply its output {s.delay} sample(s) later); wrote:")
+    for p in paths:
+        print(f"  {p}")
+    return 0
+
+
+def _cmd_bench(args) -> int:
+    from concurrent.futures import ProcessPoolExecutor
+
+    from .._io import atomic_write_bytes, figure_bytes, json_text
+    from ..studies.leaderboard import (
+        COMPENSATORS,
+        adaptation_figure,
+        cases,
+        leaderboard,
+        leaderboard_figure,
+        leaderboard_markdown,
+    )
+
+    cfg = _load(args)
+    for name in args.compensators or ():
+        if name not in COMPENSATORS:
+            raise UsageError(f"argument --compensators: unknown compensator {name!r}; use one "
+                             f"of {', '.join(map(repr, COMPENSATORS))}")
+    known = [c["case"] for c in cases(cfg, quick=args.quick)]
+    for name in args.cases or ():
+        if name not in known:
+            raise UsageError(f"argument --cases: unknown case {name!r}; use one of "
+                             f"{', '.join(map(repr, known))}")
+    _prepare_folder(args.out, "--out")
+    workers = args.workers or (os.cpu_count() or 1)
+    kwargs = dict(quick=args.quick, compensators=args.compensators, only_cases=args.cases,
+                  progress=not args.quiet)
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            res = leaderboard(cfg, executor=pool, **kwargs)
+    else:
+        res = leaderboard(cfg, **kwargs)
+    files = {"leaderboard.md": leaderboard_markdown(res).encode(),
+             "leaderboard.json": json_text(res).encode(),
+             "leaderboard.png": figure_bytes(leaderboard_figure(res))}
+    if "adaptive inverse" in res["compensators"]:
+        files["adaptation.png"] = figure_bytes(adaptation_figure(cfg))
+    paths = _write(lambda: [atomic_write_bytes(args.out / n, b) for n, b in files.items()],
+                   args.out, "--out")
+    for sampling in res["samplings"]:
+        top = [g for g in res["ranking"] if g["sampling"] == sampling]
+        print(f"{sampling}: " + ", ".join(f"{g['compensator']} {100 * g['median_ratio']:.3g} %"
+                                          for g in top[:4]) + " ... (median ratio to PI alone)")
+    print(f"{len(res['rows'])} rows in {res['seconds']:.1f} s on {workers} worker(s); wrote:")
+    for p in paths:
+        print(f"  {p}")
+    return 0
+
+
+#: subcommand -> the function that runs it (its parsed arguments -> exit status)
+COMMANDS = {"reproduce": _cmd_reproduce, "simulate": _cmd_simulate, "analyze": _cmd_analyze,
+             "deploy": _cmd_deploy, "export-c": _cmd_export_c, "bench": _cmd_bench}
