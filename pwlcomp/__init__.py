@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import sys
+import types
 from typing import TYPE_CHECKING
 
 from . import _mpl
@@ -79,6 +81,7 @@ _EXPORTS = {
     "load_config": "config",
     "loads_config": "config",
     "dumps_config": "config",
+    "export_c": "export",
 }
 
 #: the public API (the keys of _EXPORTS; tests/test_import.py checks they agree)
@@ -137,6 +140,7 @@ __all__ = [
     "load_config",
     "loads_config",
     "dumps_config",
+    "export_c",
 ]
 
 if TYPE_CHECKING:  # what type checkers and IDEs see: the eager imports of old
@@ -155,6 +159,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see: the eager imports of old
     from .config import ConfigError, dumps_config, load_config, loads_config
     from .descfcn import biased_describing_function
     from .design import design_for_sampling
+    from .export import export_c
     from .faults import ActuatorChange, MeasurementNoise, StepDisturbance
     from .loop import LOOP_OUTPUTS, MODES, closed_loop
     from .measure import metrics
@@ -201,3 +206,23 @@ def __getattr__(name: str):
 
 def __dir__() -> list[str]:
     return sorted(set(globals()) | set(__all__))
+
+
+class _Package(types.ModuleType):
+    """The package's class: a public name keeps its meaning when a module of that name loads.
+
+    ``pwlcomp.export_c`` is the function :func:`pwlcomp.export.export_c`, and
+    ``pwlcomp/export_c.py`` the old module, kept for its imports. Importing a
+    submodule makes it an attribute of its package (``setattr``), which would
+    turn ``pwlcomp.export_c`` into that module; this class ignores exactly that
+    assignment (a module named like the public name it would hide).
+    """
+
+    def __setattr__(self, name: str, value) -> None:
+        if (name in _EXPORTS and isinstance(value, types.ModuleType)
+                and value.__name__ == f"{__name__}.{name}"):
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

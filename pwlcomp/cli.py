@@ -496,7 +496,7 @@ def _cmd_deploy(args) -> int:
 
 
 def _cmd_export_c(args) -> int:
-    from .export_c import export_c
+    from .export import export_c
 
     cfg = _load(args)
     if cfg.sampling is None:

@@ -17,7 +17,7 @@ import pytest
 
 import pwlcomp as pc
 from pwlcomp.discrete import controller_arrays, controller_step
-from pwlcomp.export_c import CController, compile_c, drive, export_c
+from pwlcomp.export import CController, compile_c, drive, export_c
 
 pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
 
@@ -163,3 +163,22 @@ def test_a_failed_export_leaves_the_previous_pair(tmp_path, monkeypatch):
         export_c(pc.design_for_sampling(None, 2e-3), tmp_path)
     assert [p.read_bytes() for p in first] == before
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in first)
+
+
+def test_the_old_module_and_the_package_level_function(tmp_path):
+    """``pwlcomp.export_c`` is the function even after the old module is imported (which
+    makes a submodule an attribute of its package); the old imports keep working."""
+    import importlib
+    import sys
+
+    import pwlcomp.export as ex
+
+    old = importlib.import_module("pwlcomp.export_c")
+    assert sys.modules["pwlcomp.export_c"] is old
+    assert old.export_c is ex.export_c is pc.export_c
+    assert callable(pc.export_c) and not isinstance(pc.export_c, type(sys))
+    assert [p.name for p in pc.export_c(pc.design_for_sampling(None, 1e-3), tmp_path)] == [
+        "pwlcomp_controller.h", "pwlcomp_controller.c"]
+    pc.export_other = 1  # any other assignment still lands
+    assert pc.export_other == 1
+    del pc.export_other

@@ -1,0 +1,72 @@
+"""The digital controller taken out of pwlcomp: C99 source, and what is built from it.
+
+A sampled configuration's controller (:func:`pwlcomp.discrete.controller_step`
+for one compensator mode, with its parameters and initial state baked in)
+leaves the package as C source: :func:`export_c` writes
+``pwlcomp_controller.h`` and ``pwlcomp_controller.c``, which the test suite
+compiles and compares bit for bit with the Python step. :func:`compile_c`,
+:class:`CController` and :func:`drive` compile such a file, load it and run
+the simulated plant under it.
+
+Like :mod:`pwlcomp` itself, this package is lazy: ``import pwlcomp.export``
+imports none of its modules, and a name below imports the one module that
+defines it on first use (so that the command line can describe its export
+subcommands without importing the loops).
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+#: public name -> the module of this package that defines it
+_EXPORTS = {
+    "export_c": "c",
+    "c_source": "c",
+    "compile_c": "c",
+    "CController": "c",
+    "drive": "c",
+    "EXPORTED_MODES": "c",
+    "HEADER": "c",
+    "SOURCE": "c",
+    "CFLAGS": "c",
+}
+
+__all__ = [
+    "export_c",
+    "c_source",
+    "compile_c",
+    "CController",
+    "drive",
+    "EXPORTED_MODES",
+    "HEADER",
+    "SOURCE",
+    "CFLAGS",
+]
+
+if TYPE_CHECKING:
+    from .c import (
+        CFLAGS,
+        EXPORTED_MODES,
+        HEADER,
+        SOURCE,
+        CController,
+        c_source,
+        compile_c,
+        drive,
+        export_c,
+    )
+
+
+def __getattr__(name: str):
+    """Import the module behind a public name on first access."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
