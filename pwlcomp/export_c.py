@@ -8,7 +8,7 @@ working for now; new code imports from :mod:`pwlcomp.export`. Note that
 
 from __future__ import annotations
 
-from .export.c import (
+from .export import (
     CFLAGS,
     EXPORTED_MODES,
     HEADER,

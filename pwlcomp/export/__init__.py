@@ -4,9 +4,10 @@ A sampled configuration's controller (:func:`pwlcomp.discrete.controller_step`
 for one compensator mode, with its parameters and initial state baked in)
 leaves the package as C source: :func:`export_c` writes
 ``pwlcomp_controller.h`` and ``pwlcomp_controller.c``, which the test suite
-compiles and compares bit for bit with the Python step. :func:`compile_c`,
-:class:`CController` and :func:`drive` compile such a file, load it and run
-the simulated plant under it.
+compiles and compares bit for bit with the Python step, in double or in
+float32 for a single-precision FPU. :func:`compile_c`, :class:`CController`
+and :func:`drive` compile such a file, load it and run the simulated plant
+under it.
 
 Like :mod:`pwlcomp` itself, this package is lazy: ``import pwlcomp.export``
 imports none of its modules, and a name below imports the one module that
@@ -23,39 +24,50 @@ from typing import TYPE_CHECKING
 _EXPORTS = {
     "export_c": "c",
     "c_source": "c",
-    "compile_c": "c",
-    "CController": "c",
-    "drive": "c",
+    "check_export": "c",
+    "inner_loop_report": "c",
+    "UnstableSettingsWarning": "c",
     "EXPORTED_MODES": "c",
+    "PRECISIONS": "c",
     "HEADER": "c",
     "SOURCE": "c",
-    "CFLAGS": "c",
+    "compile_c": "host",
+    "CController": "host",
+    "drive": "host",
+    "CFLAGS": "host",
+    "STRICT_FLAGS": "host",
 }
 
 __all__ = [
     "export_c",
     "c_source",
+    "check_export",
+    "inner_loop_report",
+    "UnstableSettingsWarning",
+    "EXPORTED_MODES",
+    "PRECISIONS",
+    "HEADER",
+    "SOURCE",
     "compile_c",
     "CController",
     "drive",
-    "EXPORTED_MODES",
-    "HEADER",
-    "SOURCE",
     "CFLAGS",
+    "STRICT_FLAGS",
 ]
 
 if TYPE_CHECKING:
     from .c import (
-        CFLAGS,
         EXPORTED_MODES,
         HEADER,
+        PRECISIONS,
         SOURCE,
-        CController,
+        UnstableSettingsWarning,
         c_source,
-        compile_c,
-        drive,
+        check_export,
         export_c,
+        inner_loop_report,
     )
+    from .host import CFLAGS, STRICT_FLAGS, CController, compile_c, drive
 
 
 def __getattr__(name: str):

@@ -4,7 +4,9 @@ The C mirrors :func:`pwlcomp.discrete.controller_step` operation for operation
 and calls the same C library functions numba does, so single steps are
 compared for exact equality, and a 20 s closed loop driven by the C step is
 required to reproduce :func:`pwlcomp.simulate` to 1e-9 in w (the issue's
-criterion; it is 0 in practice).
+criterion; it is 0 in practice, and tests/export/test_c_matrix.py requires 0
+for every mode and actuator). The rivals' and the lean build's random states
+include the adaptive inverse's projection bounds and command history.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 import pytest
 
 import pwlcomp as pc
-from pwlcomp.discrete import controller_arrays, controller_step
+from pwlcomp.discrete import CP, LAYOUT, controller_arrays, controller_step
 from pwlcomp.export import CController, compile_c, drive, export_c
 
 pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler")
@@ -31,7 +33,7 @@ def _compiled_step():
     @njit
     def step(x, w_d, w, T, cp, layout, gains, ik, iv, isl, ip):
         xn = np.empty_like(x)
-        scratch = np.empty_like(x)
+        scratch = np.empty(max(x.shape[0], 1))
         u, _ = controller_step(x, xn, w_d, w, T, cp, layout, gains, ik, iv, isl, ip, scratch)
         return u, xn
 
@@ -59,6 +61,27 @@ CASES = {
     "nn, saturation, no v2": (pc.design_for_sampling(dataclasses.replace(
         pc.PaperConfig(), actuator=pc.Saturation(-0.8, 0.8),
         compensator=pc.CompensatorParams(use_robust=False, hidden=3)), 5e-4), "nn"),
+    # the lean build: use_nn off leaves the hidden layer out of the C
+    "v2 alone": (pc.design_for_sampling(dataclasses.replace(
+        pc.PaperConfig(), compensator=pc.CompensatorParams(use_nn=False)), 1e-3), "nn"),
+    "v2 alone, delta 0, capped": (pc.design_for_sampling(dataclasses.replace(
+        pc.PaperConfig(), compensator=pc.CompensatorParams(use_nn=False, delta=0.0)), 1e-3,
+        method="capped"), "nn"),
+    "torque loop, paper": (pc.design_for_sampling(None, 1e-3), "torque_loop"),
+    "torque loop, saturation": (pc.design_for_sampling(dataclasses.replace(
+        pc.PaperConfig(), actuator=pc.Saturation(-0.8, 0.8)), 1e-3), "torque_loop"),
+    # every built-in actuator has m0 = sqrt(m_min m_max) = 1: a division by 1 is exact
+    # and would hide an operation order that differs from the Python kernel's
+    "torque loop, m0 1.3": (pc.design_for_sampling(dataclasses.replace(
+        SIX, torque_loop=pc.params.TorqueLoopParams(nominal_slope=1.3)), 1e-3), "torque_loop"),
+    "adaptive inverse, paper": (pc.design_for_sampling(None, 1e-3), "adaptive_inverse"),
+    "adaptive inverse, delay 2": (pc.design_for_sampling(None, 1e-3, delay=2),
+                                  "adaptive_inverse"),
+    "adaptive inverse, six segments": (pc.design_for_sampling(SIX, 1e-3), "adaptive_inverse"),
+    # no breakpoint: one slope, an empty map
+    "adaptive inverse, backlash": (pc.design_for_sampling(
+        dataclasses.replace(pc.PaperConfig(), actuator=pc.Backlash(0.1)), 1e-3),
+        "adaptive_inverse"),
 }
 
 
@@ -92,12 +115,25 @@ def test_init_is_the_configuration_s_initial_state(exported):
     np.testing.assert_array_equal(c.states(len(x0)), x0)
 
 
+def _random_state(cfg, mode, x0, rng):
+    """``x0`` perturbed; the adaptive inverse's slopes often at or past their bounds (the
+    projection's branches), its command history anything."""
+    x = x0 + rng.normal(scale=0.5, size=x0.shape)
+    if mode == "adaptive_inverse":
+        cp, layout = controller_arrays(cfg, mode)[:2]
+        a, n = int(layout[LAYOUT.rival]), int(layout[LAYOUT.n_theta])
+        for j in range(n):
+            x[a + j] = rng.choice([x[a + j], cp[CP.m_lo], cp[CP.m_hi], cp[CP.m_lo] - 0.1,
+                                   cp[CP.m_hi] + 0.5], p=[0.8, 0.05, 0.05, 0.05, 0.05])
+    return x
+
+
 def test_one_step_bit_for_bit_at_random_states(exported):
     cfg, mode, c, _ = exported
     cp, layout, gains, inv, x0, _ = controller_arrays(cfg, mode)
     rng = np.random.default_rng(7)
     for _ in range(200):
-        x = x0 + rng.normal(scale=0.5, size=x0.shape)
+        x = _random_state(cfg, mode, x0, rng)
         w_d, w, T = rng.normal(size=3)
         c.states(len(x))[:] = x
         u_c = c.step(w_d, w, T)
@@ -106,7 +142,8 @@ def test_one_step_bit_for_bit_at_random_states(exported):
         np.testing.assert_array_equal(c.states(len(x)), xn)
 
 
-@pytest.mark.parametrize("case", ["nn, paper, euler", "nn, six segments", "nn, paper, capped"])
+@pytest.mark.parametrize("case", ["nn, paper, euler", "nn, six segments", "nn, paper, capped",
+                                  "adaptive inverse, delay 2"])
 @pytest.mark.parametrize("reference", ["sine", "square"])
 def test_closed_loop_reproduces_simulate(case, reference, tmp_path):
     cfg, mode = CASES[case]
