@@ -82,6 +82,7 @@ _EXPORTS = {
     "loads_config": "config",
     "dumps_config": "config",
     "export_c": "export",
+    "export_fmu": "export",
 }
 
 #: the public API (the keys of _EXPORTS; tests/test_import.py checks they agree)
@@ -141,6 +142,7 @@ __all__ = [
     "loads_config",
     "dumps_config",
     "export_c",
+    "export_fmu",
 ]
 
 if TYPE_CHECKING:  # what type checkers and IDEs see: the eager imports of old
@@ -159,7 +161,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see: the eager imports of old
     from .config import ConfigError, dumps_config, load_config, loads_config
     from .descfcn import biased_describing_function
     from .design import design_for_sampling
-    from .export import export_c
+    from .export import export_c, export_fmu
     from .faults import ActuatorChange, MeasurementNoise, StepDisturbance
     from .loop import LOOP_OUTPUTS, MODES, closed_loop
     from .measure import metrics

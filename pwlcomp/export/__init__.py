@@ -7,7 +7,8 @@ leaves the package as C source: :func:`export_c` writes
 compiles and compares bit for bit with the Python step, in double or in
 float32 for a single-precision FPU. :func:`compile_c`, :class:`CController`
 and :func:`drive` compile such a file, load it and run the simulated plant
-under it.
+under it. :func:`export_fmu` wraps the controller in an FMI 2.0 or 3.0
+Co-Simulation FMU for Simulink, OpenModelica, Dymola, Silver or FMPy.
 
 Like :mod:`pwlcomp` itself, this package is lazy: ``import pwlcomp.export``
 imports none of its modules, and a name below imports the one module that
@@ -36,6 +37,9 @@ _EXPORTS = {
     "drive": "host",
     "CFLAGS": "host",
     "STRICT_FLAGS": "host",
+    "export_fmu": "fmu",
+    "fmu_files": "fmu",
+    "FMI_VERSIONS": "fmu",
 }
 
 __all__ = [
@@ -53,6 +57,9 @@ __all__ = [
     "drive",
     "CFLAGS",
     "STRICT_FLAGS",
+    "export_fmu",
+    "fmu_files",
+    "FMI_VERSIONS",
 ]
 
 if TYPE_CHECKING:
@@ -67,6 +74,7 @@ if TYPE_CHECKING:
         export_c,
         inner_loop_report,
     )
+    from .fmu import FMI_VERSIONS, export_fmu, fmu_files
     from .host import CFLAGS, STRICT_FLAGS, CController, compile_c, drive
 
 
