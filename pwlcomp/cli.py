@@ -267,20 +267,9 @@ def _add_digital_drive(sub, common) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     common(p, backend=False)
 
-    p = sub.add_parser(
-        "export-c", help="the digital controller as C99 (pwlcomp_controller.h/.c)",
-        description="Write pwlcomp_controller.h and pwlcomp_controller.c into DIR: the "
-                    "configuration's sampled controller (its [sampling] table's Ts, delay "
-                    "handling left to the caller, method) with every parameter and the "
-                    "initial weights baked in; C99, no heap, only <math.h>. The interface: "
-                    "pwlcomp_state_size(), pwlcomp_init(state), "
-                    "u = pwlcomp_step(state, w_d, w, T).",
-        epilog=_EPILOG)
-    _choose(p.add_argument("--mode", default="nn", help="nn (the compensator, default), inverse "
-                           "(fixed inverse), or pwl/linear (PI only)"), ".loop", "MODES")
-    p.add_argument("--out", metavar="DIR", type=_folder, required=True,
-                   help="output folder, created if needed")
-    common(p, backend=False)
+    from .export.command import add_parsers
+
+    add_parsers(sub)  # export-c, export-fmu: pwlcomp.export.command
 
     p = sub.add_parser(
         "bench", help="the leaderboard: every compensator on every case",
@@ -495,24 +484,6 @@ def _cmd_deploy(args) -> int:
     return 0
 
 
-def _cmd_export_c(args) -> int:
-    from .export import export_c
-
-    cfg = _load(args)
-    if cfg.sampling is None:
-        raise UsageError("argument --config: the configuration has no [sampling] table; the "
-                         "controller's sample time is baked into the C code (pwlcomp deploy "
-                         "writes a recommended.toml with one)")
-    _prepare_folder(args.out, "--out")
-    paths = _write(lambda: export_c(cfg, args.out, mode=args.mode), args.out, "--out")
-    s = cfg.sampling
-    print(f"controller for mode {args.mode}, Ts = {s.Ts:g} s, method {s.method} "
-          f"(apply its output {s.delay} sample(s) later); wrote:")
-    for p in paths:
-        print(f"  {p}")
-    return 0
-
-
 def _cmd_bench(args) -> int:
     from concurrent.futures import ProcessPoolExecutor
 
@@ -562,8 +533,21 @@ def _cmd_bench(args) -> int:
     return 0
 
 
+def _cmd_export_c(args) -> int:
+    from .export.command import run_export_c
+
+    return run_export_c(args)
+
+
+def _cmd_export_fmu(args) -> int:
+    from .export.command import run_export_fmu
+
+    return run_export_fmu(args)
+
+
 _COMMANDS = {"reproduce": _cmd_reproduce, "simulate": _cmd_simulate, "analyze": _cmd_analyze,
-             "deploy": _cmd_deploy, "export-c": _cmd_export_c, "bench": _cmd_bench}
+             "deploy": _cmd_deploy, "export-c": _cmd_export_c, "export-fmu": _cmd_export_fmu,
+             "bench": _cmd_bench}
 
 
 def main(argv=None) -> int:

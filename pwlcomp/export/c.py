@@ -385,11 +385,11 @@ def out_folder(out_dir, names, what: str = "out_dir") -> Path:
     for name in names:
         p = out / name
         if p.is_dir():
-            raise IsADirectoryError(errno.EISDIR, f"is a directory, where {what} should get "
-                                    f"the file {name} (it is left as it is)", str(p))
+            raise IsADirectoryError(errno.EISDIR, f"is a directory where the file {name} goes "
+                                    "(it is left as it is: remove or rename it)", str(p))
         if p.exists() and not p.is_file():
-            raise FileExistsError(errno.EEXIST, f"is not a regular file, where {what} should "
-                                  f"get the file {name} (it is left as it is)", str(p))
+            raise FileExistsError(errno.EEXIST, f"is not a regular file, and the file {name} "
+                                  "goes there (it is left as it is)", str(p))
     out.mkdir(parents=True, exist_ok=True)
     return out
 
