@@ -66,8 +66,9 @@ from ..params import as_config, sampling_of
 from ..solver import PwlcompWarning
 from . import c_kernels as K
 
-__all__ = ["export_c", "c_source", "check_export", "inner_loop_report", "UnstableSettingsWarning",
-           "EXPORTED_MODES", "PRECISIONS", "HEADER", "SOURCE"]
+__all__ = ["export_c", "c_source", "check_export", "inner_loop_report", "warn_if_unstable",
+           "out_folder", "UnstableSettingsWarning", "EXPORTED_MODES", "PRECISIONS", "HEADER",
+           "SOURCE"]
 
 #: the modes whose controller can be exported: every one
 EXPORTED_MODES = MODES

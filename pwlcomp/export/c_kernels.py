@@ -8,7 +8,7 @@ form without the hidden layer for ``use_nn=False``),
 ``actuator_kernels.pwl_map``/``inverse_map``/``backlash_inverse``,
 ``discrete.torque_loop_update`` and ``discrete.adaptive_update_into`` with the
 ``rivals`` kernels it calls. Python's ``min(a, b)``/``max(a, b)`` (numba's too)
-return ``b`` only when ``b < a``/``b > a``: :data:`MINMAX` does the same.
+return ``b`` only when ``b < a``/``b > a``: ``MINMAX`` does the same.
 
 The text is written in ``double``; :func:`to_float32` turns it into the
 single-precision build: ``float`` for ``double``, ``tanhf``/``sqrtf``/

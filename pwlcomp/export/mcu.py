@@ -78,7 +78,11 @@ def missing_tools() -> list[str]:
                              capture_output=True, text=True, check=False)
         if run.returncode != 0 or not Path(run.stdout.strip()).is_absolute():
             missing.append("newlib")
-    if importlib.util.find_spec("unicorn") is None:
+    try:
+        found = importlib.util.find_spec("unicorn") is not None
+    except (ImportError, ValueError):
+        found = False
+    if not found:
         missing.append("unicorn")
     return missing
 
@@ -194,7 +198,7 @@ class M4FController:
     build : M4FBuild
         The image.
     count : bool
-        Count the instructions of every step (:attr:`instructions`, about 5
+        Count the instructions of every step (``instructions``, about 5
         times slower); off, the emulator only runs.
 
     Attributes
