@@ -198,7 +198,7 @@ def warn_if_unstable(config, mode: str, stacklevel: int = 3) -> None:
     mode : str
         The exported mode.
     stacklevel : int
-        For :func:`warnings.warn` (the caller of the export).
+        For ``warnings.warn`` (the caller of the export).
     """
     r = inner_loop_report(config, mode)
     if r is None or not r["unstable"]:
