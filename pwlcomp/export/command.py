@@ -139,13 +139,19 @@ def _folder(path: Path, what: str = "--out") -> None:
         raise ValueError(f"argument {what}: folder {str(path)!r} is not writable")
 
 
-def _written(export, what: str = "--out"):
-    """``export()``; an output that cannot be written as a ``ValueError`` naming ``what``."""
+def _written(export, target, what: str = "--out"):
+    """``export()``; an output that cannot be written as a ``ValueError`` naming ``what``.
+
+    A refusal of ours (a directory where a file goes) names the path it is about; any
+    other failure names ``target``, not the temporary file it happened on.
+    """
     try:
         return export()
+    except (IsADirectoryError, NotADirectoryError, FileExistsError) as exc:
+        raise ValueError(f"argument {what}: {str(exc.filename)!r}: {exc.strerror}") from None
     except OSError as exc:
-        where = "" if exc.filename is None else f"{str(exc.filename)!r}: "
-        raise ValueError(f"argument {what}: {where}{exc.strerror or exc}") from None
+        raise ValueError(f"argument {what}: cannot write {str(target)!r}: "
+                         f"{exc.strerror or exc}") from None
 
 
 def run_export_c(args) -> int:
@@ -174,9 +180,9 @@ def run_export_c(args) -> int:
     if out.exists() and not out.is_dir():
         raise ValueError(f"argument --out: {str(out)!r} is a file, not a folder")
     if out.is_dir():  # a directory where a file goes: refused before anything is written
-        _written(lambda: out_folder(out, (HEADER, SOURCE), what="--out"))
+        _written(lambda: out_folder(out, (HEADER, SOURCE), what="--out"), out)
     _folder(out)
-    paths = _written(lambda: export_c(cfg, args.out, mode=args.mode, precision=args.precision))
+    paths = _written(lambda: export_c(cfg, out, mode=args.mode, precision=args.precision), out)
     s = cfg.sampling
     print(f"controller for mode {args.mode}, {args.precision}, Ts = {s.Ts:g} s, method "
           f"{s.method} (apply its output {s.delay} sample(s) later); wrote:")
@@ -219,7 +225,7 @@ def run_export_fmu(args) -> int:
     try:
         path = _written(lambda: export_fmu(cfg, out, fmi=args.fmi, mode=args.mode,
                                            precision=args.precision,
-                                           binary=not args.source_only))
+                                           binary=not args.source_only), out)
     except RuntimeError as exc:  # no FMPy headers, no compiler: bad setup, not a bug
         text = str(exc).replace("binary=False for a source-only FMU", "--source-only")
         raise ValueError(text if "--source-only" in text else f"{text} (or --source-only)") \

@@ -74,6 +74,7 @@ CASES = {
     # and would hide an operation order that differs from the Python kernel's
     "torque loop, m0 1.3": (pc.design_for_sampling(dataclasses.replace(
         SIX, torque_loop=pc.params.TorqueLoopParams(nominal_slope=1.3)), 1e-3), "torque_loop"),
+    "nn, delay 2": (pc.design_for_sampling(None, 1e-3, delay=2), "nn"),
     "adaptive inverse, paper": (pc.design_for_sampling(None, 1e-3), "adaptive_inverse"),
     "adaptive inverse, delay 2": (pc.design_for_sampling(None, 1e-3, delay=2),
                                   "adaptive_inverse"),
@@ -143,7 +144,7 @@ def test_one_step_bit_for_bit_at_random_states(exported):
 
 
 @pytest.mark.parametrize("case", ["nn, paper, euler", "nn, six segments", "nn, paper, capped",
-                                  "adaptive inverse, delay 2"])
+                                  "nn, delay 2", "adaptive inverse, delay 2"])
 @pytest.mark.parametrize("reference", ["sine", "square"])
 def test_closed_loop_reproduces_simulate(case, reference, tmp_path):
     cfg, mode = CASES[case]

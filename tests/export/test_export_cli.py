@@ -146,6 +146,16 @@ def test_an_unwritable_folder_exits_2(capsys, tmp_path, configs):  # pragma: no 
         assert status == 2 and "argument --out:" in err and "not writable" in err
 
 
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs Linux's /proc")
+@pytest.mark.parametrize("command, out", [("export-c", "/proc"), ("export-fmu", "/proc/x.fmu")])
+def test_a_folder_nobody_can_write_exits_2_naming_the_target(capsys, configs, command, out):
+    """/proc takes no new file, even from root (whom permissions do not stop)."""
+    status, _, err = _run(capsys, command, "--config", configs["drive"], "--out", out,
+                          *(["--source-only"] if command == "export-fmu" else []))
+    assert status == 2 and len(err.splitlines()) == 1
+    assert f"argument --out: cannot write {out!r}: " in err and ".tmp" not in err
+
+
 @needs_cc
 @pytest.mark.parametrize("fmi", ["2", "3"])
 def test_export_fmu_writes_an_fmu_fmpy_validates(capsys, tmp_path, configs, fmi):
