@@ -41,9 +41,11 @@ Floating-point contraction: under ``-std=c99`` (an ISO mode) GCC does not fuse
 ``a * b + c`` into one multiply-add (``-ffp-contract=off``), so the double build
 does exactly the operations of the Python step; ``-std=gnu11`` (or
 ``-ffp-contract=fast``) lets it fuse them where the FPU has an FMA (x86-64 with
-``-march`` beyond the baseline, the Cortex-M4F's ``VFMA``), which changes the
-results by about 2e-7 (float32) and breaks bit-exactness. Compile with
-``-ffp-contract=off`` outside ``-std=c99``.
+``-march`` beyond the baseline, the Cortex-M4F's ``VFMA``), which breaks
+bit-exactness: the float32 build under ``-std=gnu11`` on the Cortex-M4F (27
+fused instructions) differs from the ``-std=c99`` one by up to 2.4e-7 in ``u``
+over 20 s (measured in the emulator). Compile with ``-ffp-contract=off``
+outside ``-std=c99``.
 """
 
 from __future__ import annotations
