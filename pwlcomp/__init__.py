@@ -32,7 +32,7 @@ __version__ = "0.1.0"
 
 #: the layers whose ``__all__`` make the package's public names, in this order
 FACES = ("nonlinearity", "params", "signals", "blocks", "compensators", "loops",
-         "analysis", "simulation", "studies", "errors")
+         "analysis", "simulation", "studies", "export", "errors")
 
 
 def _faces() -> dict[str, str]:
@@ -65,6 +65,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see: each face's __all__
     from .blocks import *  # noqa: F403
     from .compensators import *  # noqa: F403
     from .errors import *  # noqa: F403
+    from .export import *  # noqa: F403
     from .loops import *  # noqa: F403
     from .nonlinearity import *  # noqa: F403
     from .params import *  # noqa: F403

@@ -13,6 +13,7 @@ __all__ = [
     "OutputGridWarning",
     "SlowRunWarning",
     "UnboundedRunWarning",
+    "UnstableSettingsWarning",
 ]
 
 
@@ -76,4 +77,13 @@ class UnboundedRunWarning(PwlcompWarning):
     """A run finished, but its velocity went far beyond what the loop can produce.
 
     See :func:`pwlcomp.simulate` (``on_unbounded``) and :func:`pwlcomp.linear_bound`.
+    """
+
+
+class UnstableSettingsWarning(PwlcompWarning):
+    """Settings the package itself knows to be unstable (an export, a sampled loop).
+
+    The inner torque loop's gain per sample above its critical value, e.g. the
+    paper's ``δ`` at 1 ms: :func:`pwlcomp.design_for_sampling` gives stable
+    ones. See :func:`pwlcomp.export_c`.
     """

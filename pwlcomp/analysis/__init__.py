@@ -6,28 +6,22 @@ actuator segment and checks Theorem 2's gain conditions
 stable proves nothing about the nonlinear loop (Aizerman's conjecture is
 false), so the other modules answer the two further questions:
 
-=====================================  =========================================
-:mod:`~pwlcomp.analysis.linear`        linearisation segment by segment,
-                                       Theorem 2 and the bounds (49)-(50)
-:mod:`~pwlcomp.analysis.lure`          the loop as a Lur'e system ``σ = -G(s)
-                                       φ(σ)``: ``G`` (:func:`loop_transfer_function`),
-                                       the loop from pwlcomp's blocks
-                                       (:func:`lure_loop`) and its simulation
-                                       (:func:`simulate_lure`), with optional
-                                       lags between actuator and plant
-:mod:`~pwlcomp.analysis.absolute`      is the loop stable for *every* static map
-                                       in the actuator's sector?
-                                       (:func:`absolute_stability`,
-                                       :func:`circle_criterion`,
-                                       :func:`popov_criterion`)
-:mod:`~pwlcomp.analysis.cycles`  where does it oscillate?
-                                       (:func:`predict_limit_cycles` by
-                                       describing functions, :func:`oscillation`
-                                       to measure a simulated cycle)
-:mod:`~pwlcomp.analysis.bounds`        L1 norms and the most ``|w|`` the linear
-                                       loop can produce (:func:`linear_bound`):
-                                       every run's bounded-ness check
-=====================================  =========================================
+* :mod:`~pwlcomp.analysis.linear`: linearisation segment by segment, and the
+  report of ``pwlcomp analyze``;
+* :mod:`~pwlcomp.analysis.theorem`: Theorem 2's gain conditions and the bounds
+  (49)-(50);
+* :mod:`~pwlcomp.analysis.lure`: the loop as a Lur'e system ``σ = -G(s) φ(σ)``:
+  ``G`` (:func:`loop_transfer_function`), the loop from pwlcomp's blocks
+  (:func:`lure_loop`) and its simulation (:func:`simulate_lure`), with
+  optional lags between actuator and plant;
+* :mod:`~pwlcomp.analysis.absolute`: is the loop stable for *every* static map
+  in the actuator's sector? (:func:`absolute_stability`,
+  :func:`circle_criterion`, :func:`popov_criterion`);
+* :mod:`~pwlcomp.analysis.cycles`: where does it oscillate?
+  (:func:`predict_limit_cycles` by describing functions, :func:`oscillation`
+  to measure a simulated cycle);
+* :mod:`~pwlcomp.analysis.bounds`: L1 norms and the most ``|w|`` the linear
+  loop can produce (:func:`linear_bound`): every run's bounded-ness check.
 
 The sector of a static map (:func:`~pwlcomp.nonlinearity.sectors.map_sector`)
 and the closed-form describing functions

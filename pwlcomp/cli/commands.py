@@ -203,24 +203,6 @@ def _cmd_deploy(args) -> int:
     return 0
 
 
-def _cmd_export_c(args) -> int:
-    from ..export_c import export_c
-
-    cfg = _load(args)
-    if cfg.sampling is None:
-        raise UsageError("argument --config: the configuration has no [sampling] table; the "
-                         "controller's sample time is baked into the C code (pwlcomp deploy "
-                         "writes a recommended.toml with one)")
-    _prepare_folder(args.out, "--out")
-    paths = _write(lambda: export_c(cfg, args.out, mode=args.mode), args.out, "--out")
-    s = cfg.sampling
-    print(f"controller for mode {args.mode}, Ts = {s.Ts:g} s, method {s.method} "
-          f"(apply its output {s.delay} sample(s) later); wrote:")
-    for p in paths:
-        print(f"  {p}")
-    return 0
-
-
 def _cmd_bench(args) -> int:
     from concurrent.futures import ProcessPoolExecutor
 
@@ -270,6 +252,19 @@ def _cmd_bench(args) -> int:
     return 0
 
 
+def _cmd_export_c(args) -> int:
+    from ..export.command import run_export_c
+
+    return run_export_c(args)
+
+
+def _cmd_export_fmu(args) -> int:
+    from ..export.command import run_export_fmu
+
+    return run_export_fmu(args)
+
+
 #: subcommand -> the function that runs it (its parsed arguments -> exit status)
 COMMANDS = {"reproduce": _cmd_reproduce, "simulate": _cmd_simulate, "analyze": _cmd_analyze,
-             "deploy": _cmd_deploy, "export-c": _cmd_export_c, "bench": _cmd_bench}
+             "deploy": _cmd_deploy, "export-c": _cmd_export_c, "export-fmu": _cmd_export_fmu,
+            "bench": _cmd_bench}

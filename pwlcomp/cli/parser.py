@@ -130,21 +130,9 @@ def _add_digital_drive(sub, common) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     common(p, backend=False)
 
-    p = sub.add_parser(
-        "export-c", help="the digital controller as C99 (pwlcomp_controller.h/.c)",
-        description="Write pwlcomp_controller.h and pwlcomp_controller.c into DIR: the "
-                    "configuration's sampled controller (its [sampling] table's Ts, delay "
-                    "handling left to the caller, method) with every parameter and the "
-                    "initial weights baked in; C99, no heap, only <math.h>. The interface: "
-                    "pwlcomp_state_size(), pwlcomp_init(state), "
-                    "u = pwlcomp_step(state, w_d, w, T).",
-        epilog=_EPILOG)
-    _choose(p.add_argument("--mode", default="nn", help="nn (the compensator, default), inverse "
-                           "(fixed inverse), or pwl/linear (PI only)"),
-            ".loops.continuous", "MODES")
-    p.add_argument("--out", metavar="DIR", type=_folder, required=True,
-                   help="output folder, created if needed")
-    common(p, backend=False)
+    from ..export.command import add_parsers  # noqa: PLC0415 - cheap: no loop imported
+
+    add_parsers(sub)  # export-c, export-fmu: pwlcomp.export.command
 
     p = sub.add_parser(
         "bench", help="the leaderboard: every compensator on every case",

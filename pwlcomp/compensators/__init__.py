@@ -6,21 +6,20 @@ continuous rate, the sampled step), its blocks, and the object of
 the backends ask for what they need (:data:`COMPENSATORS`, by mode). Its
 parameters are a dataclass of :mod:`pwlcomp.params.compensators`.
 
-=======================================  ======================================
-:mod:`~pwlcomp.compensators.base`        the interface
-:mod:`~pwlcomp.compensators.inverse`     the fixed inverse of an assumed model
-                                         (mode ``"inverse"``)
-:mod:`~pwlcomp.compensators.nn`          the paper's NN compensator (Eqs. 24,
-                                         27, 32, 33; mode ``"nn"``)
-:mod:`~pwlcomp.compensators.torque_loop` the rival: integral action on the
-                                         measured torque
-:mod:`~pwlcomp.compensators.adaptive_inverse`  the rival: an inverse whose
-                                         slopes are learnt online
-:mod:`~pwlcomp.compensators.inner_loop`  the delayed inner torque loop: its
-                                         critical gain and the gain budget
-:mod:`~pwlcomp.compensators.design`      the sample-time rule
-                                         (:func:`design_for_sampling`)
-=======================================  ======================================
+* :mod:`~pwlcomp.compensators.base`: the interface;
+* :mod:`~pwlcomp.compensators.inverse`: the fixed inverse of an assumed model
+  (mode ``"inverse"``);
+* :mod:`~pwlcomp.compensators.nn`: the paper's NN compensator (Eqs. 24, 27, 32,
+  33; mode ``"nn"``);
+* :mod:`~pwlcomp.compensators.torque_loop`: the rival, integral action on the
+  measured torque;
+* :mod:`~pwlcomp.compensators.adaptive_inverse`: the rival, an inverse whose
+  slopes are learnt online;
+* :mod:`~pwlcomp.compensators.common`: what they read of the actuator model;
+* :mod:`~pwlcomp.compensators.inner_loop`: the delayed inner torque loop, its
+  critical gain and the gain budget;
+* :mod:`~pwlcomp.compensators.design`: the sample-time rule
+  (:func:`design_for_sampling`).
 """
 
 from .adaptive_inverse import ADAPTIVE_INVERSE

@@ -3,7 +3,7 @@
 The block diagram (:func:`pwlcomp.closed_loop`) and the compiled loops must
 agree on the states' order, names and initial values. Both read them from the
 same list of parts (:func:`pwlcomp.loops.continuous.parts`,
-:func:`pwlcomp.loops.sampled.parts`), which :func:`layout` reads without
+:func:`pwlcomp.loops.sampled.parts`), which :func:`state_layout` reads without
 building a single ``NonlinearIOSystem``.
 """
 
