@@ -27,8 +27,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from . import _mpl
-
-__version__ = "0.1.0"
+from ._version import __version__ as __version__
 
 #: the layers whose ``__all__`` make the package's public names, in this order
 FACES = ("nonlinearity", "params", "signals", "blocks", "compensators", "loops",

@@ -1,7 +1,10 @@
-"""The shape of the house: import layers, sizes, and where actuator kinds are known.
+"""The shape of the house: its folders are its layers, sizes, where actuator kinds are known.
 
 These are the structural promises of ARCHITECTURE.md, checked on the source as
-text (``ast``), so a change that breaks one fails here with the file and line.
+text (``ast``), so a change that breaks one fails here with the file and line:
+no import cycle; a folder imports only the folders below it (:data:`LAYERS`,
+the same order as ARCHITECTURE.md's table and the API reference's contents);
+no module over 600 lines; no public name that is also a module.
 """
 
 from __future__ import annotations
@@ -15,9 +18,28 @@ import pwlcomp
 
 PACKAGE = Path(pwlcomp.__file__).parent
 SOURCES = sorted(PACKAGE.rglob("*.py"))
-#: largest module and function body (lines), issue 10's limits
-MAX_MODULE_LINES = 800
+#: largest module and function body (lines): issue 19's and issue 10's limits
+MAX_MODULE_LINES = 600
 MAX_FUNCTION_BODY = 100
+#: the layers, bottom up: each a folder of the package (the foundations are the
+#: package's own private modules and ``errors``); a module may import only from its
+#: own layer and the layers before it
+LAYERS = (
+    ("foundations", ("_version", "_validate", "_jit", "_io", "errors", "_mpl")),
+    ("nonlinearity", ("nonlinearity",)),
+    ("params", ("params",)),
+    ("signals", ("signals",)),
+    ("blocks", ("blocks",)),
+    ("compensators", ("compensators",)),
+    ("loops", ("loops",)),
+    ("analysis", ("analysis",)),
+    ("simulation", ("simulation",)),
+    ("identification", ("identification",)),
+    ("studies", ("studies",)),
+    ("export", ("export",)),
+    ("reproduction", ("reproduction",)),
+    ("interface", ("cli", "__main__", "")),
+)
 #: the actuator kinds: only nonlinearity.py may name them in a type test
 ACTUATOR_KINDS = {"PiecewiseLinear", "DeadZone", "Saturation", "Backlash"}
 
@@ -106,11 +128,66 @@ def test_the_cycle_finder_finds_a_planted_cycle():
     assert _cycle(graph) == ["a", "b", "c", "a"]
 
 
-def test_solver_is_below_both_backends():
+def _layer(module: str) -> int:
+    """The index in :data:`LAYERS` of a pwlcomp module (by its first name)."""
+    first = module.split(".")[1] if "." in module else ""
+    for i, (_, tops) in enumerate(LAYERS):
+        if first in tops:
+            return i
+    raise AssertionError(f"{module} is in no layer of LAYERS: add its folder there")
+
+
+def _arrows_up(graph):
+    return sorted((m, d) for m, deps in graph.items() for d in deps
+                  if d != "pwlcomp" and _layer(d) > _layer(m))
+
+
+def test_every_module_is_in_a_layer_and_no_arrow_runs_up():
+    graph = _graph()
+    for m in graph:
+        _layer(m)
+    assert _arrows_up(graph) == []
+
+
+def test_the_layer_check_finds_a_planted_arrow_up():
+    graph = {"pwlcomp.params.paper": {"pwlcomp.simulation.driver"},
+             "pwlcomp.simulation.driver": {"pwlcomp.params.paper"}}
+    assert _arrows_up(graph) == [("pwlcomp.params.paper", "pwlcomp.simulation.driver")]
+
+
+def test_the_layers_are_the_folders_and_the_docs_contents():
+    """Every folder of the package is a layer, and the API reference lists them in order."""
+    folders = {p.name for p in PACKAGE.iterdir() if (p / "__init__.py").is_file()}
+    layered = {t for _, tops in LAYERS for t in tops}
+    assert folders <= layered
+    index = (PACKAGE.parent / "docs" / "api" / "index.rst").read_text(encoding="utf-8")
+    toc = index.split(":caption:", 1)[1].split()[1:]
+    # (the interface, the cli package, has its own page: docs/cli.rst)
+    folder_order = [name for name, tops in LAYERS if tops[0] in folders and name != "interface"]
+    assert [n for n in toc if n in folder_order] == folder_order
+
+
+def test_the_run_guard_is_below_both_backends():
     graph = _graph()
     assert "pwlcomp.simulation.guard" in graph["pwlcomp.simulation.fused.continuous"]
-    assert "pwlcomp.simulation" not in graph["pwlcomp.simulation.fused.continuous"]
+    assert "pwlcomp.simulation.driver" not in graph["pwlcomp.simulation.fused.continuous"]
     assert graph["pwlcomp.simulation.guard"] <= {"pwlcomp._validate", "pwlcomp.errors"}
+
+
+def test_no_public_name_is_also_a_module():
+    """``pwlcomp.export_c`` was a module, so ``pc.export_c(cfg, out)`` failed; no layer's
+    public name (its ``__all__``) may be the name of one of its modules."""
+    import importlib.util
+
+    clashes = []
+    for face in pwlcomp.FACES:
+        layer = __import__(f"pwlcomp.{face}", fromlist=["__all__"])
+        clashes += [f"pwlcomp.{face}.{n}" for n in layer.__all__
+                    if (PACKAGE / face).is_dir()
+                    and importlib.util.find_spec(f"pwlcomp.{face}.{n}") is not None]
+    clashes += [f"pwlcomp.{n}" for n in pwlcomp.__all__
+                if importlib.util.find_spec(f"pwlcomp.{n}") is not None]
+    assert clashes == []
 
 
 @pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(PACKAGE)))

@@ -28,7 +28,7 @@ def build_parser() -> argparse.ArgumentParser:
     -------
     argparse.ArgumentParser
     """
-    from .. import __version__
+    from .._version import __version__
 
     parser = _Parser(
         prog=PROG,

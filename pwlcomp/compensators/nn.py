@@ -148,7 +148,7 @@ def nn_derivatives_into(out, xc, e, w_d, T_des, dT_des, T, L, gains):
 
     Plain loops over scalars, in a fixed order, with ``math`` functions: the
     same operations, bit for bit, interpreted, compiled by numba, or in the
-    exported C (:mod:`pwlcomp.export_c`).
+    exported C (:mod:`pwlcomp.export.c`).
 
     Parameters
     ----------

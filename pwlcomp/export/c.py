@@ -318,7 +318,7 @@ def c_source(config, mode: str = "nn", *, precision: str = "double") -> tuple[st
     >>> "float pwlcomp_step(void *state, float w_d, float w, float T);" in h
     True
     """
-    from .. import __version__  # noqa: PLC0415 - the package's own version
+    from .._version import __version__  # noqa: PLC0415
 
     cfg = check_export(config, mode, precision)
     s = sampling_of(cfg)

@@ -124,7 +124,7 @@ _QUOTE = {'"': "&quot;"}
 
 
 def _model_description(fmi: int, token: str, Ts: float, summary: str, delay: int) -> str:
-    from .. import __version__  # noqa: PLC0415 - the package's own version
+    from .._version import __version__  # noqa: PLC0415
 
     ts = repr(float(Ts))  # the shortest decimal that reads back as Ts exactly
     out_doc = escape(f"the command u_(k - {delay - 1}) after doStep(t_k): u_k held over the next "

@@ -4,7 +4,7 @@ Everything the sampled-data loop computes between two samples lives here, as
 jitable kernels (:mod:`pwlcomp._jit`) built from the continuous ones — the
 discrete blocks of :func:`pwlcomp.loops.sampled.sampled_loop` call them from Python,
 the fused sampled loop compiles them in, and the exported C
-(:mod:`pwlcomp.export_c`) is tested bit for bit against :func:`controller_step`.
+(:mod:`pwlcomp.export.c`) is tested bit for bit against :func:`controller_step`.
 
 The controller at sample ``k`` (inputs ``w_d``, the measured ``w`` and the
 measured ``T``, the actuator output held over the previous interval):

@@ -135,7 +135,7 @@ def metrics_document(rep: Reproduction) -> dict:
         ratio is ``null`` where the run gives nothing to judge, with the reason
         in ``not_judged`` (:func:`~pwlcomp.reproduction.claims.unmeasurable`).
     """
-    from .. import __version__  # noqa: PLC0415 - the package's own version
+    from .._version import __version__  # noqa: PLC0415
 
     return {
         "config": rep.config.to_dict(),
@@ -232,7 +232,7 @@ def report_markdown(rep: Reproduction) -> str:
     str
         Markdown text.
     """
-    from .. import __version__  # noqa: PLC0415 - the package's own version
+    from .._version import __version__  # noqa: PLC0415
 
     cfg = rep.config
     L: list[str] = []

@@ -7,7 +7,7 @@ selection), compiled together with the loop's right-hand side
 ``solve_ivp`` costs some 30 µs of Python per step, the whole right-hand side
 about 1 µs. What differs from scipy's, and why, is in :func:`_integrate`; the
 convergence to LSODA at tight tolerances on every mode is tested
-(``tests/test_fused.py``).
+(``tests/simulation/test_fused.py``).
 """
 
 from __future__ import annotations
