@@ -84,10 +84,8 @@ numpydoc_xref_param_type = False
 
 # -- myst / myst-nb -----------------------------------------------------------
 nb_execution_mode = "off"           # render the saved outputs, never execute
-# $...$ in the notebooks (tutorial 04) is math: the browser typesets it with MathJax from
-# Sphinx's default CDN; for a site viewed offline, build with
-# -D mathjax_path=file:///.../mathjax/es5/tex-mml-chtml.js (a local MathJax 3).
-myst_enable_extensions = ["dollarmath"]
+# no MathJax: the formulas are written in Unicode, as in the README and the docstrings, so the
+# site needs no network to read (a "$...$" in a notebook is plain text, never math)
 myst_heading_anchors = 3
 
 # -- HTML ---------------------------------------------------------------------
@@ -95,10 +93,15 @@ html_theme = "alabaster"
 html_title = f"pwlcomp {release}"
 html_theme_options = {
     "description": "NN compensation of piecewise-linear actuators, on python-control",
-    "page_width": "1340px",
-    "body_max_width": "none",   # room for the notebooks' 90-column code
-    "sidebar_width": "250px",
+    # alabaster moves the sidebar into a band across the top below page_width: 1000 px
+    # keeps it beside the text on a 1024 px window; docs/_static/pwlcomp.css lets the page
+    # grow with the window beyond that (up to 1340 px, for the notebooks' 90-column code)
+    "page_width": "1000px",
+    "body_max_width": "none",
+    "sidebar_width": "230px",
     "fixed_sidebar": True,
 }
+html_static_path = ["_static"]
+html_css_files = ["pwlcomp.css"]
 html_sidebars = {"**": ["about.html", "navigation.html", "searchbox.html"]}
 html_show_sourcelink = False
