@@ -79,6 +79,8 @@ _EXPORTS = {
     "load_config": "config",
     "loads_config": "config",
     "dumps_config": "config",
+    "identify_actuator": "identification",
+    "ActuatorFit": "identification",
 }
 
 #: the public API (the keys of _EXPORTS; tests/test_import.py checks they agree)
@@ -137,6 +139,8 @@ __all__ = [
     "load_config",
     "loads_config",
     "dumps_config",
+    "identify_actuator",
+    "ActuatorFit",
 ]
 
 if TYPE_CHECKING:  # what type checkers and IDEs see: the eager imports of old
@@ -156,6 +160,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see: the eager imports of old
     from .descfcn import biased_describing_function
     from .design import design_for_sampling
     from .faults import ActuatorChange, MeasurementNoise, StepDisturbance
+    from .identification import ActuatorFit, identify_actuator
     from .loop import LOOP_OUTPUTS, MODES, closed_loop
     from .measure import metrics
     from .nonlinearity import Backlash, DeadZone, Nonlinearity, PiecewiseLinear, Saturation

@@ -1,0 +1,60 @@
+"""From a measured log to an actuator model: the piecewise-linear map ``T = P(u)`` fitted.
+
+Every tool in pwlcomp needs the actuator's breakpoints and slopes; a drive engineer
+has a log of the command ``u`` and the measured torque ``T``, or only the speed ``w``.
+:func:`identify_actuator` fits the map to such a log and says what the data do and do
+not identify (:class:`ActuatorFit`): from ``(u, T)`` pairs directly, or from ``(u, w)``
+and the plant ``M w' + B w = T`` (:mod:`~pwlcomp.identification.torque`: the exact
+zero-order-hold inverse for a staircase command, a zero-phase smoothing derivative for a
+smooth one; only ``P/B`` is identifiable from speed, so ``B`` sets the scale). The
+number of segments is chosen by the BIC, and a dead zone or a saturation is its own
+kind when it explains the data better (:mod:`~pwlcomp.identification.fit`). The
+``pwlcomp identify`` command (:mod:`~pwlcomp.identification.command`) reads a CSV log
+(:mod:`~pwlcomp.identification.log`) and writes ``actuator.toml``, ``identify.json``
+and ``identify.png`` (:mod:`~pwlcomp.identification.figure`).
+
+The package is lazy like pwlcomp itself: importing it (which ``pwlcomp --help`` does,
+for the command's arguments) imports neither numpy nor scipy; a name below imports its
+module on first use. Everything it takes from the rest of pwlcomp comes through one
+private module, ``_deps``.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+#: public name -> the module of this package that defines it
+_EXPORTS = {
+    "identify_actuator": "identify",
+    "ActuatorFit": "result",
+    "IdentificationError": "identify",
+    "torque_from_speed": "torque",
+    "read_log": "log",
+    "LogError": "log",
+    "identify_figure": "figure",
+}
+
+__all__ = ["identify_actuator", "ActuatorFit", "IdentificationError", "torque_from_speed",
+           "read_log", "LogError", "identify_figure"]
+
+if TYPE_CHECKING:
+    from .figure import identify_figure
+    from .identify import IdentificationError, identify_actuator
+    from .log import LogError, read_log
+    from .result import ActuatorFit
+    from .torque import torque_from_speed
+
+
+def __getattr__(name: str):
+    """Import the module behind a public name on first access."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
