@@ -239,6 +239,9 @@ def build_parser() -> argparse.ArgumentParser:
     common(p, backend=False)
 
     _add_digital_drive(sub, common)
+    from .identification.command import add_parser as add_identify
+
+    add_identify(sub)
     return parser
 
 
@@ -562,8 +565,15 @@ def _cmd_bench(args) -> int:
     return 0
 
 
+def _cmd_identify(args) -> int:
+    from .identification.command import run
+
+    return run(args)
+
+
 _COMMANDS = {"reproduce": _cmd_reproduce, "simulate": _cmd_simulate, "analyze": _cmd_analyze,
-             "deploy": _cmd_deploy, "export-c": _cmd_export_c, "bench": _cmd_bench}
+             "deploy": _cmd_deploy, "export-c": _cmd_export_c, "bench": _cmd_bench,
+             "identify": _cmd_identify}
 
 
 def main(argv=None) -> int:

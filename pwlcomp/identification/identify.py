@@ -10,7 +10,8 @@ from .fit import Candidate, fit_piecewise
 from .result import ActuatorFit, coverage_warnings, weak_kink_warnings
 from .zones import fit_dead_zone, fit_saturation
 
-__all__ = ["identify_actuator", "IdentificationError", "KINDS", "MIN_SAMPLES", "MAX_SEGMENTS"]
+__all__ = ["identify_actuator", "fitted_pairs", "IdentificationError", "KINDS", "MIN_SAMPLES",
+           "MAX_SEGMENTS"]
 
 #: the actuator kinds the fit can return
 KINDS = ("PiecewiseLinear", "DeadZone", "Saturation")
@@ -67,6 +68,34 @@ def _options(segments, max_segments, kinds, seed, reconstruct):
     seed = v.integer("seed", seed, minimum=0)
     v.choice("reconstruct", reconstruct, RECONSTRUCTIONS)
     return segments, max_segments, kinds, seed
+
+
+def fitted_pairs(u, T=None, *, w=None, dt=None, plant=None, reconstruct="auto"):
+    """The ``(u, T)`` pairs that :func:`identify_actuator` fits, checked (for a figure).
+
+    Parameters
+    ----------
+    u, T, w, dt, plant, reconstruct : object
+        As for :func:`identify_actuator`.
+
+    Returns
+    -------
+    u, T : numpy.ndarray
+        The pairs: as given, or ``T`` reconstructed from ``w``.
+    how : str
+        ``"measured"``, ``"zoh"`` or ``"derivative (Savitzky-Golay, N samples)"``.
+    notes : list of str
+        What the reconstruction cannot tell (the scale set by ``B``).
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a bad argument (the message names it).
+    """
+    from ._deps import _validate
+
+    _validate.choice("reconstruct", reconstruct, ("auto", "zoh", "derivative"))
+    return _pairs(u, T, w, dt, plant, reconstruct)
 
 
 def _pairs(u, T, w, dt, plant, reconstruct):

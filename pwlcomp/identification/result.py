@@ -90,8 +90,13 @@ class ActuatorFit:
             out[f.name] = value
         return out
 
-    def summary(self) -> str:
+    def summary(self, warnings: bool = True) -> str:
         """A few lines for a terminal: the map, its standard errors and the warnings.
+
+        Parameters
+        ----------
+        warnings : bool
+            Whether to add :attr:`warnings`, one line each.
 
         Returns
         -------
@@ -105,7 +110,8 @@ class ActuatorFit:
                                                   strict=True)) or "none"))
         lines.append("  slopes:      " + ", ".join(
             f"{s:.4f} ± {_se(e)}" for s, e in zip(self.slopes, self.slope_stderr, strict=True)))
-        lines += [f"  warning: {w}" for w in self.warnings]
+        if warnings:
+            lines += [f"  warning: {w}" for w in self.warnings]
         return "\n".join(lines)
 
 
