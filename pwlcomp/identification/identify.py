@@ -41,7 +41,7 @@ def _array(name: str, value, n: int | None = None) -> np.ndarray:
         raise ValueError(f"{name} must be 1-d, got shape {arr.shape}")
     bad = np.flatnonzero(~np.isfinite(arr))
     if len(bad):
-        raise ValueError(f"{name}[{bad[0]}] must be finite, got {arr[bad[0]]!r}")
+        raise ValueError(f"{name}[{bad[0]}] must be finite, got {float(arr[bad[0]])!r}")
     if n is not None and len(arr) != n:
         raise ValueError(f"{name} must have as many samples as u ({n}), got {len(arr)}")
     _validate.integer(f"len({name})", len(arr), minimum=MIN_SAMPLES)

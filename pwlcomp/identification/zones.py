@@ -28,13 +28,13 @@ def _side(u, y, sign) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _edge_search(v, z, rss_of, m) -> float | None:
-    """The edge ``e`` in ``(0, max v)`` with at least ``m`` samples beyond it that
-    minimises ``rss_of(e)``: a grid, then a bounded scalar search around its best."""
+    """The edge ``e`` with at least ``m`` samples between 0 and it and ``m`` beyond it
+    that minimises ``rss_of(e)``: a grid, then a bounded scalar search around its best."""
     from scipy.optimize import minimize_scalar
 
     if len(v) < 2 * m:
         return None
-    lo, hi = float(v[0]) * 0.5, float(v[len(v) - m])
+    lo, hi = float(v[m - 1]), float(v[len(v) - m])  # m samples inside, m beyond
     if not hi > lo:
         return None
     grid = np.unique(np.concatenate((np.linspace(lo, hi, GRID_POINTS),
