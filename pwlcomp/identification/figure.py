@@ -75,8 +75,7 @@ def _bic_panel(ax, fit) -> None:
                                               (("s", "tab:purple"), ("^", "tab:brown")),
                                               strict=False):
         ax.plot([3], [value - best], marker, ms=9, mfc="none", mew=1.5, color=color, label=kind)
-    chosen = fit.bic.get(fit.segments) if fit.kind == "PiecewiseLinear" else \
-        fit.kind_bic.get(fit.kind)
+    chosen = fit.kind_bic.get(fit.kind, fit.bic.get(fit.segments))  # a kind, or a count
     if chosen is not None:
         ax.plot([fit.segments], [chosen - best], "*", ms=16, color="tab:orange",
                 label=f"chosen: {fit.kind}, {fit.segments}")

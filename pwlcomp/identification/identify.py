@@ -146,7 +146,7 @@ def _candidates(u, T, segments, max_segments, kinds, seed):
     rng = np.random.default_rng(seed)
     counts = range(1, max_segments + 1) if segments == "auto" else [segments]
     pwl: dict[int, Candidate] = {}
-    if "PiecewiseLinear" in kinds:
+    if KINDS[0] in kinds:  # PiecewiseLinear
         start: tuple[float, ...] = ()
         for K in (range(1, segments + 1) if segments != "auto" else counts):
             c = fit_piecewise(u, T, K, rng=rng, start=start)
@@ -165,21 +165,29 @@ def _candidates(u, T, segments, max_segments, kinds, seed):
 
 
 def _actuator(c: Candidate, warnings: list[str]):
+    """The pwlcomp actuator of a fitted candidate (a flat PiecewiseLinear slope floored)."""
     from ._deps import DeadZone, PiecewiseLinear, Saturation
 
-    if c.kind == "DeadZone":
-        return DeadZone(c.breakpoints[0], c.breakpoints[1], c.slopes[0], c.slopes[2])
-    if c.kind == "Saturation":
-        return Saturation(*c.breakpoints)
-    floor = SLOPE_FLOOR * max(max(c.slopes), 1e-300)
-    slopes = list(c.slopes)
+    build = {"DeadZone": lambda: DeadZone(c.breakpoints[0], c.breakpoints[1], c.slopes[0],
+                                          c.slopes[2]),
+             "Saturation": lambda: Saturation(*c.breakpoints),
+             "PiecewiseLinear": lambda: PiecewiseLinear(c.breakpoints,
+                                                        _floored(c.slopes, warnings))}
+    return build[c.kind]()
+
+
+def _floored(slopes, warnings: list[str]) -> tuple[float, ...]:
+    """``slopes`` with each 0 (a flat segment, which PiecewiseLinear refuses) raised to
+    :data:`SLOPE_FLOOR` times the largest, and a warning for each."""
+    floor = SLOPE_FLOOR * max(max(slopes), 1e-300)
+    slopes = list(slopes)
     for i, s in enumerate(slopes):
         if not s > 0:
             slopes[i] = floor
             warnings.append(f"segment {i} is flat (its fitted slope is 0): PiecewiseLinear "
                             f"needs slopes > 0, so it is given {floor:.3g}; a dead zone or a "
                             f"saturation of another shape than pwlcomp's DeadZone/Saturation?")
-    return PiecewiseLinear(c.breakpoints, tuple(slopes))
+    return tuple(slopes)
 
 
 def identify_actuator(u, T=None, *, w=None, dt=None, plant=None, segments="auto",
@@ -279,7 +287,7 @@ def _result(best, u, T, pwl, others, how, notes, seed, segments, max_segments):
     if best.segments == 1:
         warnings.append(f"no breakpoint is identified in u in [{covered[0]:.3g}, "
                         f"{covered[1]:.3g}]: the map is one line of slope {best.slopes[0]:.4g}")
-    if segments == "auto" and best.segments == max_segments and best.kind == "PiecewiseLinear":
+    if segments == "auto" and best.segments == max_segments and best is pwl.get(max_segments):
         warnings.append(f"the BIC chose the largest count tried, max_segments = {max_segments}: "
                         "more segments may fit better")
     return ActuatorFit(
