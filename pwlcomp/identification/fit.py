@@ -417,6 +417,39 @@ def _rss(d: _Data, b) -> float:
     return _best_row(d, np.asarray(b, dtype=float)[None, :])[1]
 
 
+def _refine(d: _Data, idx: list[int]) -> np.ndarray:
+    """Each breakpoint off the grid: the profile RSS (slopes solved again) minimised over
+    the span between its two neighbouring grid points, one breakpoint at a time, twice
+    (to 1e-5 of that span: far below any breakpoint's standard error).
+
+    The RSS is only piecewise smooth in a breakpoint (its curvature jumps at every sample),
+    where a Gauss-Newton step often stalls; this one-dimensional search does not.
+    """
+    from scipy.optimize import minimize_scalar
+
+    b = d.grid[idx].astype(float)
+    for _ in range(2):
+        for i, j in enumerate(idx):
+            lo, hi = d.grid[max(j - 1, 0)], d.grid[min(j + 1, len(d.grid) - 1)]
+            if i:
+                lo = max(lo, b[i - 1])
+            if i + 1 < len(b):
+                hi = min(hi, b[i + 1])
+            if not hi > lo:
+                continue
+
+            def cost(x, i=i):
+                trial = b.copy()
+                trial[i] = x
+                return _rss(d, trial) if d.admissible(d.rank_of(trial)) else 2 * d.yy + 1
+
+            res = minimize_scalar(cost, bounds=(lo, hi), method="bounded",
+                                  options={"xatol": 1e-5 * (hi - lo)})
+            if res.fun < cost(b[i]):
+                b[i] = res.x
+    return b
+
+
 def _polish(d: _Data, b: np.ndarray) -> np.ndarray:
     """Breakpoints and slopes refined together; the start if that breaks the rules."""
     from scipy.optimize import least_squares
@@ -496,7 +529,7 @@ def fit_piecewise(u, y, segments: int, *, rng, start=()) -> Candidate | None:
         return None
     found = [_descend(d, idx) for idx in starts]
     idx, _ = min(found, key=lambda f: f[1])
-    return _candidate(d, _polish(d, d.grid[idx]))
+    return _candidate(d, _polish(d, _refine(d, idx)))
 
 
 def _slopes(A: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float]:
@@ -511,17 +544,20 @@ def _slopes(A: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, float]:
 
 
 def _candidate(d: _Data, b: np.ndarray) -> Candidate:
+    """The fit at breakpoints ``b``, with standard errors; a kink whose slopes do not differ
+    (to 1e-9 of the largest) is not identified at all: an infinite standard error."""
     A = segment_basis(d.u, b)
     s, rss = _slopes(A, d.y)
-    free_s = s > 1e-12 * max(1.0, float(np.max(s)))
+    rss = max(rss, rss_floor(d.y))
+    scale = max(1e-300, float(np.max(np.abs(s))))
+    free_s = s > 1e-12 * max(1.0, scale)
     J = jacobian(d.u, b, s)[:, np.concatenate((np.ones(len(b), bool), free_s))]
     se = stderr(J, rss, d.n)
-    b_se = se[:len(b)]
+    b_se = np.where(np.abs(np.diff(s)) <= 1e-9 * scale, np.inf, se[:len(b)])
     s_se = np.full(len(s), np.nan)
     s_se[free_s] = se[len(b):]
-    return Candidate("PiecewiseLinear", tuple(map(float, b)), tuple(map(float, s)),
-                     max(rss, rss_floor(d.y)),
-                     d.n, 2 * len(s), tuple(map(float, b_se)), tuple(map(float, s_se)))
+    return Candidate("PiecewiseLinear", tuple(map(float, b)), tuple(map(float, s)), rss, d.n,
+                     2 * len(s), tuple(map(float, b_se)), tuple(map(float, s_se)))
 
 
 def stderr(J: np.ndarray, rss: float, n: int) -> np.ndarray:

@@ -183,16 +183,26 @@ def test_no_breakpoint_is_invented_beyond_the_data():
     assert any(w.startswith(f"u above {hi:.3g} is not identified") for w in fit.warnings)
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_spurious_kinks_are_flagged_weak(seed):
-    """A straight line fitted with 6 segments: its kinks change no slope to speak of, and
-    at least one of them has a standard error beyond its distance to a neighbour. (The
-    issue's rule is lenient: fewer spurious kinks are not always flagged; in ``auto`` the
-    BIC keeps them out.)"""
-    rng = np.random.default_rng(seed)
+@pytest.mark.parametrize("segments", [2, 3])
+def test_a_kink_without_a_change_of_slope_is_not_identified(segments):
+    """A noise-free line fitted with more segments: its kinks change no slope, so their
+    standard errors are infinite and each is flagged weak."""
+    u = np.linspace(-2, 2, 500)
+    fit = identify_actuator(u, 0.8 * u, segments=segments, kinds=("PiecewiseLinear",))
+    assert fit.breakpoint_stderr == (math.inf,) * (segments - 1)
+    assert sum("is weak" in w for w in fit.warnings) == segments - 1
+
+
+def test_a_strong_kink_is_not_weak_and_a_line_has_none():
+    """1.0 to 1.5 at u = 1 under 1 % noise: placed to within a few standard errors, not
+    flagged; auto fits a noisy straight line with one segment (the BIC keeps spurious
+    kinks out; the issue's weak-kink rule alone is lenient with them)."""
+    rng = np.random.default_rng(0)
     u = rng.uniform(-2, 2, 2000)
-    fit = identify_actuator(u, 0.8 * u + 0.02 * rng.standard_normal(2000), segments=6)
-    assert sum("is weak" in w for w in fit.warnings) >= 1
+    P = pc.PiecewiseLinear((1.0,), (1.0, 1.5))
+    fit = identify_actuator(u, P(u) + 0.02 * rng.standard_normal(2000), segments=2)
+    assert abs(fit.breakpoints[0] - 1.0) <= 4 * fit.breakpoint_stderr[0] < 0.05
+    assert not any("is weak" in w for w in fit.warnings)
     assert identify_actuator(u, 0.8 * u + 0.02 * rng.standard_normal(2000)).segments == 1
 
 
