@@ -27,6 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .nnls import nnls_batch
+
 __all__ = ["Candidate", "segment_basis", "map_values", "fit_piecewise", "bic", "min_points",
            "stderr", "jacobian", "rss_floor"]
 
@@ -278,62 +280,6 @@ def _normal_equations(d: _Data, B: np.ndarray):
     return G, h
 
 
-def _nnls_gram(G: np.ndarray, h: np.ndarray) -> np.ndarray:
-    """Lawson and Hanson's non-negative least squares on the normal equations."""
-    K = len(h)
-    x, passive = np.zeros(K), np.zeros(K, bool)
-    tol = 1e-12 * max(1.0, float(np.max(np.abs(h))))
-    for _ in range(3 * K):
-        w = h - G @ x
-        if passive.all() or np.max(np.where(passive, -np.inf, w)) <= tol:
-            break
-        passive[int(np.argmax(np.where(passive, -np.inf, w)))] = True
-        for _ in range(3 * K):
-            z = np.zeros(K)
-            z[passive] = np.linalg.solve(G[np.ix_(passive, passive)], h[passive])
-            if np.all(z[passive] > 0):
-                x = z
-                break
-            neg = passive & (z <= 0)
-            step = np.min(x[neg] / (x[neg] - z[neg]))
-            x = x + step * (z - x)
-            passive &= x > tol
-    return x
-
-
-def _nnls_batch(G: np.ndarray, h: np.ndarray, X: np.ndarray) -> np.ndarray:
-    """Non-negative least squares for many small problems at once, from their
-    unconstrained solutions ``X``.
-
-    An active-set iteration on all rows together: slopes that come out negative are
-    fixed at 0 and the rest solved again; a fixed slope whose release would lower the
-    RSS (the KKT condition it breaks) is released, the one with the steepest gradient
-    first. A row that has not settled after ``4 K`` rounds is solved by
-    :func:`_nnls_gram`. The KKT conditions are sufficient for this convex problem, so
-    every row returned is exact.
-    """
-    J, K = X.shape
-    fixed = X < 0
-    eye = np.eye(K, dtype=bool)
-    tol = 1e-9 * np.maximum(1.0, np.max(np.abs(h), axis=1, keepdims=True))
-    todo = np.ones(J, bool)
-    for _ in range(4 * K):
-        Gm = np.where(fixed[:, :, None] | fixed[:, None, :], eye, G)
-        X = np.where(fixed, 0.0, np.linalg.solve(Gm, np.where(fixed, 0.0, h)[:, :, None])[..., 0])
-        neg = (X < 0) & ~fixed
-        fixed |= neg
-        grad = np.where(fixed, h - np.einsum("jik,jk->ji", G, X), -np.inf)
-        release = (grad > tol) & ~np.any(neg, axis=1, keepdims=True)
-        todo = np.any(neg, axis=1) | np.any(release, axis=1)
-        if not todo.any():
-            return X
-        rows = np.flatnonzero(np.any(release, axis=1))
-        fixed[rows, np.argmax(grad[rows], axis=1)] = False
-    for r in np.flatnonzero(todo):
-        X[r] = _nnls_gram(G[r], h[r])
-    return X
-
-
 def _best_row(d: _Data, B: np.ndarray, bound: float = math.inf) -> tuple[int | None, float]:
     """The row of ``B`` (breakpoints, shape ``(J, K - 1)``) whose slopes ``>= 0`` leave the
     least RSS, and that RSS; ``(None, bound)`` if none is below ``bound``.
@@ -350,7 +296,7 @@ def _best_row(d: _Data, B: np.ndarray, bound: float = math.inf) -> tuple[int | N
     rss = d.yy - 2 * np.einsum("ji,ji->j", S, h) + np.einsum("ji,jik,jk->j", S, G, S)
     redo = np.flatnonzero(np.any(S < 0, axis=1) & (rss < bound))
     if len(redo):
-        X = _nnls_batch(G[redo], h[redo], S[redo])
+        X = nnls_batch(G[redo], h[redo], S[redo])
         S[redo] = X
         rss[redo] = (d.yy - 2 * np.einsum("ji,ji->j", X, h[redo])
                      + np.einsum("ji,jik,jk->j", X, G[redo], X))
@@ -551,8 +497,12 @@ def _candidate(d: _Data, b: np.ndarray) -> Candidate:
     rss = max(rss, rss_floor(d.y))
     scale = max(1e-300, float(np.max(np.abs(s))))
     free_s = s > 1e-12 * max(1.0, scale)
-    J = jacobian(d.u, b, s)[:, np.concatenate((np.ones(len(b), bool), free_s))]
-    se = stderr(J, rss, d.n)
+    keep = np.concatenate((np.ones(len(b), bool), free_s))
+    at_zero = np.abs(b) <= 1e-12 * max(1.0, d.hi - d.lo)
+    # a kink at the origin moves one-sidedly (the segment through 0 changes with its sign):
+    # the larger standard error of the two sides, whatever the sign rounding gave b
+    se = np.max([stderr(jacobian(d.u, np.where(at_zero, side, b), s)[:, keep], rss, d.n)
+                 for side in ((-1e-300, 1e-300) if at_zero.any() else (0.0,))], axis=0)
     b_se = np.where(np.abs(np.diff(s)) <= 1e-9 * scale, np.inf, se[:len(b)])
     s_se = np.full(len(s), np.nan)
     s_se[free_s] = se[len(b):]
