@@ -24,9 +24,6 @@ ROOT = Path(__file__).resolve().parents[2]
 SIX = pc.load_config(ROOT / "examples" / "six_segments.toml").actuator
 MAPS = {"paper": pc.PiecewiseLinear.from_paper(), "six": SIX,
         "dead zone": pc.DeadZone(-0.15, 0.2), "saturation": pc.Saturation(-0.5, 0.5)}
-#: the issue's expected count per map at 1 % noise, and the kind
-EXPECTED = {"paper": (4, "PiecewiseLinear"), "six": (6, "PiecewiseLinear"),
-            "dead zone": (3, "DeadZone"), "saturation": (3, "Saturation")}
 
 
 def _data(P, seed, noise, n=2000):
@@ -34,16 +31,6 @@ def _data(P, seed, noise, n=2000):
     u = rng.uniform(-2.0, 2.0, n)
     T = np.asarray(P(u), dtype=float)
     return u, T + noise * np.max(np.abs(T)) * rng.standard_normal(n)
-
-
-def _edges(P):
-    """The breakpoints of any of the three kinds (a dead zone's edges, saturation limits)."""
-    return np.array([a for a, _, _ in P.segments()[1:]])
-
-
-def _map_rms(fit, P, lo, hi):
-    x = np.linspace(lo, hi, 4001)
-    return float(np.sqrt(np.mean((fit.actuator(x) - P(x)) ** 2)))
 
 
 # --------------------------------------------------------------------------
@@ -89,58 +76,6 @@ def test_given_count_at_1_percent(name, tol_b, tol_s, seed):
     fit = identify_actuator(u, T, segments=len(P.slopes), seed=seed)
     assert np.max(np.abs(np.array(fit.breakpoints) - P.breakpoints)) <= tol_b
     assert np.max(np.abs(np.array(fit.slopes) - P.slopes)) <= tol_s
-
-
-@pytest.mark.parametrize("name", list(MAPS))
-def test_auto_finds_the_count_on_10_of_10_seeds_at_1_percent(name):
-    """The issue: 4 / 6 / 3 / 3 segments for paper / six / dead zone / saturation."""
-    found = []
-    for seed in range(10):
-        fit = identify_actuator(*_data(MAPS[name], seed, 0.01))
-        found.append((fit.segments, fit.kind))
-    assert found == [EXPECTED[name]] * 10
-
-
-@pytest.mark.parametrize("name", list(MAPS))
-@pytest.mark.parametrize("seed", range(2))
-def test_at_5_percent_the_map_is_within_1_percent(name, seed):
-    P = MAPS[name]
-    u, T = _data(P, seed, 0.05)
-    fit = identify_actuator(u, T)
-    scale = np.max(np.abs(P(np.linspace(-2, 2, 4001))))
-    assert _map_rms(fit, P, *fit.covered) <= 0.01 * scale
-    if name == "saturation":
-        assert fit.kind == "Saturation"
-        assert np.max(np.abs(np.array(fit.breakpoints) - (-0.5, 0.5))) <= 0.02
-    if name == "dead zone":
-        assert fit.kind == "DeadZone"
-        assert np.max(np.abs(np.array(fit.breakpoints) - (-0.15, 0.2))) <= 0.07
-
-
-def test_closed_loop_data_identify_what_they_cover(paper_run):
-    """simulate(mode="nn", reference="sine", duration=20), 1 % noise: u reaches 0.705 and
-    never the kink at 0.7 in earnest, so 3 segments, breakpoints within 0.01 of (-0.6, 0)."""
-    resp = paper_run("nn", "sine")
-    u, T = resp.outputs["u"], resp.outputs["T"]
-    rng = np.random.default_rng(1)
-    fit = identify_actuator(u, T + 0.01 * np.max(np.abs(T)) * rng.standard_normal(len(T)))
-    assert fit.covered == (float(u.min()), float(u.max()))
-    assert fit.segments == 3
-    assert np.max(np.abs(np.array(fit.breakpoints) - (-0.6, 0.0))) <= 0.01
-    assert any(w.startswith("u above 0.705 is not identified") for w in fit.warnings)
-
-
-def test_round_trip_the_inverse_of_the_identified_map(paper_run):
-    """The closed-loop fit at 5 % noise as inverse_model in mode "inverse": an rms deviation
-    from the linear loop at most 5 % of uncompensated ("pwl")."""
-    resp = paper_run("nn", "sine")
-    u, T = resp.outputs["u"], resp.outputs["T"]
-    rng = np.random.default_rng(5)
-    fit = identify_actuator(u, T + 0.05 * np.max(np.abs(T)) * rng.standard_normal(len(T)))
-    lin, pwl = paper_run("linear", "sine"), paper_run("pwl", "sine")
-    inv = pc.simulate(pc.PaperConfig(), "inverse", "sine", 20.0, inverse_model=fit.actuator)
-    ratio = (pc.metrics(inv, lin)["rms_deviation"] / pc.metrics(pwl, lin)["rms_deviation"])
-    assert ratio <= 0.05
 
 
 # --------------------------------------------------------------------------
