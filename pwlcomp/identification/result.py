@@ -96,7 +96,7 @@ class ActuatorFit:
         Parameters
         ----------
         warnings : bool
-            Whether to add :attr:`warnings`, one line each.
+            Whether to add the fit's ``warnings``, one line each.
 
         Returns
         -------
