@@ -106,17 +106,20 @@ class ActuatorFit:
                  f"(T {self.reconstruction}); u covered: [{self.covered[0]:.4g}, "
                  f"{self.covered[1]:.4g}]; rms residual {self.rms_residual:.3g}"]
         lines.append("  breakpoints: " + (", ".join(
-            f"{b:.4f} ± {_se(e)}" for b, e in zip(self.breakpoints, self.breakpoint_stderr,
+            _pm(b, e) for b, e in zip(self.breakpoints, self.breakpoint_stderr,
                                                   strict=True)) or "none"))
         lines.append("  slopes:      " + ", ".join(
-            f"{s:.4f} ± {_se(e)}" for s, e in zip(self.slopes, self.slope_stderr, strict=True)))
+            _pm(s, e) for s, e in zip(self.slopes, self.slope_stderr, strict=True)))
         if warnings:
             lines += [f"  warning: {w}" for w in self.warnings]
         return "\n".join(lines)
 
 
-def _se(e: float) -> str:
-    return "fixed" if math.isnan(e) else ("inf" if math.isinf(e) else f"{e:.2g}")
+def _pm(value: float, e: float) -> str:
+    """``value ± e``; ``(fixed)`` for a value the kind fixes, ``± inf`` for one not identified."""
+    if math.isnan(e):
+        return f"{value:.4f} (fixed)"
+    return f"{value:.4f} ± " + ("inf" if math.isinf(e) else f"{e:.2g}")
 
 
 def coverage_warnings(covered, slopes) -> list[str]:
