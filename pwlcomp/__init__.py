@@ -31,7 +31,7 @@ from ._version import __version__ as __version__
 
 #: the layers whose ``__all__`` make the package's public names, in this order
 FACES = ("nonlinearity", "params", "signals", "blocks", "compensators", "loops",
-         "analysis", "simulation", "studies", "export", "errors")
+         "analysis", "simulation", "identification", "studies", "export", "errors")
 
 
 def _faces() -> dict[str, str]:
@@ -65,6 +65,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see: each face's __all__
     from .compensators import *  # noqa: F403
     from .errors import *  # noqa: F403
     from .export import *  # noqa: F403
+    from .identification import *  # noqa: F403
     from .loops import *  # noqa: F403
     from .nonlinearity import *  # noqa: F403
     from .params import *  # noqa: F403

@@ -264,7 +264,13 @@ def _cmd_export_fmu(args) -> int:
     return run_export_fmu(args)
 
 
+def _cmd_identify(args) -> int:
+    from ..identification.command import run
+
+    return run(args)
+
+
 #: subcommand -> the function that runs it (its parsed arguments -> exit status)
 COMMANDS = {"reproduce": _cmd_reproduce, "simulate": _cmd_simulate, "analyze": _cmd_analyze,
              "deploy": _cmd_deploy, "export-c": _cmd_export_c, "export-fmu": _cmd_export_fmu,
-            "bench": _cmd_bench}
+            "bench": _cmd_bench, "identify": _cmd_identify}

@@ -133,6 +133,9 @@ def _add_digital_drive(sub, common) -> None:
     from ..export.command import add_parsers  # noqa: PLC0415 - cheap: no loop imported
 
     add_parsers(sub)  # export-c, export-fmu: pwlcomp.export.command
+    from ..identification.command import add_parser as add_identify  # noqa: PLC0415
+
+    add_identify(sub)  # identify: pwlcomp.identification.command
 
     p = sub.add_parser(
         "bench", help="the leaderboard: every compensator on every case",
