@@ -45,18 +45,21 @@ N_EXT = 4
 
 @njit(cache=True)
 def _run(t, ext, ref_code, rp, x0, cp, layout, gains, ik, iv, isl, ip, plant, n_sub,
-         a1, a2, t_change, m0, T0, delay, qw, qT):
-    """The sampled loop over ``t``; returns outputs, states and the samples reached.
+         a1, a2, t_change, m0, T0, delay, qw, qT, slot, n_states):
+    """The sampled loop over ``t``; returns outputs ``(6, n)``, states ``(n_states, n)``
+    and the samples reached.
 
     ``plant = [M, B, fc, fv, vs, Ts]``; ``a1``/``a2`` the actuator kernel
-    before/after a change, as ``(kind, knots, values, slopes, params)``.
+    before/after a change, as ``(kind, knots, values, slopes, params)``. ``slot``
+    places the loop's states in the rows of the interconnection's order: the
+    controller's ``nc`` states, then the delay line's ``delay``, then the plant's
+    ``w``, ``T_held`` and the actuator's memory ``m`` (``-1``: absent).
     """
     n1 = t.shape[0]
     nc = x0.shape[0]
-    Y = np.empty((n1, 6))
-    Xc = np.empty((n1, nc))
-    D = np.zeros((n1, max(delay, 1)))
-    P = np.empty((n1, 3))
+    Y = np.empty((6, n1))
+    X = np.empty((n_states, n1))
+    sw, sT, sm = slot[nc + delay], slot[nc + delay + 1], slot[nc + delay + 2]
     x = x0.copy()
     xn = np.empty(nc)
     scratch = np.empty(max(nc, 1))
@@ -64,16 +67,18 @@ def _run(t, ext, ref_code, rp, x0, cp, layout, gains, ik, iv, isl, ip, plant, n_
     M, B, fc, fv, vs, Ts = plant[0], plant[1], plant[2], plant[3], plant[4], plant[5]
     w, T_held, m = 0.0, T0, m0
     for k in range(n1):
-        Xc[k] = x
-        D[k, :delay] = buf[:delay]
-        P[k, 0], P[k, 1], P[k, 2] = w, T_held, m
+        X[sw, k], X[sT, k] = w, T_held
+        if sm >= 0:
+            X[sm, k] = m
         big = max(abs(w), abs(T_held), abs(m))
         for i in range(nc):
+            X[slot[i], k] = x[i]
             big = max(big, abs(x[i]))
         for i in range(delay):                 # every state, as the blocks' guard sees them
+            X[slot[nc + i], k] = buf[i]
             big = max(big, abs(buf[i]))
         if not big < DIVERGENCE_LIMIT:         # diverged (or NaN): stop here
-            return Y, Xc, D, P, k
+            return Y, X, k
         if ref_code >= 0:
             w_d = reference_kernel(ref_code, rp, t[k])[0]
         else:
@@ -93,11 +98,11 @@ def _run(t, ext, ref_code, rp, x0, cp, layout, gains, ik, iv, isl, ip, plant, n_
             T, m_next = actuator_sample(a2[0], m, u_app, a2[1], a2[2], a2[3], a2[4], Ts)
         else:
             T, m_next = actuator_sample(a1[0], m, u_app, a1[1], a1[2], a1[3], a1[4], Ts)
-        Y[k, 0], Y[k, 1], Y[k, 2], Y[k, 3], Y[k, 4], Y[k, 5] = w, w_d, w_d - w_m, T_des, u, T
+        Y[0, k], Y[1, k], Y[2, k], Y[3, k], Y[4, k], Y[5, k] = w, w_d, w_d - w_m, T_des, u, T
         w = plant_step(w, T, ext[k, 1], M, B, fc, fv, vs, Ts, n_sub)
         T_held, m = T, m_next
         x, xn = xn, x
-    return Y, Xc, D, P, n1
+    return Y, X, n1
 
 
 #: the hash of every source compiled into :func:`_run` (``discrete``'s steps, the
@@ -174,16 +179,15 @@ def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
     a2 = a1 if change is None else _kernel_tuple(change.actuator)
     plant = np.array([cfg.plant.M, cfg.plant.B, fc, fv, vs, s.Ts])
     # (numba's Dispatcher.__call__ is typed with fewer parameters than _run has)
-    Y, Xc, D, P, n = _run(t, ext, ref_code, np.array(rp, dtype=float),  # type: ignore[call-arg]
-                          xc0, cp, layout_, gains, *inv, plant, n_sub, a1, a2,
-                          math.inf if change is None else float(change.time), m0, T0,
-                          s.delay, s.w_quantum, s.T_quantum)
     comp = scenario.compensator
-    prefix = "" if comp is None else comp.block_name + "_"
-    X = _assemble(lay.state_labels, names, prefix, s.delay, memory, Xc, D, P)
+    slot = _slots(lay, names, "" if comp is None else comp.block_name + "_", s.delay)
+    Y, X, n = _run(t, ext, ref_code, np.array(rp, dtype=float),  # type: ignore[call-arg]
+                   xc0, cp, layout_, gains, *inv, plant, n_sub, a1, a2,
+                   math.inf if change is None else float(change.time), m0, T0,
+                   s.delay, s.w_quantum, s.T_quantum, slot, len(lay.state_labels))
     n_out = min(n, len(t))
     resp = ct.TimeResponseData(
-        t[:n_out], Y[:n_out].T, X[:, :n_out], np.zeros((0, n_out)), params=None,
+        t[:n_out], Y[:, :n_out], X[:, :n_out], np.zeros((0, n_out)), params=None,
         issiso=False, output_labels=list(LOOP_OUTPUTS), input_labels=lay.input_labels,
         state_labels=lay.state_labels, sysname=lay.name,
         title="Input/output response for " + lay.name, transpose=False, return_x=False,
@@ -195,15 +199,17 @@ def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
     return resp
 
 
-def _assemble(labels, ctrl_names, comp_prefix, delay, memory, Xc, D, P):
-    """The state history in the interconnection's order (``labels``)."""
-    cols = {}
+def _slots(lay, ctrl_names, comp_prefix, delay) -> np.ndarray:
+    """Where each state of the compiled loop goes among the interconnection's states.
+
+    The controller's states (``xi``, ``z``, the compensator's), the delay line's,
+    then the plant's ``w``, ``T_held`` and ``m``: their rows in ``lay`` (the order of
+    :func:`pwlcomp.loops.layout.state_layout`; ``-1`` for an absent ``m``).
+    """
     prefix = {"xi": "pi_", "z": "filter_"}
-    for i, name in enumerate(ctrl_names):
-        cols[prefix.get(name, comp_prefix) + name] = Xc[:, i]
-    for i in range(delay):
-        cols[f"delay_u[{i}]"] = D[:, i]
-    cols["plant_w"], cols["plant_T_held"] = P[:, 0], P[:, 1]
-    if memory:
-        cols["plant_m"] = P[:, 2]
-    return np.array([cols[name] for name in labels])
+    names = [prefix.get(n, comp_prefix) + n for n in ctrl_names]
+    names += [f"delay_u[{i}]" for i in range(delay)] + ["plant_w", "plant_T_held", "plant_m"]
+    slot = np.array([lay.position(n) for n in names], dtype=np.int64)
+    if (slot[:-1] < 0).any() or len(set(slot.tolist())) != len(slot):  # pragma: no cover
+        raise AssertionError(f"the compiled loop's states do not match {lay.state_labels}")
+    return slot
