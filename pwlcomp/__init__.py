@@ -20,10 +20,10 @@ pay for python-control, which imports ``matplotlib.pyplot`` and scipy.signal
 
 from __future__ import annotations
 
-import ast
 import importlib
 import importlib.util
-from pathlib import Path
+import os
+import re
 from typing import TYPE_CHECKING
 
 from . import _mpl
@@ -34,22 +34,29 @@ FACES = ("nonlinearity", "params", "signals", "blocks", "compensators", "loops",
          "analysis", "simulation", "identification", "studies", "export", "errors")
 
 
+#: a layer's ``__all__ = [...]`` (a list of string literals: tests/test_import.py checks
+#: that this reading agrees with the layer's own ``__all__``)
+_ALL = re.compile(r"^__all__ = \[([^\]]*)\]", re.MULTILINE)
+
+
 def _faces() -> dict[str, str]:
-    """``{public name: layer}``, read from each layer's ``__all__`` without importing it."""
-    here = Path(__file__).parent
+    """``{public name: layer}``, read from each layer's ``__all__`` without importing it
+    (a regular expression, not ``ast``: ``import pwlcomp`` stays at 10 ms)."""
+    here = os.path.dirname(__file__)
     exports: dict[str, str] = {}
     for face in FACES:
-        path = here / face / "__init__.py"
-        if not path.is_file():
-            path = here / f"{face}.py"
-        for node in ast.parse(path.read_bytes()).body:
-            targets = getattr(node, "targets", None) or [getattr(node, "target", None)]
-            if any(getattr(t, "id", None) == "__all__" for t in targets):
-                for name in ast.literal_eval(node.value):  # type: ignore[attr-defined]
-                    if name in exports:
-                        raise ImportError(f"pwlcomp: {name!r} is public in both "
-                                          f"{exports[name]!r} and {face!r}")
-                    exports[name] = face
+        path = os.path.join(here, face, "__init__.py")
+        if not os.path.isfile(path):
+            path = os.path.join(here, f"{face}.py")
+        with open(path, encoding="utf-8") as f:
+            found = _ALL.search(f.read())
+        if found is None:
+            raise ImportError(f"pwlcomp: {path} has no __all__ = [...] list")
+        for name in re.findall(r"[\"']([A-Za-z_]\w*)[\"']", found.group(1)):
+            if name in exports:
+                raise ImportError(f"pwlcomp: {name!r} is public in both "
+                                  f"{exports[name]!r} and {face!r}")
+            exports[name] = face
     return exports
 
 

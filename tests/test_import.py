@@ -52,6 +52,16 @@ def test_a_loop_imports_control():
     assert _loaded("import pwlcomp; pwlcomp.closed_loop") == str(list(HEAVY))
 
 
+def test_the_package_face_is_each_layers_all():
+    """pwlcomp reads each layer's ``__all__`` from its source (without importing it): that
+    reading must be the layer's own ``__all__``, in order, for every layer."""
+    import importlib
+
+    for face in pwlcomp.FACES:
+        layer = importlib.import_module(f"pwlcomp.{face}")
+        assert [n for n, f in pwlcomp._EXPORTS.items() if f == face] == list(layer.__all__)
+
+
 def test_the_lazy_package_has_the_whole_api():
     assert pwlcomp.__all__ == list(pwlcomp._EXPORTS)
     assert set(pwlcomp.__all__) <= set(dir(pwlcomp))
