@@ -15,6 +15,10 @@
   ``pwlcomp`` command, produced by its own argument parser at build time.
 * Every module of the package must appear in the API reference: a module
   without an ``automodule`` is a build warning (an error with ``-W``).
+* ``:readme:`Section``` in a docstring links the README's section of that title on
+  the landing page (which includes README.md); a title the README does not have is a
+  build warning, so a renamed section cannot leave a dead pointer behind. In
+  ``help()`` the role reads as plain text.
 """
 
 from __future__ import annotations
@@ -25,6 +29,8 @@ import inspect
 import io
 import os
 import pkgutil
+import re
+from pathlib import Path
 
 from docutils import nodes
 from docutils.statemachine import StringList
@@ -175,6 +181,33 @@ class CliHelp(SphinxDirective):
         return [block]
 
 
+def _slug(title: str) -> str:
+    """The anchor myst gives a heading (GitHub's rule: lower case, punctuation dropped)."""
+    text = re.sub(r"[^\w\- ]", "", title.strip().lower())
+    return text.replace(" ", "-")
+
+
+def readme_sections() -> dict[str, str]:
+    """``{slug: title}`` of every ``##``/``###`` heading of README.md."""
+    readme = Path(pwlcomp.__file__).resolve().parent.parent / "README.md"
+    titles = re.findall(r"^#{2,3} (.+)$", readme.read_text(encoding="utf-8"), re.MULTILINE)
+    return {_slug(t): t for t in titles}
+
+
+def readme_role(name, rawtext, text, lineno, inliner, options=None, content=None):
+    """``:readme:`Reliability``` -> a link to that README section on the landing page."""
+    env = inliner.document.settings.env
+    sections = readme_sections()
+    slug = _slug(text)
+    if slug not in sections:
+        msg = inliner.reporter.warning(
+            f"README.md has no section {text!r} (sections: {', '.join(sections.values())})",
+            line=lineno)
+        return [nodes.literal(rawtext, f"README, {text}")], [msg]
+    uri = env.app.builder.get_relative_uri(env.docname, "index") + "#" + slug
+    return [nodes.reference(rawtext, f"README, {sections[slug]}", refuri=uri)], []
+
+
 def check_module_coverage(app, env):
     """Warn for each pwlcomp module that no page documents with ``automodule``."""
     documented = set(env.get_domain("py").modules)
@@ -201,4 +234,5 @@ def setup(app):
     app.connect("autodoc-skip-member", skip_namedtuple_fields)
     app.add_directive("pwlcomp-public-api", PublicApi)
     app.add_directive("pwlcomp-cli-help", CliHelp)
+    app.add_role("readme", readme_role)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

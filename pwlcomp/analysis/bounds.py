@@ -41,7 +41,7 @@ __all__ = [
 ]
 
 #: ``max |w|`` beyond BOUND_FACTOR x linear_bound(...) (+ BOUND_FLOOR) flags a run as
-#: unbounded. Measured (README, "Reliability"): 244 healthy runs (every mode, the
+#: unbounded. Measured (:readme:`Reliability`): 244 healthy runs (every mode, the
 #: paper's and tutorial 03's loops, dead zone, saturation, backlash, friction,
 #: feedforward, the three faults, 20 random actuators, the full design over the
 #: weak-spot map) peak at 1.00 x the bound; the no-v2 runaways of the map reach
@@ -270,7 +270,7 @@ def linear_bound(config: PaperConfig, w_d_max: float, *, torque_max: float = 0.0
     L1 norms of the sampled linear loop (:func:`discrete_l1_norm`: ZOH plant,
     forward-Euler PI, the computation delay). A nonlinear loop whose slopes stay
     in that set is not bound by it in theory, but a healthy one stays close
-    (README, "Reliability"), which is what :func:`~pwlcomp.simulate`'s check uses.
+    (:readme:`Reliability`), which is what :func:`~pwlcomp.simulate`'s check uses.
 
     Parameters
     ----------

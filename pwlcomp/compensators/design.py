@@ -33,9 +33,9 @@ so this is slightly conservative). ``MARGIN = 0.7``: accuracy improves as
 ``a`` rises right up to instability, and the sine broke down at ``a`` ≈ 1-1.5,
 the square at 0.9-1.2 and a dead zone (whose only slope is ``m_max``) at 0.9;
 0.6 left the paper's 1 ms sine at 0.98 % (too close to the 1 % target), 0.5 at
-1.28 %. What the rule gives is measured in ``pwlcomp deploy`` (README, "On a
-digital drive"); the ratio grows about in proportion to ``Ts`` (the inner
-loop's bandwidth is capped at about ``MARGIN a* / (m_max Ts)``).
+1.28 %. What the rule gives is measured by ``pwlcomp deploy``
+(:readme:`On a digital drive`); the ratio grows about in proportion to ``Ts``
+(the inner loop's bandwidth is capped at about ``MARGIN a* / (m_max Ts)``).
 """
 
 from __future__ import annotations

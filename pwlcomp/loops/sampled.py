@@ -10,7 +10,7 @@ interconnection (``dt = Ts``) of discrete blocks wired by signal name, as
            │                                  T_m ──┘                     T_held (T over the    │
            └── w_m = Q(w + n_w) ◀───────────────────── Q(T_held + n_T) ◀── previous interval) ◀┘
 
-Semantics (README, "On a digital drive"): at ``t_k = k Ts`` the controller
+Semantics (:readme:`On a digital drive`): at ``t_k = k Ts`` the controller
 reads ``w_m = Q(w(t_k))``, ``w_d(t_k)`` and ``T_m = Q(T(t_k⁻))``, the actuator
 output held over the previous interval; it updates its state
 (:func:`pwlcomp.loops.discrete.controller_step`) and returns ``u_k``. With

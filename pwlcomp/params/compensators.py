@@ -55,7 +55,7 @@ class CompensatorParams:
         Demand only what the actuator can deliver: ``T̃ = clip(T_des, T_lo,
         T_hi) - T`` with the actuator's ``output_range``. No effect for
         actuators with an unbounded range (the paper's); it keeps ``u_hat``
-        and the weights bounded under saturation (README, "Beyond the paper").
+        and the weights bounded under saturation (:readme:`Beyond the paper: other actuators`).
 
     Raises
     ------

@@ -18,8 +18,8 @@ SAMPLING_METHODS = ("euler", "capped")
 class SamplingParams:
     """The digital drive: sample time, computation delay, quantisation, discretisation.
 
-    With ``PaperConfig.sampling`` set, the loop is sampled (README, "On a
-    digital drive"; :mod:`pwlcomp.loops.sampled`): at ``t_k = k Ts`` the controller
+    With ``PaperConfig.sampling`` set, the loop is sampled
+    (:readme:`On a digital drive`; :mod:`pwlcomp.loops.sampled`): at ``t_k = k Ts`` the controller
     reads ``w_k = Q(w(t_k))``, ``w_d(t_k)`` and ``T_k = Q(T(t_k⁻))`` (the
     actuator output held over the previous interval), with
     ``Q(v) = q floor(v/q + 1/2)`` for the field's quantum ``q`` (none for

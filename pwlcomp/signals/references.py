@@ -1,7 +1,8 @@
 """Reference signals ``w_d(t)`` (the desired velocity θ̇_d) and their derivatives.
 
 The paper does not state its references' amplitudes or periods; pwlcomp uses
-``w_d = sin t`` and a ±1 square wave of period 10 s starting at +1 (README).
+``w_d = sin t`` and a ±1 square wave of period 10 s starting at +1
+(:readme:`What the paper leaves open, and what pwlcomp uses`).
 """
 
 from __future__ import annotations

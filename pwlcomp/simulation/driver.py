@@ -21,7 +21,7 @@ step returns to Python), LSODA for the blocks; ``method=`` takes any
 :func:`pwlcomp.closed_loop`, run by ``control.input_output_response``). Every
 runner follows the same numbered rules (that module's docstring).
 
-Reliability (README, "Reliability"). :func:`simulate` never hands back a run
+Reliability (:readme:`Reliability`). :func:`simulate` never hands back a run
 that it knows to be wrong:
 
 * every value of a Python reference or disturbance is checked as it is used
@@ -332,9 +332,10 @@ def simulate(
         Largest solver step (s), :data:`~pwlcomp.simulation.guard.DEFAULT_MAX_STEP` by
         default.
     backend : {'fused', 'blocks'}
-        ``'fused'`` (default): the same loop as one numba-compiled right-hand
-        side (:mod:`pwlcomp.simulation.fused.continuous`), about 50 times faster on the nn loop; the
-        first call ever compiles it (seconds, then cached on disk).
+        ``'fused'`` (default): the same loop as one numba-compiled function
+        (:mod:`pwlcomp.simulation.fused`), many times faster than the
+        blocks (:readme:`Performance` measures both, and the compilation that
+        ``pip install .`` does once for the machine).
         ``'blocks'``: the python-control interconnection, integrated by
         ``control.input_output_response``.
     disturbance : callable, optional

@@ -18,9 +18,10 @@ This module packs the parameters, drives the run and checks the result.
               _integrate (BDF, every segment, the run guard) ──▶ X on the grid ──▶ _outputs
 
 * One compiled function serves every mode and actuator: integer flags select
-  the wiring, so there is one compilation (10 to 20 s on a shared 2-core
-  machine, once: ``cache=True`` stores it on disk and later processes load it
-  in about 0.15 s; ``pip install .`` ships it, see :mod:`pwlcomp.simulation.fused.precompile`).
+  the wiring, so there is one compilation, once per machine: ``cache=True``
+  stores it on disk, later processes load it, and ``pip install .`` ships it
+  (:mod:`pwlcomp.simulation.fused.precompile`; :readme:`Performance` has the
+  times).
   numba's cache only watches a function's own file, so a hash of every module
   the compiled ones import from is part of its stamp (``_KERNEL_DIGEST``): an
   entry compiled from an edited kernel's old version is never loaded.
