@@ -21,8 +21,9 @@ private module, ``_deps``.
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from .._lazy import lazy_names
 
 #: name -> the module of this package that defines it (imported on first access)
 _EXPORTS = {
@@ -49,15 +50,4 @@ if TYPE_CHECKING:  # what type checkers see: the names, re-exported
     from .torque import torque_from_speed as torque_from_speed
 
 
-def __getattr__(name: str):
-    """Import the module behind a public name on first access."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+__getattr__, __dir__ = lazy_names(__name__, _EXPORTS, globals())
