@@ -33,7 +33,7 @@ except ImportError:  # pragma: no cover - exercised only without numba
         return func
 
 
-__all__ = ["jitable", "HAVE_NUMBA", "check_cache", "source_closure"]
+__all__ = ["jitable", "HAVE_NUMBA", "check_cache", "source_closure", "compiled"]
 
 _PACKAGE = Path(__file__).resolve().parent
 
@@ -148,3 +148,34 @@ def check_cache(dispatchers) -> str:
         if not (isinstance(own, tuple) and len(own) == 2 and own[1] == digest):
             index._source_stamp = (own, digest)
     return digest
+
+
+@functools.lru_cache(maxsize=None)
+def compiled(func):
+    """A ``jitable`` kernel compiled on its own, for a caller in Python (numba's cache on disk).
+
+    The block diagrams call the kernels from Python; the sampled ones call a
+    compensator's step a dozen times per sample (python-control resolves the loop's
+    signals by repeated evaluation), where the interpreted step costs far more than
+    python-control itself. The compiled kernel is the same source, so it computes
+    the same numbers as the interpreted one and as the fused loops (tested bit for
+    bit); its cache is tied to its sources like theirs (:func:`check_cache`).
+
+    Parameters
+    ----------
+    func : callable
+        A ``jitable`` kernel.
+
+    Returns
+    -------
+    callable
+        Its numba dispatcher (``func`` itself without numba).
+    """
+    if not HAVE_NUMBA:  # pragma: no cover
+        return func
+    from numba import njit  # noqa: PLC0415
+
+    dispatcher = njit(cache=True, error_model="numpy")(func)
+    check_cache([dispatcher])
+    return dispatcher
+

@@ -38,11 +38,11 @@ import math
 
 import numpy as np
 
-from .._jit import jitable
+from .._jit import compiled, jitable
 from ..nonlinearity.kernels import pwl_map
 from ..params.compensators import AdaptiveInverseParams
 from ..params.paper import PaperConfig, sampling_of
-from .base import Compensator
+from .base import Compensator, remember_last
 from .common import _positive_slopes
 from .inner_loop import MARGIN
 
@@ -503,11 +503,13 @@ class AdaptiveInverse(Compensator):
         Ts = sampling_of(config).Ts
         lo, hi = config.actuator.output_range
 
+        update = compiled(adaptive_update_into)
+
+        @remember_last
         def step(x, u):
-            x = np.asarray(x, dtype=float)
             xn = np.empty(x.shape[0])
-            u_k = adaptive_update_into(xn, x, u[0], u[1], knots, Ts, gamma, m_lo, m_hi, lo, hi,
-                                       n, n_hist, np.empty(x.shape[0]))
+            u_k = update(xn, x, u[0], u[1], knots, Ts, gamma, m_lo, m_hi, lo, hi, n, n_hist,
+                         np.empty(x.shape[0]))
             return xn, u_k
 
         sys = ct.nlsys(lambda t, x, u, params: step(x, u)[0],

@@ -34,7 +34,7 @@ import numpy as np
 from ..nonlinearity import Nonlinearity
 from ..params.paper import PaperConfig
 
-__all__ = ["Compensator"]
+__all__ = ["Compensator", "remember_last"]
 
 
 class Compensator:
@@ -186,3 +186,47 @@ class Compensator:
 
     def __repr__(self) -> str:
         return f"<compensator {self.mode!r}>"
+
+
+def remember_last(step):
+    """A sampled block's step ``(x, u) -> (x_next, output)``, computed once per ``(x, u)``.
+
+    python-control's discrete interconnection asks a block's output function many
+    times per sample while it resolves the loop's signals (15 times for the nn
+    loop), then its update function with the same arguments. The step is a pure
+    function of ``(x, u)``, so the last result is kept and returned again for the
+    same arguments (the state as a copy): the block stays pure, and its work is
+    done once per sample.
+
+    Parameters
+    ----------
+    step : callable
+        ``(x, u) -> (x_next, output)``, ``x`` and ``u`` float arrays.
+
+    Returns
+    -------
+    callable
+        The same function, remembering its last call.
+
+    Examples
+    --------
+    >>> calls = []
+    >>> def step(x, u):
+    ...     calls.append(1)
+    ...     return x + u, float(u[0])
+    >>> f = remember_last(step)
+    >>> f(np.zeros(1), np.ones(1))[1], f(np.zeros(1), np.ones(1))[1], len(calls)
+    (1.0, 1.0, 1)
+    """
+    last: dict = {}
+
+    def remembered(x, u):
+        x, u = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
+        key = (x.tobytes(), u.tobytes())
+        if last.get("key") != key:
+            last["key"], last["value"] = key, step(x, u)
+        x_next, out = last["value"]
+        return x_next.copy(), out
+
+    return remembered
+

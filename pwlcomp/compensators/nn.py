@@ -25,10 +25,10 @@ from enum import IntEnum
 import control as ct
 import numpy as np
 
-from .._jit import jitable
+from .._jit import compiled, jitable
 from ..params.compensators import CompensatorParams
 from ..params.paper import sampling_of
-from .base import Compensator
+from .base import Compensator, remember_last
 from .inner_loop import capped_gain
 
 __all__ = [
@@ -443,10 +443,13 @@ class NNCompensator(Compensator):
         cap = capped_gain(config.actuator, s.delay) if s.method == "capped" else 0.0
         gains = nn_gains(p, T_range=config.actuator.output_range)
 
+        update = compiled(nn_update_into)
+
+        @remember_last
         def step(x, u):
             xn = np.empty(x.shape[0])
-            u_k = nn_update_into(xn, np.asarray(x, dtype=float), u[0], u[1], u[2], u[3], u[4],
-                                 L, gains, Ts, cap, np.empty(x.shape[0]))
+            u_k = update(xn, x, u[0], u[1], u[2], u[3], u[4], L, gains, Ts, cap,
+                         np.empty(x.shape[0]))
             return xn, u_k
 
         def updfcn(t, x, u, params):

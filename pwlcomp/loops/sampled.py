@@ -39,6 +39,7 @@ import math
 import control as ct
 import numpy as np
 
+from .._jit import compiled
 from ..blocks.filter import filter_output, filter_update
 from ..blocks.pi import pi_output, pi_update
 from ..blocks.servo import _friction_args, plant_step, plant_substeps
@@ -72,10 +73,12 @@ def _sampled_plant(cfg: PaperConfig, actuator, change: ActuatorChange | None, na
     t_f = math.inf if change is None else change.time
     memory = actuator.nstates > 0
 
+    step = compiled(actuator_sample)   # python-control calls it a dozen times per sample
+
     def sample(t, x, u_app):
         k = after if t >= t_f else before
         m = x[2] if memory else 0.0
-        return actuator_sample(k.kind, m, u_app, k.knots, k.values, k.slopes, k.params, Ts)
+        return step(k.kind, m, float(u_app), k.knots, k.values, k.slopes, k.params, Ts)
 
     def updfcn(t, x, u, params):
         T, m_next = sample(t, x, u[0])
@@ -154,8 +157,8 @@ def _delay_block(delay: int, Ts: float, signal: str, name="delay"):
 
 
 def _sensor(inputs, output, q, Ts, name):
-    def outfcn(t, x, u, params):
-        return np.array([quantize(float(np.sum(u)), q)])
+    def outfcn(t, x, u, params):   # the measurement and its noise, added as numpy.sum adds them
+        return np.array([quantize(float(u[0] + u[1] if len(u) == 2 else u[0]), q)])
 
     return ct.nlsys(None, outfcn, inputs=inputs, outputs=[output], name=name, dt=Ts)
 
