@@ -20,11 +20,12 @@ from .compensators import AdaptiveInverseParams, CompensatorParams, TorqueLoopPa
 from .loop import FilterParams, Friction, PIParams, PlantParams
 from .paper import PaperConfig
 from .paper import as_config as as_config
+from .paper import observer_plant as observer_plant
 from .paper import sampling_of as sampling_of
-from .sampling import SamplingParams
+from .sampling import ObserverParams, SamplingParams
 from .toml import ConfigError, dumps_config, load_config, loads_config
 
 #: the public names of this layer (part of ``pwlcomp.__all__``)
 __all__ = ["Friction", "PlantParams", "PIParams", "FilterParams", "CompensatorParams",
-           "TorqueLoopParams", "AdaptiveInverseParams", "SamplingParams", "PaperConfig",
-           "ConfigError", "load_config", "loads_config", "dumps_config"]
+           "TorqueLoopParams", "AdaptiveInverseParams", "SamplingParams", "ObserverParams",
+           "PaperConfig", "ConfigError", "load_config", "loads_config", "dumps_config"]

@@ -16,7 +16,7 @@ from .compensators import AdaptiveInverseParams, CompensatorParams, TorqueLoopPa
 from .loop import FilterParams, PIParams, PlantParams
 from .sampling import SamplingParams
 
-__all__ = ["PaperConfig", "as_config", "sampling_of"]
+__all__ = ["PaperConfig", "as_config", "sampling_of", "observer_plant"]
 
 
 def _paper_actuator() -> PiecewiseLinear:
@@ -56,8 +56,9 @@ class PaperConfig:
         :func:`~pwlcomp.nonlinearity.check_actuator`).
     ValueError
         With ``sampling`` set: if ``pi.feedforward`` is on (a sampled loop has
-        no ``dw_d/dt``) or ``filter.pole * sampling.Ts >= 2`` (the forward
-        Euler filter would be unstable).
+        no ``dw_d/dt``), ``filter.pole * sampling.Ts >= 2`` (the forward
+        Euler filter would be unstable), or ``sampling.observer`` reads the
+        configuration's plant and its ``B`` is 0.
 
     Examples
     --------
@@ -103,6 +104,12 @@ class PaperConfig:
                 f"PaperConfig.sampling.Ts = {s.Ts!r} is too long for the derivative filter's "
                 f"pole {self.filter.pole!r} rad/s: forward Euler needs pole * Ts < 2 (got "
                 f"{self.filter.pole * s.Ts:.3g}); use a shorter Ts or a slower filter")
+        if s.observer is not None and s.observer.plant is None and not self.plant.B > 0:
+            raise ValueError(
+                f"PaperConfig.sampling.observer: the torque observer's model is the "
+                f"configuration's plant (observer.plant = None), whose B = {self.plant.B!r}; "
+                "it needs B > 0 (it inverts the ZOH step exp(-B Ts/M)): give "
+                "ObserverParams(plant=PlantParams(M, B)) with B > 0")
 
     @property
     def sampled(self) -> bool:
@@ -128,6 +135,34 @@ class PaperConfig:
             else:
                 out[f.name] = None if value is None else asdict(value)
         return out
+
+
+def observer_plant(config: PaperConfig) -> tuple[float, float] | None:
+    """``(M̂, B̂)`` of the torque observer, ``None`` without one (or without sampling).
+
+    Parameters
+    ----------
+    config : PaperConfig
+
+    Returns
+    -------
+    tuple of float or None
+        The observer's model plant (:class:`~pwlcomp.params.sampling.ObserverParams`):
+        its ``plant``, or the configuration's (friction not included).
+
+    Examples
+    --------
+    >>> from pwlcomp import ObserverParams, PlantParams, SamplingParams
+    >>> observer_plant(PaperConfig(sampling=SamplingParams(1e-3, observer=ObserverParams())))
+    (0.015, 0.951)
+    >>> observer_plant(PaperConfig()) is None
+    True
+    """
+    s = config.sampling
+    if s is None or s.observer is None:
+        return None
+    p = config.plant if s.observer.plant is None else s.observer.plant
+    return p.M, p.B
 
 
 def sampling_of(config: PaperConfig) -> SamplingParams:

@@ -6,12 +6,74 @@ from dataclasses import dataclass
 
 from .. import _validate as _v
 from ._base import _set
+from .loop import PlantParams
 
-__all__ = ["SAMPLING_METHODS", "SamplingParams", "MAX_DELAY"]
+__all__ = ["SAMPLING_METHODS", "SamplingParams", "ObserverParams", "MAX_DELAY",
+           "MIN_TAU_SHARE"]
 
 
 #: the discretisations of the digital controller (:mod:`pwlcomp.loops.discrete`)
 SAMPLING_METHODS = ("euler", "capped")
+
+
+#: the shortest observer filter time constant, as a share of ``Ts`` (0 itself: no filter)
+MIN_TAU_SHARE = 0.01
+
+
+@dataclass(frozen=True)
+class ObserverParams:
+    """A torque observer from the measured speed, for a drive without a torque sensor.
+
+    Set as :attr:`SamplingParams.observer`, it replaces the measured actuator
+    output ``T`` read by every compensator that reads it (``nn``,
+    ``torque_loop``, ``adaptive_inverse``) with the estimate
+    (:func:`pwlcomp.blocks.observer.observer_step`)::
+
+        T̂_k = c T̂_{k-1} + (1 - c) B̂ (w_k - â w_{k-1}) / (1 - â),
+        â = exp(-B̂ Ts / M̂),   c = exp(-Ts / τ)   (c = 0 for τ = 0)
+
+    from the measured speed ``w_k`` of this sample and the last one: the
+    zero-order-hold inverse of the model plant ``M̂ ẇ + B̂ w = T̂``, low-passed.
+    ``T̂`` is the torque that actually accelerates the plant, ``T - T_d - T_f``
+    (a load step is rejected by the inner loop itself), and the loop then
+    follows the linear loop of the *model* plant ``(M̂, B̂)``.
+
+    Parameters
+    ----------
+    tau : float
+        Time constant of the first-order low-pass (s), ``>= 0`` and finite;
+        0: no filter; otherwise at least :data:`MIN_TAU_SHARE` ``· Ts``
+        (checked by :class:`SamplingParams`).
+    plant : PlantParams or None
+        The model plant ``(M̂, B̂)`` (its friction is not used); ``None``: the
+        configuration's plant. ``B̂`` must be ``> 0``.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a ``tau`` that is not a real ``>= 0`` or a ``plant`` that is not a
+        :class:`~pwlcomp.PlantParams` with ``B > 0``; the message names the field.
+
+    Examples
+    --------
+    >>> ObserverParams().tau
+    0.002
+    >>> ObserverParams(tau=-1e-3)
+    Traceback (most recent call last):
+    ...
+    ValueError: ObserverParams.tau must be >= 0, got -0.001
+    """
+
+    tau: float = 2e-3
+    plant: PlantParams | None = None
+
+    def __post_init__(self):
+        _set(self, "tau", _v.real("ObserverParams.tau", self.tau, nonnegative=True))
+        if self.plant is not None:
+            _v.instance("ObserverParams.plant", self.plant, PlantParams)
+            if not self.plant.B > 0:
+                raise ValueError(f"ObserverParams.plant.B must be > 0 (the observer inverts "
+                                 f"the plant's ZOH step exp(-B Ts/M)), got {self.plant.B!r}")
 
 
 @dataclass(frozen=True)
@@ -43,6 +105,17 @@ class SamplingParams:
         Euler with the stiff, ``T̃``-driven part of the ``u_hat`` update capped
         so that its gain per sample stays below the stability limit of the
         delayed inner torque loop, for the actuator's largest slope.
+    observer : ObserverParams or None
+        ``None`` (the default): the compensators read the measured actuator
+        output ``T``; set: they read the torque observer's estimate from the
+        measured speed instead (:class:`ObserverParams`), and no torque
+        sensor is needed.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a field of the wrong type or out of range, the message naming it
+        (``observer.tau`` must be 0 or at least ``Ts/100``).
 
     Examples
     --------
@@ -59,6 +132,7 @@ class SamplingParams:
     w_quantum: float = 0.0
     T_quantum: float = 0.0
     method: str = "euler"
+    observer: ObserverParams | None = None
 
     def __post_init__(self):
         _set(self, "Ts", _v.real("SamplingParams.Ts", self.Ts, positive=True))
@@ -68,6 +142,18 @@ class SamplingParams:
             _set(self, name, _v.real(f"SamplingParams.{name}", getattr(self, name),
                                      nonnegative=True))
         _v.choice("SamplingParams.method", self.method, SAMPLING_METHODS)
+        if self.observer is not None:
+            _v.instance("SamplingParams.observer", self.observer, ObserverParams)
+            tau = self.observer.tau
+            if 0.0 < tau < MIN_TAU_SHARE * self.Ts:
+                raise ValueError(
+                    f"SamplingParams.observer.tau must be 0 (no filter) or at least Ts/100 = "
+                    f"{MIN_TAU_SHARE * self.Ts:g} (a shorter filter does nothing), got {tau!r}")
+
+    @property
+    def observer_tau(self) -> float | None:
+        """The torque observer's ``tau``; ``None`` for a measured ``T`` (no observer)."""
+        return None if self.observer is None else self.observer.tau
 
 
 #: most samples of computation delay (a longer one is a different controller)

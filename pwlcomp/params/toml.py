@@ -47,6 +47,11 @@ give every field of its kind that has no default (``breakpoints`` and
     w_quantum = 0.0
     T_quantum = 0.0
     method = "euler"        # or "capped"
+    # [sampling.observer]   # ObserverParams (absent: a measured T, a torque sensor)
+    # tau = 0.002           # the estimate's low-pass (s); 0: none
+    # [sampling.observer.plant]   # the observer's model plant (absent: [plant]'s)
+    # M = 0.015
+    # B = 0.951
 
 Unknown tables or keys, wrong types and bad values raise :class:`ConfigError`
 whose message names the file and the key (``pi.Kp``); the values are checked
@@ -68,13 +73,17 @@ from .. import _validate as _v
 from .compensators import AdaptiveInverseParams, CompensatorParams, TorqueLoopParams
 from .loop import FilterParams, Friction, PIParams, PlantParams
 from .paper import PaperConfig
-from .sampling import SamplingParams
+from .sampling import ObserverParams, SamplingParams
 
 __all__ = ["ConfigError", "load_config", "loads_config", "dumps_config", "MAX_CONFIG_BYTES"]
 
 #: the largest config file read (a full one is under 1 kB): /dev/zero or a
 #: multi-gigabyte file by mistake is refused instead of read into memory
 MAX_CONFIG_BYTES = 1 << 20
+
+#: the sub-tables: (the table's dataclass, key) -> the sub-table's dataclass
+_NESTED = {(PlantParams, "friction"): Friction, (SamplingParams, "observer"): ObserverParams,
+           (ObserverParams, "plant"): PlantParams}
 
 _TABLES = {
     "plant": PlantParams,
@@ -249,8 +258,11 @@ def _dataclass(source: str, prefix: str, cls, body: dict):
         required = (f.default is dataclasses.MISSING
                     and f.default_factory is dataclasses.MISSING)
         if required and f.name not in body:
+            why = (" (a torque observer, [sampling.observer], runs only on a sampled loop: "
+                   "give the sample time)" if cls is SamplingParams and "observer" in body
+                   else "")
             raise ConfigError(source, f"{prefix}.{f.name}",
-                              f"missing; a [{prefix}] table needs it")
+                              f"missing; a [{prefix}] table needs it{why}")
     values = {}
     for key, value in body.items():
         dotted = f"{prefix}.{key}"
@@ -258,20 +270,28 @@ def _dataclass(source: str, prefix: str, cls, body: dict):
             raise ConfigError(
                 source, dotted, f"unknown key; allowed: {', '.join(sorted(names))}"
             )
-        if cls is PlantParams and key == "friction":
+        nested = _NESTED.get((cls, key))
+        if nested is not None:  # a sub-table: [plant.friction], [sampling.observer], ...
             if not isinstance(value, dict):
                 raise ConfigError(source, dotted, f"must be a table [{dotted}], got {value!r}")
-            value = _dataclass(source, dotted, Friction, value)
+            value = _dataclass(source, dotted, nested, value)
+            alone = {key: value} | ({"Ts": _ts_of(body)} if cls is SamplingParams else {})
+            _construct_nested(source, dotted, cls, alone, key)
         elif isinstance(value, dict):
             raise ConfigError(source, dotted, f"must be a value, got a table {value!r}")
         else:
             # check the key on its own first, so the message names it exactly
             alone = {key: value}
             if cls is SamplingParams and key != "Ts":  # Ts has no default
-                alone["Ts"] = body.get("Ts", 1.0) if _is_real(body.get("Ts")) else 1.0
+                alone["Ts"] = _ts_of(body)
             _construct(source, dotted, cls, alone, key)
         values[key] = value
     return _construct(source, prefix, cls, values, None)
+
+
+def _ts_of(body: dict) -> float:
+    """The [sampling] table's ``Ts`` where it is a real number (1.0 otherwise: its own error)."""
+    return body.get("Ts", 1.0) if _is_real(body.get("Ts")) else 1.0
 
 
 def _is_real(v) -> bool:
@@ -283,6 +303,20 @@ def _construct(source, dotted, cls, kwargs, key):
         return cls(**kwargs)
     except (TypeError, ValueError) as exc:
         raise ConfigError(source, dotted, _problem(str(exc), cls, key)) from None
+
+
+def _construct_nested(source, dotted, cls, kwargs, key):
+    """``cls(**kwargs)`` for a sub-table ``key``; an error names ``dotted.<field>`` it is about.
+
+    (``SamplingParams.observer.tau must be ...`` is ``sampling.observer.tau``.)
+    """
+    try:
+        return cls(**kwargs)
+    except (TypeError, ValueError) as exc:
+        m = re.match(rf"{cls.__name__}\.{key}\.(\w+) (.*)", str(exc), re.S)
+        if m is None:
+            raise ConfigError(source, dotted, _problem(str(exc), cls, key)) from None
+        raise ConfigError(source, f"{dotted}.{m[1]}", m[2]) from None
 
 
 def _problem(message: str, cls, key) -> str:
@@ -388,16 +422,23 @@ def dumps_config(config: PaperConfig) -> str:
                   "adaptive_inverse"):
         if data[table] is None:  # no [sampling]: a continuous loop
             continue
-        body = dict(data[table])
-        sub = body.pop("friction", None) if table == "plant" else None
-        lines.append(f"[{table}]")
-        lines += [f"{k} = {_toml_value(v)}" for k, v in body.items() if v is not None]
-        lines.append("")
-        if sub is not None:
-            lines.append("[plant.friction]")
-            lines += [f"{k} = {_toml_value(v)}" for k, v in sub.items()]
-            lines.append("")
+        _table(lines, table, data[table])
     return "\n".join(lines)
+
+
+#: the keys of a table that are its sub-tables (written after the table's values)
+_SUBTABLES = ("friction", "observer", "plant")
+
+
+def _table(lines: list, name: str, body: dict) -> None:
+    """``[name]`` and its values, then each sub-table that is set (``[name.key]``)."""
+    subs = {k: v for k, v in body.items() if k in _SUBTABLES and isinstance(v, dict)}
+    lines.append(f"[{name}]")
+    lines += [f"{k} = {_toml_value(v)}" for k, v in body.items()
+              if v is not None and k not in subs]
+    lines.append("")
+    for key, sub in subs.items():
+        _table(lines, f"{name}.{key}", sub)
 
 
 def _toml_value(v) -> str:
