@@ -17,7 +17,8 @@ parameters are a dataclass of :mod:`pwlcomp.params.compensators`.
   slopes are learnt online;
 * :mod:`~pwlcomp.compensators.common`: what they read of the actuator model;
 * :mod:`~pwlcomp.compensators.inner_loop`: the delayed inner torque loop, its
-  critical gain and the gain budget;
+  critical gain, its margins (with a torque observer's low-pass too) and the
+  gain budget;
 * :mod:`~pwlcomp.compensators.design`: the sample-time rule
   (:func:`design_for_sampling`).
 """
@@ -25,6 +26,7 @@ parameters are a dataclass of :mod:`pwlcomp.params.compensators`.
 from .adaptive_inverse import ADAPTIVE_INVERSE
 from .base import Compensator as Compensator
 from .design import design_for_sampling
+from .inner_loop import inner_loop_margins
 from .inverse import INVERSE, inverse_actuator
 from .nn import NN, nn_compensator, nn_initial_state, nn_state_names
 from .torque_loop import TORQUE_LOOP
@@ -35,4 +37,4 @@ COMPENSATORS: dict[str, Compensator] = {
 
 #: the public names of this layer (part of ``pwlcomp.__all__``)
 __all__ = ["nn_compensator", "nn_initial_state", "nn_state_names", "inverse_actuator",
-           "design_for_sampling"]
+           "design_for_sampling", "inner_loop_margins"]

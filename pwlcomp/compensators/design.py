@@ -36,6 +36,16 @@ the square at 0.9-1.2 and a dead zone (whose only slope is ``m_max``) at 0.9;
 1.28 %. What the rule gives is measured in ``pwlcomp deploy`` (README, "On a
 digital drive"); the ratio grows about in proportion to ``Ts`` (the inner
 loop's bandwidth is capped at about ``MARGIN a* / (m_max Ts)``).
+
+Without a torque sensor. With ``sampling.observer`` set
+(:class:`~pwlcomp.params.sampling.ObserverParams`) the compensator reads the
+observer's estimate, the measured torque through the low-pass
+``F(z) = (1 - c) z / (z - c)``, and ``g_max`` is the margin rule of
+:mod:`pwlcomp.compensators.inner_loop`: the largest ``g`` for which
+``L(z) = g m_max Ts F(z) / (z^d (z - 1))`` keeps the sensor design's phase
+margin (28.5° at ``d = 1``) and a gain margin of at least ``1/MARGIN``
+(246 / 169 / 114 / 71 s⁻¹ at τ = 2 / 5 / 10 / 20 ms, 1 ms, ``d = 1``, against
+350 with the sensor; ``τ = 0`` is the sensor rule itself).
 """
 
 from __future__ import annotations
@@ -47,7 +57,7 @@ import numpy as np
 
 from .. import _validate as _v
 from ..params.paper import PaperConfig, as_config
-from ..params.sampling import MAX_DELAY, SamplingParams
+from ..params.sampling import MAX_DELAY, ObserverParams, SamplingParams
 from .inner_loop import gain_budget
 from .nn import nn_initial_state
 
@@ -90,11 +100,12 @@ def inner_loop_gain(config: PaperConfig) -> float:
 
 def design_for_sampling(config: PaperConfig | None, Ts: float, delay: int = 1, *,
                         method: str = "euler", w_quantum: float = 0.0,
-                        T_quantum: float = 0.0) -> PaperConfig:
+                        T_quantum: float = 0.0,
+                        observer: ObserverParams | None | bool = None) -> PaperConfig:
     """The configuration for a digital drive at sample time ``Ts``, compensator adapted.
 
     Returns ``config`` with ``sampling = SamplingParams(Ts, delay, w_quantum,
-    T_quantum, method)`` and, for ``method='euler'``, the compensator's ``δ``
+    T_quantum, method, observer)`` and, for ``method='euler'``, the compensator's ``δ``
     (and, at long sample times, ``K_b`` and ``K_Z1``) chosen by the rule of the
     module docstring. ``method='capped'`` keeps the configured gains (it caps
     the inner loop's gain per sample itself, :mod:`pwlcomp.loops.discrete`).
@@ -112,6 +123,11 @@ def design_for_sampling(config: PaperConfig | None, Ts: float, delay: int = 1, *
         The controller's discretisation.
     w_quantum, T_quantum : float
         Measurement quanta, as in :class:`~pwlcomp.params.sampling.SamplingParams`.
+    observer : ObserverParams, None or False
+        A torque observer instead of the torque sensor; the inner loop's gain
+        then follows the observer's margin rule (module docstring). ``None``
+        (the default): the one of ``config.sampling``, if any; ``False``: none
+        (a measured ``T``).
 
     Returns
     -------
@@ -128,9 +144,15 @@ def design_for_sampling(config: PaperConfig | None, Ts: float, delay: int = 1, *
     >>> cfg = design_for_sampling(None, 1e-3)
     >>> cfg.sampling.Ts, round(cfg.compensator.delta, 3)
     (0.001, 0.448)
+    >>> round(design_for_sampling(None, 1e-3, observer=ObserverParams(2e-3)).compensator.delta, 3)
+    0.661
     """
     cfg = as_config(config)
-    sampling = SamplingParams(Ts, delay, w_quantum, T_quantum, method)
+    if observer is None:
+        obs = None if cfg.sampling is None else cfg.sampling.observer
+    else:
+        obs = None if observer is False else _v.instance("observer", observer, ObserverParams)
+    sampling = SamplingParams(Ts, delay, w_quantum, T_quantum, method, obs)
     delay = _v.integer("delay", delay, minimum=0, maximum=MAX_DELAY)
     p = cfg.compensator
     if method == "capped":
@@ -140,7 +162,7 @@ def design_for_sampling(config: PaperConfig | None, Ts: float, delay: int = 1, *
         raise ValueError(f"design_for_sampling needs an actuator with a positive slope, got "
                          f"{cfg.actuator!r}")
     Zb = _weights_bound(cfg)
-    budget = gain_budget(m_max, delay, sampling.Ts)                   # the largest g
+    budget = gain_budget(m_max, delay, sampling.Ts, tau=sampling.observer_tau)  # largest g
     Kb, KZ1 = p.Kb, p.KZ1
     lin = Kb + KZ1 * Zb
     if lin > LIN_SHARE * budget:                                     # slow sampling

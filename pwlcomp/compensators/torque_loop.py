@@ -98,7 +98,9 @@ def torque_loop_gain(config: PaperConfig) -> float:
     the viscous friction. (The paper's loop: 20 · 63.4 / 0.5 = 2536 s⁻¹.) In a
     sampled loop it is capped so that the delayed inner loop's gain per sample
     ``K_T m_max Ts`` stays at 0.7 of critical, the rule of
-    :func:`pwlcomp.compensators.design.design_for_sampling` (350 s⁻¹ at 1 ms, delay 1).
+    :func:`pwlcomp.compensators.design.design_for_sampling` (350 s⁻¹ at 1 ms, delay 1);
+    with a torque observer, by the same margin rule as the NN's gain
+    (:func:`~pwlcomp.compensators.inner_loop.gain_budget`: 246 s⁻¹ at τ = 2 ms).
 
     Parameters
     ----------
@@ -122,7 +124,8 @@ def torque_loop_gain(config: PaperConfig) -> float:
         K_T = p.bandwidth_factor * rate / min(_positive_slopes(config.actuator))
     s = config.sampling
     if s is not None:  # the delayed inner loop's gain per sample, as design_for_sampling
-        K_T = min(K_T, gain_budget(max(_positive_slopes(config.actuator)), s.delay, s.Ts))
+        K_T = min(K_T, gain_budget(max(_positive_slopes(config.actuator)), s.delay, s.Ts,
+                                   tau=s.observer_tau))
     return K_T
 
 
