@@ -11,6 +11,8 @@ between the PI law and the actuator are in :mod:`pwlcomp.compensators`.
                     zero-order-hold step
 :mod:`~.pi`         the PI law (Eq. 10) with ``v1`` (Eq. 11) and ``f̂`` (Eq. 9)
 :mod:`~.filter`     the derivative filter ``gain·s/(s + pole)``
+:mod:`~.observer`   the torque observer from the measured speed (a drive
+                    without a torque sensor)
 :mod:`~.actuator`   ``T = P(u)`` from its kernel (:mod:`pwlcomp.nonlinearity`)
 :mod:`~.sources`    references and disturbances as blocks; the initial state
                     of any diagram of these blocks

@@ -440,7 +440,8 @@ class NNCompensator(Compensator):
     def discrete_block(self, config, model, measured_T="T_m"):
         s, p = sampling_of(config), config.compensator
         Ts, L = s.Ts, p.hidden
-        cap = capped_gain(config.actuator, s.delay) if s.method == "capped" else 0.0
+        cap = (capped_gain(config.actuator, s.delay, s.Ts, s.observer_tau)
+               if s.method == "capped" else 0.0)
         gains = nn_gains(p, T_range=config.actuator.output_range)
 
         def step(x, u):

@@ -12,7 +12,11 @@ measured ``T``, the actuator output held over the previous interval):
 1. ``e = w_d - w``, ``T_des = pi_output(xi, e)`` (Eq. 10), ``xi+ = xi + Ts e``;
 2. the derivative filter: ``dT_des = filter_output(z, T_des)``,
    ``z+ = z + Ts filter_rate(z, T_des)``;
-3. mode ``"nn"``: the compensator state moves one step along
+3. without a torque sensor (``SamplingParams.observer``, compensators that
+   read ``T``): ``T`` is replaced by the observer's estimate from ``w``
+   (:func:`~pwlcomp.blocks.observer.observer_step`), its state
+   ``(w_prev, T_hat)`` moved on;
+4. mode ``"nn"``: the compensator state moves one step along
    :func:`~pwlcomp.compensators.nn.nn_derivatives` (Eqs. 27, 32, 33) and the
    command is the *updated* ``u_hat`` (returning the old one would add a
    second sample of delay to the inner torque loop); mode ``"inverse"``: the
@@ -53,6 +57,7 @@ import numpy as np
 
 from .._jit import jitable
 from ..blocks.filter import filter_output, filter_update, inverse_rate_scale
+from ..blocks.observer import OBSERVER_STATES, observer_coefficients, observer_step
 from ..blocks.pi import pi_output, pi_update
 from ..compensators import COMPENSATORS
 from ..compensators.adaptive_inverse import adaptive_update_into
@@ -60,16 +65,19 @@ from ..compensators.inner_loop import capped_gain
 from ..compensators.nn import nn_gains, nn_update_into
 from ..compensators.torque_loop import torque_loop_update
 from ..nonlinearity.kernels import inverse_output
-from .modes import ADAPTIVE, INVERSE, MODE_CODE, NN, TORQUE_LOOP
+from ..params.paper import observer_plant
+from .modes import ADAPTIVE, INVERSE, MEASURES_T, MODE_CODE, NN, TORQUE_LOOP
 
-__all__ = ["CP", "LAYOUT", "quantize", "controller_step", "controller_arrays"]
+__all__ = ["CP", "LAYOUT", "quantize", "controller_step", "controller_arrays", "observes_T"]
 
 #: the float64 parameters of :func:`controller_step`, by name
 CP = IntEnum("CP", ["Ts", "Kp", "Ki", "robust_gain", "pi_delta", "pole", "gain", "cap",
-                    "inv_scale", "K_T", "m0", "gamma", "m_lo", "m_hi", "T_lo", "T_hi"], start=0)
+                    "inv_scale", "K_T", "m0", "gamma", "m_lo", "m_hi", "T_lo", "T_hi",
+                    "obs_a", "obs_gain", "obs_c"], start=0)
 #: the int64 layout of :func:`controller_step`, by name (indices into the state; -1: absent):
-#: ``comp`` is the compensator state's first index
-LAYOUT = IntEnum("LAYOUT", ["mode", "z", "comp", "L", "inv_kind", "n_theta", "n_hist"], start=0)
+#: ``comp`` is the compensator state's first index, ``obs`` the torque observer's
+LAYOUT = IntEnum("LAYOUT", ["mode", "z", "comp", "L", "inv_kind", "n_theta", "n_hist", "obs"],
+                 start=0)
 #: the compensators' parameters in :data:`CP`, and their placeholder for the other modes
 COMPENSATOR_CP = {"K_T": 1.0, "m0": 1.0, "gamma": 1.0, "m_lo": 1.0, "m_hi": 1.0}
 
@@ -109,11 +117,13 @@ def controller_step(x, xn, w_d, w, T, cp, layout, gains, inv_knots, inv_values, 
     Parameters
     ----------
     x, xn : ndarray
-        The controller state ``[xi, (z), (u_hat, V, W)]`` now, and the array
-        the next one is written into.
+        The controller state ``[xi, (z), (w_prev, T_hat), (u_hat, V, W)]``
+        now, and the array the next one is written into.
     w_d, w, T : float
         The reference, the measured velocity and the measured actuator output
-        (held over the previous interval).
+        (held over the previous interval); ``T`` is not read when the torque
+        observer is on (``layout[LAYOUT.obs] >= 0``: its estimate
+        :func:`~pwlcomp.blocks.observer.observer_step` from ``w`` replaces it).
     cp : ndarray
         Float parameters by :data:`CP`.
     layout : ndarray
@@ -141,6 +151,11 @@ def controller_step(x, xn, w_d, w, T, cp, layout, gains, inv_knots, inv_values, 
     if iz >= 0:
         dT_des = filter_output(x[iz], T_des, cp[CP.pole], cp[CP.gain])
         xn[iz] = filter_update(x[iz], T_des, cp[CP.pole], Ts)
+    io = layout[LAYOUT.obs]
+    if io >= 0:  # no torque sensor: the observer's estimate replaces the measured T
+        T = observer_step(w, x[io], x[io + 1], cp[CP.obs_a], cp[CP.obs_gain], cp[CP.obs_c])
+        xn[io] = w
+        xn[io + 1] = T
     mode = layout[LAYOUT.mode]
     a = layout[LAYOUT.comp]
     if mode == NN:
@@ -162,12 +177,40 @@ def controller_step(x, xn, w_d, w, T, cp, layout, gains, inv_knots, inv_values, 
     return u, T_des
 
 
+def observes_T(cfg, mode: str) -> bool:
+    """Whether the controller of ``mode`` runs the torque observer (``sampling.observer``).
+
+    Only the compensators that read the actuator output do (:data:`MEASURES_T`).
+
+    Parameters
+    ----------
+    cfg : PaperConfig
+        The configuration.
+    mode : str
+        One of :data:`pwlcomp.MODES`.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from pwlcomp import ObserverParams, PaperConfig, SamplingParams
+    >>> cfg = PaperConfig(sampling=SamplingParams(1e-3, observer=ObserverParams()))
+    >>> observes_T(cfg, "nn"), observes_T(cfg, "inverse"), observes_T(PaperConfig(), "nn")
+    (True, False, False)
+    """
+    s = cfg.sampling
+    return s is not None and s.observer is not None and mode in MEASURES_T
+
+
 def controller_arrays(cfg, mode: str, inverse_model=None):
     """``(cp, layout, gains, inverse kernel, x0, names)`` of the digital controller.
 
     The parameters of :func:`controller_step` for ``cfg`` (with ``sampling``
     set) in ``mode``, its initial state and the names of its states
-    (``xi``, ``z`` when the filter is in the loop, then the compensator's),
+    (``xi``, ``z`` when the filter is in the loop, ``w_prev`` and ``T_hat``
+    with the torque observer (:func:`observes_T`), then the compensator's),
     from the mode's compensator (:data:`pwlcomp.compensators.COMPENSATORS`).
 
     Parameters
@@ -188,6 +231,9 @@ def controller_arrays(cfg, mode: str, inverse_model=None):
     comp = COMPENSATORS.get(mode)
     filtered = comp is not None and comp.uses_filter(cfg, model)
     names = ["xi"] + (["z"] if filtered else [])
+    observed = observes_T(cfg, mode)
+    io = len(names) if observed else -1
+    names += list(OBSERVER_STATES) if observed else []
     x0 = [0.0] * len(names)
     start = -1
     params = {} if comp is None else comp.compiled_params(cfg, model)
@@ -196,19 +242,25 @@ def controller_arrays(cfg, mode: str, inverse_model=None):
         names += comp.state_names(cfg, True)
         x0 += list(comp.initial_state(cfg, True))
     inv = params.get("inverse")
-    cap = capped_gain(cfg.actuator, s.delay) if s.method == "capped" else 0.0
+    cap = (capped_gain(cfg.actuator, s.delay, s.Ts, s.observer_tau)
+           if s.method == "capped" else 0.0)
     T_lo, T_hi = cfg.actuator.output_range
+    obs = (0.0, 0.0, 0.0)
+    model_plant = observer_plant(cfg) if observed else None
+    if model_plant is not None:
+        obs = observer_coefficients(*model_plant, s.Ts, s.observer_tau or 0.0)
     cp = np.empty(len(CP))
     for name, v in {"Ts": s.Ts, "Kp": pi.Kp, "Ki": pi.Ki, "robust_gain": pi.robust_gain,
                     "pi_delta": pi.delta, "pole": fl.pole, "gain": fl.gain, "cap": cap,
                     "inv_scale": inverse_rate_scale(fl), "T_lo": T_lo, "T_hi": T_hi,
+                    "obs_a": obs[0], "obs_gain": obs[1], "obs_c": obs[2],
                     **{k: params.get(k, v0) for k, v0 in COMPENSATOR_CP.items()}}.items():
         cp[CP[name]] = v
     layout = np.array([0] * len(LAYOUT), dtype=np.int64)
     for name, v in {"mode": MODE_CODE[mode], "z": 1 if filtered else -1, "comp": start,
                     "L": cfg.compensator.hidden, "inv_kind": 0 if inv is None else inv.kind,
                     "n_theta": params.get("n_theta", 1),
-                    "n_hist": params.get("n_hist", 1)}.items():
+                    "n_hist": params.get("n_hist", 1), "obs": io}.items():
         layout[LAYOUT[name]] = v
     gains = nn_gains(cfg.compensator, T_range=cfg.actuator.output_range)
     if inv is None:  # the map data: the adaptive inverse's breakpoints, or unused

@@ -12,7 +12,10 @@ interconnection (``dt = Ts``) of discrete blocks wired by signal name, as
 
 Semantics (README, "On a digital drive"): at ``t_k = k Ts`` the controller
 reads ``w_m = Q(w(t_k))``, ``w_d(t_k)`` and ``T_m = Q(T(t_k⁻))``, the actuator
-output held over the previous interval; it updates its state
+output held over the previous interval (without a torque sensor,
+``SamplingParams.observer``: no ``T_m``; the block ``observer`` estimates
+``T_hat`` from ``w_m``, :mod:`pwlcomp.blocks.observer`, and the compensator
+reads it); it updates its state
 (:func:`pwlcomp.loops.discrete.controller_step`) and returns ``u_k``. With
 ``delay = 0``, ``u_k`` is applied on ``[t_k, t_{k+1})``; with ``delay = d`` on
 ``[t_{k+d}, t_{k+d+1})`` (``u = 0`` before). The plant and actuator step
@@ -40,13 +43,14 @@ import control as ct
 import numpy as np
 
 from ..blocks.filter import filter_output, filter_update
+from ..blocks.observer import OBSERVER_STATES, torque_observer
 from ..blocks.pi import pi_output, pi_update
 from ..blocks.servo import _friction_args, plant_step, plant_substeps
 from ..blocks.sources import initial_state, signal_source
 from ..nonlinearity.kernels import actuator_output, actuator_sample
 from ..params.paper import PaperConfig, as_config, sampling_of
 from ..signals.faults import ActuatorChange
-from .discrete import quantize
+from .discrete import observes_T, quantize
 from .modes import MEASURES_T
 from .scenario import Part, Scenario
 
@@ -171,8 +175,10 @@ def parts(scenario: Scenario) -> list[Part]:
     Returns
     -------
     list of Part
-        The PI law, then (by mode) the compensator and the derivative filter,
-        the delay line and the sampled plant (with the actuator's memory).
+        The PI law, the torque observer (with ``sampling.observer``, in the
+        modes that read ``T``), then (by mode) the compensator and the
+        derivative filter, the delay line and the sampled plant (with the
+        actuator's memory).
 
     Examples
     --------
@@ -184,9 +190,14 @@ def parts(scenario: Scenario) -> list[Part]:
     cfg, comp, model = scenario.config, scenario.compensator, scenario.model
     s = sampling_of(cfg)
     out = [Part("pi", ["xi"], np.zeros(1), lambda: _pi_block(cfg))]
+    observed = observes_T(cfg, scenario.mode)
+    if observed:   # no torque sensor: the compensator reads the observer's T_hat
+        out.append(Part("observer", list(OBSERVER_STATES), np.zeros(len(OBSERVER_STATES)),
+                        lambda: torque_observer(cfg)))
+    measured_T = "T_hat" if observed else "T_m"
     if comp is not None:
         mine = [Part(comp.block_name, comp.state_names(cfg, True), comp.initial_state(cfg, True),
-                     lambda: comp.discrete_block(cfg, model, "T_m"))]
+                     lambda: comp.discrete_block(cfg, model, measured_T))]
         if comp.uses_filter(cfg, model):
             filt = Part("filter", ["z"], np.zeros(1), lambda: _filter_block(cfg))
             mine = [filt, *mine] if comp.filter_first else [*mine, filt]
@@ -226,7 +237,7 @@ def diagram(scenario: Scenario, name: str | None = None):
                           "sensor_w"))
     blocks.append(ct.summing_junction(inputs=["w_d", "-w_m"], output="e", name="error", dt=Ts))
     ignore_in, ignore_out = [], []
-    if mode in MEASURES_T:
+    if mode in MEASURES_T and not observes_T(cfg, mode):
         blocks.append(_sensor(["T_held", "n_T"] if noisy else ["T_held"], "T_m", s.T_quantum,
                               Ts, "sensor_T"))
     else:

@@ -19,6 +19,7 @@ import control as ct
 import numpy as np
 
 from ..._jit import HAVE_NUMBA, check_cache
+from ...blocks.observer import OBSERVER_STATES
 from ...blocks.servo import _friction_args, plant_step, plant_substeps
 from ...errors import SimulationError
 from ...loops.discrete import controller_arrays, controller_step, quantize
@@ -198,7 +199,7 @@ def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
 def _assemble(labels, ctrl_names, comp_prefix, delay, memory, Xc, D, P):
     """The state history in the interconnection's order (``labels``)."""
     cols = {}
-    prefix = {"xi": "pi_", "z": "filter_"}
+    prefix = {"xi": "pi_", "z": "filter_", **{n: "observer_" for n in OBSERVER_STATES}}
     for i, name in enumerate(ctrl_names):
         cols[prefix.get(name, comp_prefix) + name] = Xc[:, i]
     for i in range(delay):
