@@ -6,10 +6,11 @@ mirrors): ``blocks.pi.pi_output``, ``blocks.filter.filter_output``/``filter_upda
 ``compensators.nn.nn_derivatives_into``/``nn_update_into`` (and a lean form
 without the hidden layer for ``use_nn=False``),
 ``nonlinearity.kernels.pwl_map``/``inverse_map``/``backlash_inverse``,
-``compensators.torque_loop.torque_loop_update`` and
+``compensators.torque_loop.torque_loop_update``,
 ``compensators.adaptive_inverse.adaptive_update_into`` with the kernels they
-call. Python's ``min(a, b)``/``max(a, b)`` (numba's too)
-return ``b`` only when ``b < a``/``b > a``: ``MINMAX`` does the same.
+call, and the torque observer ``blocks.observer.observer_step``. Python's
+``min(a, b)``/``max(a, b)`` (numba's too) return ``b`` only when
+``b < a``/``b > a``: ``MINMAX`` does the same.
 
 The text is written in ``double``; :func:`to_float32` turns it into the
 single-precision build: ``float`` for ``double``, ``tanhf``/``sqrtf``/
@@ -26,7 +27,8 @@ import re
 import numpy as np
 
 __all__ = ["literal", "array", "to_float32", "SIGN", "MINMAX", "PI", "FILTER", "NN", "NN_LEAN",
-           "PWL_MAP", "INVERSE_STATIC", "INVERSE_PLAY", "TORQUE_LOOP", "ADAPTIVE", "STEP",
+           "PWL_MAP", "INVERSE_STATIC", "INVERSE_PLAY", "OBSERVER", "TORQUE_LOOP", "ADAPTIVE",
+           "STEP",
            "PRECISIONS"]
 
 #: the precisions of the exported C: its floating type
@@ -339,6 +341,16 @@ static double inverse_output(double T_des, double rate)
     if (INV_PARAMS[2] > 0.0) s = tanh(rate / INV_PARAMS[2]);
     else s = sign(rate);
     return T_des / INV_PARAMS[1] + INV_PARAMS[0] * s;
+}
+"""
+
+OBSERVER = """
+/* blocks.observer.observer_step: the torque from the measured speed (the model plant's
+   ZOH step inverted), low-passed; it replaces the measured T (no torque sensor) */
+static double observer_step(double w, double w_prev, double T_prev)
+{
+    double raw = OBS_GAIN * (w - OBS_A * w_prev);
+    return OBS_C * T_prev + (1.0 - OBS_C) * raw;
 }
 """
 
