@@ -45,6 +45,18 @@ def _duration(text: str) -> float:
     return v
 
 
+def _seconds_or_zero(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be a number of seconds, got {text!r}") from None
+    if not math.isfinite(v) or v < 0:
+        raise argparse.ArgumentTypeError(
+            f"must be a finite number of seconds >= 0 (0: no filter), got {text!r}")
+    return v
+
+
 def _samples(text: str) -> int:
     try:
         v = int(text)

@@ -179,8 +179,9 @@ def _cmd_deploy(args) -> int:
         print(f"{PROG} deploy: {line}", file=sys.stderr, flush=True)
 
     sample_times = sorted(args.Ts or SAMPLE_TIMES)  # --Ts 1e-3 --Ts 2e-3: both (once each)
+    observer = _observer_argument(args, cfg, sample_times)
     res = deploy_study(cfg, sample_times, delay=args.delay, duration=args.duration,
-                       progress=None if args.quiet else progress)
+                       progress=None if args.quiet else progress, observer=observer)
     files = {"deploy.md": deploy_markdown(res, cfg), "deploy.json": json_text(res)}
     rec = recommended_config(res, cfg)
     if rec is not None:
@@ -201,6 +202,24 @@ def _cmd_deploy(args) -> int:
     for p in paths:
         print(f"  {p}")
     return 0
+
+
+def _observer_argument(args, cfg, sample_times):
+    """``--observer-tau`` as an ObserverParams (the config's model plant), checked per Ts."""
+    tau = getattr(args, "observer_tau", None)
+    if tau is None:
+        return None
+    from ..params.sampling import ObserverParams, SamplingParams
+
+    base = None if cfg.sampling is None else cfg.sampling.observer
+    obs = ObserverParams(tau, None if base is None else base.plant)
+    for Ts in sample_times:
+        try:
+            SamplingParams(Ts, observer=obs)
+        except ValueError:
+            raise UsageError(f"argument --observer-tau: must be 0 (no filter) or at least "
+                             f"Ts/100 = {Ts / 100:g} s for --Ts {Ts:g}, got {tau!r}") from None
+    return obs
 
 
 def _cmd_bench(args) -> int:

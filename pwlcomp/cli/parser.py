@@ -14,6 +14,7 @@ from ._args import (
     _folder,
     _Parser,
     _samples,
+    _seconds_or_zero,
     _solver_arguments,
     _workers,
 )
@@ -127,6 +128,11 @@ def _add_digital_drive(sub, common) -> None:
                    help="length of every run in seconds (default: %(default)s)")
     p.add_argument("--out", metavar="DIR", type=_folder, default=Path("results/deploy"),
                    help="output folder, created if needed (default: %(default)s)")
+    p.add_argument("--observer-tau", metavar="S", type=_seconds_or_zero, default=None,
+                   dest="observer_tau",
+                   help="also run the designed settings without a torque sensor: a torque "
+                        "observer from the measured speed, low-pass time constant S seconds "
+                        "(0: none; default: the config's [sampling.observer], if any)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     common(p, backend=False)
 

@@ -9,6 +9,10 @@ deviation of ``w`` and its ratio to the uncompensated one, the control effort
 whether the run stayed bounded. The designed settings are also run with
 quantised measurements and without the network (``use_nn=False``), so that the
 network's own contribution at those settings is measured, whatever it shows.
+With a torque observer (``pwlcomp deploy --observer-tau``, or
+``[sampling.observer]`` in the configuration) the designed settings are run
+without the torque sensor as well (:data:`OBSERVED`), and ``deploy.md`` sets
+the two sensings side by side.
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ from .. import _validate as _v
 from ..compensators.design import design_for_sampling
 from ..errors import SimulationError
 from ..params.paper import PaperConfig, as_config, sampling_of
-from ..params.sampling import SamplingParams
+from ..params.sampling import ObserverParams, SamplingParams
 from ..params.toml import dumps_config
 from ..simulation.driver import simulate
 from ..simulation.grid import _grid
@@ -39,6 +43,10 @@ __all__ = [
     "QUANTA",
     "TARGET",
     "SETTINGS",
+    "OBSERVED",
+    "observer_of",
+    "observer_settings",
+    "observer_markdown",
 ]
 
 #: the default sample times (s)
@@ -49,17 +57,19 @@ QUANTA = (1e-3, 1e-3)
 TARGET = 0.01
 #: the settings compared, in the tables' order
 SETTINGS = ("as configured", "designed", "designed, quantised", "designed, without NN")
+#: the setting without a torque sensor (run when the study has an observer)
+OBSERVED = "designed, observer (no torque sensor)"
 
 
 def _settings(cfg: PaperConfig, Ts: float, delay: int) -> dict[str, PaperConfig]:
-    designed = design_for_sampling(cfg, Ts, delay)
+    designed = design_for_sampling(cfg, Ts, delay, observer=False)
     no_nn = dataclasses.replace(designed, compensator=dataclasses.replace(
         designed.compensator, use_nn=False))
     return {
         "as configured": dataclasses.replace(cfg, sampling=SamplingParams(Ts, delay)),
         "designed": designed,
         "designed, quantised": design_for_sampling(cfg, Ts, delay, w_quantum=QUANTA[0],
-                                                   T_quantum=QUANTA[1]),
+                                                   T_quantum=QUANTA[1], observer=False),
         "designed, without NN": no_nn,
     }
 
@@ -67,8 +77,14 @@ def _settings(cfg: PaperConfig, Ts: float, delay: int) -> dict[str, PaperConfig]
 def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float] = SAMPLE_TIMES,
                  *, delay: int = 1, duration: float = 20.0,
                  references: Sequence[str] = ("sine", "square"),
-                 progress: Callable[[str], None] | None = None) -> dict:
+                 progress: Callable[[str], None] | None = None,
+                 observer: ObserverParams | None = None) -> dict:
     """Simulate every sample time, reference and setting of :data:`SETTINGS`.
+
+    With a torque observer (``observer``, or the configuration's
+    ``[sampling.observer]``) the designed settings are also run without the
+    torque sensor (:data:`OBSERVED`, :func:`observer_settings`), beside the
+    measured-``T`` ones.
 
     Parameters
     ----------
@@ -84,6 +100,9 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
         ``'sine'`` and/or ``'square'``.
     progress : callable, optional
         Called with one line after each sample time and reference.
+    observer : ObserverParams, optional
+        The torque observer of the :data:`OBSERVED` rows; by default the
+        configuration's ``sampling.observer`` (none: no such rows).
 
     Returns
     -------
@@ -93,7 +112,8 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
         ``rms_deviation_uncompensated``, ``ratio``, ``max_abs_u``, ``tv_u``,
         ``bounded``, ``error``), ``largest_Ts`` (per setting, the largest
         sample time whose sine ratio is at most :data:`TARGET`, or ``None``),
-        and the run settings.
+        and the run settings (with an observer: ``observer``, its ``tau`` and
+        model plant).
 
     Raises
     ------
@@ -111,13 +131,15 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
         raise ValueError(f"references must be a non-empty sequence, got {references!r}")
     for ref in references:
         _v.choice("reference", ref, ("sine", "square"))
+    obs = observer_of(cfg, observer)
     for Ts in sample_times:  # every bad Ts, and duration against each, before the first run
         _grid(_settings(cfg, Ts, delay)["designed"], duration, None)
+        observer_settings(cfg, Ts, delay, obs)  # (tau against each Ts)
     t0 = time.perf_counter()
     rows: list[dict] = []
     cache: dict = {}
     for Ts in sample_times:
-        settings = _settings(cfg, Ts, delay)
+        settings = _settings(cfg, Ts, delay) | observer_settings(cfg, Ts, delay, obs)
         for ref in references:
             for name, c in settings.items():
                 rows.append(_row(c, name, ref, duration, cache))
@@ -127,13 +149,92 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
                     f"{r['settings']} {_pct(r['ratio'])}" for r in done)
                     + f" ({time.perf_counter() - t0:.0f} s)")
     largest = {}
-    for name in SETTINGS:
+    for name in SETTINGS + ((OBSERVED,) if obs is not None else ()):
         good = [r["Ts"] for r in rows if r["settings"] == name and r["reference"] == "sine"
                 and r["bounded"] and r["ratio"] <= TARGET]
         largest[name] = max(good) if good else None
     return {"rows": rows, "largest_Ts": largest, "target": TARGET, "delay": delay,
             "duration": duration, "quanta": list(QUANTA), "sample_times": sample_times,
-            "config": cfg.to_dict(), "seconds": time.perf_counter() - t0}
+            "config": cfg.to_dict(), "seconds": time.perf_counter() - t0,
+            **({} if obs is None else {"observer": dataclasses.asdict(obs)})}
+
+
+def observer_of(config: PaperConfig, observer: ObserverParams | None = None
+                ) -> ObserverParams | None:
+    """The observer a study runs: ``observer``, else the configuration's, else ``None``.
+
+    Parameters
+    ----------
+    config : PaperConfig
+        The configuration (its ``sampling.observer``, if any).
+    observer : ObserverParams, optional
+        Given explicitly (``pwlcomp deploy --observer-tau``).
+
+    Returns
+    -------
+    ObserverParams or None
+    """
+    if observer is not None:
+        return _v.instance("observer", observer, ObserverParams)
+    return None if config.sampling is None else config.sampling.observer
+
+
+def observer_settings(cfg: PaperConfig, Ts: float, delay: int,
+                      observer: ObserverParams | None) -> dict[str, PaperConfig]:
+    """``{OBSERVED: the designed settings without a torque sensor}``, empty without an observer.
+
+    Parameters
+    ----------
+    cfg : PaperConfig
+        The continuous design.
+    Ts : float
+        Sample time (s).
+    delay : int
+        Samples of computation delay.
+    observer : ObserverParams or None
+        The torque observer.
+
+    Returns
+    -------
+    dict
+    """
+    if observer is None:
+        return {}
+    return {OBSERVED: design_for_sampling(cfg, Ts, delay, observer=observer)}
+
+
+def observer_markdown(result: dict) -> list[str]:
+    """``deploy.md``'s lines for the two sensings side by side (none without an observer).
+
+    Parameters
+    ----------
+    result : dict
+        From :func:`deploy_study`.
+
+    Returns
+    -------
+    list of str
+    """
+    obs = result.get("observer")
+    if obs is None:
+        return []
+    rows = {(r["Ts"], r["reference"], r["settings"]): r for r in result["rows"]}
+    plant = ("the configuration's plant" if obs["plant"] is None else
+             f"M̂ = {obs['plant']['M']:g}, B̂ = {obs['plant']['B']:g}")
+    L = ["", f"## Measured T against the torque observer (τ = {1e3 * obs['tau']:g} ms)\n",
+         "The designed settings with a torque sensor (*measured T*) and without one: the "
+         f"observer estimates T from the measured speed ({plant}; README, \"Without a torque "
+         "sensor\"), and `design_for_sampling` lowers the inner-loop gain for its lag.\n",
+         "| Ts (s) | reference | δ, measured T | ratio, measured T | δ, observer | "
+         "ratio, observer | bounded |", "|---|---|---|---|---|---|---|"]
+    for (Ts, ref, name), r in rows.items():
+        if name != "designed":
+            continue
+        o = rows[Ts, ref, OBSERVED]
+        b = "yes" if r["bounded"] and o["bounded"] else "**no**"
+        L.append(f"| {Ts:g} | {ref} | {r['delta']:.3g} | {_pct(r['ratio'])} | "
+                 f"{o['delta']:.3g} | {_pct(o['ratio'])} | {b} |")
+    return L
 
 
 def _row(cfg, name, ref, duration, cache):
@@ -180,7 +281,7 @@ def recommended_config(result: dict, config: PaperConfig | None = None) -> Paper
     Ts = result["largest_Ts"]["designed"]
     if Ts is None:
         return None
-    return design_for_sampling(as_config(config), Ts, result["delay"])
+    return design_for_sampling(as_config(config), Ts, result["delay"], observer=False)
 
 
 def deploy_markdown(result: dict, config: PaperConfig | None = None) -> str:
@@ -228,6 +329,7 @@ def deploy_markdown(result: dict, config: PaperConfig | None = None) -> str:
         off = rows[Ts, ref, "designed, without NN"]
         L.append(f"- Ts = {Ts:g} s, {ref}: ratio {_pct(r['ratio'])} with the network, "
                  f"{_pct(off['ratio'])} without it")
+    L += observer_markdown(result)
     rec = recommended_config(result, config)
     L.append("")
     if rec is not None:
@@ -259,7 +361,8 @@ def deploy_figure(result: dict):
     styles = {"as configured": dict(color="tab:red", marker="o"),
               "designed": dict(color="tab:green", marker="s"),
               "designed, quantised": dict(color="tab:blue", marker="^", ls="--"),
-              "designed, without NN": dict(color="0.4", marker="x", ls=":")}
+              "designed, without NN": dict(color="0.4", marker="x", ls=":"),
+              OBSERVED: dict(color="tab:purple", marker="D", ls="-.")}
     for ax, ref in zip(axes, refs, strict=True):
         for name, st in styles.items():
             rows = [r for r in result["rows"] if r["reference"] == ref and r["settings"] == name

@@ -25,6 +25,11 @@ What each compensator is, and how it is set (no compensator is tuned per case):
 Sampled at 1 kHz every controller uses the sample-time rules of pwlcomp: the
 NN variants :func:`pwlcomp.design_for_sampling`, the torque loop's gain and the
 adaptive inverse's rate the same inner-loop limit (:mod:`pwlcomp.compensators`).
+The third column is the same drive without a torque sensor
+(:mod:`pwlcomp.studies.observer_column`): every compensator that reads ``T``
+reads the torque observer's estimate (τ = 2 ms), its gain by the observer's
+rule; its step-load case is measured against the no-load linear loop (each of
+its rows says which, ``baseline``).
 """
 
 from __future__ import annotations
@@ -47,6 +52,14 @@ from ..params.paper import PaperConfig, as_config
 from ..signals.faults import ActuatorChange, MeasurementNoise, StepDisturbance
 from ..simulation.driver import simulate
 from .measure import MIN_DEVIATION, metrics, pi_gain_match, ratio, scaled_pi, total_variation
+from .observer_column import (
+    NO_LOAD,
+    OBSERVED,
+    linear_faults,
+    observer_note,
+    observer_of,
+    with_baseline,
+)
 from .pool import map_jobs
 from .sweeps import random_configs
 
@@ -75,8 +88,8 @@ COMPENSATORS: dict[str, tuple[str, dict[str, Any]]] = {
     "NN without v2": ("nn", {"compensator": {"use_robust": False}}),
     "NN without network": ("nn", {"compensator": {"use_nn": False}}),
 }
-#: the two columns: continuous time, and a digital drive
-SAMPLINGS = ("continuous", "1 kHz, delay 1")
+#: the columns: continuous time, a digital drive, and the drive without a torque sensor
+SAMPLINGS = ("continuous", "1 kHz, delay 1", OBSERVED)
 #: every row of leaderboard.json has these keys
 ROW_KEYS = ("case", "compensator", "sampling", "ratio", "rms_deviation", "rms_u", "tv_u",
             "max_abs_u", "bounded")
@@ -155,7 +168,7 @@ def cases(config: PaperConfig | None = None, *, quick: bool = False) -> list[dic
 
 def _sampled(cfg: PaperConfig, sampling: str) -> PaperConfig:
     return cfg if sampling == "continuous" else dataclasses.replace(
-        cfg, sampling=design_for_sampling(cfg, 1e-3, 1).sampling)
+        cfg, sampling=design_for_sampling(cfg, 1e-3, 1, observer=observer_of(sampling)).sampling)
 
 
 def _variant(cfg: PaperConfig, name: str, sampling: str):
@@ -171,7 +184,7 @@ def _variant(cfg: PaperConfig, name: str, sampling: str):
         except TypeError:
             return None
     if mode == "nn" and sampling != "continuous":
-        cfg = design_for_sampling(cfg, 1e-3, 1)
+        cfg = design_for_sampling(cfg, 1e-3, 1, observer=observer_of(sampling))
     else:
         cfg = _sampled(cfg, sampling)
     return cfg, mode, kwargs
@@ -204,12 +217,30 @@ def _baselines(cfg, ref, faults: tuple, sampling):
     """The case's ideal-actuator loop, PI alone's run and its deviation (cached per process)."""
     sim = dict(faults, on_unbounded="ignore")
     base_cfg = _sampled(cfg, sampling)
-    lin = simulate(base_cfg, "linear", ref, DURATION, **sim)
+    lin = simulate(base_cfg, "linear", ref, DURATION, **linear_faults(sampling, sim))
     pwl = simulate(base_cfg, "pwl", ref, DURATION, **sim)
     return base_cfg, lin, pwl, metrics(pwl, lin)["rms_deviation"]
 
 
 def run_case(job) -> dict:
+    """One compensator on one case in one sampling: its row (:func:`_run_case`).
+
+    The observer column's rows say which linear loop they are measured against
+    (:func:`~pwlcomp.studies.observer_column.with_baseline`).
+
+    Parameters
+    ----------
+    job : tuple
+        ``(case dict, sampling, compensator name, target rms error or None)``.
+
+    Returns
+    -------
+    dict
+    """
+    return with_baseline(_run_case(job), job[0], job[1])
+
+
+def _run_case(job) -> dict:
     """One compensator on one case in one sampling: its row.
 
     The worker of :func:`leaderboard` (a top-level function of plain-data
@@ -432,6 +463,7 @@ def leaderboard_markdown(result: dict) -> str:
          "sample of computation delay, each controller with pwlcomp's sample-time rule. "
          "Compensators and settings: `pwlcomp.studies.leaderboard` (README, "
          "\"Which compensator?\").\n",
+         *observer_note(result["samplings"]),
          "## Overall ranking (median ratio over the cases; unbounded or failed = ∞)\n"]
     for sampling in result["samplings"]:
         ranked = [r for r in result["ranking"] if r["sampling"] == sampling]
@@ -472,7 +504,8 @@ def leaderboard_markdown(result: dict) -> str:
                 L.append(f"| {r['sampling']} | {r['compensator']} | — | — | — | — | — | "
                          f"{'n/a' if r['error'].startswith('n/a') else '**failed**'} |")
                 continue
-            L.append(f"| {r['sampling']} | {r['compensator']} | {_pct(r['ratio'])} | "
+            mark = " †" if r.get("baseline") == NO_LOAD else ""
+            L.append(f"| {r['sampling']}{mark} | {r['compensator']} | {_pct(r['ratio'])} | "
                      f"{r['rms_deviation']:.3g} | {r['rms_u']:.3g} | {r['tv_u']:.3g} | "
                      f"{r['max_abs_u']:.3g} | {'yes' if r['bounded'] else '**no**'} |")
         L.append("")

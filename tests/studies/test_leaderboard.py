@@ -64,7 +64,7 @@ def test_leaderboard_on_two_cases():
     res = leaderboard(compensators=["PI only", "NN (paper)", "PI, gain-matched",
                                     "fixed inverse, 20 % slope error", "adaptive inverse"],
                       only_cases=[PAPER_SINE, "dead zone"], progress=False)
-    assert len(res["rows"]) == 2 * 2 * 5
+    assert len(res["rows"]) == 2 * 3 * 5          # cases × samplings (3 columns) × compensators
     for r in res["rows"]:
         assert set(ROW_KEYS) <= set(r)
     by = {(r["case"], r["sampling"], r["compensator"]): r for r in res["rows"]}
@@ -87,7 +87,7 @@ def test_cli_writes_the_files(capsys, tmp_path):
     assert sorted(p.name for p in out.iterdir()) == ["leaderboard.json", "leaderboard.md",
                                                      "leaderboard.png"]
     doc = json.loads((out / "leaderboard.json").read_text())
-    assert len(doc["rows"]) == 4 and all(set(ROW_KEYS) <= set(r) for r in doc["rows"])
+    assert len(doc["rows"]) == 6 and all(set(ROW_KEYS) <= set(r) for r in doc["rows"])
     assert doc["ranking"] == ranking(doc["rows"])
     assert (out / "leaderboard.png").read_bytes()[:8] == PNG
     assert "## Overall ranking" in (out / "leaderboard.md").read_text()
