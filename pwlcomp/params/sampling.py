@@ -24,7 +24,7 @@ MIN_TAU_SHARE = 0.01
 class ObserverParams:
     """A torque observer from the measured speed, for a drive without a torque sensor.
 
-    Set as :attr:`SamplingParams.observer`, it replaces the measured actuator
+    Set as ``SamplingParams.observer``, it replaces the measured actuator
     output ``T`` read by every compensator that reads it (``nn``,
     ``torque_loop``, ``adaptive_inverse``) with the estimate
     (:func:`pwlcomp.blocks.observer.observer_step`)::
