@@ -183,8 +183,12 @@ def run_export_c(args) -> int:
     _folder(out)
     paths = _written(lambda: export_c(cfg, out, mode=args.mode, precision=args.precision), out)
     s = cfg.sampling
+    from ..loops.discrete import observes_T  # noqa: PLC0415
+
+    sensing = (f", no torque sensor (T not read: observer tau = {s.observer_tau:g} s)"
+               if observes_T(cfg, args.mode) else "")
     print(f"controller for mode {args.mode}, {args.precision}, Ts = {s.Ts:g} s, method "
-          f"{s.method} (apply its output {s.delay} sample(s) later); wrote:")
+          f"{s.method}{sensing} (apply its output {s.delay} sample(s) later); wrote:")
     for p in paths:
         print(f"  {p}")
     return 0

@@ -120,3 +120,19 @@ def test_without_an_observer_the_source_is_unchanged_by_it():
     assert "observer" not in src and "torque observer" not in h
     assert "T = " not in src.split("double pwlcomp_step")[1].split("return u;")[0].replace(
         "T_des = ", "")
+
+
+def test_export_cli_says_T_is_not_read(capsys, tmp_path):
+    from pathlib import Path
+
+    from pwlcomp.cli import main
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "no_torque_sensor.toml"
+    status = main(["export-c", "--config", str(example), "--mode", "torque_loop",
+                   "--out", str(tmp_path)])
+    out, err = capsys.readouterr()
+    assert status == 0 and err == ""
+    assert "no torque sensor (T not read: observer tau = 0.002 s)" in out
+    status = main(["export-c", "--config", str(example), "--mode", "inverse",
+                   "--out", str(tmp_path)])
+    assert "no torque sensor" not in capsys.readouterr()[0]       # the inverse reads no T

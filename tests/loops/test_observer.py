@@ -267,6 +267,15 @@ def test_bad_input(make, exc, match):
         make()
 
 
+def test_the_example_file():
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "no_torque_sensor.toml"
+    cfg = pc.load_config(path)
+    assert cfg.sampling.observer == pc.ObserverParams(2e-3) and cfg.sampling.Ts == TS
+    assert pc.design_for_sampling(cfg, TS).compensator == observed().compensator
+
+
 def test_toml_round_trip():
     for obs in (pc.ObserverParams(), pc.ObserverParams(0.0),
                 pc.ObserverParams(5e-3, pc.PlantParams(M=0.02, B=1.1))):
