@@ -19,6 +19,7 @@ import control as ct
 import numpy as np
 
 from ..._jit import HAVE_NUMBA, check_cache
+from ...blocks.observer import OBSERVER_STATES
 from ...blocks.servo import _friction_args, plant_step, plant_substeps
 from ...errors import SimulationError
 from ...loops.discrete import controller_arrays, controller_step, quantize
@@ -206,7 +207,7 @@ def _slots(lay, ctrl_names, comp_prefix, delay) -> np.ndarray:
     then the plant's ``w``, ``T_held`` and ``m``: their rows in ``lay`` (the order of
     :func:`pwlcomp.loops.layout.state_layout`; ``-1`` for an absent ``m``).
     """
-    prefix = {"xi": "pi_", "z": "filter_"}
+    prefix = {"xi": "pi_", "z": "filter_", **{n: "observer_" for n in OBSERVER_STATES}}
     names = [prefix.get(n, comp_prefix) + n for n in ctrl_names]
     names += [f"delay_u[{i}]" for i in range(delay)] + ["plant_w", "plant_T_held", "plant_m"]
     slot = np.array([lay.position(n) for n in names], dtype=np.int64)
