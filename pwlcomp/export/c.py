@@ -344,7 +344,7 @@ def c_source(config, mode: str = "nn", *, precision: str = "double") -> tuple[st
                                        for v in x0[i:i + 4]) for i in range(0, len(x0), 4))
     comp_doc = {"nn": ", u_hat, V, W", "torque_loop": ", u",
                 "adaptive_inverse": ", theta, P, the commands sent (newest first)"}
-    z_doc = (", z" if "z" in names else "") + (", w_prev, T_hat" if "T_hat" in names else "")
+    z_doc = (", w_prev, T_hat" if "T_hat" in names else "") + (", z" if "z" in names else "")
     step = K.STEP.format(z_doc=z_doc, comp_doc=comp_doc.get(mode, ""),
                          x0=x0_text, body="\n".join(body))
     real = K.PRECISIONS[precision]

@@ -117,7 +117,8 @@ def controller_step(x, xn, w_d, w, T, cp, layout, gains, inv_knots, inv_values, 
     Parameters
     ----------
     x, xn : ndarray
-        The controller state ``[xi, (z), (w_prev, T_hat), (u_hat, V, W)]``
+        The controller state in the order of :func:`controller_arrays`
+        (``[xi, (w_prev, T_hat), (z), (u_hat, V, W)]`` for the NN)
         now, and the array the next one is written into.
     w_d, w, T : float
         The reference, the measured velocity and the measured actuator output
@@ -208,10 +209,12 @@ def controller_arrays(cfg, mode: str, inverse_model=None):
     """``(cp, layout, gains, inverse kernel, x0, names)`` of the digital controller.
 
     The parameters of :func:`controller_step` for ``cfg`` (with ``sampling``
-    set) in ``mode``, its initial state and the names of its states
-    (``xi``, ``z`` when the filter is in the loop, ``w_prev`` and ``T_hat``
-    with the torque observer (:func:`observes_T`), then the compensator's),
-    from the mode's compensator (:data:`pwlcomp.compensators.COMPENSATORS`).
+    set) in ``mode``, its initial state and the names of its states, from the
+    mode's compensator (:data:`pwlcomp.compensators.COMPENSATORS`), in the
+    order of the sampled loop's diagram (:func:`pwlcomp.loops.sampled.parts`):
+    ``xi``, ``w_prev`` and ``T_hat`` with the torque observer
+    (:func:`observes_T`), then ``z`` (when the filter is in the loop) and the
+    compensator's, in the order of ``Compensator.filter_first``.
 
     Parameters
     ----------
@@ -230,17 +233,26 @@ def controller_arrays(cfg, mode: str, inverse_model=None):
     model = cfg.actuator if inverse_model is None else inverse_model
     comp = COMPENSATORS.get(mode)
     filtered = comp is not None and comp.uses_filter(cfg, model)
-    names = ["xi"] + (["z"] if filtered else [])
     observed = observes_T(cfg, mode)
+    # the blocks' order in the diagram (pwlcomp.loops.sampled.parts): PI, observer, then
+    # the filter before or after the compensator
+    names, x0 = ["xi"], [0.0]
     io = len(names) if observed else -1
-    names += list(OBSERVER_STATES) if observed else []
-    x0 = [0.0] * len(names)
-    start = -1
+    if observed:
+        names += list(OBSERVER_STATES)
+        x0 += [0.0] * len(OBSERVER_STATES)
+    start = iz = -1
     params = {} if comp is None else comp.compiled_params(cfg, model)
-    if comp is not None and comp.state_names(cfg, True):
-        start = len(names)
-        names += comp.state_names(cfg, True)
-        x0 += list(comp.initial_state(cfg, True))
+    for block in ("filter", "compensator") if comp is None or comp.filter_first else (
+            "compensator", "filter"):
+        if block == "filter" and filtered:
+            iz = len(names)
+            names.append("z")
+            x0.append(0.0)
+        elif block == "compensator" and comp is not None and comp.state_names(cfg, True):
+            start = len(names)
+            names += comp.state_names(cfg, True)
+            x0 += list(comp.initial_state(cfg, True))
     inv = params.get("inverse")
     cap = (capped_gain(cfg.actuator, s.delay, s.Ts, s.observer_tau)
            if s.method == "capped" else 0.0)
@@ -257,7 +269,7 @@ def controller_arrays(cfg, mode: str, inverse_model=None):
                     **{k: params.get(k, v0) for k, v0 in COMPENSATOR_CP.items()}}.items():
         cp[CP[name]] = v
     layout = np.array([0] * len(LAYOUT), dtype=np.int64)
-    for name, v in {"mode": MODE_CODE[mode], "z": 1 if filtered else -1, "comp": start,
+    for name, v in {"mode": MODE_CODE[mode], "z": iz, "comp": start,
                     "L": cfg.compensator.hidden, "inv_kind": 0 if inv is None else inv.kind,
                     "n_theta": params.get("n_theta", 1),
                     "n_hist": params.get("n_hist", 1), "obs": io}.items():

@@ -232,6 +232,35 @@ def test_diverging_sampled_run_is_an_error_on_both_backends(mode, change):
     assert messages[0] == messages[1]
 
 
+def test_the_compiled_loop_stops_at_a_non_finite_output(monkeypatch):
+    # the public inputs are checked before a run, so inject a NaN reference past them: the
+    # compiled loop checks its outputs as it runs (as check_sampled_response does after the
+    # blocks' run) and stops at the first bad sample, 0.5 s
+    from pwlcomp.simulation.fused import sampled as fused_sampled
+
+    external = fused_sampled._external
+
+    def poisoned(ref, disturbance, noise, t, compiled):
+        ext = external(ref, disturbance, noise, t, None)
+        ext[t >= 0.5, 0] = math.nan
+        return ext
+
+    monkeypatch.setattr(fused_sampled, "compiled_kernel", lambda ref: None)
+    monkeypatch.setattr(fused_sampled, "_external", poisoned)
+    with pytest.raises(pc.SimulationError, match="non-finite") as info:
+        pc.simulate(sampled(), "pwl", "sine", 1.0, backend="fused")
+    assert "t = 0.5 s" in str(info.value)
+
+
+def test_a_run_owns_its_arrays():
+    # the compiled loop writes into a workspace it reuses: a response must not see the next run
+    first = pc.simulate(sampled(), "nn", "sine", 1.0)
+    states, outputs = first.states.copy(), first.outputs.copy()
+    pc.simulate(sampled(), "nn", "square", 2.0)
+    assert np.array_equal(first.states, states)
+    assert np.array_equal(first.outputs, outputs)
+
+
 @pytest.mark.parametrize("actuator, model", [
     (None, pc.Backlash(0.1)),             # the model's inverse needs dT_des, the actuator not
     (pc.Backlash(0.1), "paper"),          # and the other way round

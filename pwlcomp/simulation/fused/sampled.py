@@ -14,6 +14,7 @@ loop runs.
 from __future__ import annotations
 
 import math
+import threading
 
 import control as ct
 import numpy as np
@@ -29,7 +30,7 @@ from ...loops.scenario import Scenario
 from ...nonlinearity.kernels import actuator_sample
 from ...params.paper import sampling_of
 from ...signals.references import compiled_kernel, reference_kernel
-from ..guard import DIVERGED, DIVERGENCE_LIMIT, RunGuard, Solver, check_sampled_response
+from ..guard import DIVERGED, DIVERGENCE_LIMIT, RunGuard, Solver
 
 if HAVE_NUMBA:
     from numba import njit
@@ -45,65 +46,71 @@ N_EXT = 4
 
 
 @njit(cache=True)
-def _run(t, ext, ref_code, rp, x0, cp, layout, gains, ik, iv, isl, ip, plant, n_sub,
-         a1, a2, t_change, m0, T0, delay, qw, qT, slot, n_states):
-    """The sampled loop over ``t``; returns outputs ``(6, n)``, states ``(n_states, n)``
-    and the samples reached.
+def _run(X, Y, t, ext, ref_code, rp, x0, nc, cp, layout, gains, ik, iv, isl, ip, plant,
+         n_sub, a1, a2, t_change, delay, qw, qT):
+    """The sampled loop over ``t``, written into the states ``X`` ``(n + 1, n_states)``
+    and the outputs ``Y`` ``(6, n)``; returns the samples reached.
 
-    ``plant = [M, B, fc, fv, vs, Ts]``; ``a1``/``a2`` the actuator kernel
-    before/after a change, as ``(kind, knots, values, slopes, params)``. ``slot``
-    places the loop's states in the rows of the interconnection's order: the
-    controller's ``nc`` states, then the delay line's ``delay``, then the plant's
-    ``w``, ``T_held`` and the actuator's memory ``m`` (``-1``: absent).
+    Row ``k`` of ``X`` is the loop's state at sample ``k``, in the order of
+    the interconnection (:func:`pwlcomp.loops.layout.state_layout`, whose
+    initial state is ``x0``): the controller's ``nc`` states (in that order,
+    :func:`~pwlcomp.loops.discrete.controller_arrays`), the delay line's
+    ``delay``, the plant's ``w`` and ``T_held``, then the actuator's memory if
+    it has one. The controller writes its next state straight into the next
+    row. ``plant = [M, B, fc, fv, vs, Ts]``; ``a1``/``a2`` the actuator kernel
+    before/after a change, as ``(kind, knots, values, slopes, params)``.
+
+    The run stops at the first sample ``k`` where a state is not strictly
+    inside ``±DIVERGENCE_LIMIT`` (NaN included) or an output is not finite,
+    and returns ``k``: the check of
+    :func:`~pwlcomp.simulation.guard.check_sampled_response`, made as it runs.
     """
     n1 = t.shape[0]
-    nc = x0.shape[0]
-    Y = np.empty((6, n1))
-    X = np.empty((n_states, n1))
-    sw, sT, sm = slot[nc + delay], slot[nc + delay + 1], slot[nc + delay + 2]
-    x = x0.copy()
-    xn = np.empty(nc)
+    ns = x0.shape[0]
+    iw = nc + delay                           # the plant's w, then T_held, then m
+    has_m = ns > iw + 2
+    X[0, :] = x0
     scratch = np.empty(max(nc, 1))
-    buf = np.zeros(max(delay, 1))
     M, B, fc, fv, vs, Ts = plant[0], plant[1], plant[2], plant[3], plant[4], plant[5]
-    w, T_held, m = 0.0, T0, m0
     for k in range(n1):
-        X[sw, k], X[sT, k] = w, T_held
-        if sm >= 0:
-            X[sm, k] = m
-        big = max(abs(w), abs(T_held), abs(m))
-        for i in range(nc):
-            X[slot[i], k] = x[i]
-            big = max(big, abs(x[i]))
-        for i in range(delay):                 # every state, as the blocks' guard sees them
-            X[slot[nc + i], k] = buf[i]
-            big = max(big, abs(buf[i]))
-        if not big < DIVERGENCE_LIMIT:         # diverged (or NaN): stop here
-            return Y, X, k
+        row = X[k]
+        nxt = X[k + 1]
+        inside = True
+        for i in range(ns):                   # every state, as the blocks' guard sees them
+            inside &= abs(row[i]) < DIVERGENCE_LIMIT
+        if not inside:                        # diverged (or NaN): stop here
+            return k
+        w, T_held = row[iw], row[iw + 1]
+        m = row[iw + 2] if has_m else 0.0
         if ref_code >= 0:
             w_d = reference_kernel(ref_code, rp, t[k])[0]
         else:
             w_d = ext[k, 0]
         w_m = quantize(w + ext[k, 2], qw)
         T_m = quantize(T_held + ext[k, 3], qT)
-        u, T_des = controller_step(x, xn, w_d, w_m, T_m, cp, layout, gains, ik, iv, isl, ip,
-                                   scratch)
+        u, T_des = controller_step(row[:nc], nxt[:nc], w_d, w_m, T_m, cp, layout, gains,
+                                   ik, iv, isl, ip, scratch)
         if delay == 0:
             u_app = u
         else:
-            u_app = buf[0]
-            for i in range(delay - 1):
-                buf[i] = buf[i + 1]
-            buf[delay - 1] = u
+            u_app = row[nc]
+            for i in range(nc, iw - 1):
+                nxt[i] = row[i + 1]
+            nxt[iw - 1] = u
         if t[k] >= t_change:
             T, m_next = actuator_sample(a2[0], m, u_app, a2[1], a2[2], a2[3], a2[4], Ts)
         else:
             T, m_next = actuator_sample(a1[0], m, u_app, a1[1], a1[2], a1[3], a1[4], Ts)
-        Y[0, k], Y[1, k], Y[2, k], Y[3, k], Y[4, k], Y[5, k] = w, w_d, w_d - w_m, T_des, u, T
-        w = plant_step(w, T, ext[k, 1], M, B, fc, fv, vs, Ts, n_sub)
-        T_held, m = T, m_next
-        x, xn = xn, x
-    return Y, X, n1
+        e = w_d - w_m
+        Y[0, k], Y[1, k], Y[2, k], Y[3, k], Y[4, k], Y[5, k] = w, w_d, e, T_des, u, T
+        # v - v is 0 for a finite v, NaN otherwise (w is a state, checked above)
+        if not (w_d - w_d) + (e - e) + (T_des - T_des) + (u - u) + (T - T) == 0.0:
+            return k
+        nxt[iw] = plant_step(w, T, ext[k, 1], M, B, fc, fv, vs, Ts, n_sub)
+        nxt[iw + 1] = T
+        if has_m:
+            nxt[iw + 2] = m_next
+    return n1
 
 
 #: the hash of every source compiled into :func:`_run` (``discrete``'s steps, the
@@ -121,6 +128,32 @@ def _external(ref, disturbance, noise, t, compiled):
     if noise is not None:
         ext[:, 2:4] = np.array([noise(s) for s in t]).reshape(-1, 2)
     return ext
+
+
+#: the largest workspace kept between runs (float64 values: 64 MB)
+WORKSPACE_KEPT = 8 * 2**20
+_kept = threading.local()
+
+
+def _workspace(n: int, n_states: int):
+    """``(X, Y)``: room for ``n + 1`` states and ``n`` outputs of a run, reused.
+
+    Each thread keeps one buffer of at most :data:`WORKSPACE_KEPT` values
+    between runs (a longer run gets a fresh one): a fresh array of a few
+    megabytes costs the operating system a page fault per 4 kB the first
+    time it is written (here about as long as the loop itself), a reused
+    one nothing. The response copies the values out, so the buffer is never
+    part of a result.
+    """
+    size = (n + 1) * n_states + 6 * n
+    buf = getattr(_kept, "buffer", None)
+    if buf is None or buf.size < size:
+        buf = np.empty(size)
+        if size <= WORKSPACE_KEPT:
+            _kept.buffer = buf
+    X = buf[:(n + 1) * n_states].reshape(n + 1, n_states)
+    Y = buf[(n + 1) * n_states:size].reshape(6, n)
+    return X, Y
 
 
 def _kernel_tuple(nl):
@@ -165,9 +198,6 @@ def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
     s = sampling_of(cfg)
     cp, layout_, gains, inv, xc0, names = controller_arrays(cfg, mode, scenario.inverse_model)
     nl, change = scenario.actuator, scenario.change
-    memory = nl.nstates > 0
-    m0 = float(nl.initial_state()[0]) if memory else 0.0
-    T0 = float(lay.x0[lay.position("plant_T_held")])
     fc, fv, vs = _friction_args(cfg.plant)
     n_sub = plant_substeps(s.Ts, cfg.plant.M, cfg.plant.B, fc, fv, vs)
     kernel = compiled_kernel(ref)
@@ -179,38 +209,40 @@ def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
     a1 = _kernel_tuple(nl)
     a2 = a1 if change is None else _kernel_tuple(change.actuator)
     plant = np.array([cfg.plant.M, cfg.plant.B, fc, fv, vs, s.Ts])
-    # (numba's Dispatcher.__call__ is typed with fewer parameters than _run has)
     comp = scenario.compensator
-    slot = _slots(lay, names, "" if comp is None else comp.block_name + "_", s.delay)
-    Y, X, n = _run(t, ext, ref_code, np.array(rp, dtype=float),  # type: ignore[call-arg]
-                   xc0, cp, layout_, gains, *inv, plant, n_sub, a1, a2,
-                   math.inf if change is None else float(change.time), m0, T0,
-                   s.delay, s.w_quantum, s.T_quantum, slot, len(lay.state_labels))
-    n_out = min(n, len(t))
+    _check_order(lay, names, "" if comp is None else comp.block_name + "_", s.delay)
+    X, Y = _workspace(len(t), len(lay.state_labels))
+    # (numba's Dispatcher.__call__ is typed with fewer parameters than _run has)
+    n = _run(X, Y, t, ext, ref_code, np.array(rp, dtype=float),  # type: ignore[call-arg]
+                   np.asarray(lay.x0, dtype=float), len(xc0), cp, layout_, gains, *inv, plant,
+                   n_sub, a1, a2, math.inf if change is None else float(change.time),
+                   s.delay, s.w_quantum, s.T_quantum)
+    if n < len(t):  # stopped at sample n: a state left the limits (or the numbers)
+        raise SimulationError(mode, float(t[n]), DIVERGED)
+    # the states as (n_states, n): a view of the rows; TimeResponseData copies them out
     resp = ct.TimeResponseData(
-        t[:n_out], Y[:, :n_out], X[:, :n_out], np.zeros((0, n_out)), params=None,
+        t, Y, X[:-1].T, np.zeros((0, len(t))), params=None,
         issiso=False, output_labels=list(LOOP_OUTPUTS), input_labels=lay.input_labels,
         state_labels=lay.state_labels, sysname=lay.name,
         title="Input/output response for " + lay.name, transpose=False, return_x=False,
         squeeze=None,
     )
-    if n < len(t):  # stopped at sample n: a state left the limits (or the numbers)
-        raise SimulationError(mode, float(t[n]), DIVERGED)
-    check_sampled_response(resp, mode)
     return resp
 
 
-def _slots(lay, ctrl_names, comp_prefix, delay) -> np.ndarray:
-    """Where each state of the compiled loop goes among the interconnection's states.
+def _check_order(lay, ctrl_names, comp_prefix, delay) -> None:
+    """Check that the compiled loop's state order is the interconnection's.
 
-    The controller's states (``xi``, ``z``, the compensator's), the delay line's,
-    then the plant's ``w``, ``T_held`` and ``m``: their rows in ``lay`` (the order of
-    :func:`pwlcomp.loops.layout.state_layout`; ``-1`` for an absent ``m``).
+    The controller's states (:func:`~pwlcomp.loops.discrete.controller_arrays`:
+    ``xi``, the observer's, the filter's ``z`` and the compensator's, in the
+    diagram's order), the delay line's, then the plant's ``w``, ``T_held`` and
+    the actuator's ``m``: :func:`_run` writes each row in this order, which must
+    be that of ``lay`` (:func:`pwlcomp.loops.layout.state_layout`).
     """
     prefix = {"xi": "pi_", "z": "filter_", **{n: "observer_" for n in OBSERVER_STATES}}
     names = [prefix.get(n, comp_prefix) + n for n in ctrl_names]
-    names += [f"delay_u[{i}]" for i in range(delay)] + ["plant_w", "plant_T_held", "plant_m"]
-    slot = np.array([lay.position(n) for n in names], dtype=np.int64)
-    if (slot[:-1] < 0).any() or len(set(slot.tolist())) != len(slot):  # pragma: no cover
-        raise AssertionError(f"the compiled loop's states do not match {lay.state_labels}")
-    return slot
+    names += [f"delay_u[{i}]" for i in range(delay)] + ["plant_w", "plant_T_held"]
+    if len(lay.state_labels) > len(names):
+        names.append("plant_m")
+    if names != list(lay.state_labels):  # pragma: no cover - a bug, not a user error
+        raise AssertionError(f"the compiled loop's states {names} are not {lay.state_labels}")
