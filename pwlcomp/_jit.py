@@ -23,17 +23,53 @@ import hashlib
 from pathlib import Path
 
 try:  # numba is a runtime dependency, but the math must not hinge on it
-    from numba.extending import register_jitable as jitable
+    from numba.extending import register_jitable as _register_jitable
 
     HAVE_NUMBA = True
 except ImportError:  # pragma: no cover - exercised only without numba
     HAVE_NUMBA = False
+    _register_jitable = None  # type: ignore[assignment]
 
-    def jitable(func):  # type: ignore[no-redef]
-        return func
+#: the kernels compiled without reference counting (``jitable(nrt=False)``), by name
+NRT_FREE: dict[str, object] = {}
 
 
-__all__ = ["jitable", "HAVE_NUMBA", "check_cache", "source_closure", "compiled"]
+def jitable(func=None, *, nrt: bool = False):
+    """Mark ``func`` as a kernel: plain Python from Python, compiled into a numba caller.
+
+    ``@jitable`` (``nrt=False``, the default) is for a kernel that allocates
+    no array and returns none: it is compiled without numba's reference
+    counting, which otherwise costs two atomic operations per array argument
+    per call (about 50 ns for an actuator with four arrays, per sample of the
+    sampled loop). numba refuses to compile such a kernel if it allocates;
+    that it returns no array (a caller that counts references would release
+    it once too often) is checked by ``tests/test_kernels.py`` against the
+    kernel's docstring. ``@jitable(nrt=True)`` is for the kernels that
+    allocate (the convenience forms returning a new array).
+
+    Parameters
+    ----------
+    func : callable, optional
+        The kernel (with ``nrt`` given, ``jitable`` returns the decorator).
+    nrt : bool, default False
+        Compile with numba's runtime (allocation, reference counting).
+
+    Returns
+    -------
+    callable
+        ``func`` itself, registered with numba.
+    """
+    def mark(f):
+        if _register_jitable is None:  # pragma: no cover
+            return f
+        if not nrt:
+            NRT_FREE[f"{f.__module__}.{f.__qualname__}"] = f
+        return _register_jitable(_nrt=nrt)(f)
+
+    return mark if func is None else mark(func)
+
+
+__all__ = ["jitable", "NRT_FREE", "HAVE_NUMBA", "check_cache", "source_closure", "compiled"]
 
 _PACKAGE = Path(__file__).resolve().parent
 

@@ -176,15 +176,11 @@ def adaptive_regressor(u, knots, out):
     out : numpy.ndarray
         Where ``φ`` is written, ``K + 1`` entries.
 
-    Returns
-    -------
-    numpy.ndarray
-        ``out``.
-
     Examples
     --------
-    >>> knots = np.array([-0.6, 0.0, 0.7])                 # the paper's breakpoints
-    >>> adaptive_regressor(-1.0, knots, np.empty(4)).tolist()
+    >>> knots, phi = np.array([-0.6, 0.0, 0.7]), np.empty(4)   # the paper's breakpoints
+    >>> adaptive_regressor(-1.0, knots, phi)
+    >>> phi.tolist()
     [-0.4, -0.6, 0.0, 0.0]
     """
     K = knots.shape[0]
@@ -192,7 +188,6 @@ def adaptive_regressor(u, knots, out):
         a = -np.inf if j == 0 else knots[j - 1]
         b = np.inf if j == K else knots[j]
         out[j] = min(max(u, a), b) - min(max(0.0, a), b)
-    return out
 
 
 @jitable
@@ -206,18 +201,15 @@ def adaptive_map_values(knots, theta, out):
     theta : numpy.ndarray
         The ``K + 1`` segment slopes, leftmost first.
     out : numpy.ndarray
-        Where the ``K`` values are written.
-
-    Returns
-    -------
-    numpy.ndarray
-        ``out``: ``P̂(knots[i])`` of the continuous map with slopes
-        ``theta`` and ``P̂(0) = 0``.
+        Where the ``K`` values are written: ``P̂(knots[i])`` of the
+        continuous map with slopes ``theta`` and ``P̂(0) = 0``.
 
     Examples
     --------
     >>> knots, slopes = np.array([-0.6, 0.0, 0.7]), np.array([0.5, 0.7, 1.0, 2.0])
-    >>> adaptive_map_values(knots, slopes, np.empty(3)).tolist()   # the paper's map
+    >>> values = np.empty(3)
+    >>> adaptive_map_values(knots, slopes, values)
+    >>> values.tolist()                                        # the paper's map
     [-0.42, 0.0, 0.7]
     """
     K = knots.shape[0]
@@ -228,10 +220,9 @@ def adaptive_map_values(knots, theta, out):
     for i in range(j0 - 1, -1, -1):
         out[i] = (theta[j0] * knots[i] if i == j0 - 1
                   else out[i + 1] - theta[i + 1] * (knots[i + 1] - knots[i]))
-    return out
 
 
-@jitable
+@jitable(nrt=True)
 def adaptive_inverse_output(T_c, theta, knots, m_lo, m_hi):
     """``u = P̂⁻¹(T_c)``: the inverse of the estimated map, estimates clipped into the box.
 
@@ -264,11 +255,12 @@ def adaptive_inverse_output(T_c, theta, knots, m_lo, m_hi):
     for j in range(n):
         tc[j] = min(max(theta[j], m_lo), m_hi)
         inv[j] = 1.0 / tc[j]
-    values = adaptive_map_values(knots, tc, np.empty(knots.shape[0]))
+    values = np.empty(knots.shape[0])
+    adaptive_map_values(knots, tc, values)
     return pwl_map(T_c, values, knots, inv)
 
 
-@jitable
+@jitable(nrt=True)
 def adaptive_rates_into(out, state, u, T, knots, gamma, m_lo, m_hi):
     """``d/dt [θ̂, P]`` into ``out``: least squares with projection (module docstring).
 
@@ -302,15 +294,11 @@ def adaptive_rates_into(out, state, u, T, knots, gamma, m_lo, m_hi):
         The adaptation gain ``γ`` (:func:`adaptive_rate`).
     m_lo, m_hi : float
         The projection's bounds (:func:`adaptive_bounds`).
-
-    Returns
-    -------
-    numpy.ndarray
-        ``out``.
     """
     n = knots.shape[0] + 1
     theta = state[:n]
-    phi = adaptive_regressor(u, knots, np.empty(n))
+    phi = np.empty(n)
+    adaptive_regressor(u, knots, phi)
     Pphi = np.zeros(n)
     for i in range(n):
         for j in range(n):
@@ -333,7 +321,6 @@ def adaptive_rates_into(out, state, u, T, knots, gamma, m_lo, m_hi):
     for i in range(n):
         for j in range(n):
             out[n + i * n + j] = 0.0 if active else -gamma * Pphi[i] * Pphi[j] / norm
-    return out
 
 
 def adaptive_state_names(n: int) -> list[str]:
@@ -388,8 +375,9 @@ def adaptive_inverse_compensator(config: PaperConfig, name: str = "adaptive"):
 
     def updfcn(t, x, u, params):
         x = np.asarray(x, dtype=float)
-        return adaptive_rates_into(np.empty(x.shape[0]), x, command(x, u), u[1], knots,
-                                   gamma, m_lo, m_hi)
+        rates = np.empty(x.shape[0])
+        adaptive_rates_into(rates, x, command(x, u), u[1], knots, gamma, m_lo, m_hi)
+        return rates
 
     def outfcn(t, x, u, params):
         return np.array([command(x, u)])

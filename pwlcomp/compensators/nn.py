@@ -144,7 +144,7 @@ def nn_gains(p: CompensatorParams, T_range=None) -> np.ndarray:
 
 @jitable
 def nn_derivatives_into(out, xc, e, w_d, T_des, dT_des, T, L, gains):
-    """:func:`nn_derivatives` written into ``out`` (no allocation); returns ``out``.
+    """:func:`nn_derivatives` written into ``out`` (no allocation).
 
     Plain loops over scalars, in a fixed order, with ``math`` functions: the
     same operations, bit for bit, interpreted, compiled by numba, or in the
@@ -162,11 +162,6 @@ def nn_derivatives_into(out, xc, e, w_d, T_des, dT_des, T, L, gains):
         Number of hidden nodes.
     gains : numpy.ndarray
         From :func:`nn_gains`.
-
-    Returns
-    -------
-    numpy.ndarray
-        ``out``.
     """
     S = gains[G.S]
     Q = gains[G.Q]
@@ -209,10 +204,9 @@ def nn_derivatives_into(out, xc, e, w_d, T_des, dT_des, T, L, gains):
         v2 = (-gains[G.KZ1] * Zb * (Tt + ae * s) - gains[G.KZ2] * ae * s
               - gains[G.KZ3] * Zb * Zb * s)
     out[0] = gains[G.Kb] * Tt + dT_des - nn_out - v2   # φ̂, Eq. (27)
-    return out
 
 
-@jitable
+@jitable(nrt=True)
 def nn_derivatives(xc, e, w_d, T_des, dT_des, T, L, gains):
     """Right-hand side of the compensator: ``d/dt [u_hat, V, W]``.
 
@@ -235,7 +229,9 @@ def nn_derivatives(xc, e, w_d, T_des, dT_des, T, L, gains):
         Eq. (27) first, then the tuning law (33) for ``V`` and ``W`` (zero
         when ``use_nn`` is off).
     """
-    return nn_derivatives_into(np.empty(xc.shape[0]), xc, e, w_d, T_des, dT_des, T, L, gains)
+    out = np.empty(xc.shape[0])
+    nn_derivatives_into(out, xc, e, w_d, T_des, dT_des, T, L, gains)
+    return out
 
 
 def nn_state_names(hidden: int) -> list[str]:

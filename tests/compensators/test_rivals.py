@@ -31,15 +31,28 @@ PAPER = pc.PaperConfig()
 SIX = pc.PiecewiseLinear([-1.0, -0.4, -0.1, 0.3, 0.9], [0.4, 1.6, 0.6, 1.2, 2.5, 0.8])
 
 
+def _phi(u, knots):
+    out = np.empty(len(knots) + 1)
+    adaptive_regressor(u, knots, out)
+    return out
+
+
+def _rates(state, *args):
+    out = np.empty(state.shape)
+    adaptive_rates_into(out, state, *args)
+    return out
+
+
 @pytest.mark.parametrize("act", [PAPER.actuator, SIX, pc.PiecewiseLinear([0.5], [1.0, 3.0])])
 def test_regressor_and_map_are_the_actuator(act):
     cfg = dataclasses.replace(PAPER, actuator=act)
     knots, theta = adaptive_knots(cfg), np.array(act.slopes)
     np.testing.assert_array_equal(knots, act.breakpoints)
-    np.testing.assert_allclose(adaptive_map_values(knots, theta, np.empty(len(knots))),
-                               act.kernel().values, atol=1e-12)
+    values = np.empty(len(knots))
+    adaptive_map_values(knots, theta, values)
+    np.testing.assert_allclose(values, act.kernel().values, atol=1e-12)
     for u in np.linspace(-3, 3, 61):
-        phi = adaptive_regressor(u, knots, np.empty(len(theta)))
+        phi = _phi(u, knots)
         assert theta @ phi == pytest.approx(act(u), abs=1e-12)
         T = act(u)
         assert adaptive_inverse_output(T, theta, knots, 0.01, 100.0) == pytest.approx(u, abs=1e-12)
@@ -72,8 +85,8 @@ def test_least_squares_law_against_a_transcription():
             theta[0], theta[-1] = 0.2, 3.0
         u, T = rng.uniform(-2, 2), rng.uniform(-2, 2)
         state = np.concatenate((theta, P.ravel()))
-        got = adaptive_rates_into(np.empty(state.shape), state, u, T, knots, 7.0, 0.2, 3.0)
-        tau, dP = _ls_law(theta, P, adaptive_regressor(u, knots, np.empty(n)), T, 7.0, 0.2, 3.0)
+        got = _rates(state, u, T, knots, 7.0, 0.2, 3.0)
+        tau, dP = _ls_law(theta, P, _phi(u, knots), T, 7.0, 0.2, 3.0)
         np.testing.assert_allclose(got[:n], tau, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(got[n:], dP.ravel(), rtol=1e-12, atol=1e-12)
 
@@ -91,14 +104,14 @@ def test_lyapunov_function_decreases_as_derived():
         u = rng.uniform(-1.5, 1.5)
         T = PAPER.actuator(u)
         state = np.concatenate((theta, P.ravel()))
-        d = adaptive_rates_into(np.empty(state.shape), state, u, T, knots, gamma, 0.01, 100.0)
+        d = _rates(state, u, T, knots, gamma, 0.01, 100.0)
 
         def V(s, n=n):
             th, PP = s[:n], s[n:].reshape(n, n)
             return (true - th) @ np.linalg.solve(PP, true - th) / gamma
 
         dV = (V(state + h * d) - V(state - h * d)) / (2 * h)
-        phi = adaptive_regressor(u, knots, np.empty(n))
+        phi = _phi(u, knots)
         # central difference, h = 1e-5: rounding ~ eps |V| / h ~ 1e-7 of dV here
         assert dV == pytest.approx(-(T - theta @ phi) ** 2 / (1 + phi @ P @ phi), rel=1e-5)
 
