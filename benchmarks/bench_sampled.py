@@ -19,7 +19,9 @@ Prints, in one run (medians of repeated runs after a warm-up):
 from __future__ import annotations
 
 import argparse
+import cProfile
 import math
+import pstats
 import subprocess
 import sys
 import tempfile
@@ -34,6 +36,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import pwlcomp as pc  # noqa: E402
 from pwlcomp.export import CFLAGS, export_c  # noqa: E402
 from pwlcomp.loops.discrete import controller_arrays, controller_step  # noqa: E402
+from pwlcomp.simulation.fused import sampled as fused_sampled  # noqa: E402
 
 
 # --------------------------------------------------------------------------
@@ -95,6 +98,82 @@ def yardstick(n, Ts, M, B, Kp, Ki, pole, fgain, V0, S, Q, k, Kb, KZ1, KZ2, KZ3, 
     return out
 
 
+@njit(cache=True)
+def scalar_yardstick(n, Ts, M, B, Kp, Ki, pole, fgain, V0, S, Q, k, Kb, KZ1, KZ2, KZ3, ZM,
+                     delta, bps, slopes):
+    """The same loop again, written as the plainest fast loop: scalar loops over flat
+    weights, no temporary arrays. Returns w at the samples."""
+    L = V0.shape[1]
+    V = np.empty(6 * L)                        # V[i, j] at i * L + j
+    for i in range(6):
+        for j in range(L):
+            V[i * L + j] = V0[i, j]
+    W = np.zeros(L + 1)
+    dV = np.empty(6 * L)
+    h = np.empty(L)
+    xin = np.empty(6)
+    K = bps.shape[0]
+    Pb = np.zeros(K)                           # P at the breakpoints, P(0) = 0
+    for i in range(K):
+        if bps[i] > 0.0:
+            lo = 0.0 if i == 0 or bps[i - 1] < 0.0 else bps[i - 1]
+            Pb[i] = (Pb[i - 1] if lo > 0.0 else 0.0) + slopes[i] * (bps[i] - lo)
+    for i in range(K - 1, -1, -1):
+        if bps[i] < 0.0:
+            hi = 0.0 if i == K - 1 or bps[i + 1] > 0.0 else bps[i + 1]
+            Pb[i] = (Pb[i + 1] if hi < 0.0 else 0.0) - slopes[i + 1] * (hi - bps[i])
+    a = math.exp(-B * Ts / M)
+    xi = z = u_hat = w = T_held = u_sent = 0.0
+    out = np.empty(n)
+    for step in range(n):
+        out[step] = w
+        wd = math.sin(step * Ts)
+        e = wd - w
+        Td = Kp * e + Ki * xi
+        dTd = fgain * (Td - pole * z)
+        Tt = Td - T_held
+        sq = 0.0
+        for i in range(6 * L):
+            sq += V[i] * V[i]
+        for j in range(L + 1):
+            sq += W[j] * W[j]
+        Zn = math.sqrt(sq)
+        xin[0], xin[1], xin[2], xin[3], xin[4], xin[5] = 1.0, e, wd, Tt, T_held, Zn
+        y = W[0]
+        for j in range(L):
+            acc = 0.0
+            for i in range(6):
+                acc += xin[i] * V[i * L + j]
+            h[j] = math.tanh(acc)
+            y += W[j + 1] * h[j]
+        aT = abs(Tt)
+        for i in range(6):
+            for j in range(L):
+                dV[i * L + j] = -Q * aT * xin[i] * h[j] - k * Q * aT * V[i * L + j]
+        s = math.tanh(Tt / delta)
+        Zb = Zn + ZM
+        v2 = -KZ1 * Zb * (Tt + abs(e) * s) - KZ2 * abs(e) * s - KZ3 * Zb * Zb * s
+        du = Kb * Tt + dTd - y - v2
+        W0 = W[0]
+        for j in range(L):
+            W[j + 1] += Ts * (-S * h[j] * Tt - k * S * aT * W[j + 1])
+        W[0] = W0 + Ts * (-S * Tt - k * S * aT * W0)
+        for i in range(6 * L):
+            V[i] += Ts * dV[i]
+        xi += Ts * e
+        z += Ts * (Td - pole * z)
+        u_hat += Ts * du
+        u_app, u_sent = u_sent, u_hat          # one sample of delay
+        j = 0
+        while j < K and bps[j] <= u_app:
+            j += 1
+        b = max(j - 1, 0)
+        T = Pb[b] + slopes[j] * (u_app - bps[b])
+        w = a * w + (1.0 - a) * T / B
+        T_held = T
+    return out
+
+
 def _yardstick_args(cfg):
     p, c = cfg.plant, cfg.compensator
     V0 = pc.nn_initial_state(c)[1:1 + 6 * c.hidden].reshape(6, c.hidden)
@@ -152,44 +231,108 @@ def _c_ns_per_step(cfg) -> float:
                                     check=True).stdout.split()[0])
 
 
-def _median(f, repeat):
+def _times(f, repeat):
+    """``repeat`` wall times of ``f()`` (s), after the caller's warm-up."""
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         f()
         times.append(time.perf_counter() - t0)
-    return float(np.median(times))
+    return np.array(times)
+
+
+def _loop_args(cfg):
+    """The arguments ``simulate`` hands the compiled loop for 20 s of nn, captured."""
+    captured = []
+    run = fused_sampled._run
+
+    def spy(*args):
+        captured.append(args)
+        return run(*args)
+
+    fused_sampled._run = spy
+    try:
+        pc.simulate(cfg, "nn", "sine", 20.0)
+    finally:
+        fused_sampled._run = run
+    return captured[0]
+
+
+def _blocks_profile(cfg, seconds):
+    """Shares of the blocks backend's time: pwlcomp's functions, python-control's, the rest."""
+    prof = cProfile.Profile()
+    prof.enable()
+    pc.simulate(cfg, "nn", "sine", seconds, backend="blocks")
+    prof.disable()
+    stats = pstats.Stats(prof).stats
+    shares = {"pwlcomp": 0.0, "python-control": 0.0, "numpy": 0.0, "other": 0.0}
+    for (filename, _, _), (_, _, tottime, _, _) in stats.items():
+        path = filename.replace("\\", "/")
+        key = ("pwlcomp" if "/pwlcomp/" in path else "python-control" if "/control/" in path
+               else "numpy" if "/numpy/" in path else "other")
+        shares[key] += tottime
+    total = sum(shares.values())
+    return {k: v / total for k, v in shares.items()}
+
+
+def _row(name, t, ref=None, ref_name=""):
+    med, lo, hi = np.median(t), t.min(), t.max()
+    unit, scale = ("ms", 1e3) if med < 1.0 else ("s", 1.0)
+    text = f"  {name:38s} {med * scale:8.2f} {unit}  ({lo * scale:.2f}-{hi * scale:.2f})"
+    if ref is not None:
+        r = t / ref
+        text += f"   {ref_name} {np.median(r):.2f} ({r.min():.2f}-{r.max():.2f})"
+    print(text)
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="20 s through the blocks backend")
-    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--repeat", type=int, default=11)
     args = ap.parse_args(argv)
     cfg = pc.design_for_sampling(None, 1e-3)
     n = 20001
     pc.simulate(cfg, "nn", "sine", 0.1)                      # compile / load
-    fused = _median(lambda: pc.simulate(cfg, "nn", "sine", 20.0), args.repeat)
+    loop_args = _loop_args(cfg)
     yard_args = _yardstick_args(cfg)
     yardstick(10, 1e-3, *yard_args)
-    yard = _median(lambda: yardstick(n, 1e-3, *yard_args), args.repeat)
+    scalar_yardstick(10, 1e-3, *yard_args)
+    # interleaved, so that a drift of the machine's speed hits all four alike
+    t_sim, t_loop, t_yard, t_scalar = (np.empty(args.repeat) for _ in range(4))
+    for i in range(args.repeat):
+        t_sim[i] = _times(lambda: pc.simulate(cfg, "nn", "sine", 20.0), 1)[0]
+        t_loop[i] = _times(lambda: fused_sampled._run(*loop_args), 1)[0]
+        t_yard[i] = _times(lambda: yardstick(n, 1e-3, *yard_args), 1)[0]
+        t_scalar[i] = _times(lambda: scalar_yardstick(n, 1e-3, *yard_args), 1)[0]
     w_pc = pc.simulate(cfg, "nn", "sine", 20.0).outputs["w"]
-    w_y = yardstick(n, 1e-3, *yard_args)
+    agree = [np.max(np.abs(w_pc - f(n, 1e-3, *yard_args))) for f in (yardstick,
+                                                                      scalar_yardstick)]
+    print(f"20 s of the nn loop at 1 kHz (delay 1, designed settings): median (min-max) of "
+          f"{args.repeat}, ratios run by run")
+    _row("simulate(backend='fused')", t_sim, t_yard, "/ yardstick")
+    _row("  its compiled loop alone", t_loop, t_yard, "/ yardstick")
+    _row("  the rest: labels, arrays, response", t_sim - t_loop)
+    _row("yardstick (numba, numpy-style)", t_yard)
+    _row("scalar yardstick (numba, scalar loops)", t_scalar)
+    r = t_loop / t_scalar
+    print(f"  {'the compiled loop / scalar yardstick':38s} {np.median(r):8.2f}     "
+          f"({r.min():.2f}-{r.max():.2f})")
+    print(f"  max |w - w_yardstick| = {agree[0]:.1e}, scalar: {agree[1]:.1e}")
     blocks_s = 20.0 if args.full else 2.0
     t0 = time.perf_counter()
     pc.simulate(cfg, "nn", "sine", blocks_s, backend="blocks")
     blocks = (time.perf_counter() - t0) * 20.0 / blocks_s
-    print(f"20 s of the nn loop at 1 kHz (delay 1, designed settings), median of {args.repeat}:")
-    print(f"  simulate, fused sampled loop : {fused:8.4f} s")
-    print(f"  plain yardstick (numba)      : {yard:8.4f} s   fused / yardstick = "
-          f"{fused / yard:.2f}   max |w_pwlcomp - w_yardstick| = {np.max(np.abs(w_pc - w_y)):.1e}")
-    print(f"  simulate, blocks             : {blocks:8.2f} s"
-          + ("" if args.full else "   (2 s measured, x10)") + f"   blocks / fused = "
-          f"{blocks / fused:.0f}")
+    print(f"  simulate(backend='blocks')             {blocks:8.2f} s"
+          + ("" if args.full else "  (2 s measured, x10)")
+          + f"   / fused {blocks / np.median(t_sim):.0f}")
+    shares = _blocks_profile(cfg, 0.2)
+    print("  where the blocks backend's time goes (cProfile, own time, 0.2 s of the loop): "
+          + ", ".join(f"{k} {100 * v:.0f} %" for k, v in shares.items()))
     cp, layout, gains, inv, x0, _ = controller_arrays(cfg, "nn")
     _compiled_steps(10, x0.copy(), cp, layout, gains, *inv)
     m = 1_000_000
-    compiled = _median(lambda: _compiled_steps(m, x0.copy(), cp, layout, gains, *inv), 3) / m
+    compiled = np.median(_times(lambda: _compiled_steps(m, x0.copy(), cp, layout, gains,
+                                                        *inv), 3)) / m
     xn, sc = np.empty_like(x0), np.empty_like(x0)
     k = 2000
     t0 = time.perf_counter()
@@ -200,10 +343,10 @@ def main(argv=None):
     interpreted = (time.perf_counter() - t0) / k
     c_ns = _c_ns_per_step(cfg)
     print("one controller step (nn, L = 8, 60 states):")
-    print(f"  exported C (-O2, timed in C) : {c_ns:8.0f} ns")
-    print(f"  controller_step, numba       : {compiled * 1e9:8.0f} ns   numba / C = "
+    print(f"  exported C (-O2, timed in C)           {c_ns:8.0f} ns")
+    print(f"  controller_step, numba                 {compiled * 1e9:8.0f} ns   / C "
           f"{compiled * 1e9 / c_ns:.2f}")
-    print(f"  controller_step, Python      : {interpreted * 1e9:8.0f} ns   Python / C = "
+    print(f"  controller_step, Python                {interpreted * 1e9:8.0f} ns   / C "
           f"{interpreted * 1e9 / c_ns:.0f}")
 
 

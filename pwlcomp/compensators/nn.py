@@ -184,16 +184,8 @@ def nn_derivatives_into(out, xc, e, w_d, T_des, dT_des, T, L, gains):
             a += xnn[i] * xc[1 + i * L + j]
         h = math.tanh(a)
         nn_out += xc[w0 + 1 + j] * h
-        if use_nn:                                  # tuning law, Eq. (33)
-            for i in range(N_XNN):
-                v = 1 + i * L + j
-                out[v] = -Q * aT * xnn[i] * h - k * Q * aT * xc[v]
-            out[w0 + 1 + j] = -S * h * Tt - k * S * aT * xc[w0 + 1 + j]
-    if use_nn:
-        out[w0] = -S * Tt - k * S * aT * xc[w0]
-    else:                                           # frozen weights, no network term
-        for i in range(1, 2 + nV + L):
-            out[i] = 0.0
+        out[w0 + 1 + j] = h                         # σ̂_j, until W's law overwrites it
+    if not use_nn:                                  # frozen weights, no network term
         nn_out = 0.0
     # robustifying term v2, Eq. (32), signs smoothed by tanh(·/delta)
     v2 = 0.0
@@ -203,7 +195,19 @@ def nn_derivatives_into(out, xc, e, w_d, T_des, dT_des, T, L, gains):
         Zb = Zn + gains[G.ZM]
         v2 = (-gains[G.KZ1] * Zb * (Tt + ae * s) - gains[G.KZ2] * ae * s
               - gains[G.KZ3] * Zb * Zb * s)
-    out[0] = gains[G.Kb] * Tt + dT_des - nn_out - v2   # φ̂, Eq. (27)
+    # φ̂, Eq. (27), before the weights' laws: the command waits on nothing else
+    out[0] = gains[G.Kb] * Tt + dT_des - nn_out - v2
+    if use_nn:                                      # tuning law, Eq. (33)
+        for j in range(L):
+            h = out[w0 + 1 + j]
+            for i in range(N_XNN):
+                v = 1 + i * L + j
+                out[v] = -Q * aT * xnn[i] * h - k * Q * aT * xc[v]
+            out[w0 + 1 + j] = -S * h * Tt - k * S * aT * xc[w0 + 1 + j]
+        out[w0] = -S * Tt - k * S * aT * xc[w0]
+    else:
+        for i in range(1, 2 + nV + L):
+            out[i] = 0.0
 
 
 @jitable(nrt=True)
