@@ -32,7 +32,7 @@ from numba import njit
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import pwlcomp as pc  # noqa: E402
-from pwlcomp.export_c import CFLAGS, export_c  # noqa: E402
+from pwlcomp.export import CFLAGS, export_c  # noqa: E402
 from pwlcomp.loops.discrete import controller_arrays, controller_step  # noqa: E402
 
 

@@ -9,7 +9,7 @@ import pytest
 
 import pwlcomp as pc
 from pwlcomp.cli import main
-from pwlcomp.export_c import compile_c
+from pwlcomp.export import compile_c
 from pwlcomp.params.toml import load_config
 from pwlcomp.studies.deploy import SETTINGS, deploy_study
 
