@@ -13,6 +13,7 @@ __all__ = [
     "OutputGridWarning",
     "SlowRunWarning",
     "UnboundedRunWarning",
+    "UncheckedRunWarning",
     "UnstableSettingsWarning",
 ]
 
@@ -77,6 +78,17 @@ class UnboundedRunWarning(PwlcompWarning):
     """A run finished, but its velocity went far beyond what the loop can produce.
 
     See :func:`pwlcomp.simulate` (``on_unbounded``) and :func:`pwlcomp.linear_bound`.
+    """
+
+
+class UncheckedRunWarning(PwlcompWarning):
+    """A run finished, but its bound could not be computed, so it was not checked.
+
+    :func:`pwlcomp.linear_bound` is unknown (``nan``) for a sampled loop whose
+    impulse response decays over more samples than are computed (a sample time
+    far shorter than the loop's slowest time constant). The run then records
+    ``bounded = None``; it is never judged against a bound of 0. See
+    :func:`pwlcomp.simulate`.
     """
 
 

@@ -370,3 +370,71 @@ def test_random_actuators_on_random_plants():
     assert failures == []
     ratios = np.array(ratios)
     assert np.mean(ratios <= 0.2) >= 0.95, np.sort(ratios)[-5:]
+
+
+# ---------------------------------------------------------------------------
+# issue 20, items 1 and 11: a bound is computed, infinite or unknown; never 0
+# ---------------------------------------------------------------------------
+_UNDAMPED = pc.PaperConfig(plant=pc.PlantParams(B=0.0), pi=pc.PIParams(Kp=0.0))
+
+
+@pytest.mark.parametrize(("cfg", "want"), [
+    # M s² + m Ki: poles ±6.06j, undamped: ‖h‖₁ = inf, and no torque input (inf · 0)
+    (_UNDAMPED, math.inf),
+    # 100 samples of delay at 19 ms: the sampled loop is unstable (a pole outside |z| = 1)
+    (pc.PaperConfig(sampling=pc.SamplingParams(0.019, delay=100)), math.inf),
+], ids=["B 0, Kp 0", "Ts 0.019, delay 100"])
+def test_linear_bound_is_infinite_not_zero(cfg, want):
+    """Both used to be 0: h·1 + g·0 = inf + nan, and max(0, nan) kept the 0."""
+    assert bounds.linear_bound(cfg, 1.0) == want
+    assert bounds.linear_bound(cfg, 1.0, ideal_only=True) == want
+
+
+def test_linear_bound_unknown_at_a_tiny_sample_time():
+    """Ts = 2e-6: the slow pole (-0.889 rad/s) decays over 30 / (0.889 · 2e-6) = 1.7e7
+    samples, beyond the 5e6 computed: the bound is unknown (nan), not 0."""
+    cfg = pc.PaperConfig(sampling=pc.SamplingParams(2e-6))
+    assert 30.0 / (0.889 * 2e-6) > bounds.MAX_IMPULSE_SAMPLES
+    assert math.isnan(bounds.linear_bound(cfg, 1.0, ideal_only=True))
+    # a zero input contributes nothing, whatever its norm: with no input the bound is 0
+    assert bounds.linear_bound(cfg, 0.0, ideal_only=True) == 0.0
+    # 1e-5 s: 3.4e6 samples, computed; the sampled loop is then close to the continuous
+    near = bounds.linear_bound(pc.PaperConfig(sampling=pc.SamplingParams(1e-5)), 1.0,
+                               ideal_only=True)
+    assert near == pytest.approx(bounds.linear_bound(pc.PaperConfig(), 1.0, ideal_only=True),
+                                 rel=1e-3)
+
+
+def test_tiny_sample_time_run_is_unchecked_not_unbounded():
+    """`simulate --mode linear` at Ts = 2e-6 warned "more than 3 x 0 rad/s"."""
+    cfg = pc.PaperConfig(sampling=pc.SamplingParams(2e-6))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UnboundedRunWarning)
+        with pytest.warns(pc.UncheckedRunWarning, match=r"mode 'linear': run not checked for "
+                          r"bounded-ness: the linear bound is unknown: .* sampling\.Ts = "
+                          r"2e-06 s decays over more than 5e\+06 samples"):
+            resp = pc.simulate(cfg, "linear", "sine", 0.1)
+    assert resp.bounded is None and math.isnan(resp.w_bound) and math.isnan(resp.w_limit)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert pc.simulate(cfg, "linear", "sine", 0.1, on_unbounded="ignore").bounded is None
+
+
+def test_undamped_pi_only_loop_is_not_flagged():
+    """B = 0, Kp = 0: no finite bound exists, so none is claimed (it was 0: flagged)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UnboundedRunWarning)
+        resp = pc.simulate(_UNDAMPED, "pwl", "sine", 2.0)
+    assert resp.bounded is True and resp.w_bound == math.inf
+
+
+def test_sine_above_nyquist_is_bounded_by_its_amplitude():
+    """sin(200π t) on the 0.01 s grid is sin(2πk) = 0 (to rounding) at every sample: the
+    bound was taken from those values (3 x 6e-14) and the run flagged. The continuous loop
+    sees the whole sine, so its bound is the amplitude's: 1 x ‖h‖₁."""
+    with pytest.warns(pc.OutputGridWarning):
+        resp = pc.simulate(mode="linear", reference=pc.Sine(1.0, 200 * math.pi), duration=1.0)
+    assert np.max(np.abs(resp.outputs["w_d"])) < 1e-12
+    assert resp.w_bound == pytest.approx(bounds.linear_bound(pc.PaperConfig(), 1.0,
+                                                             ideal_only=True))
+    assert resp.bounded

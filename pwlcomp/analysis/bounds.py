@@ -26,8 +26,9 @@ import warnings
 import numpy as np
 
 from .. import _validate as _v
-from ..errors import SimulationError, UnboundedRunWarning
+from ..errors import SimulationError, UnboundedRunWarning, UncheckedRunWarning
 from ..params.paper import PaperConfig
+from ..signals.references import SINE, SQUARE, compiled_kernel
 
 __all__ = [
     "l1_norm",
@@ -38,6 +39,7 @@ __all__ = [
     "check_bounded",
     "BOUND_FACTOR",
     "BOUND_FLOOR",
+    "MAX_IMPULSE_SAMPLES",
 ]
 
 #: ``max |w|`` beyond BOUND_FACTOR x linear_bound(...) (+ BOUND_FLOOR) flags a run as
@@ -50,6 +52,9 @@ __all__ = [
 BOUND_FACTOR = 3.0
 #: absolute floor (rad/s) of that limit, for runs whose inputs are all zero
 BOUND_FLOOR = 1e-6
+#: the longest impulse response :func:`discrete_l1_norm` computes by default (40 MB);
+#: a sampled loop that needs more has an unknown bound (``nan``), not 0
+MAX_IMPULSE_SAMPLES = 5_000_000
 
 
 def l1_norm(num, den) -> float:
@@ -188,14 +193,16 @@ def _loop_l1(M, B, Kp, Ki, m):
     return l1_norm((m * Kp, m * Ki), den), l1_norm((1.0, 0.0), den)
 
 
-def discrete_l1_norm(num, den, *, max_samples: int = 5_000_000) -> float:
+def discrete_l1_norm(num, den, *, max_samples: int = MAX_IMPULSE_SAMPLES) -> float:
     """``Σ_k |h_k|`` of the causal discrete system ``num(z) / den(z)`` (powers of z, highest first).
 
     The impulse response is computed by ``scipy.signal.lfilter`` until it has
     decayed by 30 of its slowest time constants (``|z|^k <= e^-30``); the tail
     beyond is below 1e-13 of the sum. Returns ``inf`` if a pole lies on or
-    outside the unit circle, or the decay would take more than
-    ``max_samples`` samples.
+    outside the unit circle (the norm is infinite), and ``nan`` if the decay
+    would take more than ``max_samples`` samples (the norm is finite but not
+    computed: a sample time far shorter than the slowest time constant, e.g.
+    the paper's loop at ``Ts = 2e-6`` s, whose slow pole needs 1.7e7 samples).
 
     Parameters
     ----------
@@ -207,7 +214,7 @@ def discrete_l1_norm(num, den, *, max_samples: int = 5_000_000) -> float:
     Returns
     -------
     float
-        The L1 norm (``inf`` as above).
+        The L1 norm (``inf`` or ``nan`` as above).
 
     Raises
     ------
@@ -230,7 +237,7 @@ def discrete_l1_norm(num, den, *, max_samples: int = 5_000_000) -> float:
         return math.inf
     n = 2 + (int(math.ceil(30.0 / -math.log(r))) if r > 0 else len(den))
     if n > max_samples:
-        return math.inf
+        return math.nan  # unknown: finite, but not computed
     b = np.concatenate((np.zeros(len(den) - len(num)), num))
     impulse = np.zeros(n)
     impulse[0] = 1.0
@@ -291,7 +298,13 @@ def linear_bound(config: PaperConfig, w_d_max: float, *, torque_max: float = 0.0
     Returns
     -------
     float
-        ``inf`` if some slope leaves the linear loop unstable or undamped.
+        ``inf`` if some slope leaves the linear loop unstable or undamped (no
+        finite bound exists); ``nan`` if a norm cannot be computed (a sampled
+        loop whose impulse response decays over more than
+        :data:`MAX_IMPULSE_SAMPLES` samples,
+        :func:`discrete_l1_norm`): the bound is then unknown, never taken as
+        0. An input of size 0 contributes nothing, whatever the norm it goes
+        through (``inf · 0`` is not ``nan`` here).
 
     Examples
     --------
@@ -305,7 +318,7 @@ def linear_bound(config: PaperConfig, w_d_max: float, *, torque_max: float = 0.0
     if not ideal_only:
         for a in (config.actuator, *actuators):
             slopes.update(a.segment_slopes())
-    worst = 0.0
+    bounds = []
     for m in slopes:
         if not math.isfinite(m):
             return math.inf
@@ -314,8 +327,17 @@ def linear_bound(config: PaperConfig, w_d_max: float, *, torque_max: float = 0.0
         else:
             h, g = _sampled_loop_l1(p.M, B, pi.Kp, pi.Ki, m, config.sampling.Ts,
                                     config.sampling.delay)
-        worst = max(worst, h * w_d_max + g * (torque_max + m * demand_max))
-    return worst
+        bounds.append(_times(h, w_d_max) + _times(g, torque_max + m * demand_max))
+    if math.inf in bounds:  # infinite for one slope: no finite bound, known or not
+        return math.inf
+    if any(math.isnan(b) for b in bounds):  # max() would drop a nan: unknown stays unknown
+        return math.nan
+    return max(bounds)
+
+
+def _times(norm: float, size: float) -> float:
+    """``norm * size``; an input of size 0 gives 0 even through an infinite or unknown norm."""
+    return 0.0 if size == 0 else norm * size
 
 
 def ideal_torque_bound(config: PaperConfig | None = None, theta_d: float = 1.0) -> float:
@@ -380,6 +402,19 @@ def check_bounded(resp, scenario, on_unbounded) -> None:
     on_unbounded : {'warn', 'raise', 'ignore'}
         What to do with an unbounded run.
 
+    The size of the reference is the largest ``|w_d|`` on the output grid,
+    and for a continuous loop at least a :class:`~pwlcomp.Sine`'s or
+    :class:`~pwlcomp.Square`'s amplitude (the loop sees the whole signal, the
+    grid only its samples: a sine above the grid's Nyquist frequency can be
+    near 0 at every sample). A sampled loop reads ``w_d`` at its samples only,
+    which are the grid.
+
+    When the bound cannot be computed (:func:`linear_bound` is ``nan``) the
+    run is not checked: ``bounded`` is ``None``, ``w_bound`` and ``w_limit``
+    are ``nan``, and (unless ``on_unbounded='ignore'``) an
+    :class:`~pwlcomp.UncheckedRunWarning` says why; it is never flagged
+    unbounded against a bound of 0.
+
     Raises
     ------
     SimulationError
@@ -389,12 +424,14 @@ def check_bounded(resp, scenario, on_unbounded) -> None:
     -----
     UnboundedRunWarning
         With ``on_unbounded='warn'``, for an unbounded run.
+    UncheckedRunWarning
+        With ``on_unbounded='warn'`` or ``'raise'``, when the bound is unknown.
     """
     cfg, mode, ref = scenario.config, scenario.mode, scenario.reference
     disturbance, noise, change = scenario.disturbance, scenario.noise, scenario.actuator_change
     t = np.asarray(resp.time, dtype=float)
     w = np.abs(np.asarray(resp.outputs["w"], dtype=float))
-    w_d_max = float(np.max(np.abs(np.asarray(resp.outputs["w_d"], dtype=float))))
+    w_d_max = _reference_size(resp, cfg, ref)
     torque = 0.0
     if disturbance is not None:
         points = np.unique(np.concatenate([t, disturbance.breaks(float(t[-1]))]))
@@ -423,6 +460,12 @@ def check_bounded(resp, scenario, on_unbounded) -> None:
     limit = BOUND_FACTOR * bound + BOUND_FLOOR
     i = int(np.argmax(w))
     resp.max_abs_w, resp.w_bound, resp.w_limit = float(w[i]), float(bound), float(limit)
+    if math.isnan(bound):  # unknown: not checked, and said so
+        resp.bounded = None
+        if on_unbounded != "ignore":
+            warnings.warn(f"mode {mode!r}: run not checked for bounded-ness: {_why_unknown(cfg)}",
+                          UncheckedRunWarning, stacklevel=3)
+        return
     resp.bounded = bool(w[i] <= limit)
     if resp.bounded or on_unbounded == "ignore":
         return
@@ -436,3 +479,23 @@ def check_bounded(resp, scenario, on_unbounded) -> None:
     if on_unbounded == "raise":
         raise SimulationError(mode, float(t[i]), msg)
     warnings.warn(f"mode {mode!r}: {msg}", UnboundedRunWarning, stacklevel=3)
+
+
+def _reference_size(resp, cfg, ref) -> float:
+    """``max |w_d|`` for the bound: the grid's, and a built-in reference's amplitude too
+    for a continuous loop (which sees the reference between the grid's samples)."""
+    size = float(np.max(np.abs(np.asarray(resp.outputs["w_d"], dtype=float))))
+    if cfg.sampling is None:
+        kernel = compiled_kernel(ref)
+        if kernel is not None and kernel[0] in (SINE, SQUARE):  # amplitude first, both
+            size = max(size, abs(kernel[1][0]))
+    return size
+
+
+def _why_unknown(cfg) -> str:
+    """Why :func:`linear_bound` is unknown for ``cfg`` (a sampled loop's slow decay)."""
+    return (f"the linear bound is unknown: the sampled linear loop's impulse response at "
+            f"sampling.Ts = {cfg.sampling.Ts:g} s decays over more than "
+            f"{MAX_IMPULSE_SAMPLES:.0e} samples (its slowest pole is slow for this sample "
+            "time), so its L1 norm is not computed; a longer Ts, or the continuous loop "
+            "(no [sampling]), is checked")

@@ -106,7 +106,7 @@ def fault_figure(rep) -> Figure:
             r = rows[name, ref]
             if r["t_fault"] > 0:
                 ax.axvline(r["t_fault"], color="black", lw=0.7, ls="--")
-            verdict = "bounded" if r["bounded_nn"] else "NOT bounded"
+            verdict = {True: "bounded", False: "NOT bounded", None: "not checked"}[r["bounded_nn"]]
             removes = ("recovery not judged (PI alone does not deviate measurably)"
                        if r["recovery"] is None else
                        f"NN removes {100 * r['recovery']:.1f} % of PI-alone's deviation")

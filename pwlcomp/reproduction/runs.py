@@ -444,6 +444,11 @@ def _weak_spot(cfg, kb_sweep, ablation):
     return rows
 
 
+def _verdict_of(resp) -> bool | None:
+    """simulate's bounded-ness verdict: True, False, or None (the bound was unknown)."""
+    return None if resp.bounded is None else bool(resp.bounded)
+
+
 def _boundedness(resp, base) -> dict:
     """simulate's verdict (``bounded``, ``max|w|`` over the linear bound) and growth."""
     t = np.asarray(resp.time, dtype=float)
@@ -451,7 +456,7 @@ def _boundedness(resp, base) -> dict:
     q2 = dev[(t >= 0.25 * t[-1]) & (t < 0.5 * t[-1])]
     q4 = dev[t >= 0.75 * t[-1]]
     growing = bool(q2.size and q4.size and q4.max() > GROWTH * max(q2.max(), 1e-12))
-    return {"bounded": bool(resp.bounded), "growing": growing,
+    return {"bounded": _verdict_of(resp), "growing": growing,
             "bound_ratio": ratio(resp.max_abs_w, resp.w_bound)}
 
 
@@ -528,15 +533,15 @@ def _faults(cfg, duration, by, responses, run):
                 "fault_effect_on_linear": effect,
                 "nominal_recovery": None if nominal else 1.0 - ratio(
                     by[ref, "nn"]["rms_deviation"], by[ref, "pwl"]["rms_deviation"]),
-                "bounded_nn": bool(nn.bounded), "bounded_pwl": bool(r["pwl"].bounded),
+                "bounded_nn": _verdict_of(nn), "bounded_pwl": _verdict_of(r["pwl"]),
                 "bound_ratio_nn": ratio(nn.max_abs_w, nn.w_bound),
                 "max_abs_state_nn": float(np.max(np.abs(np.asarray(nn.states)))),
             }
             if why and row["bounded_nn"]:  # a runaway is a verdict however short the run
                 row["holds"], row["not_judged"] = None, f"under the fault, {why}"
             else:
-                row["holds"] = row["bounded_nn"] and (why is None
-                                                      and row["recovery"] >= RECOVERY_TARGET)
+                row["holds"] = row["bounded_nn"] is not False and (
+                    why is None and row["recovery"] >= RECOVERY_TARGET)
                 row["not_judged"] = None
             rows.append(row)
     return rows, resps

@@ -188,7 +188,8 @@ def _row(case, name, sampling, run, lin, base_dev, extra=None):
     return {"case": case, "compensator": name, "sampling": sampling,
             "ratio": ratio(dev, base_dev) if judged else None, "rms_deviation": dev,
             "rms_u": float(math.sqrt(np.mean(u * u))), "tv_u": total_variation(u, DURATION),
-            "max_abs_u": float(np.max(np.abs(u))), "bounded": bool(run.bounded),
+            "max_abs_u": float(np.max(np.abs(u))),
+            "bounded": None if run.bounded is None else bool(run.bounded),
             "rms_error": metrics(run)["rms_error"], "error": note} | (extra or {})
 
 
@@ -383,9 +384,10 @@ def ranking(rows: Sequence[dict]) -> list[dict]:
     -------
     list of dict
         ``sampling``, ``compensator``, ``median_ratio``, ``worst_ratio``,
-        ``bounded`` (share of bounded runs), ``cases`` (how many rows), best
-        first within each sampling; a compensator that is unbounded or failed
-        somewhere counts as ``inf`` there.
+        ``bounded`` (share of runs checked and bounded), ``cases`` (how many
+        rows), best first within each sampling; a compensator that is unbounded
+        or failed somewhere counts as ``inf`` there (a run whose bound was
+        unknown, ``bounded`` ``None``, keeps its ratio).
     """
     out = []
     for sampling in dict.fromkeys(r["sampling"] for r in rows):
@@ -395,13 +397,18 @@ def ranking(rows: Sequence[dict]) -> list[dict]:
                   and not str(r.get("error") or "").startswith("n/a")]
             if not rs:
                 continue
-            vals = [r["ratio"] if r["bounded"] and r["ratio"] is not None
+            vals = [r["ratio"] if r["bounded"] is not False and r["ratio"] is not None
                     and math.isfinite(r["ratio"]) else math.inf for r in rs]
             group.append({"sampling": sampling, "compensator": name,
                           "median_ratio": float(np.median(vals)), "worst_ratio": max(vals),
-                          "bounded": sum(r["bounded"] for r in rs) / len(rs), "cases": len(rs)})
+                          "bounded": sum(r["bounded"] is True for r in rs) / len(rs),
+                          "cases": len(rs)})
         out += sorted(group, key=lambda g: (g["median_ratio"], g["worst_ratio"]))
     return out
+
+
+#: a row's bounded-ness in the tables (None: the linear bound was unknown, not checked)
+_BOUNDED_WORD = {True: "yes", False: "**no**", None: "not checked"}
 
 
 def _pct(x) -> str:
@@ -474,7 +481,7 @@ def leaderboard_markdown(result: dict) -> str:
                 continue
             L.append(f"| {r['sampling']} | {r['compensator']} | {_pct(r['ratio'])} | "
                      f"{r['rms_deviation']:.3g} | {r['rms_u']:.3g} | {r['tv_u']:.3g} | "
-                     f"{r['max_abs_u']:.3g} | {'yes' if r['bounded'] else '**no**'} |")
+                     f"{r['max_abs_u']:.3g} | {_BOUNDED_WORD[r['bounded']]} |")
         L.append("")
     return "\n".join(L)
 
@@ -506,7 +513,7 @@ def leaderboard_figure(result: dict):
         grid = np.full((len(cases_), len(comps)), np.nan)
         for r in result["rows"]:
             if r["sampling"] == sampling and not r["error"] and r["ratio"] and r["ratio"] > 0:
-                v = math.log10(r["ratio"]) if r["bounded"] else 1.0
+                v = math.log10(r["ratio"]) if r["bounded"] is not False else 1.0
                 grid[cases_.index(r["case"]), comps.index(r["compensator"])] = v
         im = ax.imshow(grid, cmap=cmap, norm=norm, aspect="auto")
         for (i, j), v in np.ndenumerate(grid):
