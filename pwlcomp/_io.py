@@ -64,7 +64,7 @@ def _interrupts_deferred():
             raise KeyboardInterrupt
 
 
-def atomic_write_set(folder, files) -> list[Path]:
+def atomic_write_set(folder, files, *, remove=()) -> list[Path]:
     """Write several files into ``folder`` as one set: all new, or all as they were.
 
     Every file is first written to a temporary name in ``folder`` (a failure or
@@ -73,7 +73,11 @@ def atomic_write_set(folder, files) -> list[Path]:
     with Ctrl-C held back for those few renames, and a failure among them renames
     the old files back. So after an error or an interrupt the folder holds the
     previous set, complete, and after success the new one; no temporary file is
-    left either way. Other files in ``folder`` are not touched.
+    left either way. The files named in ``remove`` (a previous set's files that
+    the new set does not have, e.g. a ``recommended.toml`` a new run did not
+    make) leave in the same commit: renamed aside with the others, deleted once
+    the new set is in place, put back if it fails. Other files in ``folder`` are
+    not touched.
 
     Parameters
     ----------
@@ -81,6 +85,9 @@ def atomic_write_set(folder, files) -> list[Path]:
         The folder; it must exist.
     files : sequence of (str, bytes)
         File names (in ``folder``) and contents.
+    remove : iterable of str
+        File names (in ``folder``) of the previous set to remove if they exist;
+        a name also in ``files`` is written, not removed.
 
     Returns
     -------
@@ -90,10 +97,12 @@ def atomic_write_set(folder, files) -> list[Path]:
     Raises
     ------
     OSError
-        If a file cannot be written (the folder is then as it was).
+        If a file cannot be written or removed (the folder is then as it was).
     """
     folder = Path(folder)
     targets = [folder / name for name, _ in files]
+    gone = [folder / name for name in dict.fromkeys(remove)
+            if name not in {n for n, _ in files} and (folder / name).exists()]
     staged = []
     try:
         for path, (_, data) in zip(targets, files, strict=True):
@@ -112,9 +121,18 @@ def atomic_write_set(folder, files) -> list[Path]:
                     os.replace(path, aside)
                 done.append((path, aside))
                 os.replace(tmp, path)
+            for path in gone:  # aside under a unique name, as the replaced files
+                fd, aside = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.",
+                                             suffix=".old")
+                os.close(fd)
+                done.append((None, aside))  # registered first: removed if the move fails
+                os.replace(path, aside)
+                done[-1] = (path, aside)
         except BaseException:
             for path, aside in reversed(done):  # put the old set back
-                if aside is not None:
+                if path is None:
+                    _unlink(aside)
+                elif aside is not None:
                     os.replace(aside, path)
                 elif path.exists():
                     _unlink(path)

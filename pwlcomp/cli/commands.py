@@ -161,10 +161,31 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
+def _write_set(folder: Path, files: dict, known, what: str) -> tuple[list, list]:
+    """``files`` (name -> bytes) into ``folder`` as one set; the command's other files
+    (``known``) that a previous run left there are removed in the same commit."""
+    from .._io import atomic_write_set
+
+    stale = [n for n in known if n not in files and (folder / n).exists()]
+    paths = _write(lambda: atomic_write_set(folder, list(files.items()), remove=stale),
+                   folder, what)
+    return paths, [folder / n for n in stale]
+
+
+def _print_written(paths, removed) -> None:
+    for p in paths:
+        print(f"  {p}")
+    if removed:
+        print("removed (a previous run's, which this run does not make):")
+        for p in removed:
+            print(f"  {p}")
+
+
 def _cmd_deploy(args) -> int:
-    from .._io import atomic_write_text, figure_bytes, json_text
+    from .._io import figure_bytes, json_text
     from ..params.toml import dumps_config
     from ..studies.deploy import (
+        FILES,
         SAMPLE_TIMES,
         deploy_figure,
         deploy_markdown,
@@ -173,6 +194,10 @@ def _cmd_deploy(args) -> int:
     )
 
     cfg = _load(args)
+    if args.delay is not None and cfg.sampling is not None and args.delay != cfg.sampling.delay:
+        raise UsageError(f"argument --delay: {args.delay} conflicts with [sampling] delay = "
+                         f"{cfg.sampling.delay} of {args.config}; leave --delay out to use the "
+                         "file's, or change the file")
     _prepare_folder(args.out, "--out")
 
     def progress(line):
@@ -181,32 +206,29 @@ def _cmd_deploy(args) -> int:
     sample_times = sorted(args.Ts or SAMPLE_TIMES)  # --Ts 1e-3 --Ts 2e-3: both (once each)
     res = deploy_study(cfg, sample_times, delay=args.delay, duration=args.duration,
                        progress=None if args.quiet else progress)
-    files = {"deploy.md": deploy_markdown(res, cfg), "deploy.json": json_text(res)}
+    files = {"deploy.md": deploy_markdown(res, cfg).encode("utf-8"),
+             "deploy.json": json_text(res).encode("utf-8")}
     rec = recommended_config(res, cfg)
     if rec is not None:
-        files["recommended.toml"] = dumps_config(rec)
-    png = figure_bytes(deploy_figure(res))
-
-    def write():
-        from .._io import atomic_write_bytes
-
-        out = [atomic_write_bytes(args.out / "deploy.png", png)]
-        return out + [atomic_write_text(args.out / name, text) for name, text in files.items()]
-
-    paths = _write(write, args.out, "--out")
+        files["recommended.toml"] = dumps_config(rec).encode("utf-8")
+    files = {"deploy.png": figure_bytes(deploy_figure(res)), **files}
+    paths, removed = _write_set(args.out, files, FILES, "--out")
     for name, Ts in res["largest_Ts"].items():
         print(f"largest Ts with ratio <= {100 * res['target']:g} % (sine), {name}: "
               + ("none" if Ts is None else f"{Ts:g} s"))
     print(f"{len(res['rows'])} rows in {res['seconds']:.1f} s; wrote:")
-    for p in paths:
-        print(f"  {p}")
+    _print_written(paths, removed)
     return 0
+
+
+#: the files ``pwlcomp bench`` writes (``adaptation.png`` with the adaptive inverse only)
+_BENCH_FILES = ("leaderboard.md", "leaderboard.json", "leaderboard.png", "adaptation.png")
 
 
 def _cmd_bench(args) -> int:
     from concurrent.futures import ProcessPoolExecutor
 
-    from .._io import atomic_write_bytes, figure_bytes, json_text
+    from .._io import figure_bytes, json_text
     from ..studies.leaderboard import (
         COMPENSATORS,
         adaptation_figure,
@@ -240,15 +262,13 @@ def _cmd_bench(args) -> int:
              "leaderboard.png": figure_bytes(leaderboard_figure(res))}
     if "adaptive inverse" in res["compensators"]:
         files["adaptation.png"] = figure_bytes(adaptation_figure(cfg))
-    paths = _write(lambda: [atomic_write_bytes(args.out / n, b) for n, b in files.items()],
-                   args.out, "--out")
+    paths, removed = _write_set(args.out, files, _BENCH_FILES, "--out")
     for sampling in res["samplings"]:
         top = [g for g in res["ranking"] if g["sampling"] == sampling]
         print(f"{sampling}: " + ", ".join(f"{g['compensator']} {100 * g['median_ratio']:.3g} %"
                                           for g in top[:4]) + " ... (median ratio to PI alone)")
     print(f"{len(res['rows'])} rows in {res['seconds']:.1f} s on {workers} worker(s); wrote:")
-    for p in paths:
-        print(f"  {p}")
+    _print_written(paths, removed)
     return 0
 
 

@@ -121,8 +121,9 @@ def _add_digital_drive(sub, common) -> None:
     p.add_argument("--Ts", metavar="S", type=_duration, nargs="+", dest="Ts",
                    action="extend", default=None,
                    help="sample times in seconds (default: 1e-4 2e-4 5e-4 1e-3 2e-3 5e-3)")
-    p.add_argument("--delay", metavar="N", type=_samples, default=1,
-                   help="computation delay in samples (default: %(default)s)")
+    p.add_argument("--delay", metavar="N", type=_samples, default=None,
+                   help="computation delay in samples (default: the --config file's [sampling] "
+                        "delay, else 1; one that differs from the file's is refused)")
     p.add_argument("--duration", metavar="S", type=_duration, default=20.0,
                    help="length of every run in seconds (default: %(default)s)")
     p.add_argument("--out", metavar="DIR", type=_folder, default=Path("results/deploy"),

@@ -51,7 +51,7 @@ from ..params.sampling import MAX_DELAY, SamplingParams
 from .inner_loop import gain_budget
 from .nn import nn_initial_state
 
-__all__ = ["design_for_sampling", "inner_loop_gain", "LIN_SHARE"]
+__all__ = ["design_for_sampling", "inner_loop_gain", "rule_delta", "LIN_SHARE"]
 #: the most of the admissible gain the linear part K_b + K_Z1 Z_b may take
 LIN_SHARE = 0.5
 
@@ -135,17 +135,65 @@ def design_for_sampling(config: PaperConfig | None, Ts: float, delay: int = 1, *
     p = cfg.compensator
     if method == "capped":
         return dataclasses.replace(cfg, sampling=sampling)
+    Kb, KZ1, delta = _rule(cfg, sampling.Ts, delay)
+    comp = dataclasses.replace(p, delta=float(max(p.delta, delta)), Kb=float(Kb),
+                               KZ1=float(KZ1))
+    return dataclasses.replace(cfg, compensator=comp, sampling=sampling)
+
+
+def _rule(cfg: PaperConfig, Ts: float, delay: int) -> tuple[float, float, float]:
+    """``(K_b, K_Z1, δ)`` of the rule (module docstring), δ before the configured floor."""
+    p = cfg.compensator
     m_max = max(cfg.actuator.segment_slopes())
     if not m_max > 0:
         raise ValueError(f"design_for_sampling needs an actuator with a positive slope, got "
                          f"{cfg.actuator!r}")
     Zb = _weights_bound(cfg)
-    budget = gain_budget(m_max, delay, sampling.Ts)                   # the largest g
+    budget = gain_budget(m_max, delay, Ts)                           # the largest g
     Kb, KZ1 = p.Kb, p.KZ1
     lin = Kb + KZ1 * Zb
     if lin > LIN_SHARE * budget:                                     # slow sampling
         scale = LIN_SHARE * budget / lin
         Kb, KZ1, lin = Kb * scale, KZ1 * scale, lin * scale
-    delta = max(p.delta, p.KZ3 * Zb * Zb / (budget - lin))
-    comp = dataclasses.replace(p, delta=float(delta), Kb=float(Kb), KZ1=float(KZ1))
-    return dataclasses.replace(cfg, compensator=comp, sampling=sampling)
+    return Kb, KZ1, p.KZ3 * Zb * Zb / (budget - lin)
+
+
+def rule_delta(config: PaperConfig | None, Ts: float, delay: int = 1) -> float:
+    """The ``δ`` the rule gives at ``Ts``, before :func:`design_for_sampling` keeps the
+    configured one where it is larger.
+
+    :func:`design_for_sampling` never lowers ``δ`` below the configuration's:
+    for a configuration already designed for a longer sample time its ``δ``
+    stays (0.448 from 1 ms where the rule gives 0.042 at 0.1 ms). Compare the
+    two to see it (``pwlcomp deploy`` says so).
+
+    Parameters
+    ----------
+    config : PaperConfig or None
+        The configuration (the paper's by default).
+    Ts : float
+        Sample time (s), ``> 0``.
+    delay : int
+        Samples of computation delay.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError, TypeError
+        As :func:`design_for_sampling`.
+
+    Examples
+    --------
+    >>> designed = design_for_sampling(None, 1e-3)                # delta 0.448
+    >>> round(rule_delta(designed, 1e-4), 3)
+    0.042
+    >>> round(design_for_sampling(designed, 1e-4).compensator.delta, 3)   # kept
+    0.448
+    """
+    cfg = as_config(config)
+    Ts = SamplingParams(Ts, delay).Ts
+    delay = _v.integer("delay", delay, minimum=0, maximum=MAX_DELAY)
+    return float(_rule(cfg, Ts, delay)[2])

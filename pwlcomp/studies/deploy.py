@@ -16,19 +16,20 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+import warnings
 from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from .. import _validate as _v
-from ..compensators.design import design_for_sampling
-from ..errors import SimulationError
+from ..compensators.design import design_for_sampling, rule_delta
+from ..errors import PwlcompWarning, SimulationError
 from ..params.paper import PaperConfig, as_config, sampling_of
 from ..params.sampling import SamplingParams
 from ..params.toml import dumps_config
 from ..simulation.driver import simulate
 from ..simulation.grid import _grid
-from .measure import metrics, ratio, total_variation
+from .measure import metrics, ratio, total_variation, why_not_judged
 
 __all__ = [
     "deploy_study",
@@ -39,6 +40,8 @@ __all__ = [
     "QUANTA",
     "TARGET",
     "SETTINGS",
+    "FILES",
+    "drive_of",
 ]
 
 #: the default sample times (s)
@@ -49,23 +52,75 @@ QUANTA = (1e-3, 1e-3)
 TARGET = 0.01
 #: the settings compared, in the tables' order
 SETTINGS = ("as configured", "designed", "designed, quantised", "designed, without NN")
+#: the files ``pwlcomp deploy`` writes (``recommended.toml`` only when a sample time
+#: meets the target): one set, a previous run's that the new one lacks removed
+FILES = ("deploy.md", "deploy.json", "deploy.png", "recommended.toml")
 
 
-def _settings(cfg: PaperConfig, Ts: float, delay: int) -> dict[str, PaperConfig]:
-    designed = design_for_sampling(cfg, Ts, delay)
+def drive_of(config: PaperConfig, delay: int | None = None) -> dict:
+    """Everything of the drive but ``Ts``: the configuration's ``[sampling]``, or the defaults.
+
+    Parameters
+    ----------
+    config : PaperConfig
+        Its ``sampling`` (if any) gives the delay, the method and the quanta.
+    delay : int, optional
+        Samples of computation delay; ``None``: the configuration's (1 without
+        ``[sampling]``). One that differs from the configuration's is refused.
+
+    Returns
+    -------
+    dict
+        ``delay``, ``method``, ``w_quantum``, ``T_quantum``.
+
+    Raises
+    ------
+    ValueError, TypeError
+        For a bad ``delay``, or one that conflicts with ``config.sampling.delay``.
+
+    Examples
+    --------
+    >>> drive_of(PaperConfig())
+    {'delay': 1, 'method': 'euler', 'w_quantum': 0.0, 'T_quantum': 0.0}
+    """
+    s = config.sampling
+    if delay is not None:
+        delay = _v.integer("delay", delay, minimum=0)
+        if s is not None and delay != s.delay:
+            raise ValueError(f"delay = {delay} conflicts with the configuration's "
+                             f"sampling.delay = {s.delay}; leave delay out (None) to use the "
+                             "configuration's, or change it there")
+    if s is None:
+        return {"delay": 1 if delay is None else delay, "method": "euler", "w_quantum": 0.0,
+                "T_quantum": 0.0}
+    return {"delay": s.delay, "method": s.method, "w_quantum": s.w_quantum,
+            "T_quantum": s.T_quantum}
+
+
+def _settings(cfg: PaperConfig, Ts: float, drive: dict) -> dict[str, PaperConfig]:
+    d = drive
+    designed = design_for_sampling(cfg, Ts, d["delay"], method=d["method"],
+                                   w_quantum=d["w_quantum"], T_quantum=d["T_quantum"])
     no_nn = dataclasses.replace(designed, compensator=dataclasses.replace(
         designed.compensator, use_nn=False))
+    wq, Tq = _quanta(drive)
     return {
-        "as configured": dataclasses.replace(cfg, sampling=SamplingParams(Ts, delay)),
+        "as configured": dataclasses.replace(cfg, sampling=SamplingParams(
+            Ts, d["delay"], d["w_quantum"], d["T_quantum"], d["method"])),
         "designed": designed,
-        "designed, quantised": design_for_sampling(cfg, Ts, delay, w_quantum=QUANTA[0],
-                                                   T_quantum=QUANTA[1]),
+        "designed, quantised": design_for_sampling(cfg, Ts, d["delay"], method=d["method"],
+                                                   w_quantum=wq, T_quantum=Tq),
         "designed, without NN": no_nn,
     }
 
 
+def _quanta(drive: dict) -> tuple[float, float]:
+    """The quantised setting's quanta: the configuration's where it has them, else QUANTA."""
+    return drive["w_quantum"] or QUANTA[0], drive["T_quantum"] or QUANTA[1]
+
+
 def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float] = SAMPLE_TIMES,
-                 *, delay: int = 1, duration: float = 20.0,
+                 *, delay: int | None = None, duration: float = 20.0,
                  references: Sequence[str] = ("sine", "square"),
                  progress: Callable[[str], None] | None = None) -> dict:
     """Simulate every sample time, reference and setting of :data:`SETTINGS`.
@@ -73,11 +128,14 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
     Parameters
     ----------
     config : PaperConfig, optional
-        The continuous design (its ``sampling``, if any, is replaced).
+        The design. Its ``sampling``, if any, gives everything of the drive but
+        ``Ts`` (the delay, the method, the measurement quanta: :func:`drive_of`);
+        ``Ts`` is each of ``sample_times``.
     sample_times : sequence of float
         Sample times (s); each must divide ``duration``. One given twice runs once.
-    delay : int
-        Samples of computation delay.
+    delay : int, optional
+        Samples of computation delay; by default the configuration's (1 without
+        a ``sampling``). One that conflicts with ``config.sampling.delay`` is refused.
     duration : float
         Length of every run (s).
     references : sequence of str
@@ -91,18 +149,29 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
         ``rows`` (one per sample time, reference and setting: ``Ts``,
         ``reference``, ``settings``, ``delta``, ``rms_deviation``,
         ``rms_deviation_uncompensated``, ``ratio``, ``max_abs_u``, ``tv_u``,
-        ``bounded``, ``error``), ``largest_Ts`` (per setting, the largest
-        sample time whose sine ratio is at most :data:`TARGET`, or ``None``),
-        and the run settings.
+        ``bounded`` (``None``: the linear bound was unknown), ``error``,
+        ``not_judged``), ``largest_Ts`` (per setting, the largest sample time
+        whose sine ratio is judged and at most :data:`TARGET`, or ``None``),
+        ``delta_kept`` (the sample times where the designed ``δ`` is the
+        configuration's, larger than the rule's: :func:`design_for_sampling`
+        never lowers it), and the run settings (``drive``: :func:`drive_of`).
 
     Raises
     ------
     ValueError, TypeError
         For a bad argument, before any run.
+
+    Warns
+    -----
+    PwlcompWarning
+        Once, when rows are not judged (PI alone does not deviate by
+        :data:`~pwlcomp.studies.measure.MIN_DEVIATION`: their ratio is ``None``,
+        as in ``pwlcomp reproduce`` and ``pwlcomp bench``), and once when the
+        configuration's ``δ`` was kept above the rule's.
     """
     cfg = as_config(config)
     duration = _v.real("duration", duration, positive=True)
-    delay = _v.integer("delay", delay, minimum=0)
+    drive = drive_of(cfg, delay)
     if isinstance(sample_times, (str, bytes)) or not len(sample_times):
         raise ValueError(f"sample_times must be a non-empty sequence, got {sample_times!r}")
     sample_times = list(dict.fromkeys(_v.real(f"sample_times[{i}]", Ts, positive=True)
@@ -112,12 +181,12 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
     for ref in references:
         _v.choice("reference", ref, ("sine", "square"))
     for Ts in sample_times:  # every bad Ts, and duration against each, before the first run
-        _grid(_settings(cfg, Ts, delay)["designed"], duration, None)
+        _grid(_settings(cfg, Ts, drive)["designed"], duration, None)
     t0 = time.perf_counter()
     rows: list[dict] = []
     cache: dict = {}
     for Ts in sample_times:
-        settings = _settings(cfg, Ts, delay)
+        settings = _settings(cfg, Ts, drive)
         for ref in references:
             for name, c in settings.items():
                 rows.append(_row(c, name, ref, duration, cache))
@@ -129,11 +198,65 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
     largest = {}
     for name in SETTINGS:
         good = [r["Ts"] for r in rows if r["settings"] == name and r["reference"] == "sine"
-                and r["bounded"] and r["ratio"] <= TARGET]
+                and r["bounded"] is not False and r["ratio"] is not None
+                and r["ratio"] <= TARGET]
         largest[name] = max(good) if good else None
-    return {"rows": rows, "largest_Ts": largest, "target": TARGET, "delay": delay,
-            "duration": duration, "quanta": list(QUANTA), "sample_times": sample_times,
-            "config": cfg.to_dict(), "seconds": time.perf_counter() - t0}
+    kept = _delta_kept(cfg, sample_times, drive)
+    _warn(rows, kept, cfg)
+    return {"rows": rows, "largest_Ts": largest, "target": TARGET, "delay": drive["delay"],
+            "duration": duration, "quanta": list(_quanta(drive)), "sample_times": sample_times,
+            "drive": drive, "delta_kept": kept, "config": cfg.to_dict(),
+            "seconds": time.perf_counter() - t0}
+
+
+def _delta_kept(cfg, sample_times, drive) -> list[dict]:
+    """Where the designed δ is the configuration's because the rule's is smaller."""
+    if drive["method"] != "euler":
+        return []
+    d0 = cfg.compensator.delta
+    out = []
+    for Ts in sample_times:
+        rule = rule_delta(cfg, Ts, drive["delay"])
+        if rule < d0:
+            out.append({"Ts": Ts, "delta": d0, "rule_delta": rule})
+    return out
+
+
+def _designed_for(cfg) -> float | None:
+    """The sample time ``cfg`` was made by :func:`design_for_sampling` for, or ``None``.
+
+    The rule is idempotent (its own output designed again at the same sample
+    time is unchanged), so a configuration whose ``δ`` is the rule's at its own
+    ``[sampling]`` is one it made (``recommended.toml``, say).
+    """
+    s = cfg.sampling
+    if s is None or s.method != "euler":
+        return None
+    try:
+        rule = rule_delta(cfg, s.Ts, s.delay)
+    except ValueError:  # no positive slope: nothing was designed
+        return None
+    return s.Ts if math.isclose(rule, cfg.compensator.delta, rel_tol=1e-9) else None
+
+
+def _warn(rows, kept, cfg) -> None:
+    """The two things said once: rows not judged, and a designed δ kept above the rule's."""
+    out = [r for r in rows if r["not_judged"]]
+    if out:
+        worst = max(out, key=lambda r: r["rms_deviation_uncompensated"])
+        warnings.warn(f"{len(out)} of {len(rows)} rows are not judged (ratio null in "
+                      f"deploy.json, no sample time recommended from them): "
+                      f"{worst['not_judged']}", PwlcompWarning, stacklevel=3)
+    made_for = _designed_for(cfg)
+    if kept and made_for is not None:
+        ts = ", ".join(f"{k['Ts']:g}" for k in kept)
+        rules = ", ".join(f"{k['rule_delta']:.3g}" for k in kept)
+        warnings.warn(f"the configuration was designed for Ts = {made_for:g} s (its delta = "
+                      f"{kept[0]['delta']:.3g} is design_for_sampling's there), and the "
+                      f"designed settings keep that delta at Ts = {ts} s, where the rule gives "
+                      f"{rules}: design_for_sampling never lowers delta below the "
+                      "configuration's; deploy the continuous design (its own delta, no "
+                      "[sampling]) to let it fall", PwlcompWarning, stacklevel=3)
 
 
 def _row(cfg, name, ref, duration, cache):
@@ -141,25 +264,39 @@ def _row(cfg, name, ref, duration, cache):
     s = sampling_of(cfg)
     key = (s, cfg.plant, cfg.pi, cfg.actuator, ref)
     if key not in cache:  # the baselines do not depend on the compensator
-        cache[key] = (simulate(cfg, "linear", ref, duration),
+        cache[key] = (simulate(cfg, "linear", ref, duration, on_unbounded="ignore"),
                       simulate(cfg, "pwl", ref, duration, on_unbounded="ignore"))
     lin, pwl = cache[key]
+    base = metrics(pwl, lin)["rms_deviation"]
+    why = why_not_judged(base, cfg.actuator, baseline="the sampled linear loop")
     row = {"Ts": s.Ts, "reference": ref, "settings": name, "delta": cfg.compensator.delta,
-           "rms_deviation_uncompensated": metrics(pwl, lin)["rms_deviation"]}
+           "rms_deviation_uncompensated": base}
     try:
         nn = simulate(cfg, "nn", ref, duration, on_unbounded="ignore")
     except SimulationError as exc:
         return row | {"rms_deviation": math.nan, "ratio": math.nan, "max_abs_u": math.nan,
-                      "tv_u": math.nan, "bounded": False, "error": str(exc)}
+                      "tv_u": math.nan, "bounded": False, "error": str(exc),
+                      "not_judged": why}
     u = np.asarray(nn.outputs["u"], dtype=float)
     dev = metrics(nn, lin)["rms_deviation"]
-    return row | {"rms_deviation": dev, "ratio": ratio(dev, row["rms_deviation_uncompensated"]),
+    return row | {"rms_deviation": dev, "ratio": None if why else ratio(dev, base),
                   "max_abs_u": float(np.max(np.abs(u))), "tv_u": total_variation(u, duration),
-                  "bounded": bool(nn.bounded), "error": None}
+                  "bounded": None if nn.bounded is None else bool(nn.bounded), "error": None,
+                  "not_judged": why}
 
 
-def _pct(x) -> str:
-    return "n/a" if x is None or not math.isfinite(x) else f"{100 * x:.3g} %"
+def _pct(x, target: float = TARGET) -> str:
+    """``x`` in per cent (3 digits), with more where needed to show which side of
+    ``target`` it is on (1.0002 % is not printed "1 %" beside a verdict that it misses
+    1 %, nor 0.99996 % "1 %")."""
+    if x is None or not math.isfinite(x):
+        return "n/a"
+    for digits in range(3, 10):
+        text = f"{100 * x:.{digits}g}"
+        shown = float(text) / 100
+        if (shown <= target) == (x <= target) and (shown != target or x == target):
+            break
+    return f"{text} %"
 
 
 def recommended_config(result: dict, config: PaperConfig | None = None) -> PaperConfig | None:
@@ -175,12 +312,17 @@ def recommended_config(result: dict, config: PaperConfig | None = None) -> Paper
     Returns
     -------
     PaperConfig or None
-        ``None`` when no sample time of the study met the target.
+        ``None`` when no sample time of the study met the target. Its sampling
+        is the study's drive (:func:`drive_of`: delay, method, quanta) at that
+        sample time.
     """
     Ts = result["largest_Ts"]["designed"]
     if Ts is None:
         return None
-    return design_for_sampling(as_config(config), Ts, result["delay"])
+    d = result.get("drive", {"delay": result["delay"], "method": "euler", "w_quantum": 0.0,
+                             "T_quantum": 0.0})
+    return design_for_sampling(as_config(config), Ts, d["delay"], method=d["method"],
+                               w_quantum=d["w_quantum"], T_quantum=d["T_quantum"])
 
 
 def deploy_markdown(result: dict, config: PaperConfig | None = None) -> str:
@@ -197,14 +339,28 @@ def deploy_markdown(result: dict, config: PaperConfig | None = None) -> str:
     -------
     str
     """
+    drive = result.get("drive", {"method": "euler", "w_quantum": 0.0, "T_quantum": 0.0})
+    wq, Tq = result.get("quanta", QUANTA)
+    measured = ("exact measurements" if not (drive["w_quantum"] or drive["T_quantum"]) else
+                f"measurements in steps of {drive['w_quantum']:g} rad/s and "
+                f"{drive['T_quantum']:g} N·m")
     L = ["# pwlcomp deploy: the compensator on a digital drive\n",
          f"Sampled loop (zero-order hold, {result['delay']} sample(s) of computation delay, "
-         f"{result['duration']:g} s runs). Deviation = rms of w - w_linear at the samples, "
+         f"method {drive['method']}, {measured}, {result['duration']:g} s runs). "
+         "Deviation = rms of w - w_linear at the samples, "
          "against the *sampled* linear loop (same sample time, delay and quantisation, ideal "
          "actuator); ratio = deviation / that of PI alone. *Designed* = "
          "`pwlcomp.design_for_sampling` (δ chosen from Ts, README \"On a digital drive\"); "
-         f"*quantised* = measurements in steps of {QUANTA[0]:g} rad/s and {QUANTA[1]:g} N·m. "
+         f"*quantised* = measurements in steps of {wq:g} rad/s and {Tq:g} N·m. "
          "TV(u) = total variation of u per second (chattering).\n"]
+    out = [r for r in result["rows"] if r.get("not_judged")]
+    if out:
+        L.append(f"**Not judged** ({len(out)} of {len(result['rows'])} rows, ratio "
+                 f"\"not judged\"): {out[0]['not_judged']}.\n")
+    for k in result.get("delta_kept", []):
+        L.append(f"At Ts = {k['Ts']:g} s the designed δ is the configuration's "
+                 f"{k['delta']:.3g}, not the rule's {k['rule_delta']:.3g}: "
+                 "`design_for_sampling` never lowers δ below the configuration's.\n")
     for ref in dict.fromkeys(r["reference"] for r in result["rows"]):
         L += [f"## {ref} reference\n",
               "| Ts (s) | settings | δ | rms dev. (rad/s) | ratio | max abs(u) | TV(u) (1/s) "
@@ -212,9 +368,11 @@ def deploy_markdown(result: dict, config: PaperConfig | None = None) -> str:
         for r in result["rows"]:
             if r["reference"] != ref:
                 continue
-            b = "yes" if r["bounded"] else ("**no**" if r["error"] is None else "**failed**")
+            b = ("not checked" if r["bounded"] is None and r["error"] is None
+                 else "yes" if r["bounded"] else "**no**" if r["error"] is None else "**failed**")
+            pct = "not judged" if r.get("not_judged") else _pct(r["ratio"])
             L.append(f"| {r['Ts']:g} | {r['settings']} | {r['delta']:.3g} | "
-                     f"{r['rms_deviation']:.3g} | {_pct(r['ratio'])} | {r['max_abs_u']:.3g} | "
+                     f"{r['rms_deviation']:.3g} | {pct} | {r['max_abs_u']:.3g} | "
                      f"{r['tv_u']:.3g} | {b} |")
         L.append("")
     L.append(f"## Largest sample time with ratio <= {_pct(result['target'])} (sine)\n")
@@ -263,7 +421,7 @@ def deploy_figure(result: dict):
     for ax, ref in zip(axes, refs, strict=True):
         for name, st in styles.items():
             rows = [r for r in result["rows"] if r["reference"] == ref and r["settings"] == name
-                    and math.isfinite(r["ratio"]) and r["ratio"] > 0]
+                    and r["ratio"] is not None and math.isfinite(r["ratio"]) and r["ratio"] > 0]
             ax.loglog([r["Ts"] * 1e3 for r in rows], [100 * r["ratio"] for r in rows],
                       label=name, **st)
         ax.axhline(100 * result["target"], color="black", lw=0.7, ls=":")

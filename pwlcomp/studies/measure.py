@@ -14,7 +14,7 @@ import numpy as np
 from .. import _validate as _v
 
 __all__ = ["metrics", "rms", "ratio", "total_variation", "smallest_scale", "scaled_pi",
-           "pi_gain_match", "MIN_DEVIATION"]
+           "pi_gain_match", "MIN_DEVIATION", "why_not_judged"]
 
 #: the smallest rms deviation of PI alone from the linear loop (rad/s) on which a
 #: compensation verdict is given: 100 x the integration error in w (about 1e-5 at
@@ -23,6 +23,51 @@ __all__ = ["metrics", "rms", "ratio", "total_variation", "smallest_scale", "scal
 #: never leaves the unit-slope segment) and every ratio to it (claims, fault
 #: recoveries, ablation, the leaderboard) is noise: "not judged", no number.
 MIN_DEVIATION = 1e-3
+
+
+def why_not_judged(deviation: float, actuator=None, *, baseline: str = "the linear loop",
+                   longer: str = "a longer --duration") -> str | None:
+    """Why a compensation ratio to ``deviation`` (PI alone's) is not judged, or ``None``.
+
+    The one rule of :data:`MIN_DEVIATION` (the reproduction's claims and faults,
+    ``pwlcomp bench``, ``pwlcomp deploy``): below it there is nothing to
+    compensate and every ratio to it is noise. The reason says which: an ideal
+    actuator (a memoryless map whose every slope is 1: PI alone *is* the linear
+    loop, at any duration), or a run too short for the nonlinearity to act.
+
+    Parameters
+    ----------
+    deviation : float
+        PI alone's rms deviation from the ideal-actuator loop (rad/s; NaN counts
+        as too small).
+    actuator : pwlcomp.Nonlinearity, optional
+        The actuator, to tell the two reasons apart.
+    baseline : str
+        What the deviation is from, for the message.
+    longer : str
+        How to ask for longer runs, for the message.
+
+    Returns
+    -------
+    str or None
+
+    Examples
+    --------
+    >>> why_not_judged(0.02) is None
+    True
+    >>> why_not_judged(0.0)[:66]
+    'PI alone deviates from the linear loop by 0 rad/s rms, below MIN_D'
+    """
+    if deviation >= MIN_DEVIATION:
+        return None
+    head = (f"PI alone deviates from {baseline} by {deviation:.2g} rad/s rms, below "
+            f"MIN_DEVIATION = {MIN_DEVIATION:g} rad/s")
+    if (actuator is not None and actuator.nstates == 0
+            and set(actuator.segment_slopes()) == {1.0}):
+        return (f"{head}: the actuator is ideal (every slope 1), so PI alone is the linear "
+                "loop and there is nothing to compensate, at any duration")
+    return (f"{head}: the actuator's nonlinearity has hardly acted in runs this short "
+            f"(use {longer})")
 
 
 def rms(x) -> float:

@@ -433,6 +433,36 @@ def test_a_set_written_whole(tmp_path):
     assert _contents(out) == {**dict(SET), "notes.txt": b"mine"}
 
 
+def test_a_set_removes_the_previous_sets_files_it_lacks(tmp_path):
+    """Issue 20 item 3: deploy's stale recommended.toml beside a new deploy.md."""
+    out = tmp_path / "results"
+    _old_set(out, ["f0.bin", "stale.toml"])
+    paths = _io.atomic_write_set(out, SET, remove=["stale.toml", "absent.png", "f0.bin"])
+    assert paths == [out / n for n, _ in SET]  # f0.bin is written, not removed
+    assert _contents(out) == {**dict(SET), "notes.txt": b"mine"}
+
+
+@pytest.mark.parametrize("fail_at", range(1, 2 * len(SET) + 2))
+def test_a_failed_commit_puts_a_removed_file_back(tmp_path, monkeypatch, fail_at):
+    """The removal belongs to the commit: whichever rename fails, the old set is back,
+    the file to remove included; no aside file is left."""
+    out = tmp_path / "results"
+    _old_set(out, [n for n, _ in SET] + ["stale.toml"])
+    before = _contents(out)
+    real_replace, calls = os.replace, []
+
+    def replace_then_fail(src, dst):
+        calls.append(dst)
+        if len(calls) == fail_at:
+            raise OSError(28, "No space left on device")
+        real_replace(src, dst)
+
+    monkeypatch.setattr(_io.os, "replace", replace_then_fail)
+    with pytest.raises(OSError):
+        _io.atomic_write_set(out, SET, remove=["stale.toml"])
+    assert _contents(out) == before
+
+
 def test_ctrl_c_during_the_commit_is_held_back(tmp_path, monkeypatch):
     """A real SIGINT among the renames: the new set is completed, then the interrupt."""
     import signal
@@ -587,3 +617,4 @@ def test_claim_4_words_say_where_the_bound_fails():
     assert "below* the measured value at K_b = 4." in text and "holds" not in text
     m["eq49_bound"] = [1.0, 0.5]
     assert "The bound holds" in _words_4(m)
+

@@ -134,3 +134,123 @@ def test_cli_deploy_takes_every_ts_once(capsys, tmp_path):
 def test_study_runs_a_sample_time_given_twice_once():
     res = deploy_study(sample_times=(2e-3, 1e-3, 2e-3), duration=0.01, references=("sine",))
     assert [r["Ts"] for r in res["rows"]][::len(SETTINGS)] == [2e-3, 1e-3]
+
+
+# ---------------------------------------------------------------------------
+# issue 20: items 1, 2, 3, 4, 5 and 18 (deploy)
+# ---------------------------------------------------------------------------
+def _pwlcomp_warnings(record):
+    return [str(w.message) for w in record if issubclass(w.category, pc.PwlcompWarning)]
+
+
+def test_nothing_to_compensate_is_not_judged_and_said_once():
+    """Item 2: 1 ms of sin t never leaves the unit-slope segment (PI alone deviates by 0):
+    0/0 used to count as meeting 1 %, and recommended.toml was written."""
+    with pytest.warns(pc.PwlcompWarning) as record:
+        res = deploy_study(sample_times=(1e-3,), duration=1e-3)
+    said = [m for m in _pwlcomp_warnings(record) if "not judged" in m]
+    assert len(said) == 1
+    assert said[0].startswith("8 of 8 rows are not judged") and "MIN_DEVIATION = 0.001" in said[0]
+    assert all(r["ratio"] is None and r["not_judged"].startswith("PI alone deviates")
+               for r in res["rows"])
+    assert set(res["largest_Ts"].values()) == {None}
+    from pwlcomp.studies.deploy import recommended_config
+
+    assert recommended_config(res) is None
+
+
+def test_cli_second_run_removes_the_first_runs_recommended_toml(capsys, tmp_path):
+    """Item 3: a run that meets no target, into a folder holding an earlier run's set
+    (recommended.toml included), leaves the new set only; other files stay."""
+    out = tmp_path / "d"
+    out.mkdir()
+    for name in ("deploy.md", "deploy.json", "deploy.png", "recommended.toml"):
+        (out / name).write_text("earlier run")
+    (out / "mine.txt").write_text("not deploy's")
+    status, text, err = _run(capsys, "deploy", "--Ts", "1e-3", "--duration", "1e-3",
+                             "--out", str(out), "--quiet")
+    assert status == 0
+    assert sorted(p.name for p in out.iterdir()) == ["deploy.json", "deploy.md", "deploy.png",
+                                                     "mine.txt"]
+    assert f"removed (a previous run's, which this run does not make):\n  {out}/" \
+           "recommended.toml" in text
+    assert (out / "deploy.png").read_bytes()[:8] == PNG
+    assert len(err.strip().splitlines()) == 1 and "not judged" in err  # said once
+
+
+DRIVE = ("[sampling]\nTs = 1e-3\ndelay = 3\nmethod = \"capped\"\nw_quantum = 1e-3\n"
+         "T_quantum = 2e-3\n")
+
+
+def test_study_uses_the_configurations_drive():
+    """Item 4: delay 3, the capped method and the quanta of [sampling] were ignored (delay 1,
+    euler, exact measurements were run and recommended)."""
+    from pwlcomp.params.toml import loads_config
+    from pwlcomp.studies.deploy import recommended_config
+
+    cfg = loads_config(DRIVE)
+    res = deploy_study(cfg, sample_times=(2e-3,), duration=20.0, references=("sine",))
+    assert res["delay"] == 3
+    assert res["drive"] == {"delay": 3, "method": "capped", "w_quantum": 1e-3,
+                            "T_quantum": 2e-3}
+    assert res["quanta"] == [1e-3, 2e-3]          # the configuration's, not QUANTA
+    rows = {r["settings"]: r for r in res["rows"]}
+    # capped keeps the configured gains: delta is the configuration's in every setting
+    assert {r["delta"] for r in rows.values()} == {cfg.compensator.delta}
+    fake = dict(res, largest_Ts={"designed": 2e-3})
+    rec = recommended_config(fake, cfg)
+    assert rec.sampling == pc.SamplingParams(2e-3, 3, 1e-3, 2e-3, "capped")
+    with pytest.raises(ValueError, match=r"delay = 1 conflicts with the configuration's "
+                       r"sampling\.delay = 3; leave delay out"):
+        deploy_study(cfg, sample_times=(2e-3,), delay=1, duration=0.01)
+
+
+def test_cli_delay_conflicting_with_the_file(capsys, tmp_path):
+    cfg_file = tmp_path / "drive.toml"
+    cfg_file.write_text(DRIVE)
+    status, out, err = _run(capsys, "deploy", "--config", str(cfg_file), "--delay", "1",
+                            "--out", str(tmp_path / "d"))
+    assert status == 2 and out == ""
+    assert err.strip() == (f"pwlcomp deploy: error: argument --delay: 1 conflicts with "
+                           f"[sampling] delay = 3 of {cfg_file}; leave --delay out to use the "
+                           "file's, or change the file")
+
+
+@pytest.mark.filterwarnings("ignore:.*rows are not judged")
+def test_study_says_a_designed_configurations_delta_is_kept():
+    """Item 5: deploy of an already-designed configuration (delta 0.448 from 1 ms) at
+    0.1 ms kept delta 0.448 without a word, where the rule gives 0.042."""
+    designed = pc.design_for_sampling(None, 1e-3)
+    with pytest.warns(pc.PwlcompWarning, match=r"designed for Ts = 0\.001 s \(its delta = "
+                      r"0\.448 .*keep that delta at Ts = 0\.0001 s, where the rule gives "
+                      r"0\.0417: design_for_sampling never lowers delta"):
+        res = deploy_study(designed, sample_times=(1e-4,), duration=0.05,
+                           references=("sine",))
+    assert res["delta_kept"] == [{"Ts": 1e-4, "delta": pytest.approx(0.448, abs=5e-4),
+                                  "rule_delta": pytest.approx(0.0417, abs=5e-5)}]
+    from pwlcomp.studies.deploy import deploy_markdown
+
+    assert "At Ts = 0.0001 s the designed δ is the configuration's 0.448, not the rule's " \
+           "0.0417" in deploy_markdown(res)
+    # the continuous design (the paper's) at the default sample times: nothing kept
+    paper = deploy_study(sample_times=(1e-4,), duration=0.05, references=("sine",))
+    assert paper["delta_kept"] == []
+
+
+@pytest.mark.filterwarnings("ignore:.*rows are not judged")
+def test_tiny_sample_time_rows_are_not_marked_unbounded():
+    """Item 1: at Ts = 2e-6 the linear bound is unknown; every row said "bounded: no"."""
+    res = deploy_study(sample_times=(2e-6,), duration=4e-3, references=("sine",))
+    assert {r["bounded"] for r in res["rows"]} == {None}
+    from pwlcomp.studies.deploy import deploy_markdown
+
+    assert "| not checked |" in deploy_markdown(res)
+
+
+@pytest.mark.parametrize(("x", "text"), [(0.010002, "1.0002 %"), (0.0099996, "0.99996 %"),
+                                         (0.01, "1 %"), (0.0123, "1.23 %"), (None, "n/a")])
+def test_a_ratio_is_printed_on_its_side_of_the_target(x, text):
+    """Item 18: 1.0002 % was printed "1 %" beside the verdict "none"."""
+    from pwlcomp.studies.deploy import _pct
+
+    assert _pct(x) == text

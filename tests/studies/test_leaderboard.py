@@ -60,6 +60,25 @@ def test_ranking_is_computed_from_the_rows():
     assert out[0]["bounded"] == pytest.approx(2 / 3) and out[1]["median_ratio"] == 0.2
 
 
+def test_ranking_keeps_a_ratio_whose_bound_was_unknown():
+    """``bounded`` None (the linear bound could not be computed, issue 20 item 1): the
+    run is not flagged, so its ratio counts; it is not counted as bounded either (the
+    share is of runs checked and bounded). sum() over None used to raise."""
+    from pwlcomp.studies.leaderboard import leaderboard_markdown
+
+    rows = [{"case": c, "compensator": "x", "sampling": "continuous", "ratio": r,
+             "bounded": b, "error": None, "rms_deviation": r, "rms_u": 1.0, "tv_u": 1.0,
+             "max_abs_u": 1.0}
+            for c, r, b in [("a", 0.1, True), ("b", 0.2, None), ("c", 0.3, True)]]
+    out = ranking(rows)
+    assert out[0]["median_ratio"] == pytest.approx(0.2) and out[0]["worst_ratio"] == 0.3
+    assert out[0]["bounded"] == pytest.approx(2 / 3)
+    res = {"rows": rows, "cases": ["a", "b", "c"], "compensators": ["x"],
+           "samplings": ["continuous"], "ranking": out}
+    assert "| continuous | x | 20 % | 0.2 | 1 | 1 | 1 | not checked |" in (
+        leaderboard_markdown(res))
+
+
 def test_leaderboard_on_two_cases():
     res = leaderboard(compensators=["PI only", "NN (paper)", "PI, gain-matched",
                                     "fixed inverse, 20 % slope error", "adaptive inverse"],
@@ -79,13 +98,19 @@ def test_leaderboard_on_two_cases():
 
 
 def test_cli_writes_the_files(capsys, tmp_path):
+    """One set: an earlier run's adaptation.png (from a run with the adaptive inverse)
+    does not stay beside a leaderboard without it (issue 20, item 3)."""
     out = tmp_path / "b"
+    out.mkdir()
+    (out / "adaptation.png").write_bytes(PNG + b"an earlier run's")
     status = main(["bench", "--cases", PAPER_SINE, "--compensators", "PI only", "torque loop",
                    "--workers", "1", "--out", str(out), "--quiet"])
     text, err = capsys.readouterr()
     assert status == 0 and err == ""
     assert sorted(p.name for p in out.iterdir()) == ["leaderboard.json", "leaderboard.md",
                                                      "leaderboard.png"]
+    assert f"removed (a previous run's, which this run does not make):\n  {out}/adaptation.png" \
+        in text
     doc = json.loads((out / "leaderboard.json").read_text())
     assert len(doc["rows"]) == 4 and all(set(ROW_KEYS) <= set(r) for r in doc["rows"])
     assert doc["ranking"] == ranking(doc["rows"])
