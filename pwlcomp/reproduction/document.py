@@ -14,6 +14,7 @@ from typing import Any
 
 from .._io import atomic_write_set, figure_bytes, json_text
 from ..analysis.bounds import BOUND_FACTOR
+from ..compensators.design import inner_loop_gain
 from ..studies.measure import ratio
 from ..studies.pool import local_pool, map_jobs
 from .claims import claim_text, fmt, unmeasurable
@@ -21,7 +22,8 @@ from .figures import beyond_figure, comparison_figure, fault_figure
 from .runs import Reproduction
 from .settings import BEYOND_FIGURE, EDGE_SKIP, FAULT_FIGURE, RECOVERY_TARGET, REFERENCES
 
-__all__ = ["write_reproduction", "metrics_document", "summary_table", "report_markdown"]
+__all__ = ["write_reproduction", "metrics_document", "summary_table", "report_markdown",
+           "loop_of"]
 
 
 def write_reproduction(rep: Reproduction, out, *, executor=None,
@@ -125,7 +127,8 @@ def metrics_document(rep: Reproduction) -> dict:
     -------
     dict
         Keys: ``config`` (:meth:`PaperConfig.to_dict
-        <pwlcomp.PaperConfig.to_dict>`), ``run_settings``, ``runs``,
+        <pwlcomp.PaperConfig.to_dict>`), ``run_settings`` (``loop``: which loop
+        every number comes from, :func:`loop_of`), ``runs``,
         ``kb_sweep``, ``gain_scale``, ``ablation``, ``theorem2``, ``claims``
         (each ``{"id", "claim", "paper", "criterion", "measured", "holds",
         "not_judged"}``), ``faults`` (``{"criterion", "holds", "rows"}``: per
@@ -142,7 +145,7 @@ def metrics_document(rep: Reproduction) -> dict:
         "run_settings": {"duration": rep.duration, "backend": rep.backend, "method": rep.method,
                          "references": list(REFERENCES), "edge_skip": EDGE_SKIP,
                          "simulations": rep.simulations, "seconds": rep.seconds,
-                         "pwlcomp_version": __version__},
+                         "pwlcomp_version": __version__, "loop": loop_of(rep.config)},
         "runs": rep.runs,
         "kb_sweep": rep.kb_sweep,
         "gain_scale": rep.gain_scale,
@@ -154,6 +157,48 @@ def metrics_document(rep: Reproduction) -> dict:
         "weak_spot": {"bound_factor": BOUND_FACTOR, "rows": rep.weak_spot},
         "beyond_the_paper": rep.beyond.get("rows", []),
     }
+
+
+def loop_of(config) -> dict:
+    """Which loop every run of the reproduction is: continuous, or sampled and how.
+
+    Parameters
+    ----------
+    config : PaperConfig
+        The reproduction's configuration.
+
+    Returns
+    -------
+    dict
+        ``kind`` (``"continuous"`` or ``"sampled"``) and the compensator's
+        ``delta``; for a sampled loop also ``Ts``, ``delay``, ``method``,
+        ``w_quantum``, ``T_quantum``.
+
+    Examples
+    --------
+    >>> from pwlcomp import PaperConfig
+    >>> loop_of(PaperConfig())
+    {'kind': 'continuous', 'delta': 0.01}
+    """
+    s = config.sampling
+    out = {"kind": "continuous" if s is None else "sampled"}
+    if s is not None:
+        out.update(Ts=s.Ts, delay=s.delay, method=s.method, w_quantum=s.w_quantum,
+                   T_quantum=s.T_quantum)
+    out["delta"] = config.compensator.delta
+    return out
+
+
+def _loop_words(config) -> str:
+    """The loop of :func:`loop_of` in a sentence."""
+    s = config.sampling
+    delta = config.compensator.delta
+    if s is None:
+        return f"the continuous loop (no sampling), compensator δ = {delta:g}"
+    measured = ("exact measurements" if not (s.w_quantum or s.T_quantum) else
+                f"measurements in steps of {s.w_quantum:g} rad/s and {s.T_quantum:g} N·m")
+    return (f"the **sampled** loop: Ts = {s.Ts:g} s, {s.delay} sample(s) of computation "
+            f"delay, method {s.method}, {measured}, compensator δ = {delta:.3g}")
 
 
 _FAULT_CRITERION = (
@@ -175,6 +220,11 @@ def _verdict(holds, yes="holds", no="does not hold", none="not judged") -> str:
 
 def _percent(x) -> str:
     return "—" if x is None else f"{100 * x:.1f} %"
+
+
+#: simulate's bounded-ness verdict (None: the bound was unknown) in the report's words
+_BOUNDED_WORD = {True: "bounded", False: "UNBOUNDED", None: "unchecked"}
+_YES_NO = {True: "yes", False: "**no**", None: "not checked"}
 
 
 def _slow_pole(config) -> float:
@@ -199,7 +249,8 @@ def summary_table(rep: Reproduction) -> str:
     str
         Plain text, one line per row (what ``pwlcomp reproduce`` prints).
     """
-    lines = [f"{'reference':9s} {'mode':8s} {'rms_error':>10s} {'rms_dev':>10s} "
+    lines = [f"loop: {_loop_words(rep.config).replace('**', '')}",
+             f"{'reference':9s} {'mode':8s} {'rms_error':>10s} {'rms_dev':>10s} "
              f"{'rms_T_dev':>10s}"]
     for r in rep.runs:
         lines.append(f"{r['reference']:9s} {r['mode']:8s} {r['rms_error']:10.4f} "
@@ -212,7 +263,7 @@ def summary_table(rep: Reproduction) -> str:
         recovery = ("not judged" if r["recovery"] is None
                     else f"{100 * r['recovery']:5.1f} %")
         lines.append(f"fault {r['fault']:16s} {r['reference']:6s} "
-                     f"{'bounded' if r['bounded_nn'] else 'UNBOUNDED':9s} recovery {recovery}")
+                     f"{_BOUNDED_WORD[r['bounded_nn']]:9s} recovery {recovery}")
     return "\n".join(lines)
 
 
@@ -250,6 +301,11 @@ def report_markdown(rep: Reproduction) -> str:
       f"k = {cfg.compensator.k:g}, K_b = {cfg.compensator.Kb:g}, K_Z = "
       f"({cfg.compensator.KZ1:g}, {cfg.compensator.KZ2:g}, {cfg.compensator.KZ3:g}), "
       f"Z_M = {cfg.compensator.ZM:g}.\n")
+    w(f"*Loop:* every run of this report, the linear baselines included, is "
+      f"{_loop_words(cfg)}; the K_b sweep, the ablation and the faults change only what "
+      "they name." + (" A sampled loop's numbers are not the paper's continuous ones: "
+                      "its δ and sample time set the robustifying term's gain on T~, "
+                      "which decides claim 5 in particular." if cfg.sampled else "") + "\n")
     w("## Runs\n")
     w("Deviation = difference from the linear loop (ideal actuator, same PI) on the same "
       "grid. `_ss` = last half of the run without the first "
@@ -274,6 +330,11 @@ def report_markdown(rep: Reproduction) -> str:
         w(f"*Paper:* {c['paper']}.\n")
         w(f"*Criterion:* {c['criterion']}.\n")
         w(f"*Measured:* {claim_text(c)}\n")
+        if c["id"] == 5 and cfg.sampled:
+            w(f"*Loop:* measured on {_loop_words(cfg)}; there the robustifying term's gain "
+              f"on T~ near 0 is g = K_b + K_Z1·Z_b + K_Z3·Z_b²/δ ≈ {inner_loop_gain(cfg):.3g} "
+              "1/s (`pwlcomp.compensators.design.inner_loop_gain`), so the verdict belongs to "
+              "this sampled loop, not to the paper's continuous one.\n")
         if c["holds"] is None:
             w(f"*Not judged:* {c['not_judged']}.\n")
     w("## K_b sweep (sine reference)\n")
@@ -365,7 +426,7 @@ def _faults_markdown(rep: Reproduction) -> str:
       "recovery without the fault | the fault's effect on the linear loop (rad/s) |")
     w("|---|---|---|---|---|---|---|---|---|")
     for r in rep.faults:
-        w(f"| {r['fault']} | {r['reference']} | {'yes' if r['bounded_nn'] else '**no**'} "
+        w(f"| {r['fault']} | {r['reference']} | {_YES_NO[r['bounded_nn']]} "
           f"({fmt(r['bound_ratio_nn'], 3)}) | {fmt(r['max_abs_state_nn'], 3)} | "
           f"{fmt(r['rms_deviation_pwl'], 3)} | {fmt(r['rms_deviation_nn'], 3)} | "
           f"{_percent(r['recovery'])} | {_percent(r['nominal_recovery'])} | "
@@ -396,7 +457,9 @@ def _weak_spot_markdown(rep: Reproduction) -> str:
     w("| K_b | reference | rms dev. / PI alone's | max abs(w) / linear bound | verdict |")
     w("|---|---|---|---|---|")
     for r in rep.weak_spot:
-        if not r["bounded"]:
+        if r["bounded"] is None:
+            verdict = "not checked (the linear bound is unknown)"
+        elif not r["bounded"]:
             verdict = "**runaway** (flagged by simulate)"
         elif r["ratio_to_pwl"] is None:
             verdict = "bounded; not judged against PI alone (it does not deviate measurably)"
@@ -413,7 +476,7 @@ def _weak_spot_markdown(rep: Reproduction) -> str:
             if r.get("design", "") != "without v2" and "use_robust=False" not in
             r.get("variant", "")]
     worst = max((r["bound_ratio"] for r in full), default=math.nan)
-    n_out = sum(not r["bounded"] for r in full)
+    n_out = sum(r["bounded"] is False for r in full)
     design = ("With v2" if rep.config.compensator.use_robust else
               "This configuration has no v2 itself (use_robust=False): with its own design")
     w(f"{design}, {len(full) - n_out} of the {len(full)} other K_b-sweep and ablation runs "

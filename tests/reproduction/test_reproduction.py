@@ -618,3 +618,26 @@ def test_claim_4_words_say_where_the_bound_fails():
     m["eq49_bound"] = [1.0, 0.5]
     assert "The bound holds" in _words_4(m)
 
+
+def test_a_sampled_reproduction_says_which_loop_every_number_comes_from():
+    """Issue 20 item 6: report.md of a sampled configuration named neither Ts nor δ, and
+    claim 5's verdict (which flips against the continuous loop's) came without a word."""
+    cfg = pc.design_for_sampling(None, 1e-3)
+    rep = reproduce(cfg, duration=5.0, workers=1)
+    md = document.report_markdown(rep)
+    assert ("*Loop:* every run of this report, the linear baselines included, is the "
+            "**sampled** loop: Ts = 0.001 s, 1 sample(s) of computation delay, method euler, "
+            "exact measurements, compensator δ = 0.448") in md
+    claim5 = md[md.index("### (5)"):md.index("### (6)")]
+    assert "*Loop:* measured on the **sampled** loop: Ts = 0.001 s" in claim5
+    assert document.metrics_document(rep)["run_settings"]["loop"] == {
+        "kind": "sampled", "Ts": 1e-3, "delay": 1, "method": "euler", "w_quantum": 0.0,
+        "T_quantum": 0.0, "delta": cfg.compensator.delta}
+    assert document.summary_table(rep).startswith("loop: the sampled loop: Ts = 0.001 s")
+
+
+def test_a_continuous_reproduction_says_so(rep):
+    assert "*Loop:* every run of this report, the linear baselines included, is the " \
+           "continuous loop (no sampling), compensator δ = 0.01" in document.report_markdown(rep)
+    assert document.metrics_document(rep)["run_settings"]["loop"] == {"kind": "continuous",
+                                                                       "delta": 0.01}
