@@ -303,6 +303,19 @@ API = {
                           r"t_min must be finite, got nan"),
     "metrics t_min str": (lambda: pc.metrics(_sim(mode="linear"), t_min="1"), TypeError,
                           r"t_min must be a real number, got '1'"),
+    # issue 20 item 8: a baseline that followed another reference measured nothing (0.87)
+    "metrics baseline other reference": (
+        lambda: pc.metrics(_sim(mode="nn"), _sim(mode="linear", reference="square")),
+        ValueError, r"baseline must follow the same reference as resp: their recorded w_d "
+                    r"differ by 1 at t = 0 s \(resp: reference 'sine', baseline: 'square'\)"),
+    "metrics baseline other duration": (
+        lambda: pc.metrics(_sim(mode="nn"), _sim(mode="linear", duration=1.0)), ValueError,
+        r"baseline must be on the same time grid as resp: resp has 51 samples to t = 0\.5 s, "
+        r"baseline 101 to t = 1 s"),
+    "metrics baseline other amplitude": (
+        lambda: pc.metrics(_sim(mode="nn"), _sim(mode="linear", reference=Sine(2.0))),
+        ValueError, r"their recorded w_d differ by 0\.479 at t = 0\.5 s \(resp: reference "
+                    r"'sine', baseline: 'sine'\)"),
     "closed_loop unknown keyword": (lambda: pc.closed_loop(pc.PaperConfig(), "nn", gain=2),
                                     TypeError, r"unexpected keyword argument 'gain'"),
     "closed_loop noise": (lambda: pc.closed_loop(pc.PaperConfig(), "pwl", noise="loud"),
@@ -515,6 +528,13 @@ WARNS = {
     "Square faster than the grid": (lambda: _sim(reference=Square(1.0, 0.015)),
                                     r"Square\.period = 0\.015 s has half-periods shorter than "
                                     r"the output grid's spacing \(dt = 0\.01 s\)"),
+    # issue 20 item 7: the deviation after a jump falls between the samples of dt = 0.01
+    "metrics of a square wave on a coarse grid": (
+        lambda: pc.metrics(_sim(mode="nn", reference="square", duration=6.0),
+                           _sim(mode="linear", reference="square", duration=6.0)),
+        r"the output grid \(dt = 0\.01 s\) is coarser than half the loop's fastest time "
+        r"constant \(0\.00981 s: .*the deviation's transient after each jump is sampled, not "
+        r"resolved.*simulate with dt <= 0\.0025 s to resolve it"),
     "Sine above Nyquist, sampled": (
         lambda: _sim(config=pc.PaperConfig(sampling=pc.SamplingParams(0.01)),
                      reference=Sine(1.0, 400.0)),
@@ -528,6 +548,32 @@ def test_api_warns(case):
     with pytest.warns(pc.OutputGridWarning, match=match):
         factory()
     assert issubclass(pc.OutputGridWarning, pc.PwlcompWarning)
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"reference": "square", "duration": 6.0, "dt": 0.002},   # dt below half of 9.8 ms
+    {"reference": "sine", "duration": 6.0},                  # no jump: nothing to resolve
+    {"reference": "square", "duration": 4.0},                # the first jump is at 5 s
+    {"reference": "square", "duration": 6.0,                 # sampled: its samples are all
+     "config": pc.design_for_sampling(None, 0.01)},
+], ids=["square, fine dt", "sine", "square before its jump", "sampled"])
+def test_metrics_quiet_where_the_grid_resolves_the_deviation(kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pc.OutputGridWarning)
+        m = pc.metrics(_sim(mode="nn", **kwargs), _sim(mode="linear", **kwargs))
+    assert m["rms_deviation"] > 0
+
+
+def test_metrics_warning_changes_no_number():
+    """Item 7 must not change the default metrics: the same numbers, with the warning."""
+    nn = _sim(mode="nn", reference="square", duration=6.0)
+    lin = _sim(mode="linear", reference="square", duration=6.0)
+    with pytest.warns(pc.OutputGridWarning):
+        m = pc.metrics(nn, lin)
+    dw = nn.outputs["w"] - lin.outputs["w"]
+    assert m["rms_deviation"] == float(np.sqrt(np.mean(dw ** 2)))
+    assert nn.fast_time_constant == pytest.approx(0.0098076, rel=1e-4)
+    assert nn.jumps.tolist() == [5.0]
 
 
 def _sleepy(seconds):
@@ -974,3 +1020,4 @@ def test_cli_out_of_memory_is_one_line(capsys, monkeypatch):
     status, _, err = _run(capsys, "simulate", "--duration", "1")
     assert status == 1
     _one_line(err, "pwlcomp simulate: error: out of memory")
+

@@ -34,6 +34,7 @@ __all__ = [
     "l1_norm",
     "discrete_l1_norm",
     "loop_polynomial",
+    "fastest_time_constant",
     "linear_bound",
     "ideal_torque_bound",
     "check_bounded",
@@ -183,6 +184,37 @@ def loop_polynomial(M: float, B: float, Kp: float, Ki: float, m: float):
     (1.0, 3.5, 2.0)
     """
     return (M, B + m * Kp, m * Ki)
+
+
+def fastest_time_constant(config: PaperConfig) -> float:
+    """``1 / max |Re p|`` over the poles ``p`` of the linear PI loop, ideal actuator and
+    every actuator slope: how fast the loop's quickest transient decays (s).
+
+    After a jump of the reference the deviation of a compensated loop from the ideal
+    one lives on this time scale (the paper's loop: 9.8 ms, slope 2), so an output
+    grid coarser than about half of it samples that transient without resolving it
+    (:func:`pwlcomp.metrics` says so).
+
+    Parameters
+    ----------
+    config : PaperConfig
+        Plant (with the friction's viscous part), PI gains and actuator.
+
+    Returns
+    -------
+    float
+        Seconds; ``nan`` if no slope gives a decaying pole.
+
+    Examples
+    --------
+    >>> round(fastest_time_constant(PaperConfig()) * 1e3, 2)
+    9.81
+    """
+    p, pi = config.plant, config.pi
+    B = p.B + (p.friction.viscous if p.friction is not None else 0.0)
+    rates = [-float(np.real(r)) for m in {1.0, *config.actuator.segment_slopes()}
+             for r in np.roots(loop_polynomial(p.M, B, pi.Kp, pi.Ki, m)) if np.real(r) < 0]
+    return 1.0 / max(rates) if rates else math.nan
 
 
 @functools.lru_cache(maxsize=4096)

@@ -51,7 +51,7 @@ import warnings
 import numpy as np
 
 from .. import _validate as _v
-from ..analysis.bounds import check_bounded
+from ..analysis.bounds import check_bounded, fastest_time_constant
 from ..errors import OutputGridWarning, SimulationError, SlowRunWarning
 from ..loops.modes import check_mode
 from ..loops.scenario import Scenario
@@ -368,9 +368,13 @@ def simulate(
     control.TimeResponseData
         Outputs ``w, w_d, e, T_des, u, T`` (``resp.outputs["w"]``) and every
         named state, on :func:`time_grid`. Attributes ``mode`` and
-        ``reference`` record the run; ``bounded`` (bool), ``max_abs_w``,
-        ``w_bound`` (:func:`linear_bound`) and ``w_limit`` (the threshold; rad/s,
-        ``inf`` when no bound applies) the bounded-ness check. The loop has no
+        ``reference`` record the run; ``bounded`` (bool; ``None`` when the
+        bound is unknown and the run not checked), ``max_abs_w``, ``w_bound``
+        (:func:`linear_bound`) and ``w_limit`` (the threshold; rad/s, ``inf``
+        when no bound applies) the bounded-ness check; ``jumps`` (the times the
+        reference and the disturbance jump) and ``fast_time_constant`` (s,
+        :func:`~pwlcomp.analysis.bounds.fastest_time_constant`; ``None`` for a
+        sampled loop) what the grid must resolve (:func:`pwlcomp.metrics`). The loop has no
         inputs (``w_d`` is its output), so ``plot_inputs`` is False and
         ``resp.plot()`` draws the six outputs.
 
@@ -389,6 +393,11 @@ def simulate(
     -----
     UnboundedRunWarning
         With ``on_unbounded='warn'``, for an unbounded run.
+    UncheckedRunWarning
+        Unless ``on_unbounded='ignore'``, when the bound cannot be computed (a
+        sampled loop whose impulse response decays over more than
+        :data:`~pwlcomp.analysis.bounds.MAX_IMPULSE_SAMPLES` samples): the run
+        is not checked (``bounded`` is ``None``).
     SlowRunWarning
         Before a run expected to take over :data:`SLOW_RUN_SECONDS` of wall
         time: a Python reference that is slow per call (timed on the calls made
@@ -448,11 +457,25 @@ def simulate(
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     resp.mode = mode
     resp.reference = ref.name
+    _record_resolution(resp, scenario, ref_run, dist_run)
     # the loop has no exogenous input (w_d is made inside it): plot the outputs only,
     # as python-control's own step_response does, so that resp.plot() works as is
     resp.plot_inputs = False
     check_bounded(resp, scenario, on_unbounded)
     return resp
+
+
+def _record_resolution(resp, scenario, ref, disturbance) -> None:
+    """What the grid must resolve, for :func:`pwlcomp.metrics`: the times the reference
+    and the disturbance jump (``resp.jumps``) and the loop's fastest time constant
+    (``resp.fast_time_constant``; ``None`` for a sampled loop, reported at its own samples)."""
+    t_end = float(scenario.t[-1])
+    jumps = list(breaks_of(ref, t_end))
+    if disturbance is not None:
+        jumps += list(disturbance.breaks(t_end))
+    resp.jumps = np.unique(np.asarray(jumps, dtype=float))
+    resp.fast_time_constant = (None if scenario.sampled
+                               else fastest_time_constant(scenario.config))
 
 
 def resolve_backend(backend: str | None = None) -> str:

@@ -8,13 +8,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 
 import numpy as np
 
 from .. import _validate as _v
+from ..errors import OutputGridWarning
 
 __all__ = ["metrics", "rms", "ratio", "total_variation", "smallest_scale", "scaled_pi",
-           "pi_gain_match", "MIN_DEVIATION", "why_not_judged"]
+           "pi_gain_match", "MIN_DEVIATION", "why_not_judged", "RESOLVED_SHARE"]
 
 #: the smallest rms deviation of PI alone from the linear loop (rad/s) on which a
 #: compensation verdict is given: 100 x the integration error in w (about 1e-5 at
@@ -281,7 +283,20 @@ def metrics(resp, baseline=None, *, t_min: float | None = None) -> dict:
     TypeError
         If ``resp`` or ``baseline`` is not a time response.
     ValueError
-        If the baseline's time grid differs or no sample is left.
+        If the baseline's time grid (and so its duration) differs, it followed
+        another reference (their recorded ``w_d`` differ; without ``w_d``,
+        their recorded reference names), or no sample is left.
+
+    Warns
+    -----
+    OutputGridWarning
+        With a baseline, when the output grid is coarser than half the loop's
+        fastest time constant (``resp.fast_time_constant``, continuous loops)
+        and the reference or disturbance jumps in the window (``resp.jumps``):
+        the deviation's transient after each jump is sampled, not resolved,
+        and the deviations depend on ``dt`` (the paper's square wave, nn: rms
+        deviation 2.1e-4, 1.55e-3, 2.06e-3 at ``dt`` = 0.05, 0.01, 0.001 s;
+        converged to 0.5 % at ``dt`` = τ/4). The numbers are not changed.
     """
     _check_response_like("resp", resp)
     if baseline is not None:
@@ -301,7 +316,13 @@ def metrics(resp, baseline=None, *, t_min: float | None = None) -> dict:
     if baseline is not None:
         tb = np.asarray(baseline.time, dtype=float)
         if tb.shape != t.shape or not np.allclose(tb, t, rtol=0, atol=1e-12):
-            raise ValueError("baseline must be on the same time grid as resp")
+            raise ValueError(
+                f"baseline must be on the same time grid as resp: resp has {t.size} samples "
+                f"to t = {t[-1]:g} s, baseline {tb.size} to t = {tb[-1]:g} s (the same "
+                "duration and dt)" if t.size and tb.size else
+                "baseline must be on the same time grid as resp")
+        _check_same_reference(resp, baseline)
+        _warn_unresolved(resp, baseline, t, t[0] if t_min is None else t_min)
         dw = (_signal(resp, "w") - _signal(baseline, "w"))[keep]
         dT = (_signal(resp, "T") - _signal(baseline, "T"))[keep]
         out.update(
@@ -310,6 +331,56 @@ def metrics(resp, baseline=None, *, t_min: float | None = None) -> dict:
             rms_actuator_deviation=rms(dT),
         )
     return out
+
+
+def _check_same_reference(resp, baseline) -> None:
+    """A baseline that followed another reference measures nothing: refused."""
+    names = getattr(resp, "reference", None), getattr(baseline, "reference", None)
+    try:
+        wd, wb = _signal(resp, "w_d"), _signal(baseline, "w_d")
+    except ValueError:  # a response without a recorded w_d: only the names can tell
+        wd = wb = None
+    if wd is not None:
+        gap = np.abs(wd - wb)
+        i = int(np.argmax(gap)) if gap.size else 0
+        scale = max(1.0, float(np.max(np.abs(wd))) if wd.size else 1.0)
+        if gap.size and gap[i] > 1e-9 * scale:
+            t = float(np.asarray(resp.time, dtype=float)[i])
+            raise ValueError(
+                f"baseline must follow the same reference as resp: their recorded w_d differ "
+                f"by {gap[i]:.3g} at t = {t:g} s (resp: reference {names[0]!r}, baseline: "
+                f"{names[1]!r}); simulate the baseline with resp's reference")
+    elif None not in names and names[0] != names[1]:
+        raise ValueError(f"baseline must follow the same reference as resp: resp's is "
+                         f"{names[0]!r}, baseline's {names[1]!r}")
+
+
+#: the finest output grid, as a share of the loop's fastest time constant, that
+#: metrics takes as resolving the deviation after a jump without a word (measured on
+#: the paper's square wave: -3.4 % at a half, -0.5 % at a quarter, against dt = 2e-4)
+RESOLVED_SHARE = 0.5
+
+
+def _warn_unresolved(resp, baseline, t, t_from) -> None:
+    """An OutputGridWarning when a jump's deviation transient falls between the samples."""
+    taus = [getattr(r, "fast_time_constant", None) for r in (resp, baseline)]
+    if resp is baseline or taus[0] is None or taus[1] is None or t.size < 2:
+        return
+    tau = float(min(taus[0], taus[1]))
+    dt = float(t[1] - t[0])
+    jumps = np.concatenate([np.asarray(getattr(r, "jumps", ()), dtype=float)
+                            for r in (resp, baseline)])
+    if not (math.isfinite(tau) and dt > RESOLVED_SHARE * tau
+            and np.any((jumps >= t_from) & (jumps < t[-1]))):
+        return
+    warnings.warn(
+        f"the output grid (dt = {dt:g} s) is coarser than half the loop's fastest time "
+        f"constant ({tau:.3g} s: its linear PI loop's fastest pole over the actuator's "
+        "slopes), and the reference or disturbance jumps in the window: the deviation's "
+        "transient after each jump is sampled, not resolved, so the deviations depend on dt "
+        "(the paper's square wave, nn: rms deviation 2.1e-4, 1.55e-3, 2.06e-3 at dt = 0.05, "
+        f"0.01, 0.001 s); simulate with dt <= {tau / 4:.2g} s to resolve it",
+        OutputGridWarning, stacklevel=1)
 
 
 def _check_response_like(name, obj):

@@ -84,7 +84,8 @@ def test_metrics_closed_form():
     assert m == {"rms_error": pytest.approx(1 / np.sqrt(2), abs=1e-4),
                  "max_error": pytest.approx(1.0, abs=1e-6)}
     base = _fake_response(t, e)
-    other = _fake_response(t, e, w=0.5 * np.ones_like(t), T=-0.2 * np.ones_like(t))
+    # the same reference w_d = e + w (metrics refuses a baseline that followed another)
+    other = _fake_response(t, e - 0.5, w=0.5 * np.ones_like(t), T=-0.2 * np.ones_like(t))
     d = pc.metrics(other, base)
     assert d["rms_deviation"] == pytest.approx(0.5) and d["max_deviation"] == pytest.approx(0.5)
     assert d["rms_actuator_deviation"] == pytest.approx(0.2)
