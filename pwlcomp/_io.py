@@ -50,16 +50,24 @@ def _unlink(path) -> None:
 
 @contextlib.contextmanager
 def _interrupts_deferred():
-    """Hold Ctrl-C (SIGINT) back for the few renames of a commit, then deliver it."""
+    """Hold Ctrl-C (SIGINT) back for the few renames of a commit, then deliver it; and
+    SIGTERM too where Python handles it (the command line turns it into Ctrl-C)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     caught = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+
+    def hold(signum, frame):
+        caught.append(signum)
+
+    previous = {signal.SIGINT: signal.signal(signal.SIGINT, hold)}
+    if callable(signal.getsignal(signal.SIGTERM)):
+        previous[signal.SIGTERM] = signal.signal(signal.SIGTERM, hold)
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
         if caught:
             raise KeyboardInterrupt
 

@@ -6,7 +6,9 @@ Exit status: 0 on success; 2 for bad input (a usage error, a bad config
 file, an output path that cannot be written), always with one line on
 stderr that names the argument, file or key; 1 when a simulation fails (or
 memory runs out); 3 for an unexpected internal error (a bug: one line that
-says so; ``PWLCOMP_TRACEBACK=1`` shows the traceback); 130 on Ctrl-C. No
+says so; ``PWLCOMP_TRACEBACK=1`` shows the traceback), a ``ValueError`` that
+numpy, scipy or python-control raised and pwlcomp did not word as a message
+about the input included; 130 on Ctrl-C or SIGTERM. No
 traceback is shown for any of these. Warnings (pwlcomp's, such as an
 unbounded run, :class:`pwlcomp.UnboundedRunWarning`, and the solver's)
 are one line each on stderr too.
@@ -15,7 +17,9 @@ are one line each on stderr too.
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import threading
 import warnings
 
 from ._args import PROG, UsageError
@@ -24,6 +28,45 @@ from .commands import COMMANDS
 from .parser import build_parser
 
 __all__ = ["main", "build_parser", "COMMANDS"]
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _terminate_as_interrupt():
+    """SIGTERM while a command runs is Ctrl-C: the same cleanup (a pool's workers are
+    ended, files are written whole or not at all) and exit 130, instead of dying at
+    once with the workers left running. Returns the handler to put back (``None``
+    off the main thread, where no handler can be set)."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.signal(signal.SIGTERM, _interrupt)
+
+
+def _interrupted(exc: BaseException) -> bool:
+    """Whether ``exc`` is, or was caused by, a KeyboardInterrupt (Ctrl-C or SIGTERM
+    during compiled code arrives as a SystemError whose cause is the interrupt)."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
+def _raised_outside(exc: BaseException) -> str | None:
+    """The package (``scipy``, ``control``, ...) whose code raised ``exc``, or ``None``
+    when pwlcomp's own code (or Python itself, called from it) raised it."""
+    tb = exc.__traceback__
+    if tb is None:
+        return None
+    while tb.tb_next is not None:
+        tb = tb.tb_next
+    module = tb.tb_frame.f_globals.get("__name__", "")
+    top = module.split(".")[0]
+    return None if top in ("pwlcomp", "argparse", "") else top
 
 
 def main(argv=None) -> int:
@@ -57,6 +100,7 @@ def main(argv=None) -> int:
         return _fail(where, f"standard output is closed, and {where} prints its results "
                             "there; redirect it to a file instead", 2)
     real_stdout = sys.stdout
+    previous_term = _terminate_as_interrupt()
     try:
         if real_stdout is not None:
             sys.stdout = _Stdout(real_stdout)
@@ -78,9 +122,25 @@ def main(argv=None) -> int:
         return _fail(where, str(exc).replace("method='Radau' or 'BDF'",
                                              "--method Radau or --method BDF"), 1)
     except (ValueError, TypeError) as exc:  # the library refused a value
-        return _fail(where, str(exc), 2)
+        outside = _raised_outside(exc)
+        if outside is None:
+            return _fail(where, str(exc), 2)
+        # numpy's, scipy's or python-control's own refusal that pwlcomp did not turn into
+        # a message about the input: not "bad input" (it names nothing of it), a bug
+        if os.environ.get("PWLCOMP_TRACEBACK"):
+            raise
+        return _fail(where, f"internal error (please report it): {outside} raised "
+                            f"{type(exc).__name__}: {exc} (PWLCOMP_TRACEBACK=1 shows the "
+                            "traceback)", 3)
     except KeyboardInterrupt:
         return _fail(where, "interrupted", 130)
+    except SystemError as exc:  # Ctrl-C (or SIGTERM) inside a compiled loop: numba's
+        if _interrupted(exc):    # dispatcher wraps the KeyboardInterrupt in a SystemError
+            return _fail(where, "interrupted", 130)
+        if os.environ.get("PWLCOMP_TRACEBACK"):
+            raise
+        return _fail(where, f"internal error (please report it): SystemError: {exc} "
+                            "(PWLCOMP_TRACEBACK=1 shows the traceback)", 3)
     except BrokenPipeError:  # e.g. `pwlcomp analyze --json | head`
         _silence_stdout()
         return 1
@@ -94,3 +154,5 @@ def main(argv=None) -> int:
     finally:
         if isinstance(sys.stdout, _Stdout):
             sys.stdout = real_stdout
+        if previous_term is not None:
+            signal.signal(signal.SIGTERM, previous_term)

@@ -226,8 +226,6 @@ _BENCH_FILES = ("leaderboard.md", "leaderboard.json", "leaderboard.png", "adapta
 
 
 def _cmd_bench(args) -> int:
-    from concurrent.futures import ProcessPoolExecutor
-
     from .._io import figure_bytes, json_text
     from ..studies.leaderboard import (
         COMPENSATORS,
@@ -237,6 +235,7 @@ def _cmd_bench(args) -> int:
         leaderboard_figure,
         leaderboard_markdown,
     )
+    from ..studies.pool import local_pool
 
     cfg = _load(args)
     for name in args.compensators or ():
@@ -252,8 +251,9 @@ def _cmd_bench(args) -> int:
     workers = args.workers or (os.cpu_count() or 1)
     kwargs = dict(quick=args.quick, compensators=args.compensators, only_cases=args.cases,
                   progress=not args.quiet)
-    if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
+    pool = local_pool(workers)  # forked workers that leave an interrupt to this process
+    if pool is not None:
+        with pool:
             res = leaderboard(cfg, executor=pool, **kwargs)
     else:
         res = leaderboard(cfg, **kwargs)

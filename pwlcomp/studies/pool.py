@@ -10,13 +10,15 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import signal
 import sys
+import time
 from collections.abc import Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 
 from .. import _validate as _v
 
-__all__ = ["map_jobs", "local_pool", "available_cores"]
+__all__ = ["map_jobs", "local_pool", "available_cores", "end_workers"]
 
 
 def _progress_bar(total: int, enabled: bool, desc: str):
@@ -37,7 +39,10 @@ def map_jobs(func, jobs: Sequence, *, executor: Executor | None = None,
     The engine of :func:`sweep`, :func:`monte_carlo` and ``pwlcomp bench``.
     ``func`` must be a top-level function and each job plain data, so that
     they pickle to worker processes. If one job raises, the others are
-    cancelled and the exception propagates.
+    cancelled and the exception propagates. If this process is interrupted
+    (``KeyboardInterrupt``, ``SystemExit``) while a process pool works, its
+    workers are stopped at once (:func:`end_workers`) before the interrupt
+    propagates.
 
     Parameters
     ----------
@@ -82,8 +87,10 @@ def map_jobs(func, jobs: Sequence, *, executor: Executor | None = None,
                 if bar is not None:
                     bar.update(1)
         else:
-            futures = {executor.submit(func, job): i for i, job in enumerate(jobs)}
+            futures: dict = {}
             try:
+                for i, job in enumerate(jobs):
+                    futures[executor.submit(func, job)] = i
                 for fut in as_completed(futures):
                     i = futures[fut]
                     results[i] = fut.result()
@@ -91,14 +98,86 @@ def map_jobs(func, jobs: Sequence, *, executor: Executor | None = None,
                         on_result(i, results[i])
                     if bar is not None:
                         bar.update(1)
-            except BaseException:
+            except BaseException as exc:
                 for fut in futures:
                     fut.cancel()
+                if _interrupt(exc) and isinstance(executor, ProcessPoolExecutor):
+                    end_workers(executor)  # Ctrl-C, SIGTERM: the workers end now
                 raise
     finally:
         if bar is not None:
             bar.close()
     return results
+
+
+def _interrupt(exc: BaseException) -> bool:
+    """An interrupt: KeyboardInterrupt or SystemExit, or a SystemError caused by one
+    (numba's dispatcher wraps a Ctrl-C that arrives inside compiled code)."""
+    if isinstance(exc, (KeyboardInterrupt, SystemExit)):
+        return True
+    return isinstance(exc, SystemError) and isinstance(exc.__cause__ or exc.__context__,
+                                                       (KeyboardInterrupt, SystemExit))
+
+
+def end_workers(executor: ProcessPoolExecutor, grace: float = 2.0) -> None:
+    """Stop a process pool's workers at once: their running jobs are abandoned.
+
+    What :func:`map_jobs` does when it is interrupted (Ctrl-C, or SIGTERM turned
+    into ``KeyboardInterrupt`` by the command line): shutting the pool down
+    normally would wait for every running job, and a worker stopped inside the
+    pool's queue lock would leave the others blocked on it for ever (``pwlcomp
+    bench`` printed "interrupted" and never exited). Each worker is sent
+    SIGTERM, and SIGKILL if it has not exited within ``grace`` seconds; the pool
+    is then broken (it takes no more jobs).
+
+    Parameters
+    ----------
+    executor : concurrent.futures.ProcessPoolExecutor
+        The pool.
+    grace : float
+        Seconds the workers get to exit after SIGTERM, in all.
+    """
+    procs = list((getattr(executor, "_processes", None) or {}).values())
+    executor.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        try:
+            p.terminate()
+        except (OSError, ValueError, AttributeError):  # already gone, or closed
+            pass
+    deadline = time.monotonic() + grace
+    for p in procs:
+        try:
+            p.join(max(0.0, deadline - time.monotonic()))
+            if p.is_alive():
+                p.kill()
+                p.join(1.0)
+        except (OSError, ValueError, AttributeError):
+            pass
+
+
+def _worker_signals() -> None:
+    """A worker's signals: Ctrl-C is the parent's to handle (it ends the workers), and
+    SIGTERM ends the worker (a forked worker inherits the command's SIGTERM handler,
+    which would raise KeyboardInterrupt inside its job and keep it alive). On Linux
+    the worker also gets SIGTERM when its parent dies (a parent killed outright, by
+    SIGTERM without a handler or SIGKILL, would leave its forked workers blocked on
+    the job queue for ever: they hold its write end themselves)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes  # noqa: PLC0415 - Linux only
+
+            ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+        except (OSError, AttributeError):  # no libc prctl: the parent's interrupt only
+            return
+        parent = mp.parent_process()
+        if parent is not None and os.getppid() != parent.pid:  # it died before prctl
+            os._exit(1)
+
+
+#: prctl's option: the signal a process gets when its parent dies (linux/prctl.h)
+_PR_SET_PDEATHSIG = 1
 
 
 def available_cores() -> int:
@@ -123,7 +202,8 @@ def local_pool(workers: int | None = None) -> Executor | None:
     included: call :func:`pwlcomp.simulation.fused.continuous.warm_up` first);
     elsewhere they are the platform's default and import pwlcomp themselves. (A process that runs
     threads of its own may prefer to pass its own executor: a forked child
-    inherits no thread, only their locks.)
+    inherits no thread, only their locks.) The workers ignore Ctrl-C and die on
+    SIGTERM: an interrupt is the parent's, which ends them (:func:`map_jobs`).
 
     Parameters
     ----------
@@ -140,4 +220,4 @@ def local_pool(workers: int | None = None) -> Executor | None:
     ctx = None
     if sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods():
         ctx = mp.get_context("fork")
-    return ProcessPoolExecutor(max_workers=n, mp_context=ctx)
+    return ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_worker_signals)

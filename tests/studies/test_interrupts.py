@@ -1,0 +1,137 @@
+"""Issue 20, item 14: SIGINT or SIGTERM to the parent alone ends a pool's workers at once.
+
+``timeout -s INT 14 pwlcomp bench --quick`` printed "interrupted" and never exited: the
+parent waited, at the pool's shutdown, for workers that went on with their jobs (or sat
+blocked on the pool's queue lock). Each case starts a real command (or a script using
+``monte_carlo`` on ``local_pool``) in a subprocess, waits until its worker processes
+exist, signals the parent only, and measures: the exit status, how long the parent took
+to exit, and that no worker is left (read from ``/proc``: psutil is not a dependency).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
+                                reason="reads worker processes from /proc")
+
+#: the most seconds a parent may take to exit after the signal ("a few seconds"; the
+#: measured times are 0.5-1.1 s on the project's 2-core machine)
+EXIT_WITHIN = 5.0
+
+_MONTE_CARLO = textwrap.dedent("""
+    import sys
+    import pwlcomp as pc
+    from pwlcomp.studies.pool import local_pool
+    try:
+        with local_pool(2) as pool:
+            pc.monte_carlo(n=@n, duration=@duration, executor=pool, progress=False)
+    except KeyboardInterrupt:
+        sys.exit(130)
+""")
+
+
+def _monte_carlo(n, duration):
+    return [sys.executable, "-c", _MONTE_CARLO.replace("@n", str(n)).replace(
+        "@duration", repr(duration))]
+
+
+def _children(pid):
+    try:
+        with open(f"/proc/{pid}/task/{pid}/children") as fh:
+            return [int(k) for k in fh.read().split()]
+    except OSError:
+        return []
+
+
+def _alive(pid):
+    """Running (not gone, not a zombie waiting for its reaper)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def _interrupt(argv, sig, tmp_path, *, group=False, workers=2, after=0.5):
+    """Run ``argv``, send ``sig`` once its workers run: to the parent alone, or (``group``)
+    to its whole process group, as ``timeout -s INT`` and a terminal's Ctrl-C do."""
+    proc = subprocess.Popen(argv, cwd=tmp_path, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True, start_new_session=group)
+    kids, t0 = [], time.monotonic()
+    try:
+        while time.monotonic() - t0 < 60 and proc.poll() is None:
+            kids = _children(proc.pid)
+            if len(kids) >= workers:
+                break
+            time.sleep(0.05)
+        assert len(kids) >= workers, f"no {workers} workers within 60 s: {kids}"
+        time.sleep(after)  # the workers are inside their jobs
+        assert proc.poll() is None, "finished before the signal"
+        if group:
+            os.killpg(proc.pid, sig)
+        else:
+            os.kill(proc.pid, sig)
+        t_sig = time.monotonic()
+        try:
+            _, err = proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired:  # the hang of the issue
+            err = "(no exit within 30 s)"
+        took = time.monotonic() - t_sig
+        time.sleep(0.3)  # the kernel's SIGTERM on parent death (PDEATHSIG) is asynchronous
+        left = [k for k in kids if _alive(k)]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+        for k in kids:  # whatever the verdict, leave no process behind
+            if _alive(k):
+                os.kill(k, signal.SIGKILL)
+    return proc.returncode, took, err, left, kids
+
+
+CLI = [sys.executable, "-m", "pwlcomp"]
+
+
+@pytest.mark.parametrize("argv, sig, group, status", [
+    (CLI + ["bench", "--quick", "--out", "b", "--quiet"], signal.SIGINT, False, 130),
+    (CLI + ["reproduce", "--out", "r", "--quiet"], signal.SIGTERM, False, 130),
+    # the issue's `timeout -s INT 14 pwlcomp bench --quick`: the signal reaches the
+    # workers too, and one waiting for a job dies holding the pool's queue lock: the other
+    # blocked on it and the parent waited for ever (here: one draw, so one worker idles)
+    (_monte_carlo(1, 3000.0), signal.SIGINT, True, 130),
+    # the API without a SIGTERM handler: the parent dies at once, its workers follow
+    (_monte_carlo(400, 20.0), signal.SIGTERM, False, -signal.SIGTERM),
+], ids=["bench SIGINT", "reproduce SIGTERM", "monte_carlo SIGINT to the group",
+        "monte_carlo SIGTERM"])
+def test_signal_to_the_parent_ends_the_workers(tmp_path, argv, sig, group, status):
+    got, took, err, left, kids = _interrupt(argv, sig, tmp_path, group=group)
+    assert got == status, err[-2000:]
+    assert took < EXIT_WITHIN, (took, err[-2000:])
+    assert left == [], f"workers {left} of {kids} still running"
+    if argv[:3] == CLI:
+        assert err.strip().splitlines()[-1].endswith("error: interrupted")
+
+
+def test_deploy_sigterm_exits_130(tmp_path):
+    """deploy runs in this process (no pool): SIGTERM is Ctrl-C there too, exit 130
+    (it died with the signal's own status, -15, and no word). The interrupt lands inside
+    the compiled sampled loop, where numba wraps it in a SystemError: still 130, not an
+    internal error."""
+    proc = subprocess.Popen(CLI + ["deploy", "--out", "d", "--quiet"], cwd=tmp_path,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)  # imported and simulating (the default study takes ~30 s)
+    assert proc.poll() is None
+    proc.send_signal(signal.SIGTERM)
+    t0 = time.monotonic()
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130 and time.monotonic() - t0 < EXIT_WITHIN, err
+    assert err.strip().splitlines()[-1] == "pwlcomp deploy: error: interrupted"
+    assert not (tmp_path / "d" / "deploy.json").exists()
