@@ -1021,3 +1021,87 @@ def test_cli_out_of_memory_is_one_line(capsys, monkeypatch):
     assert status == 1
     _one_line(err, "pwlcomp simulate: error: out of memory")
 
+
+# ---------------------------------------------------------------------------
+# issue 20: configurations the analysis once failed on (items 9, 10, 16, 17)
+# ---------------------------------------------------------------------------
+ANALYZE_CONFIGS = {
+    # item 16: IndexError inside control.step_info (exit 3); the figures it cannot compute
+    # are null, with a note naming the values
+    "B 1e7": ("[plant]\nB = 1e7\n", 0, ["python-control could not compute the step response",
+                                        "plant.B = 1e+07"]),
+    "viscous 1e9": ("[plant.friction]\nviscous = 1e9\n", 0,
+                    ["could not compute the step response", "viscous = 1e+09"]),
+    # item 17: the circle criterion's degenerate sector [2, 2] ("upper must be > lower")
+    "one slope": ("[actuator]\nbreakpoints = []\nslopes = [2.0]\n", 0,
+                  ["circle criterion: holds: the actuator is linear (one slope, 2)"]),
+    "two equal slopes": ("[actuator]\nbreakpoints = [0.0]\nslopes = [1.0, 1.0]\n", 0,
+                         ["Popov criterion: holds: the actuator is linear (one slope, 1)"]),
+    # item 17: scipy's "f(a) and f(b) must have different signs" (python-control's bandwidth)
+    "slope 1e-9": ("[actuator]\nbreakpoints = [0.0]\nslopes = [1e-9, 1.0]\n", 0,
+                   ["could not compute the bandwidth", "slope 1e-09"]),
+    "Kp Ki 1e-12": ("[pi]\nKp = 1e-12\nKi = 1e-12\n", 0,
+                    ["could not compute the bandwidth", "pi.Kp = 1e-12, pi.Ki = 1e-12"]),
+    # item 17: numpy's "Array must not contain infs or NaNs": refused, naming the values
+    "M 1e-300": ("[plant]\nM = 1e-300\n", 2,
+                 ["pwlcomp analyze: error: the PI loop with actuator slope 0.5 has a pole at "
+                  "|s| = 1.1e+300 rad/s (from plant.M = 1e-300", "between 1e-100 and 1e+100"]),
+    "Kp 1e308": ("[pi]\nKp = 1e308\n", 2,
+                 ["pwlcomp analyze: error: the PI loop with actuator slope 0.5 has coefficients "
+                  "beyond the float range (from plant.M = 0.015", "pi.Kp = 1e+308"]),
+    # item 9: "the phase of G stays in [-180°, -180°], never -180°"
+    "undamped": ("[plant]\nB = 0\n[pi]\nKp = 0\n", 0,
+                 ["none isolated: G(jω) is real and negative at every frequency",
+                  "undamped, poles 0+8.56j, 0-8.56j"]),
+    # item 10: the describing function's known miss, said where it is made
+    "backlash, B 0": ("[plant]\nB = 0\n[actuator]\nkind = \"Backlash\"\nwidth = 0.2\n", 0,
+                      ["w = 5.528 rad/s", "caveat: the linear part passes the third harmonic "
+                       "at 0.28 of the fundamental", "cycles at 4.18, -24 %"]),
+}
+
+
+@pytest.mark.parametrize("case", list(ANALYZE_CONFIGS), ids=list(ANALYZE_CONFIGS))
+def test_cli_analyze_extreme_configs(capsys, tmp_path, case):
+    text, status, needles = ANALYZE_CONFIGS[case]
+    path = tmp_path / "c.toml"
+    path.write_text(text, encoding="utf-8")
+    got, out, err = _run(capsys, "analyze", "--config", str(path))
+    assert got == status, err
+    if status == 0:
+        assert err == "" and "[-180.0°, -180.0°], never -180°" not in out
+        for n in needles:
+            assert n in out, out
+    else:
+        assert out == ""
+        _one_line(err, *needles)
+
+
+def test_analyze_json_nulls_and_caveat(capsys, tmp_path):
+    import json
+
+    path = tmp_path / "c.toml"
+    path.write_text(ANALYZE_CONFIGS["B 1e7"][0], encoding="utf-8")
+    status, out, _ = _run(capsys, "analyze", "--config", str(path), "--json")
+    seg = json.loads(out)["segments"][0]
+    assert status == 0 and seg["step"] == {} and "step response" in seg["note"]
+    path.write_text(ANALYZE_CONFIGS["backlash, B 0"][0], encoding="utf-8")
+    status, out, _ = _run(capsys, "analyze", "--config", str(path), "--json")
+    lc = json.loads(out)["limit_cycles"]
+    assert status == 0 and lc["caveat"].startswith("the linear part passes the third harmonic")
+    status, out, _ = _run(capsys, "analyze", "--json")
+    assert json.loads(out)["limit_cycles"]["caveat"] is None   # the paper's loop: no cycle
+
+
+def test_cli_a_library_value_error_is_not_bad_input(capsys, monkeypatch):
+    """Item 17: a scipy ValueError that pwlcomp did not word (it names nothing of the
+    input) is an internal error, exit 3, never "bad input"."""
+    from scipy.optimize import brentq
+
+    def broken(config=None, **kwargs):
+        return brentq(lambda x: 1.0, 0.0, 1.0)
+
+    monkeypatch.setattr(sys.modules["pwlcomp.analysis.linear"], "analyze", broken)
+    status, out, err = _run(capsys, "analyze")
+    assert status == 3 and out == ""
+    _one_line(err, "pwlcomp analyze: error: internal error (please report it): scipy raised "
+              "ValueError: f(a) and f(b) must have different signs")

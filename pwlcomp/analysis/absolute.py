@@ -345,6 +345,19 @@ def popov_criterion(G, lower: float, upper: float, *, open_lower: bool = True) -
     return _criterion(G, lower, upper, popov=True, open_lower=open_lower)
 
 
+def _linear_verdict(G, m: float) -> dict:
+    """The degenerate sector ``[m, m]`` (a one-slope, linear actuator): the loop is the
+    linear loop ``1 + m G``, stable exactly when its poles are in the left half-plane;
+    the criteria's sector ``(lower, upper)`` would be empty."""
+    num, den = numden(G)
+    ok, poles = hurwitz(np.polyadd(den, m * num))
+    where = f"closed-loop poles {np.round(poles, 6).tolist()}"
+    return {"holds": bool(ok), "lower": m, "upper": m, "case": "linear", "q": None,
+            "margin": None, "frequency": None, "guaranteed_upper": None,
+            "reason": (f"the actuator is linear (one slope, {m:g}): the loop is the linear "
+                       f"loop with that gain, {'stable' if ok else 'not stable'} ({where})")}
+
+
 def _notes(cfg) -> list[str]:
     notes = []
     if cfg.sampled:
@@ -377,7 +390,10 @@ def absolute_stability(config: PaperConfig | None = None, *, actuator_lag=None) 
         ``circle``, ``popov``: :func:`circle_criterion`,
         :func:`popov_criterion` on the actuator's sector (``{"holds": None,
         "reason": ...}`` without a sector: a backlash, a map that is zero
-        everywhere);
+        everywhere; for a one-slope actuator, whose sector ``[m, m]`` the
+        criteria cannot take, ``case`` ``"linear"``: ``holds`` is the
+        stability of the linear loop with gain ``m``, and the guaranteed
+        sector is Popov's on ``[m, ∞)``);
         ``guaranteed_sector``: ``{"lower", "upper", "lower_open"}``, the
         largest sector with the actuator's lower bound for which Popov proves
         stability (``upper`` ``None``: unbounded); ``popov_from_zero``: the
@@ -414,9 +430,13 @@ def absolute_stability(config: PaperConfig | None = None, *, actuator_lag=None) 
         out.update(circle=na, popov=dict(na), guaranteed_sector=None, popov_from_zero=None)
         return out
     k1, k2 = sec["m_min"], sec["m_max"]
-    out["circle"] = circle_criterion(G, k1, k2)
-    out["popov"] = popov_criterion(G, k1, k2, open_lower=sec["open_sector"])
-    p = out["popov"]
+    if k1 == k2:  # one slope: the sector is a single gain, the loop a linear one
+        out["circle"] = _linear_verdict(G, k1)
+        out["popov"] = dict(out["circle"])
+        p = popov_criterion(G, k1, math.inf, open_lower=sec["open_sector"])
+    else:
+        out["circle"] = circle_criterion(G, k1, k2)
+        out["popov"] = p = popov_criterion(G, k1, k2, open_lower=sec["open_sector"])
     out["guaranteed_sector"] = None if "reason" in p else {
         "lower": k1, "upper": p["guaranteed_upper"], "lower_open": p["case"] == "critical"}
     _, den = numden(G)

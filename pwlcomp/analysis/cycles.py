@@ -45,7 +45,14 @@ from ..params.paper import PaperConfig, as_config
 from ._freqpoly import even_odd, mirror, omega_scale, real_nonneg_roots
 from .lure import loop_transfer_function, numden
 
-__all__ = ["phase_crossovers", "limit_cycles", "predict_limit_cycles", "oscillation"]
+__all__ = ["phase_crossovers", "limit_cycles", "predict_limit_cycles", "oscillation",
+           "real_negative_everywhere", "harmonic_caveat", "THIRD_HARMONIC_LIMIT"]
+
+#: above this ratio |G(3jω)| / |G(jω)| at a predicted cycle the describing function's
+#: prediction gets a caveat. Measured (the tests' cycles against long simulations):
+#: 0.064 (saturation and soft map with two lags: within 1 %), 0.21 (backlash with a
+#: 50 ms lag: -4 %), 0.28 (backlash without a lag: frequency -24.5 %)
+THIRD_HARMONIC_LIMIT = 0.25
 
 
 def phase_crossovers(G) -> list[float]:
@@ -87,6 +94,77 @@ def phase_crossovers(G) -> list[float]:
         if g.real < 0.0:
             out.append(w)
     return out
+
+
+def real_negative_everywhere(G) -> bool:
+    """Whether ``G(jω)`` is real and negative at every frequency (phase -180° throughout).
+
+    ``Im[num(jω) den(-jω)]`` is then identically zero: every ``ω`` is a phase
+    crossover (e.g. ``Ki / (M s²)``: an undamped PI loop, ``B = 0`` and
+    ``Kp = 0``), so harmonic balance holds on a continuum and no isolated cycle
+    exists. :func:`phase_crossovers` lists none for it.
+
+    Parameters
+    ----------
+    G : control.TransferFunction
+        SISO.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> real_negative_everywhere(ct.tf([1.1], [0.015, 0, 0])), real_negative_everywhere(
+    ...     ct.tf([1], [1, 1]))
+    (True, False)
+    """
+    num, den = numden(G)
+    _, odd = even_odd(np.polymul(num, mirror(den)))
+    if np.any(np.trim_zeros(np.asarray(odd, dtype=float))):
+        return False
+    w = omega_scale(num, den)
+    return bool(complex(np.polyval(num, 1j * w) / np.polyval(den, 1j * w)).real < 0.0)
+
+
+def harmonic_caveat(G, cycles) -> str | None:
+    """The describing function's known weakness, when a predicted cycle lies in it.
+
+    The method keeps the first harmonic only; it is accurate where the linear
+    part filters the others. Above :data:`THIRD_HARMONIC_LIMIT` of
+    ``|G(3jω)| / |G(jω)|`` at a predicted cycle (a backlash on a frictionless
+    inertia without a lag: 0.28) it is not, and the sentence says so.
+
+    Parameters
+    ----------
+    G : control.TransferFunction
+        The linear part.
+    cycles : list of dict
+        From :func:`limit_cycles` (``frequency``).
+
+    Returns
+    -------
+    str or None
+        ``None`` when every predicted cycle is in the filtered regime (or there
+        is none).
+    """
+    num, den = numden(G)
+    worst = None
+    for d in cycles:
+        w = d["frequency"]
+        r = abs(np.polyval(num, 3j * w) / np.polyval(den, 3j * w)) / abs(
+            np.polyval(num, 1j * w) / np.polyval(den, 1j * w))
+        if r > THIRD_HARMONIC_LIMIT and (worst is None or r > worst[0]):
+            worst = (float(r), w)
+    if worst is None:
+        return None
+    return (f"the linear part passes the third harmonic at {worst[0]:.2g} of the fundamental "
+            f"(at {worst[1]:.4g} rad/s; the describing function keeps the first harmonic "
+            f"only and is reliable below about {THIRD_HARMONIC_LIMIT:g}): expect errors of "
+            "tens of percent (a backlash on a frictionless inertia without a lag is "
+            "predicted at 5.53 rad/s and cycles at 4.18, -24 %); simulate to confirm "
+            "(pwlcomp.analysis.simulate_lure)")
 
 
 def _eff_df(actuator, dc_gain):

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import copy
 import math
+import warnings
 
 import control as ct
 import numpy as np
@@ -40,12 +41,18 @@ from ..params.loop import PIParams
 from ..params.paper import PaperConfig, as_config
 from ._freqpoly import omega_scale
 from .absolute import absolute_stability
-from .cycles import phase_crossovers, predict_limit_cycles
+from .cycles import (
+    harmonic_caveat,
+    phase_crossovers,
+    predict_limit_cycles,
+    real_negative_everywhere,
+)
 from .lure import loop_transfer_function, numden
 from .theorem import theorem2
 
 __all__ = [
     "MAX_ANALYZED_SLOPES",
+    "FREQUENCY_RANGE",
     "analyzed_slopes",
     "segment_loops",
     "analyze_segment",
@@ -221,8 +228,11 @@ def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
     (True, 126.4)
     """
     m = _v.real("slope", slope, nonnegative=True)
-    ol, cl = segment_loops(config, m)
+    cfg = as_config(config)
+    with np.errstate(all="ignore"):  # an overflow is found below, and named
+        ol, cl = segment_loops(cfg, m)
     cl_w = cl[0, 0]
+    _check_finite(cfg, m, cl_w)
     if m == 0:
         poles = ct.poles(cl_w)
         nan = float("nan")
@@ -237,10 +247,14 @@ def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
         }
     poles = ct.poles(cl_w)
     poles = poles[np.lexsort((np.imag(poles), np.real(poles)))]
-    wn, zeta, pd = ct.damp(cl_w, doprint=False)
+    with np.errstate(all="ignore"):  # |p| overflowing: a damping of nan (null), not a word
+        wn, zeta, pd = ct.damp(cl_w, doprint=False)
     order = np.lexsort((np.imag(pd), np.real(pd)))
-    gm, pm, _sm, wpc, wgc, _wms = ct.stability_margins(ol)
-    info = ct.step_info(cl_w)
+    failed: list[str] = []
+    nan = float("nan")
+    margins = _figure("margins", failed, lambda: ct.stability_margins(ol), (nan,) * 6)
+    gm, pm, _sm, wpc, wgc, _wms = margins
+    info = _figure("step response", failed, lambda: ct.step_info(cl_w), {})
     out = {
         "slope": m,
         "poles": [[float(p.real), float(p.imag)] for p in poles],
@@ -251,13 +265,92 @@ def analyze_segment(config: PaperConfig | None, slope: float) -> dict:
         "phase_margin_deg": _num(pm),
         "phase_crossover": _num(wpc),
         "gain_crossover": _num(wgc),
-        "bandwidth": _num(ct.bandwidth(cl_w)),
+        "bandwidth": _num(_figure("bandwidth", failed, lambda: ct.bandwidth(cl_w), nan)),
         "step": {k: float(v) for k, v in info.items()},
     }
-    if as_config(config).pi.Ki == 0:
-        out["note"] = (f"P-only (Ki = 0): a first-order loop whose step settles at "
-                       f"{float(np.real(ct.dcgain(cl_w))):.3g}, not 1 (no integral action)")
+    notes = []
+    if failed:
+        rates = np.abs(np.real(poles[np.real(poles) != 0]))
+        span = (f"; its poles' decay rates span {rates.min():.3g} to {rates.max():.3g} 1/s"
+                if rates.size else "")
+        notes.append(f"python-control could not compute the {', '.join(failed)} of this "
+                     f"loop (null here; {_keys(cfg)}, slope {m:g}{span})")
+    if cfg.pi.Ki == 0:
+        notes.append(f"P-only (Ki = 0): a first-order loop whose step settles at "
+                     f"{float(np.real(ct.dcgain(cl_w))):.3g}, not 1 (no integral action)")
+    if notes:
+        out["note"] = "; ".join(notes)
     return out
+
+
+def _figure(name: str, failed: list, compute, default):
+    """``compute()``, or ``default`` (with ``name`` added to ``failed``) where
+    python-control or scipy cannot evaluate the figure for this loop (a root
+    search that finds no bracket, polynomial roots of overflowing coefficients, a
+    step response too slow or fast for its time grid) or it comes out not finite."""
+    try:
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            value = compute()
+    except (ValueError, IndexError, ZeroDivisionError, FloatingPointError):
+        failed.append(name)
+        return default
+    if isinstance(value, dict) and not all(np.isfinite(v) for v in value.values()):
+        failed.append(name)  # step_info's NaN settling time of a loop that never settles
+        return default
+    return value
+
+
+#: the frequencies (rad/s) between which analyze evaluates a loop: its frequency grids
+#: reach 1e4 beyond the poles, in ω² (1e100 -> 1e208, well inside the float range)
+FREQUENCY_RANGE = (1e-100, 1e100)
+
+
+def _keys(cfg) -> str:
+    """The configuration values the PI loop's coefficients come from, for a message."""
+    p, pi = cfg.plant, cfg.pi
+    fr = "" if p.friction is None else (
+        f", plant.friction viscous = {p.friction.viscous:g}, coulomb = {p.friction.coulomb:g}"
+        f", velocity_scale = {p.friction.velocity_scale:g}")
+    return f"plant.M = {p.M:g}, plant.B = {p.B:g}{fr}, pi.Kp = {pi.Kp:g}, pi.Ki = {pi.Ki:g}"
+
+
+def _check_magnitudes(cfg, slopes) -> None:
+    """Refuse, naming the keys, a loop whose coefficients overflow or whose poles lie
+    outside :data:`FREQUENCY_RANGE` (numpy's and python-control's polynomial roots and
+    frequency grids then fail with messages about arrays, not about the config)."""
+    p, pi = cfg.plant, cfg.pi
+    B = p.B
+    if p.friction is not None:  # linearised at w = 0, as segment_loops' plant
+        B += p.friction.viscous + p.friction.coulomb / p.friction.velocity_scale
+    lo, hi = FREQUENCY_RANGE
+    for m in slopes:
+        with np.errstate(all="ignore"):
+            c = np.array([p.M, B + m * pi.Kp, m * pi.Ki])
+            monic = c / c[0]  # what the roots are computed from
+        if not (np.isfinite(c).all() and np.isfinite(monic).all()):
+            raise ValueError(f"the PI loop with actuator slope {m:g} has coefficients beyond "
+                             f"the float range (from {_keys(cfg)}: a product of them "
+                             "overflows); analyze cannot linearise it")
+        rates = np.abs(np.roots(np.trim_zeros(c, "b")))
+        if rates.size and not (lo <= rates.min() and rates.max() <= hi):
+            bad = rates.max() if rates.max() > hi else rates.min()
+            raise ValueError(f"the PI loop with actuator slope {m:g} has a pole at "
+                             f"|s| = {bad:.3g} rad/s (from {_keys(cfg)}); analyze evaluates "
+                             f"loops between {lo:g} and {hi:g} rad/s: bring these values "
+                             "closer together")
+
+
+def _check_finite(cfg, m, system) -> None:
+    """Refuse a linearisation whose coefficients left the float range, naming the keys."""
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (system.A, system.B, system.C,
+                                                         system.D))
+    if all(np.isfinite(x).all() for x in (A, B, C, D)):
+        return
+    raise ValueError(
+        f"the PI loop with actuator slope {m:g} has coefficients beyond the float range "
+        f"(from {_keys(cfg)}: a product or quotient of them overflows); analyze cannot "
+        "linearise it")
 
 
 def analyze(config: PaperConfig | None = None, *, theta_d: float = 1.0,
@@ -288,7 +381,11 @@ def analyze(config: PaperConfig | None = None, *, theta_d: float = 1.0,
     ------
     ValueError
         For an actuator with more than :data:`MAX_ANALYZED_SLOPES` distinct
-        segment slopes (:func:`analyzed_slopes`).
+        segment slopes (:func:`analyzed_slopes`), or a loop whose coefficients
+        overflow or whose poles lie outside :data:`FREQUENCY_RANGE` (the message
+        names the configuration values). A figure python-control cannot compute
+        for a valid but extreme loop (a step response that never settles on its
+        grid, a bandwidth beyond its search) is ``nan`` with a ``note`` instead.
 
     Examples
     --------
@@ -296,7 +393,9 @@ def analyze(config: PaperConfig | None = None, *, theta_d: float = 1.0,
     [0.5, 0.7, 1.0, 2.0]
     """
     cfg = as_config(config)
-    by_slope = {m: analyze_segment(cfg, m) for m in analyzed_slopes(cfg)}
+    slopes = analyzed_slopes(cfg)
+    _check_magnitudes(cfg, slopes)
+    by_slope = {m: analyze_segment(cfg, m) for m in slopes}
     segments = []
     for i, (lo, hi, m) in enumerate(cfg.actuator.segments):
         d = {"index": i, "u_low": float(lo), "u_high": float(hi)}
@@ -371,7 +470,10 @@ def limit_cycle_report(config: PaperConfig | None = None) -> dict:
         empty when none is predicted); ``phase_crossovers`` (rad/s, where
         ``G(jω)`` is real and negative); ``phase_range_deg`` (the range of
         ``arg G(jω)`` over 10 decades around the loop's poles and zeros);
-        ``note``: the reason in one sentence.
+        ``note``: the reason in one sentence; ``caveat``: ``None``, or where a
+        predicted cycle lies outside the describing function's reliable regime
+        (:func:`pwlcomp.analysis.cycles.harmonic_caveat`: a backlash without a
+        lag, say), what that means.
 
     Examples
     --------
@@ -386,7 +488,16 @@ def limit_cycle_report(config: PaperConfig | None = None) -> dict:
     num, den = numden(G)
     w = omega_scale(num, den) * np.logspace(-5.0, 5.0, 2001)
     phase = np.degrees(np.unwrap(np.angle(G(1j * w))))
-    if cycles:
+    if real_negative_everywhere(G):  # -180° throughout: no crossover is isolated
+        lin = segment_loops(cfg, 1.0)[1][0, 0]  # the ideal actuator's loop
+        poles = ", ".join(f"{complex(p):.3g}" for p in ct.poles(lin))
+        note = ("none isolated: G(jω) is real and negative at every frequency (its phase is "
+                "-180° throughout: the PI loop without the actuator's nonlinearity is "
+                f"undamped, poles {poles}), so the harmonic balance N(A) = -1/G(jω) holds on "
+                "a continuum of amplitudes and frequencies: the loop oscillates at whatever "
+                "amplitude it starts with (marginal stability), it has no isolated limit "
+                "cycle")
+    elif cycles:
         stable = sum(d["stable"] for d in cycles)
         note = f"{len(cycles)} predicted ({stable} stable by Loeb's criterion)"
     elif cfg.actuator._isstatic() and not crossings:
@@ -401,7 +512,8 @@ def limit_cycle_report(config: PaperConfig | None = None) -> dict:
                 f"(the phase of G stays in [{phase.min():.1f}°, {phase.max():.1f}°]; a "
                 "backlash's -1/N(A) has its phase in [-180°, -90°))")
     return {"predicted": cycles, "phase_crossovers": crossings,
-            "phase_range_deg": [float(phase.min()), float(phase.max())], "note": note}
+            "phase_range_deg": [float(phase.min()), float(phase.max())], "note": note,
+            "caveat": harmonic_caveat(G, cycles)}
 
 
 def _g(x, spec=".4g") -> str:
@@ -409,6 +521,8 @@ def _g(x, spec=".4g") -> str:
 
 
 def _verdict(d: dict, sector: str) -> str:
+    if d.get("case") == "linear":  # a one-slope actuator: no sector to speak of
+        return f"{'holds' if d['holds'] else 'fails'}: {d['reason']}"
     if d["holds"] is None:
         return f"does not apply: {d['reason']}"
     where = "" if d.get("frequency") is None else f" at w = {d['frequency']:.4g} rad/s"
@@ -466,4 +580,6 @@ def beyond_linearisation_text(result: dict) -> str:
         lines.append(f"  A = {d['amplitude']:.4g} around {d['bias']:.4g}, w = "
                      f"{d['frequency']:.4g} rad/s (period {d['period']:.4g} s): "
                      f"{'stable' if d['stable'] else 'unstable'}")
+    if lc.get("caveat"):
+        lines.append(f"  caveat: {lc['caveat']}")
     return "\n".join(lines)
