@@ -1105,3 +1105,24 @@ def test_cli_a_library_value_error_is_not_bad_input(capsys, monkeypatch):
     assert status == 3 and out == ""
     _one_line(err, "pwlcomp analyze: error: internal error (please report it): scipy raised "
               "ValueError: f(a) and f(b) must have different signs")
+
+
+@pytest.mark.parametrize("argv", [["simulate", "--help"], ["analyze"],
+                                  ["analyze", "--config", "{backlash}"]],
+                         ids=["simulate --help", "analyze", "analyze, a caveat"])
+def test_cli_on_an_ascii_terminal(tmp_path, argv):
+    """Item 15: PYTHONIOENCODING=ascii gave a UnicodeEncodeError traceback for --help
+    ('±') and half of analyze's table, then a codec error ('·'). Now ASCII, exit 0."""
+    path = tmp_path / "bl.toml"
+    path.write_text(ANALYZE_CONFIGS["backlash, B 0"][0], encoding="utf-8")
+    argv = [a.replace("{backlash}", str(path)) for a in argv]
+    env = dict(os.environ, PYTHONIOENCODING="ascii")
+    proc = subprocess.run([sys.executable, "-m", "pwlcomp", *argv], capture_output=True,
+                          timeout=60, env=env)
+    assert proc.returncode == 0, proc.stderr.decode("ascii", "replace")
+    out = proc.stdout.decode("ascii")  # pure ASCII, or this raises
+    assert b"Traceback" not in proc.stderr and b"codec" not in proc.stderr
+    if argv[0] == "analyze":
+        assert "N*m" in out and "deg" in out and "Limit cycles" in out  # the whole report
+    else:
+        assert "square = +/-1 with period 10 s" in out

@@ -23,7 +23,14 @@ import threading
 import warnings
 
 from ._args import PROG, UsageError
-from ._stdout import _RESULTS_ON_STDOUT, _fail, _silence_stdout, _Stdout, _StdoutError
+from ._stdout import (
+    _RESULTS_ON_STDOUT,
+    _degrade_to_ascii,
+    _fail,
+    _silence_stdout,
+    _Stdout,
+    _StdoutError,
+)
 from .commands import COMMANDS
 from .parser import build_parser
 
@@ -84,6 +91,8 @@ def main(argv=None) -> int:
         The exit status (see the module docstring). Usage errors found by
         argparse exit through ``SystemExit(2)``.
     """
+    for stream in (sys.stdout, sys.stderr):  # before --help, which prints '±'
+        _degrade_to_ascii(stream)
     parser = build_parser()
     args = parser.parse_args(argv)
     where = f"{PROG} {args.command}"

@@ -2,10 +2,51 @@
 
 from __future__ import annotations
 
+import codecs
 import os
 import sys
+import unicodedata
 
 __all__ = []
+
+#: what the command prints beyond ASCII, and its ASCII form for a terminal that has
+#: only ASCII (PYTHONIOENCODING=ascii, LANG=C on an old system)
+_ASCII = {"°": " deg", "·": "*", "±": "+/-", "≤": "<=", "≥": ">=", "−": "-", "×": "x",
+          "→": "->", "—": "--", "–": "-", "…": "...", "√": "sqrt", "∞": "inf", "δ": "delta",
+          "ω": "w", "θ": "theta", "μ": "u", "σ": "sigma", "τ": "tau", "κ": "kappa",
+          "‖": "||", "²": "^2", "\u0303": "~", "\u0302": "^", "\u0307": "'"}
+#: the error handler that writes them so (registered once, by name)
+_ASCII_ERRORS = "pwlcomp-ascii"
+
+
+def _to_ascii(error: UnicodeEncodeError):
+    """A codec error handler: each character the stream cannot encode, as ASCII."""
+    out = []
+    for ch in error.object[error.start:error.end]:
+        if ch in _ASCII:
+            out.append(_ASCII[ch])
+            continue
+        plain = unicodedata.normalize("NFKD", ch).encode("ascii", "ignore").decode()
+        out.append(plain or "?")
+    return "".join(out), error.end
+
+
+codecs.register_error(_ASCII_ERRORS, _to_ascii)
+
+
+def _degrade_to_ascii(stream) -> None:
+    """Let ``stream`` write what it cannot encode as ASCII (``° -> deg``, ``± -> +/-``)
+    instead of raising UnicodeEncodeError half-way through a table or a help text."""
+    encoding = getattr(stream, "encoding", None)
+    if encoding is None or not hasattr(stream, "reconfigure"):
+        return
+    try:
+        "".join(_ASCII).encode(encoding)
+    except (UnicodeEncodeError, LookupError):
+        try:
+            stream.reconfigure(errors=_ASCII_ERRORS)
+        except (ValueError, OSError, AttributeError):  # closed, or not reconfigurable
+            pass
 
 
 #: the commands whose results are what they print (the others write files)
