@@ -19,8 +19,10 @@ _ASCII = {"°": " deg", "·": "*", "±": "+/-", "≤": "<=", "≥": ">=", "−":
 _ASCII_ERRORS = "pwlcomp-ascii"
 
 
-def _to_ascii(error: UnicodeEncodeError):
+def _to_ascii(error: UnicodeError) -> tuple[str, int]:
     """A codec error handler: each character the stream cannot encode, as ASCII."""
+    if not isinstance(error, UnicodeEncodeError):  # only ever registered for writing
+        raise error
     out = []
     for ch in error.object[error.start:error.end]:
         if ch in _ASCII:
