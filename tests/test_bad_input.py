@@ -493,6 +493,28 @@ API.update({
                               r"samples; at most"),
     "simulate dt 1e-300": (lambda: _sim(dt=1e-300), ValueError,
                            r"duration / dt = 0\.5 / 1e-300 asks for 5e\+299 output samples"),
+    # issue 20 item 18: the suggestion was the value given ("use duration = 20 or 20.001")
+    "simulate sampled Ts float32": (
+        lambda: _sim(config=pc.PaperConfig(sampling=pc.SamplingParams(np.float32(1e-3)))),
+        ValueError, r"duration = 0\.5 is not a whole number of samples of Ts = "
+                    r"0\.0010000000474974513 \(499\.999976251 samples\); use duration = "
+                    r"0\.499000023701 or 0\.500000023749, or Ts = 0\.001 \(duration / 500\); "
+                    r"Ts = 0\.0010000000474974513 is 0\.001 rounded to float32 "
+                    r"\(numpy\.float32\): pass Ts = 0\.001 as a Python float"),
+    # ... and w_quantum = 5e-324 "diverged": every quantised reading was nan
+    "SamplingParams.w_quantum subnormal": (
+        lambda: pc.SamplingParams(1e-3, w_quantum=5e-324), ValueError,
+        r"SamplingParams\.w_quantum must be 0 \(exact measurements\) or >= 1e-290, got "
+        r"5e-324: Q\(v\) = q floor\(v/q \+ 1/2\) overflows"),
+    "SamplingParams.T_quantum tiny": (
+        lambda: pc.SamplingParams(1e-3, T_quantum=1e-300), ValueError,
+        r"SamplingParams\.T_quantum must be 0 \(exact measurements\) or >= 1e-290"),
+    # ... and "got 100.0, 4.0": where the 4.0 comes from
+    "AdaptiveInverseParams slope_min above the default max": (
+        lambda: _sim(config=pc.PaperConfig(adaptive_inverse=pc.AdaptiveInverseParams(
+            slope_min=100.0)), mode="adaptive_inverse"), ValueError,
+        r"got slope_min = 100\.0, slope_max = 4\.0 \(not set: twice the actuator's largest "
+        r"slope, 2\); set the other bound too"),
     "simulate sampled Ts subnormal": (
         lambda: _sim(config=pc.PaperConfig(sampling=pc.SamplingParams(5e-324))), ValueError,
         r"duration / sampling\.Ts = 0\.5 / 5e-324 asks for more than 1e308 samples"),
@@ -645,6 +667,13 @@ def test_analyze_too_many_slopes(call):
         call(cfg)
 
 
+def test_analyze_too_many_slopes_says_seconds():
+    """Item 18: 65 slopes "would take about 0 min" (4.6 s)."""
+    cfg = pc.PaperConfig(actuator=_many_slopes(65))
+    with pytest.raises(ValueError, match=r"65 distinct slopes; .*these would take about 5 s\)"):
+        pc.analyze(cfg)
+
+
 def test_cli_analyze_3000_breakpoints(capsys, tmp_path):
     """The issue's actuator: refused in about a second instead of four minutes of work."""
     b = np.linspace(-1.0, 1.0, 3000)
@@ -772,6 +801,18 @@ def _one_line(err, *needles):
     (["analyze", "--method", "BDF"], 2, ["unrecognized arguments: --method BDF"]),
     (["reproduce", "--out", ""], 2, ["argument --out: must name a folder, got an empty string"]),
     (["reproduce", "--out", "   "], 2, ["argument --out: must name a folder"]),
+    # issue 20 item 18: "expected at least one argument" (argparse took -1e-3 for an option)
+    (["deploy", "--Ts", "-1e-3"], 2, ["argument --Ts: must be a positive, finite number of "
+                                      "seconds, got '-1e-3'"]),
+    (["simulate", "--duration", "-2.5e1"], 2, ["argument --duration: must be a positive",
+                                               "got '-2.5e1'"]),
+    # ... and "use a larger dt", where the command has no dt
+    (["simulate", "--duration", "1e6"], 2,
+     ["argument --duration: 1e+06 s asks for 100000001 output samples (one every 0.01 s); at "
+      "most 1000000: use --duration <= 9999.99"]),
+    (["deploy", "--duration", "1e6"], 2,
+     ["argument --duration: 1e+06 s asks for 10000000001 samples at --Ts 0.0001 s; at most "
+      "1000000: use --duration <= 99.9999 or longer sample times"]),
 ])
 def test_cli_bad_arguments(capsys, argv, status, needles):
     got, out, err = _run(capsys, *argv)
@@ -1126,3 +1167,159 @@ def test_cli_on_an_ascii_terminal(tmp_path, argv):
         assert "N*m" in out and "deg" in out and "Limit cycles" in out  # the whole report
     else:
         assert "square = +/-1 with period 10 s" in out
+
+
+# ---------------------------------------------------------------------------
+# issue 20, item 18: what the messages and the studies now say
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize(("cfg", "needle"), [
+    (pc.PaperConfig(actuator=Backlash(0.1, time_constant=1e-9)),
+     "(here: actuator.time_constant = 1e-09 s (the play's memory relaxes that fast))"),
+    (pc.PaperConfig(plant=pc.PlantParams(friction=pc.Friction(coulomb=0.1,
+                                                               velocity_scale=1e-9))),
+     "(here: plant.friction.velocity_scale = 1e-09 rad/s (Coulomb friction a near-step "
+     "tanh(w / 1e-09)))"),
+], ids=["backlash time_constant", "friction velocity_scale"])
+def test_step_budget_names_the_fast_scale(cfg, needle):
+    """The hint was "(an exact sign, delta = 0, or an extreme gain?)" for both."""
+    with pytest.raises(pc.SimulationError, match="gave up after 2000 solver steps") as info:
+        _sim(config=cfg, max_steps=2000)
+    assert needle in str(info.value) and "an exact sign, delta = 0" not in str(info.value)
+
+
+def test_reproduce_stops_at_the_first_run_it_cannot_do_without():
+    """velocity_scale = 1e-9: every run spends its step budget; reproduce took 216 s
+    (69 runs) to report what one run shows in 3 s. Measured now: 4-5 s on two cores."""
+    cfg = pc.PaperConfig(plant=pc.PlantParams(friction=pc.Friction(coulomb=0.1,
+                                                                    velocity_scale=1e-9)))
+    from pwlcomp.reproduction import reproduce
+
+    t0 = time.perf_counter()
+    with pytest.raises(pc.SimulationError, match="velocity_scale = 1e-09"):
+        reproduce(cfg, duration=20.0)
+    assert time.perf_counter() - t0 < 30.0
+
+
+def test_blocks_backend_failing_before_its_first_step():
+    """M = 1e-9 on the blocks backend: python-control's "State vector is the wrong shape"."""
+    with pytest.raises(pc.SimulationError, match=r"the solver \(LSODA\) failed before its "
+                       r"first step, so python-control had no response to build .*method="
+                       r"'Radau' or 'BDF' may get through"):
+        _sim(config=pc.PaperConfig(plant=pc.PlantParams(M=1e-9)), mode="linear",
+             backend="blocks", duration=1.0)  # (0.5 s happens to get through)
+
+
+def test_a_unit_slope_actuator_is_not_blamed_on_the_duration():
+    """An ideal actuator's reproduce said "use a longer --duration"."""
+    from pwlcomp.reproduction.claims import unmeasurable
+    from pwlcomp.studies.measure import why_not_judged
+
+    ideal = pc.PiecewiseLinear((0.0,), (1.0, 1.0))
+    by = {("sine", "pwl"): {"rms_deviation": 0.0}}
+    for text in (unmeasurable(by, ["sine"], ideal), why_not_judged(0.0, ideal)):
+        assert "the actuator is ideal (every slope 1)" in text and "longer" not in text
+    assert "use a longer --duration" in unmeasurable(by, ["sine"], PAPER)
+
+
+def test_describing_function_response_inside_the_dead_zone():
+    """python-control refines a crossing of -1/N = -inf (N = 0 inside the dead zone) at a
+    NaN amplitude; pwlcomp's actuator raised there ("amplitude must be finite"), where
+    python-control's own backlash, also N = 0 inside its play, returns NaN: now the same."""
+    import control as ct
+
+    from pwlcomp.analysis.lure import loop_transfer_function
+
+    G = loop_transfer_function(pc.PaperConfig(), actuator_lag=(2.0, 2.0))
+    amps = [0.05, 0.1, 0.12]  # inside [-0.15, 0.2] and inside the play of width 0.4
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # python-control's own divide-by-zero and refinement
+        ours = ct.describing_function_response(G, DeadZone(-0.15, 0.2), amps,
+                                               warn_nyquist=False)
+        theirs = ct.describing_function_response(G, ct.friction_backlash_nonlinearity(0.4),
+                                                 amps, warn_nyquist=False)
+    assert np.isnan(np.asarray(ours.intersections, dtype=float)).all()
+    assert np.isnan(np.asarray(theirs.intersections, dtype=float)).all()
+    n = DeadZone(-0.15, 0.2).describing_function(np.array([0.1, NAN, 1.0]))
+    assert n[0] == 0 and np.isnan(n[1]) and n[2].real > 0
+    with pytest.raises(ValueError, match=r"amplitude must be > 0, got -1\.0"):
+        DeadZone(-0.15, 0.2).describing_function(-1.0)   # a bad amplitude still is
+
+
+def test_cli_bench_says_why_nothing_is_ranked(capsys, tmp_path):
+    """An ideal actuator: bench printed "continuous:  ... (median ratio to PI alone)"."""
+    path = tmp_path / "ideal.toml"
+    path.write_text("[actuator]\nbreakpoints = [0.0]\nslopes = [1.0, 1.0]\n", encoding="utf-8")
+    status, out, _ = _run(capsys, "bench", "--config", str(path), "--cases",
+                          "configured actuator, sine", "--compensators", "PI only",
+                          "--workers", "1", "--quiet", "--out", str(tmp_path / "b"))
+    assert status == 0
+    assert ("continuous: nothing to rank: PI alone deviates from the ideal-actuator loop by "
+            "less than MIN_DEVIATION = 0.001 rad/s in every case run (for the configured "
+            "loop: the actuator is ideal (every slope 1)") in out
+    assert "(median ratio to PI alone)" not in out
+
+
+# ---------------------------------------------------------------------------
+# issue 20, item 19: the help says what the commands do
+# ---------------------------------------------------------------------------
+def _help(capsys, *argv):
+    with pytest.raises(SystemExit) as info:
+        main([*argv, "--help"])
+    assert info.value.code == 0
+    return capsys.readouterr().out
+
+
+@pytest.mark.parametrize("sub", ["reproduce", "simulate", "analyze", "deploy", "bench"])
+def test_every_config_help_names_every_table(capsys, sub):
+    text = " ".join(_help(capsys, sub).split())
+    for table in ("[plant]", "[plant.friction]", "[pi]", "[filter]", "[actuator]",
+                  "[compensator]", "[torque_loop]", "[adaptive_inverse]", "[sampling]"):
+        assert table in text, (sub, table)
+    assert "130 interrupted" in text
+
+
+def test_help_texts(capsys):
+    deploy = " ".join(_help(capsys, "deploy").split())
+    assert "%%" not in deploy and "ratio <= 1 %)" in deploy
+    assert "--delay N computation delay in samples, 0 ... 100" in deploy
+    bench = " ".join(_help(capsys, "bench").split())
+    assert "about a minute" not in bench and "about 15 s on two cores" in bench
+    simulate = " ".join(_help(capsys, "simulate").split())
+    assert '{"mode", "reference", "duration", "method", "metrics"}' in simulate
+    assert '"method": "discrete" for a sampled loop' in simulate
+    assert "torque_loop or adaptive_inverse (the rival compensators)" in simulate
+    from pwlcomp.cli._args import MAX_DELAY
+    from pwlcomp.params.sampling import MAX_DELAY as PARAMS_MAX_DELAY
+
+    assert MAX_DELAY == PARAMS_MAX_DELAY
+
+
+def test_cli_delay_beyond_its_maximum(capsys, tmp_path):
+    status, out, err = _run(capsys, "deploy", "--delay", "101", "--out", str(tmp_path))
+    assert status == 2 and out == ""
+    _one_line(err, "argument --delay: must be in 0 ... 100, got '101'")
+
+
+def test_sampled_loop_takes_no_solver(capsys, tmp_path):
+    """--method and rtol were ignored for a sampled loop while the JSON said "RK45"."""
+    import json
+
+    path = tmp_path / "drive.toml"
+    path.write_text("[sampling]\nTs = 1e-3\n", encoding="utf-8")
+    status, out, err = _run(capsys, "simulate", "--config", str(path), "--method", "RK45",
+                            "--duration", "0.1", "--json")
+    assert status == 2 and out == ""
+    _one_line(err, f"argument --method: RK45 does not apply: the --config file {path} has a "
+              "[sampling] table", "leave --method out")
+    status, out, _ = _run(capsys, "reproduce", "--config", str(path), "--method", "BDF",
+                          "--out", str(tmp_path / "r"))
+    assert status == 2
+    status, out, _ = _run(capsys, "simulate", "--config", str(path), "--duration", "0.1",
+                          "--json", "--mode", "pwl")
+    assert status == 0 and json.loads(out)["method"] == "discrete"
+    cfg = pc.PaperConfig(sampling=pc.SamplingParams(1e-3))
+    for kwargs, name in (({"method": "RK45"}, "method='RK45'"), ({"rtol": 1e-8}, "rtol=1e-08"),
+                         ({"atol": 1e-9}, "atol=1e-09")):
+        with pytest.raises(ValueError, match=rf"{name} does not apply to a sampled loop "
+                           r"\(config\.sampling is set.*leave"):
+            pc.simulate(cfg, "pwl", "sine", 0.1, **kwargs)

@@ -422,18 +422,6 @@ def check_bounded(resp, scenario, on_unbounded) -> None:
     (:class:`~pwlcomp.SimulationError`) per ``on_unbounded`` if ``max |w|``
     exceeds ``BOUND_FACTOR * linear_bound(...) + BOUND_FLOOR``.
 
-    Parameters
-    ----------
-    resp : control.TimeResponseData
-        The run (outputs ``w`` and ``w_d``).
-    scenario : pwlcomp.loops.scenario.Scenario
-        What was run: its configuration, its mode (``'linear'`` counts the
-        ideal actuator only), its reference (for the feedforward's size), its
-        load disturbance (with ``breaks``), its sensor noise and its actuator
-        change (the new actuator's slopes count too).
-    on_unbounded : {'warn', 'raise', 'ignore'}
-        What to do with an unbounded run.
-
     The size of the reference is the largest ``|w_d|`` on the output grid,
     and for a continuous loop at least a :class:`~pwlcomp.Sine`'s or
     :class:`~pwlcomp.Square`'s amplitude (the loop sees the whole signal, the
@@ -446,6 +434,18 @@ def check_bounded(resp, scenario, on_unbounded) -> None:
     are ``nan``, and (unless ``on_unbounded='ignore'``) an
     :class:`~pwlcomp.UncheckedRunWarning` says why; it is never flagged
     unbounded against a bound of 0.
+
+    Parameters
+    ----------
+    resp : control.TimeResponseData
+        The run (outputs ``w`` and ``w_d``).
+    scenario : pwlcomp.loops.scenario.Scenario
+        What was run: its configuration, its mode (``'linear'`` counts the
+        ideal actuator only), its reference (for the feedforward's size), its
+        load disturbance (with ``breaks``), its sensor noise and its actuator
+        change (the new actuator's slopes count too).
+    on_unbounded : {'warn', 'raise', 'ignore'}
+        What to do with an unbounded run.
 
     Raises
     ------

@@ -99,11 +99,13 @@ def analyzed_slopes(config: PaperConfig | None) -> list[float]:
     segments = cfg.actuator.segments
     slopes = list(dict.fromkeys(float(m) for _, _, m in segments))
     if len(slopes) > MAX_ANALYZED_SLOPES:
+        seconds = len(slopes) * _SECONDS_PER_SLOPE
+        took = f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.0f} min"
         raise ValueError(
             f"config.actuator has {len(segments)} segments with {len(slopes)} distinct "
             f"slopes; analyze linearises the loop once per distinct slope, at most "
             f"{MAX_ANALYZED_SLOPES} (about {_SECONDS_PER_SLOPE:g} s each: these would take "
-            f"about {len(slopes) * _SECONDS_PER_SLOPE / 60:.0f} min); analyse chosen slopes "
+            f"about {took}); analyse chosen slopes "
             "with pwlcomp.analysis.linear.analyze_segment(config, m)")
     return slopes
 

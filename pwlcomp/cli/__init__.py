@@ -100,10 +100,15 @@ def main(argv=None) -> int:
     from ..errors import PwlcompWarning, SimulationError
     from ..params.toml import ConfigError
 
+    said: set = set()
+
     def one_line_warning(message, category, filename, lineno, file=None, line=None):
         text = " ".join(str(message).split())
         if not issubclass(category, PwlcompWarning):  # e.g. scipy's lsoda complaints
             text = f"{category.__name__}: {text}"
+        if text in said:  # each warning once per command (a simulate resets the registry)
+            return
+        said.add(text)
         print(f"{where}: warning: {text}", file=sys.stderr if file is None else file)
 
     if sys.stdout is None and args.command in _RESULTS_ON_STDOUT:  # e.g. `pwlcomp ... >&-`

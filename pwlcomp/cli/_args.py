@@ -4,17 +4,19 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["PROG", "UsageError", "MAX_WORKERS"]
+__all__ = ["PROG", "UsageError", "MAX_WORKERS", "MAX_DELAY"]
 
 PROG = "pwlcomp"
 
 
 _EPILOG = (
     "exit status: 0 ok; 2 bad input (usage, config file, output path), with one line "
-    "on stderr; 1 a simulation failed; 3 an internal error"
+    "on stderr; 1 a simulation failed; 3 an internal error; 130 interrupted (Ctrl-C or "
+    "SIGTERM)"
 )
 
 
@@ -23,7 +25,17 @@ class UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors: ``pwlcomp simulate: error: argument ...``."""
+    """argparse with one-line errors: ``pwlcomp simulate: error: argument ...``.
+
+    A negative number in scientific notation (``--Ts -1e-3``) is a value, not an
+    option (argparse's own rule knows ``-1`` and ``-0.5`` only, and said "expected at
+    least one argument"), so that the argument's own check names it.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(
+            r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan)$", re.IGNORECASE)
 
     def error(self, message):  # noqa: D401 - argparse API
         message = " ".join(str(message).split())
@@ -53,6 +65,17 @@ def _samples(text: str) -> int:
             from None
     if v < 0:
         raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
+    return v
+
+
+#: the most samples of computation delay (pwlcomp.params.sampling.MAX_DELAY, tested)
+MAX_DELAY = 100
+
+
+def _delay(text: str) -> int:
+    v = _samples(text)
+    if v > MAX_DELAY:
+        raise argparse.ArgumentTypeError(f"must be in 0 ... {MAX_DELAY}, got {text!r}")
     return v
 
 

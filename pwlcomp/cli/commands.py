@@ -24,12 +24,32 @@ def _load(args):
 
 
 def _check_duration(cfg, duration: float) -> None:
-    """A continuous run reports every DEFAULT_DT: ``--duration`` must hold one step."""
+    """A continuous run reports every DEFAULT_DT: ``--duration`` must hold one step, and
+    at most MAX_SAMPLES of them (said in the command's terms: it has no dt)."""
+    from ..simulation.grid import MAX_SAMPLES
     from ..simulation.guard import DEFAULT_DT
 
+    step, what = ((cfg.sampling.Ts, "samples (one per [sampling] Ts = {} s)") if cfg.sampled
+                  else (DEFAULT_DT, "output samples (one every {} s)"))
     if not cfg.sampled and duration < DEFAULT_DT:
         raise UsageError(f"argument --duration: must be at least the output step "
                          f"{DEFAULT_DT:g} s, got {duration!r}")
+    if duration / step + 1 > MAX_SAMPLES:
+        raise UsageError(f"argument --duration: {duration:g} s asks for "
+                         f"{duration / step + 1:.12g} {what.format(f'{step:g}')}; at most "
+                         f"{MAX_SAMPLES}: use --duration <= {(MAX_SAMPLES - 1) * step:g}")
+
+
+def _check_samples(duration: float, Ts: float) -> None:
+    """deploy's runs are sampled at each --Ts: the shortest must leave at most
+    MAX_SAMPLES samples in --duration (said in the command's terms)."""
+    from ..simulation.grid import MAX_SAMPLES
+
+    if duration / Ts + 1 > MAX_SAMPLES:
+        raise UsageError(f"argument --duration: {duration:g} s asks for "
+                         f"{duration / Ts + 1:.12g} samples at --Ts {Ts:g} s; at most "
+                         f"{MAX_SAMPLES}: use --duration <= {(MAX_SAMPLES - 1) * Ts:g} or "
+                         "longer sample times")
 
 
 def _prepare_folder(path: Path, what: str) -> None:
@@ -50,12 +70,21 @@ def _write(func, path, what):
                          f"{exc.strerror or exc}") from None
 
 
+def _check_method(cfg, args) -> None:
+    """A sampled loop takes no solver: --method other than auto is refused, naming both."""
+    if cfg.sampled and args.method != "auto":
+        raise UsageError(f"argument --method: {args.method} does not apply: the --config "
+                         f"file {args.config} has a [sampling] table, so the loop is stepped "
+                         "exactly, sample by sample, with no solver; leave --method out")
+
+
 def _cmd_reproduce(args) -> int:
     from ..reproduction import reproduce, summary_table, write_reproduction
     from ..simulation.driver import resolve_backend
 
     cfg = _load(args)
     _check_duration(cfg, args.duration)
+    _check_method(cfg, args)
     backend = resolve_backend(args.backend)
     _prepare_folder(args.out, "--out")  # fail before minutes of simulation, not after
 
@@ -84,6 +113,8 @@ def _cmd_simulate(args) -> int:
 
     cfg = _load(args)
     _check_duration(cfg, args.duration)
+    _check_method(cfg, args)
+    method = "discrete" if cfg.sampled else args.method  # what ran: no solver when sampled
     backend = resolve_backend(args.backend)
     if args.plot is not None:
         _prepare_folder(args.plot.parent, "--plot")
@@ -98,11 +129,11 @@ def _cmd_simulate(args) -> int:
         _write(lambda: save_figure(fig, args.plot), args.plot, "--plot")
     if args.json:
         sys.stdout.write(json_text({"mode": args.mode, "reference": args.reference,
-                                    "duration": args.duration, "method": args.method,
+                                    "duration": args.duration, "method": method,
                                     "metrics": m}))
     else:
         print(f"mode {args.mode}, reference {args.reference}, {args.duration:g} s "
-              f"(backend {backend}, method {args.method}, {time.perf_counter() - t0:.1f} s); "
+              f"(backend {backend}, method {method}, {time.perf_counter() - t0:.1f} s); "
               "deviations are from the linear loop")
         for k, v in m.items():
             print(f"  {k:24s} {v:.6g}")
@@ -204,6 +235,7 @@ def _cmd_deploy(args) -> int:
         print(f"{PROG} deploy: {line}", file=sys.stderr, flush=True)
 
     sample_times = sorted(args.Ts or SAMPLE_TIMES)  # --Ts 1e-3 --Ts 2e-3: both (once each)
+    _check_samples(args.duration, sample_times[0])
     res = deploy_study(cfg, sample_times, delay=args.delay, duration=args.duration,
                        progress=None if args.quiet else progress)
     files = {"deploy.md": deploy_markdown(res, cfg).encode("utf-8"),
@@ -235,6 +267,7 @@ def _cmd_bench(args) -> int:
         leaderboard_figure,
         leaderboard_markdown,
     )
+    from ..studies.measure import MIN_DEVIATION, nothing_acted
     from ..studies.pool import local_pool
 
     cfg = _load(args)
@@ -265,6 +298,11 @@ def _cmd_bench(args) -> int:
     paths, removed = _write_set(args.out, files, _BENCH_FILES, "--out")
     for sampling in res["samplings"]:
         top = [g for g in res["ranking"] if g["sampling"] == sampling]
+        if not top:  # every row n/a: say why instead of an empty ranking
+            print(f"{sampling}: nothing to rank: PI alone deviates from the ideal-actuator loop "
+                  f"by less than MIN_DEVIATION = {MIN_DEVIATION:g} rad/s in every case run "
+                  f"(for the configured loop: {nothing_acted(cfg.actuator, '--cases')})")
+            continue
         print(f"{sampling}: " + ", ".join(f"{g['compensator']} {100 * g['median_ratio']:.3g} %"
                                           for g in top[:4]) + " ... (median ratio to PI alone)")
     print(f"{len(res['rows'])} rows in {res['seconds']:.1f} s on {workers} worker(s); wrote:")

@@ -7,18 +7,30 @@ from pathlib import Path
 
 from ._args import (
     _EPILOG,
+    MAX_DELAY,
     PROG,
     _choose,
+    _delay,
     _duration,
     _figure_path,
     _folder,
     _Parser,
-    _samples,
     _solver_arguments,
     _workers,
 )
 
 __all__ = ["build_parser"]
+
+
+#: what a [sampling] table does in each command's --config
+_SAMPLING_HELP = {
+    "simulate": "makes the loop a sampled-data one: Ts, delay, quanta, method",
+    "reproduce": "makes every run a sampled-data loop: Ts, delay, quanta, method",
+    "analyze": "noted: the analysis is of the continuous PI loop",
+    "deploy": "gives the delay, quanta and method of every run; the sample times are --Ts",
+    "bench": "ignored: the cases run in continuous time and at 1 kHz with one sample of "
+             "delay",
+}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -39,10 +51,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    def common(p, backend=True):
+    def common(p, backend=True, sampling=_SAMPLING_HELP["simulate"]):
         p.add_argument("--config", metavar="FILE.toml",
-                       help="TOML file with [plant] [pi] [filter] [actuator] [compensator] "
-                            "tables (default: the paper's values)")
+                       help="TOML file with any of [plant] [plant.friction] [pi] [filter] "
+                            "[actuator] [compensator] [torque_loop] [adaptive_inverse] "
+                            f"[sampling] ({sampling}); default: the paper's values")
         if backend:
             _solver_arguments(p)
 
@@ -58,7 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", metavar="S", type=_duration, default=20.0,
                    help="length of every run in seconds (default: %(default)s)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
-    common(p)
+    common(p, sampling=_SAMPLING_HELP["reproduce"])
 
     p = sub.add_parser(
         "simulate", help="one closed-loop run and its metrics",
@@ -67,7 +80,9 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=_EPILOG)
     _choose(p.add_argument("--mode", default="nn",
                            help="loop: linear (ideal actuator), pwl (PI only), inverse (fixed "
-                                "inverse), nn (NN compensator); default: %(default)s"),
+                                "inverse), nn (NN compensator), torque_loop or "
+                                "adaptive_inverse (the rival compensators); default: "
+                                "%(default)s"),
             ".loops.continuous", "MODES")
     _choose(p.add_argument("--reference", default="sine",
                            help="w_d: sine = sin t, square = ±1 with period 10 s; "
@@ -78,7 +93,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png", type=_figure_path,
                    help="write a figure of w, e and T")
     p.add_argument("--json", action="store_true",
-                   help='print {"mode", "reference", "duration", "metrics"} as JSON')
+                   help='print {"mode", "reference", "duration", "method", "metrics"} as JSON '
+                        '("method": "discrete" for a sampled loop, which takes no solver)')
     common(p)
 
     p = sub.add_parser(
@@ -99,7 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the analysis as JSON")
     p.add_argument("--plot", metavar="FILE.png", type=_figure_path,
                    help="write the Bode plots and step responses")
-    common(p, backend=False)
+    common(p, backend=False, sampling=_SAMPLING_HELP["analyze"])
 
     _add_digital_drive(sub, common)
     return parser
@@ -116,20 +132,21 @@ def _add_digital_drive(sub, common) -> None:
                     "(also quantised, and without the network), against the sampled linear "
                     "loop; write deploy.md, deploy.json, deploy.png and recommended.toml "
                     "(the designed settings at the largest sample time that keeps the sine's "
-                    "ratio <= 1 %%) into DIR.",
+                    "ratio <= 1 %) into DIR.",
         epilog=_EPILOG)
     p.add_argument("--Ts", metavar="S", type=_duration, nargs="+", dest="Ts",
                    action="extend", default=None,
                    help="sample times in seconds (default: 1e-4 2e-4 5e-4 1e-3 2e-3 5e-3)")
-    p.add_argument("--delay", metavar="N", type=_samples, default=None,
-                   help="computation delay in samples (default: the --config file's [sampling] "
-                        "delay, else 1; one that differs from the file's is refused)")
+    p.add_argument("--delay", metavar="N", type=_delay, default=None,
+                   help=f"computation delay in samples, 0 ... {MAX_DELAY} (default: the "
+                        "--config file's [sampling] delay, else 1; one that differs from the "
+                        "file's is refused)")
     p.add_argument("--duration", metavar="S", type=_duration, default=20.0,
                    help="length of every run in seconds (default: %(default)s)")
     p.add_argument("--out", metavar="DIR", type=_folder, default=Path("results/deploy"),
                    help="output folder, created if needed (default: %(default)s)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
-    common(p, backend=False)
+    common(p, backend=False, sampling=_SAMPLING_HELP["deploy"])
 
     from ..export.command import add_parsers  # noqa: PLC0415 - cheap: no loop imported
 
@@ -146,7 +163,8 @@ def _add_digital_drive(sub, common) -> None:
                     "DIR.",
         epilog=_EPILOG)
     p.add_argument("--quick", action="store_true",
-                   help="a subset of the cases (about a minute on two cores)")
+                   help="a subset of the cases (about 15 s on two cores, compiled loops "
+                        "cached)")
     p.add_argument("--compensators", metavar="NAME", nargs="+",
                    help="only these compensators (quote names with spaces)")
     p.add_argument("--cases", metavar="NAME", nargs="+",
@@ -156,4 +174,4 @@ def _add_digital_drive(sub, common) -> None:
     p.add_argument("--out", metavar="DIR", type=_folder, default=Path("results/bench"),
                    help="output folder, created if needed (default: %(default)s)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    common(p, backend=False)
+    common(p, backend=False, sampling=_SAMPLING_HELP["bench"])

@@ -116,8 +116,13 @@ def adaptive_bounds(config: PaperConfig) -> tuple[float, float]:
     lo = 0.5 * min(s) if p.slope_min is None else p.slope_min
     hi = 2.0 * max(s) if p.slope_max is None else p.slope_max
     if not 0 < lo < hi:
+        src = {"slope_min": (f"{lo!r}" if p.slope_min is not None else
+                             f"{lo!r} (not set: half the actuator's smallest slope, {min(s):g})"),
+               "slope_max": (f"{hi!r}" if p.slope_max is not None else
+                             f"{hi!r} (not set: twice the actuator's largest slope, {max(s):g})")}
         raise ValueError(f"AdaptiveInverseParams: the slope bounds must satisfy 0 < slope_min < "
-                         f"slope_max, got {lo!r}, {hi!r}")
+                         f"slope_max, got slope_min = {src['slope_min']}, slope_max = "
+                         f"{src['slope_max']}; set the other bound too")
     return lo, hi
 
 

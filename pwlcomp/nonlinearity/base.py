@@ -298,7 +298,11 @@ class Nonlinearity:
         Parameters
         ----------
         A : float or array_like
-            Amplitude(s) of the sinusoidal input, ``> 0``.
+            Amplitude(s) of the sinusoidal input, ``> 0``; ``NaN`` gives
+            ``NaN``, as python-control's own nonlinearities do: its
+            ``describing_function_response`` refines a crossing with ``N = 0``
+            (``-1/N`` infinite: an amplitude inside a dead zone or the play)
+            at a ``NaN`` amplitude, and then reports no intersection.
 
         Returns
         -------
@@ -308,11 +312,18 @@ class Nonlinearity:
         Raises
         ------
         ValueError
-            For an amplitude ``<= 0`` or not finite.
+            For an amplitude ``<= 0`` or infinite.
         NotImplementedError
             For a kernel kind without a closed form (python-control then
             integrates numerically).
         """
+        if isinstance(A, numbers.Real) and not isinstance(A, bool) and math.isnan(A):
+            return complex(math.nan, math.nan)
+        if isinstance(A, np.ndarray) and A.dtype.kind == "f" and np.isnan(A).any():
+            out = np.full(A.shape, complex(math.nan, math.nan))
+            ok = ~np.isnan(A)
+            out[ok] = actuator_describing_function(self, A[ok])
+            return out
         return actuator_describing_function(self, A)
 
     def mean_output(self, A, bias=0.0):

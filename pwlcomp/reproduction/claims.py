@@ -14,7 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from ..studies.measure import ratio
+from ..studies.measure import nothing_acted, ratio
 from .settings import (
     EDGE_SKIP,
     KB_SHRINK,
@@ -41,12 +41,16 @@ class Evidence(NamedTuple):
         Per reference, the PI gain scale search.
     theorem2 : dict
         :func:`pwlcomp.analysis.theorem.theorem2` of the configuration.
+    actuator : pwlcomp.Nonlinearity, optional
+        The configured actuator: with an ideal one the reason a claim is not
+        judged is that, not the runs' length.
     """
 
     by: dict            #: (reference, mode) -> row of the main runs
     kb_sweep: list      #: the K_b sweep rows
     gain_scale: list    #: per reference, the PI gain scale search
     theorem2: dict      #: pwlcomp.analysis.theorem.theorem2 of the configuration
+    actuator: object = None  #: the configured actuator (why nothing deviated), if known
 
 
 @dataclass(frozen=True)
@@ -102,13 +106,13 @@ class Claim:
             ``measured`` is plain data; ``holds`` a bool.
         """
         measured = self.measure(ev)
-        why = unmeasurable(ev.by, self.needs)
+        why = unmeasurable(ev.by, self.needs, ev.actuator)
         return {"id": self.id, "claim": self.claim, "paper": self.paper,
                 "criterion": self.criterion(ev), "measured": measured,
                 "holds": None if why else bool(self.holds(measured)), "not_judged": why}
 
 
-def unmeasurable(by: dict, references=REFERENCES) -> str | None:
+def unmeasurable(by: dict, references=REFERENCES, actuator=None) -> str | None:
     """Why nothing can be judged on these references' runs, or ``None`` if it can.
 
     A verdict on compensation needs something to compensate: PI alone (mode
@@ -121,6 +125,9 @@ def unmeasurable(by: dict, references=REFERENCES) -> str | None:
     by : dict
         ``(reference, mode) -> row`` of the main runs (``rms_deviation``).
     references : sequence of str
+    actuator : pwlcomp.Nonlinearity, optional
+        The configured actuator: an ideal one (every slope 1) is the reason,
+        whatever the duration (:func:`pwlcomp.studies.measure.nothing_acted`).
 
     Returns
     -------
@@ -137,8 +144,8 @@ def unmeasurable(by: dict, references=REFERENCES) -> str | None:
         return None
     return ("PI alone deviates from the linear loop by " + ", ".join(
         f"{fmt(d, 2)} rad/s rms ({ref})" for ref, d in low) + f", below the "
-        f"{MIN_DEVIATION:g} rad/s this reproduction can measure: the actuator's "
-        "nonlinearity has hardly acted in runs this short (use a longer --duration)")
+        f"{MIN_DEVIATION:g} rad/s this reproduction can measure: "
+        + nothing_acted(actuator))
 
 
 def fmt(x, digits=4) -> str:

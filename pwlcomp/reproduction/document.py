@@ -493,7 +493,7 @@ def _ablation_text(rep: Reproduction) -> str:
     by = {(r["reference"], r["mode"]): r for r in rep.runs}
     out = []
     for ref in REFERENCES:
-        why = unmeasurable(by, [ref])
+        why = unmeasurable(by, [ref], rep.config.actuator)
         if why:
             out.append(f"- {ref}: not judged: {why}.")
             continue

@@ -51,7 +51,7 @@ from ..simulation.fused.continuous import warm_up
 from ..simulation.guard import check_method
 from ..studies.measure import metrics, pi_gain_match, ratio, rms, scaled_pi
 from ..studies.plots import output
-from ..studies.pool import local_pool, map_jobs
+from ..studies.pool import end_workers, local_pool, map_jobs
 from .beyond import runs as beyond_runs
 from .beyond import study as beyond_study
 from .claims import Evidence, check_claims, unmeasurable
@@ -183,8 +183,13 @@ class _Runner:
             (_, mode, ref, _), what = todo[i]
             self.cache[todo[i][0]] = result[0]
             self._report(mode, ref, what, result[1])
+            if isinstance(result[0], SimulationError) and what != "(beyond the paper)":
+                raise _Failed(result[0])  # reproduce needs every such run: stop here
 
-        map_jobs(_simulate_job, jobs, executor=executor, on_result=done)
+        try:
+            map_jobs(_simulate_job, jobs, executor=executor, on_result=done)
+        except _Failed as failed:  # not the other runs too (each can spend its step
+            raise failed.error from None  # budget: 216 s where one run showed it in 3)
 
     def __call__(self, cfg, mode, ref, what, **faults):
         key = self.key(cfg, mode, ref, faults)
@@ -197,6 +202,14 @@ class _Runner:
         if isinstance(result, SimulationError):
             raise result
         return result
+
+
+class _Failed(Exception):
+    """A prefetched run that :func:`reproduce` cannot do without failed."""
+
+    def __init__(self, error):
+        super().__init__(str(error))
+        self.error = error
 
 
 def _simulate_job(job):
@@ -322,7 +335,11 @@ def reproduce(
             run.prefetch(planned, None)
         else:
             with pool:
-                run.prefetch(planned, pool)
+                try:
+                    run.prefetch(planned, pool)
+                except SimulationError:  # a needed run failed: the rest are not waited for
+                    end_workers(pool)
+                    raise
     responses, runs = _main_runs(cfg, run)                  # Figs. 6-8
     by = {(r["reference"], r["mode"]): r for r in runs}
     th2 = theorem2(cfg)
@@ -336,7 +353,7 @@ def reproduce(
     # beyond the paper: other actuators in the same loop (sine)
     beyond = beyond_study(cfg, duration, references=("sine",),
                           run=lambda c, mode, ref: run(c, mode, ref, "(beyond the paper)"))
-    claims = check_claims(Evidence(by, kb_sweep, gain_scale, th2))
+    claims = check_claims(Evidence(by, kb_sweep, gain_scale, th2, cfg.actuator))
     _warn_not_judged(duration, claims, faults)
     return Reproduction(
         config=cfg, duration=float(duration), backend=backend, responses=responses,
@@ -523,8 +540,9 @@ def _faults(cfg, duration, by, responses, run):
             dev = {m: rms((output(r[m], "w") - output(lin, "w"))[after]) for m in ("pwl", "nn")}
             effect = rms((output(lin, "w") - output(responses[ref, "linear"], "w"))[after])
             nn = r["nn"]
-            why = unmeasurable({(ref, "pwl"): {"rms_deviation": dev["pwl"]}}, [ref])
-            nominal = unmeasurable(by, [ref])
+            why = unmeasurable({(ref, "pwl"): {"rms_deviation": dev["pwl"]}}, [ref],
+                               cfg.actuator)
+            nominal = unmeasurable(by, [ref], cfg.actuator)
             row = {
                 "fault": sc["fault"], "description": sc["description"], "reference": ref,
                 "t_fault": sc["t_fault"],

@@ -72,6 +72,12 @@ def simulate_blocks(scenario: Scenario, solver: Solver, guard: RunGuard):
         if "algebraic loop" in message:  # python-control's word for a NaN signal
             message = (f"a signal became non-finite (python-control: {message}); check the "
                        "actuator model and the parameters' magnitudes")
+        elif "vector is the wrong shape" in message:  # a solver that took no step at all
+            message = (f"the solver ({method}) failed before its first step, so "
+                       f"python-control had no response to build (its words: {message}) (a "
+                       "very stiff or badly scaled loop: check the parameters' magnitudes; "
+                       "method='Radau' or 'BDF' may get through, and the fused backend's "
+                       "compiled BDF often does)")
         # the time of the last step the solver completed
         raise SimulationError(mode, guard.t_prev, message) from exc
     check_response(resp, mode, t, guard)

@@ -86,6 +86,7 @@ __all__ = [
     "CALLS_PER_SECOND",
     "BLOCKS_NN_COST",
     "SLOW_RUN_SECONDS",
+    "FAST_SCALE",
 ]
 
 #: the smallest rtol (100 machine epsilons, as solve_ivp clamps it): below it the
@@ -317,6 +318,8 @@ def simulate(
         Solver tolerances; :data:`~pwlcomp.simulation.guard.DEFAULT_RTOL` /
         :data:`~pwlcomp.simulation.guard.DEFAULT_ATOL` (``0 < rtol < 1``, ``atol > 0``).
     method : str
+        Continuous loops only (a sampled loop refuses any but ``"auto"``, as it
+        refuses ``rtol`` and ``atol``: it takes no solver).
         ``"auto"`` (default): the backend's own solver -- the fused backend's
         compiled BDF (:func:`pwlcomp.simulation.fused.continuous.simulate_fused`; LSODA through
         ``solve_ivp`` when a Python reference is in the loop), LSODA for the
@@ -420,6 +423,13 @@ def simulate(
     check_mode(mode)
     ref = make_reference(reference)
     t = _grid(cfg, duration, dt)
+    if cfg.sampled:  # stepped exactly, sample by sample: no solver's setting applies
+        for name, value, idle in (("method", method, "auto"), ("rtol", rtol, None),
+                                  ("atol", atol, None)):
+            if value != idle:
+                raise ValueError(f"{name}={value!r} does not apply to a sampled loop "
+                                 f"(config.sampling is set: the plant is stepped exactly "
+                                 f"between samples, no solver is used); leave {name} out")
     rtol = DEFAULT_RTOL if rtol is None else _v.real("rtol", rtol, positive=True)
     if not _RTOL_MIN <= rtol < 1:  # below it scipy clamps rtol, and the compiled BDF's
         raise ValueError(f"rtol must be in [{_RTOL_MIN:.3g}, 1), got {rtol!r}")  # Newton stalls
@@ -451,7 +461,8 @@ def simulate(
         # the solver's own complaints (LSODA warns before it fails) belong to the error
         notes = list(dict.fromkeys(" ".join(str(w.message).split()) for w in caught
                                    if issubclass(w.category, UserWarning)))
-        message = exc.solver_message + "".join(f"; solver warning: {n}" for n in notes)
+        message = _name_suspects(exc.solver_message, cfg, mode)
+        message += "".join(f"; solver warning: {n}" for n in notes)
         raise SimulationError(exc.mode, t_fail, message) from exc
     for w in caught:  # a successful run: pass the warnings on, through the usual filters
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
@@ -463,6 +474,38 @@ def simulate(
     resp.plot_inputs = False
     check_bounded(resp, scenario, on_unbounded)
     return resp
+
+
+#: the solvers' generic guesses at why a run needed too many or too small steps
+_GUESSES = ("(an exact sign, delta = 0, or an extreme gain?)", "(an exact sign, delta = 0?)")
+#: a time (or velocity) scale below this makes the loop chatter at any step: named
+FAST_SCALE = 1e-5
+
+
+def _name_suspects(message: str, cfg, mode: str) -> str:
+    """The solver's generic guess replaced by what in ``cfg`` makes the loop this hard:
+    an exact sign, or a time or velocity scale below :data:`FAST_SCALE` (a backlash's
+    ``time_constant = 1e-9`` or a friction's ``velocity_scale = 1e-9`` got the guess
+    "an exact sign, delta = 0, or an extreme gain?")."""
+    guess = next((g for g in _GUESSES if g in message), None)
+    if guess is None:
+        return message
+    found = []
+    comp, pi, fr = cfg.compensator, cfg.pi, cfg.plant.friction
+    if mode == "nn" and comp.delta == 0 and comp.use_robust:
+        found.append("compensator.delta = 0 (an exact sign in v2)")
+    if pi.robust_gain > 0 and pi.delta == 0:
+        found.append("pi.delta = 0 (an exact sign in v1)")
+    tau = getattr(cfg.actuator, "time_constant", None)
+    if cfg.actuator.nstates and tau is not None and tau < FAST_SCALE:
+        found.append(f"actuator.time_constant = {tau:g} s (the play's memory relaxes that "
+                     "fast)")
+    if fr is not None and fr.coulomb > 0 and fr.velocity_scale < FAST_SCALE:
+        found.append(f"plant.friction.velocity_scale = {fr.velocity_scale:g} rad/s (Coulomb "
+                     f"friction a near-step tanh(w / {fr.velocity_scale:g}))")
+    if not found:
+        return message
+    return message.replace(guess, "(here: " + "; ".join(found) + ")")
 
 
 def _record_resolution(resp, scenario, ref, disturbance) -> None:

@@ -144,7 +144,25 @@ def sample_grid(duration: float, Ts: float) -> np.ndarray:
     n = duration / Ts
     N = round(n)
     if abs(n - N) > 1e-9 * max(1.0, n):
+        below, above = (math.floor(n), math.floor(n) + 1)
         raise ValueError(
             f"duration = {duration!r} is not a whole number of samples of Ts = {Ts!r} "
-            f"({n:.6g} samples); use duration = {N * Ts:g} or {(N + 1) * Ts:g}")
+            f"({n:.12g} samples); use duration = {_digits(below * Ts)} or "
+            f"{_digits(above * Ts)}, or Ts = {_digits(duration / N)} "
+            f"(duration / {N}){_float32_hint(Ts)}")
     return np.arange(N + 1) * Ts
+
+
+def _digits(x: float) -> str:
+    """``x`` to 12 significant digits: close enough to pass the 1e-9 whole-number check,
+    and never the value it replaces printed as itself (``:g`` printed 20.00000095 as 20)."""
+    return f"{x:.12g}"
+
+
+def _float32_hint(Ts: float) -> str:
+    """A Ts that is a float32's rounding of a short decimal (``np.float32(1e-3)``)."""
+    short = float(f"{Ts:.7g}")
+    if short != Ts and float(np.float32(short)) == Ts:
+        return (f"; Ts = {Ts!r} is {short:g} rounded to float32 (numpy.float32): pass "
+                f"Ts = {short:g} as a Python float")
+    return ""

@@ -33,6 +33,7 @@ import dataclasses
 import functools
 import math
 import time
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -40,7 +41,7 @@ import numpy as np
 
 from .. import _validate as _v
 from ..compensators.design import design_for_sampling
-from ..errors import SimulationError
+from ..errors import OutputGridWarning, SimulationError
 from ..nonlinearity import Backlash, DeadZone, PiecewiseLinear, Saturation
 from ..params.loop import PlantParams
 from ..params.paper import PaperConfig, as_config
@@ -177,9 +178,17 @@ def _variant(cfg: PaperConfig, name: str, sampling: str):
     return cfg, mode, kwargs
 
 
+def _deviation(run, lin) -> float:
+    """The rms deviation on the study's grid; what that grid resolves is said once, in
+    leaderboard.md (not as metrics' OutputGridWarning from every worker's every row)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "the output grid", OutputGridWarning)
+        return metrics(run, lin)["rms_deviation"]
+
+
 def _row(case, name, sampling, run, lin, base_dev, extra=None):
     u = np.asarray(run.outputs["u"], dtype=float)
-    dev = metrics(run, lin)["rms_deviation"]
+    dev = _deviation(run, lin)
     # where PI alone does not deviate there is nothing to compensate: no ratio, and the
     # row is left out of the ranking ("n/a", as a compensator that does not apply)
     judged = base_dev >= MIN_DEVIATION
@@ -207,7 +216,7 @@ def _baselines(cfg, ref, faults: tuple, sampling):
     base_cfg = _sampled(cfg, sampling)
     lin = simulate(base_cfg, "linear", ref, DURATION, **sim)
     pwl = simulate(base_cfg, "pwl", ref, DURATION, **sim)
-    return base_cfg, lin, pwl, metrics(pwl, lin)["rms_deviation"]
+    return base_cfg, lin, pwl, _deviation(pwl, lin)
 
 
 def run_case(job) -> dict:
@@ -297,7 +306,7 @@ def leaderboard(config: PaperConfig | None = None, *, quick: bool = False,
     config : PaperConfig, optional
         The loop the cases are built on (:func:`cases`).
     quick : bool
-        The quick subset of cases (about a minute on two cores).
+        The quick subset of cases (about 15 s on two cores, the loops compiled).
     compensators : sequence of str, optional
         A subset of :data:`COMPENSATORS` (``PI only`` is always run: the
         ratios' reference; ``PI, gain-matched`` needs ``NN (paper)``).
@@ -438,7 +447,10 @@ def leaderboard_markdown(result: dict) -> str:
          "alone; TV(u) = total variation of u per second (chattering). Sampled: 1 kHz, one "
          "sample of computation delay, each controller with pwlcomp's sample-time rule. "
          "Compensators and settings: `pwlcomp.studies.leaderboard` (README, "
-         "\"Which compensator?\").\n",
+         "\"Which compensator?\"). In continuous time the deviations are on a 0.01 s grid, "
+         "which samples the transient after a jump of the reference or the load (the "
+         "square wave, the step load; time constant about 10 ms) without resolving it: there "
+         "they depend on the grid (`pwlcomp.metrics` warns).\n",
          "## Overall ranking (median ratio over the cases; unbounded or failed = ∞)\n"]
     for sampling in result["samplings"]:
         ranked = [r for r in result["ranking"] if r["sampling"] == sampling]

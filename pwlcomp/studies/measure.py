@@ -16,7 +16,8 @@ from .. import _validate as _v
 from ..errors import OutputGridWarning
 
 __all__ = ["metrics", "rms", "ratio", "total_variation", "smallest_scale", "scaled_pi",
-           "pi_gain_match", "MIN_DEVIATION", "why_not_judged", "RESOLVED_SHARE"]
+           "pi_gain_match", "MIN_DEVIATION", "why_not_judged", "nothing_acted",
+           "RESOLVED_SHARE"]
 
 #: the smallest rms deviation of PI alone from the linear loop (rad/s) on which a
 #: compensation verdict is given: 100 x the integration error in w (about 1e-5 at
@@ -64,12 +65,34 @@ def why_not_judged(deviation: float, actuator=None, *, baseline: str = "the line
         return None
     head = (f"PI alone deviates from {baseline} by {deviation:.2g} rad/s rms, below "
             f"MIN_DEVIATION = {MIN_DEVIATION:g} rad/s")
+    return f"{head}: {nothing_acted(actuator, longer)}"
+
+
+def nothing_acted(actuator=None, longer: str = "a longer --duration") -> str:
+    """Why PI alone did not deviate, in words: an ideal actuator, or runs too short.
+
+    Parameters
+    ----------
+    actuator : pwlcomp.Nonlinearity, optional
+        The actuator (``None``: not known, so the runs' length is blamed).
+    longer : str
+        How to ask for longer runs.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from pwlcomp import PiecewiseLinear
+    >>> nothing_acted(PiecewiseLinear((0.0,), (1.0, 1.0)))[:37]
+    'the actuator is ideal (every slope 1)'
+    """
     if (actuator is not None and actuator.nstates == 0
             and set(actuator.segment_slopes()) == {1.0}):
-        return (f"{head}: the actuator is ideal (every slope 1), so PI alone is the linear "
-                "loop and there is nothing to compensate, at any duration")
-    return (f"{head}: the actuator's nonlinearity has hardly acted in runs this short "
-            f"(use {longer})")
+        return ("the actuator is ideal (every slope 1), so PI alone is the linear loop and "
+                "there is nothing to compensate, at any duration")
+    return f"the actuator's nonlinearity has hardly acted in runs this short (use {longer})"
 
 
 def rms(x) -> float:

@@ -119,7 +119,7 @@ def _interrupt(exc: BaseException) -> bool:
                                                        (KeyboardInterrupt, SystemExit))
 
 
-def end_workers(executor: ProcessPoolExecutor, grace: float = 2.0) -> None:
+def end_workers(executor: Executor, grace: float = 2.0) -> None:
     """Stop a process pool's workers at once: their running jobs are abandoned.
 
     What :func:`map_jobs` does when it is interrupted (Ctrl-C, or SIGTERM turned
@@ -132,11 +132,15 @@ def end_workers(executor: ProcessPoolExecutor, grace: float = 2.0) -> None:
 
     Parameters
     ----------
-    executor : concurrent.futures.ProcessPoolExecutor
-        The pool.
+    executor : concurrent.futures.Executor
+        The pool (another kind of executor is only shut down, without waiting:
+        its workers are not this process's to end).
     grace : float
         Seconds the workers get to exit after SIGTERM, in all.
     """
+    if not isinstance(executor, ProcessPoolExecutor):
+        executor.shutdown(wait=False, cancel_futures=True)
+        return
     procs = list((getattr(executor, "_processes", None) or {}).values())
     executor.shutdown(wait=False, cancel_futures=True)
     for p in procs:

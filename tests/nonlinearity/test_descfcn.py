@@ -16,6 +16,7 @@ coincide (symmetric saturation, friction backlash).
 
 from __future__ import annotations
 
+import cmath
 import math
 
 import control as ct
@@ -517,8 +518,22 @@ _ENTRY = {
     ([1.0, -1.0], 0.0, r"amplitude(\[1\])? must be (finite and )?> 0, got -1\.0"),
 ])
 def test_bad_amplitude_everywhere(entry, name, amp, bias, match):
+    if entry in ("method", "ct") and isinstance(amp, float) and math.isnan(amp):
+        # the describing function of a NaN amplitude is NaN, as python-control's own
+        # nonlinearities give (its describing_function_response refines crossings at a
+        # NaN amplitude: issue 20, item 18); test_nan_amplitude_is_nan checks the value
+        pytest.skip("a NaN amplitude gives NaN here, by design")
     with pytest.raises(ValueError, match=match):
         _ENTRY[entry](ACTUATORS[name], amp, bias)
+
+
+@pytest.mark.parametrize("name", ["paper", "dead_zone", "backlash"])
+def test_nan_amplitude_is_nan(name):
+    act = ACTUATORS[name]
+    assert cmath.isnan(act.describing_function(math.nan))
+    assert cmath.isnan(complex(ct.describing_function(act, math.nan)))
+    got = act.describing_function(np.array([1.0, math.nan]))
+    assert cmath.isnan(got[1]) and got[0] == act.describing_function(1.0)
 
 
 @pytest.mark.parametrize("entry", ["mean_output", "biased_method", "biased_module"])
