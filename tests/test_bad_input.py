@@ -303,6 +303,19 @@ API = {
                           r"t_min must be finite, got nan"),
     "metrics t_min str": (lambda: pc.metrics(_sim(mode="linear"), t_min="1"), TypeError,
                           r"t_min must be a real number, got '1'"),
+    # issue 20 item 8: a baseline that followed another reference measured nothing (0.87)
+    "metrics baseline other reference": (
+        lambda: pc.metrics(_sim(mode="nn"), _sim(mode="linear", reference="square")),
+        ValueError, r"baseline must follow the same reference as resp: their recorded w_d "
+                    r"differ by 1 at t = 0 s \(resp: reference 'sine', baseline: 'square'\)"),
+    "metrics baseline other duration": (
+        lambda: pc.metrics(_sim(mode="nn"), _sim(mode="linear", duration=1.0)), ValueError,
+        r"baseline must be on the same time grid as resp: resp has 51 samples to t = 0\.5 s, "
+        r"baseline 101 to t = 1 s"),
+    "metrics baseline other amplitude": (
+        lambda: pc.metrics(_sim(mode="nn"), _sim(mode="linear", reference=Sine(2.0))),
+        ValueError, r"their recorded w_d differ by 0\.479 at t = 0\.5 s \(resp: reference "
+                    r"'sine', baseline: 'sine'\)"),
     "closed_loop unknown keyword": (lambda: pc.closed_loop(pc.PaperConfig(), "nn", gain=2),
                                     TypeError, r"unexpected keyword argument 'gain'"),
     "closed_loop noise": (lambda: pc.closed_loop(pc.PaperConfig(), "pwl", noise="loud"),
@@ -480,6 +493,28 @@ API.update({
                               r"samples; at most"),
     "simulate dt 1e-300": (lambda: _sim(dt=1e-300), ValueError,
                            r"duration / dt = 0\.5 / 1e-300 asks for 5e\+299 output samples"),
+    # issue 20 item 18: the suggestion was the value given ("use duration = 20 or 20.001")
+    "simulate sampled Ts float32": (
+        lambda: _sim(config=pc.PaperConfig(sampling=pc.SamplingParams(np.float32(1e-3)))),
+        ValueError, r"duration = 0\.5 is not a whole number of samples of Ts = "
+                    r"0\.0010000000474974513 \(499\.999976251 samples\); use duration = "
+                    r"0\.499000023701 or 0\.500000023749, or Ts = 0\.001 \(duration / 500\); "
+                    r"Ts = 0\.0010000000474974513 is 0\.001 rounded to float32 "
+                    r"\(numpy\.float32\): pass Ts = 0\.001 as a Python float"),
+    # ... and w_quantum = 5e-324 "diverged": every quantised reading was nan
+    "SamplingParams.w_quantum subnormal": (
+        lambda: pc.SamplingParams(1e-3, w_quantum=5e-324), ValueError,
+        r"SamplingParams\.w_quantum must be 0 \(exact measurements\) or >= 1e-290, got "
+        r"5e-324: Q\(v\) = q floor\(v/q \+ 1/2\) overflows"),
+    "SamplingParams.T_quantum tiny": (
+        lambda: pc.SamplingParams(1e-3, T_quantum=1e-300), ValueError,
+        r"SamplingParams\.T_quantum must be 0 \(exact measurements\) or >= 1e-290"),
+    # ... and "got 100.0, 4.0": where the 4.0 comes from
+    "AdaptiveInverseParams slope_min above the default max": (
+        lambda: _sim(config=pc.PaperConfig(adaptive_inverse=pc.AdaptiveInverseParams(
+            slope_min=100.0)), mode="adaptive_inverse"), ValueError,
+        r"got slope_min = 100\.0, slope_max = 4\.0 \(not set: twice the actuator's largest "
+        r"slope, 2\); set the other bound too"),
     "simulate sampled Ts subnormal": (
         lambda: _sim(config=pc.PaperConfig(sampling=pc.SamplingParams(5e-324))), ValueError,
         r"duration / sampling\.Ts = 0\.5 / 5e-324 asks for more than 1e308 samples"),
@@ -515,6 +550,13 @@ WARNS = {
     "Square faster than the grid": (lambda: _sim(reference=Square(1.0, 0.015)),
                                     r"Square\.period = 0\.015 s has half-periods shorter than "
                                     r"the output grid's spacing \(dt = 0\.01 s\)"),
+    # issue 20 item 7: the deviation after a jump falls between the samples of dt = 0.01
+    "metrics of a square wave on a coarse grid": (
+        lambda: pc.metrics(_sim(mode="nn", reference="square", duration=6.0),
+                           _sim(mode="linear", reference="square", duration=6.0)),
+        r"the output grid \(dt = 0\.01 s\) is coarser than half the loop's fastest time "
+        r"constant \(0\.00981 s: .*the deviation's transient after each jump is sampled, not "
+        r"resolved.*simulate with dt <= 0\.0025 s to resolve it"),
     "Sine above Nyquist, sampled": (
         lambda: _sim(config=pc.PaperConfig(sampling=pc.SamplingParams(0.01)),
                      reference=Sine(1.0, 400.0)),
@@ -528,6 +570,32 @@ def test_api_warns(case):
     with pytest.warns(pc.OutputGridWarning, match=match):
         factory()
     assert issubclass(pc.OutputGridWarning, pc.PwlcompWarning)
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"reference": "square", "duration": 6.0, "dt": 0.002},   # dt below half of 9.8 ms
+    {"reference": "sine", "duration": 6.0},                  # no jump: nothing to resolve
+    {"reference": "square", "duration": 4.0},                # the first jump is at 5 s
+    {"reference": "square", "duration": 6.0,                 # sampled: its samples are all
+     "config": pc.design_for_sampling(None, 0.01)},
+], ids=["square, fine dt", "sine", "square before its jump", "sampled"])
+def test_metrics_quiet_where_the_grid_resolves_the_deviation(kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", pc.OutputGridWarning)
+        m = pc.metrics(_sim(mode="nn", **kwargs), _sim(mode="linear", **kwargs))
+    assert m["rms_deviation"] > 0
+
+
+def test_metrics_warning_changes_no_number():
+    """Item 7 must not change the default metrics: the same numbers, with the warning."""
+    nn = _sim(mode="nn", reference="square", duration=6.0)
+    lin = _sim(mode="linear", reference="square", duration=6.0)
+    with pytest.warns(pc.OutputGridWarning):
+        m = pc.metrics(nn, lin)
+    dw = nn.outputs["w"] - lin.outputs["w"]
+    assert m["rms_deviation"] == float(np.sqrt(np.mean(dw ** 2)))
+    assert nn.fast_time_constant == pytest.approx(0.0098076, rel=1e-4)
+    assert nn.jumps.tolist() == [5.0]
 
 
 def _sleepy(seconds):
@@ -597,6 +665,13 @@ def test_analyze_too_many_slopes(call):
                        rf"linearises the loop once per distinct slope, at most "
                        rf"{MAX_ANALYZED_SLOPES} .*analyze_segment\(config, m\)"):
         call(cfg)
+
+
+def test_analyze_too_many_slopes_says_seconds():
+    """Item 18: 65 slopes "would take about 0 min" (4.6 s)."""
+    cfg = pc.PaperConfig(actuator=_many_slopes(65))
+    with pytest.raises(ValueError, match=r"65 distinct slopes; .*these would take about 5 s\)"):
+        pc.analyze(cfg)
 
 
 def test_cli_analyze_3000_breakpoints(capsys, tmp_path):
@@ -726,6 +801,18 @@ def _one_line(err, *needles):
     (["analyze", "--method", "BDF"], 2, ["unrecognized arguments: --method BDF"]),
     (["reproduce", "--out", ""], 2, ["argument --out: must name a folder, got an empty string"]),
     (["reproduce", "--out", "   "], 2, ["argument --out: must name a folder"]),
+    # issue 20 item 18: "expected at least one argument" (argparse took -1e-3 for an option)
+    (["deploy", "--Ts", "-1e-3"], 2, ["argument --Ts: must be a positive, finite number of "
+                                      "seconds, got '-1e-3'"]),
+    (["simulate", "--duration", "-2.5e1"], 2, ["argument --duration: must be a positive",
+                                               "got '-2.5e1'"]),
+    # ... and "use a larger dt", where the command has no dt
+    (["simulate", "--duration", "1e6"], 2,
+     ["argument --duration: 1e+06 s asks for 100000001 output samples (one every 0.01 s); at "
+      "most 1000000: use --duration <= 9999.99"]),
+    (["deploy", "--duration", "1e6"], 2,
+     ["argument --duration: 1e+06 s asks for 10000000001 samples at --Ts 0.0001 s; at most "
+      "1000000: use --duration <= 99.9999 or longer sample times"]),
 ])
 def test_cli_bad_arguments(capsys, argv, status, needles):
     got, out, err = _run(capsys, *argv)
@@ -974,3 +1061,265 @@ def test_cli_out_of_memory_is_one_line(capsys, monkeypatch):
     status, _, err = _run(capsys, "simulate", "--duration", "1")
     assert status == 1
     _one_line(err, "pwlcomp simulate: error: out of memory")
+
+
+# ---------------------------------------------------------------------------
+# issue 20: configurations the analysis once failed on (items 9, 10, 16, 17)
+# ---------------------------------------------------------------------------
+ANALYZE_CONFIGS = {
+    # item 16: IndexError inside control.step_info (exit 3); the figures it cannot compute
+    # are null, with a note naming the values
+    "B 1e7": ("[plant]\nB = 1e7\n", 0, ["python-control could not compute the step response",
+                                        "plant.B = 1e+07"]),
+    "viscous 1e9": ("[plant.friction]\nviscous = 1e9\n", 0,
+                    ["could not compute the step response", "viscous = 1e+09"]),
+    # item 17: the circle criterion's degenerate sector [2, 2] ("upper must be > lower")
+    "one slope": ("[actuator]\nbreakpoints = []\nslopes = [2.0]\n", 0,
+                  ["circle criterion: holds: the actuator is linear (one slope, 2)"]),
+    "two equal slopes": ("[actuator]\nbreakpoints = [0.0]\nslopes = [1.0, 1.0]\n", 0,
+                         ["Popov criterion: holds: the actuator is linear (one slope, 1)"]),
+    # item 17: scipy's "f(a) and f(b) must have different signs" (python-control's bandwidth)
+    "slope 1e-9": ("[actuator]\nbreakpoints = [0.0]\nslopes = [1e-9, 1.0]\n", 0,
+                   ["could not compute the bandwidth", "slope 1e-09"]),
+    "Kp Ki 1e-12": ("[pi]\nKp = 1e-12\nKi = 1e-12\n", 0,
+                    ["could not compute the bandwidth", "pi.Kp = 1e-12, pi.Ki = 1e-12"]),
+    # item 17: numpy's "Array must not contain infs or NaNs": refused, naming the values
+    "M 1e-300": ("[plant]\nM = 1e-300\n", 2,
+                 ["pwlcomp analyze: error: the PI loop with actuator slope 0.5 has a pole at "
+                  "|s| = 1.1e+300 rad/s (from plant.M = 1e-300", "between 1e-100 and 1e+100"]),
+    "Kp 1e308": ("[pi]\nKp = 1e308\n", 2,
+                 ["pwlcomp analyze: error: the PI loop with actuator slope 0.5 has coefficients "
+                  "beyond the float range (from plant.M = 0.015", "pi.Kp = 1e+308"]),
+    # item 9: "the phase of G stays in [-180°, -180°], never -180°"
+    "undamped": ("[plant]\nB = 0\n[pi]\nKp = 0\n", 0,
+                 ["none isolated: G(jω) is real and negative at every frequency",
+                  "undamped, poles 0+8.56j, 0-8.56j"]),
+    # item 10: the describing function's known miss, said where it is made
+    "backlash, B 0": ("[plant]\nB = 0\n[actuator]\nkind = \"Backlash\"\nwidth = 0.2\n", 0,
+                      ["w = 5.528 rad/s", "caveat: the linear part passes the third harmonic "
+                       "at 0.28 of the fundamental", "cycles at 4.18, -24 %"]),
+}
+
+
+@pytest.mark.parametrize("case", list(ANALYZE_CONFIGS), ids=list(ANALYZE_CONFIGS))
+def test_cli_analyze_extreme_configs(capsys, tmp_path, case):
+    text, status, needles = ANALYZE_CONFIGS[case]
+    path = tmp_path / "c.toml"
+    path.write_text(text, encoding="utf-8")
+    got, out, err = _run(capsys, "analyze", "--config", str(path))
+    assert got == status, err
+    if status == 0:
+        assert err == "" and "[-180.0°, -180.0°], never -180°" not in out
+        for n in needles:
+            assert n in out, out
+    else:
+        assert out == ""
+        _one_line(err, *needles)
+
+
+def test_analyze_json_nulls_and_caveat(capsys, tmp_path):
+    import json
+
+    path = tmp_path / "c.toml"
+    path.write_text(ANALYZE_CONFIGS["B 1e7"][0], encoding="utf-8")
+    status, out, _ = _run(capsys, "analyze", "--config", str(path), "--json")
+    seg = json.loads(out)["segments"][0]
+    assert status == 0 and seg["step"] == {} and "step response" in seg["note"]
+    path.write_text(ANALYZE_CONFIGS["backlash, B 0"][0], encoding="utf-8")
+    status, out, _ = _run(capsys, "analyze", "--config", str(path), "--json")
+    lc = json.loads(out)["limit_cycles"]
+    assert status == 0 and lc["caveat"].startswith("the linear part passes the third harmonic")
+    status, out, _ = _run(capsys, "analyze", "--json")
+    assert json.loads(out)["limit_cycles"]["caveat"] is None   # the paper's loop: no cycle
+
+
+def test_cli_a_library_value_error_is_not_bad_input(capsys, monkeypatch):
+    """Item 17: a scipy ValueError that pwlcomp did not word (it names nothing of the
+    input) is an internal error, exit 3, never "bad input"."""
+    from scipy.optimize import brentq
+
+    def broken(config=None, **kwargs):
+        return brentq(lambda x: 1.0, 0.0, 1.0)
+
+    monkeypatch.setattr(sys.modules["pwlcomp.analysis.linear"], "analyze", broken)
+    status, out, err = _run(capsys, "analyze")
+    assert status == 3 and out == ""
+    _one_line(err, "pwlcomp analyze: error: internal error (please report it): scipy raised "
+              "ValueError: f(a) and f(b) must have different signs")
+
+
+@pytest.mark.parametrize("argv", [["simulate", "--help"], ["analyze"],
+                                  ["analyze", "--config", "{backlash}"]],
+                         ids=["simulate --help", "analyze", "analyze, a caveat"])
+def test_cli_on_an_ascii_terminal(tmp_path, argv):
+    """Item 15: PYTHONIOENCODING=ascii gave a UnicodeEncodeError traceback for --help
+    ('±') and half of analyze's table, then a codec error ('·'). Now ASCII, exit 0."""
+    path = tmp_path / "bl.toml"
+    path.write_text(ANALYZE_CONFIGS["backlash, B 0"][0], encoding="utf-8")
+    argv = [a.replace("{backlash}", str(path)) for a in argv]
+    env = dict(os.environ, PYTHONIOENCODING="ascii")
+    proc = subprocess.run([sys.executable, "-m", "pwlcomp", *argv], capture_output=True,
+                          timeout=60, env=env)
+    assert proc.returncode == 0, proc.stderr.decode("ascii", "replace")
+    out = proc.stdout.decode("ascii")  # pure ASCII, or this raises
+    assert b"Traceback" not in proc.stderr and b"codec" not in proc.stderr
+    if argv[0] == "analyze":
+        assert "N*m" in out and "deg" in out and "Limit cycles" in out  # the whole report
+    else:
+        assert "square = +/-1 with period 10 s" in out
+
+
+# ---------------------------------------------------------------------------
+# issue 20, item 18: what the messages and the studies now say
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize(("cfg", "needle"), [
+    (pc.PaperConfig(actuator=Backlash(0.1, time_constant=1e-9)),
+     "(here: actuator.time_constant = 1e-09 s (the play's memory relaxes that fast))"),
+    (pc.PaperConfig(plant=pc.PlantParams(friction=pc.Friction(coulomb=0.1,
+                                                               velocity_scale=1e-9))),
+     "(here: plant.friction.velocity_scale = 1e-09 rad/s (Coulomb friction a near-step "
+     "tanh(w / 1e-09)))"),
+], ids=["backlash time_constant", "friction velocity_scale"])
+def test_step_budget_names_the_fast_scale(cfg, needle):
+    """The hint was "(an exact sign, delta = 0, or an extreme gain?)" for both."""
+    with pytest.raises(pc.SimulationError, match="gave up after 2000 solver steps") as info:
+        _sim(config=cfg, max_steps=2000)
+    assert needle in str(info.value) and "an exact sign, delta = 0" not in str(info.value)
+
+
+def test_reproduce_stops_at_the_first_run_it_cannot_do_without():
+    """velocity_scale = 1e-9: every run spends its step budget; reproduce took 216 s
+    (69 runs) to report what one run shows in 3 s. Measured now: 4-5 s on two cores."""
+    cfg = pc.PaperConfig(plant=pc.PlantParams(friction=pc.Friction(coulomb=0.1,
+                                                                    velocity_scale=1e-9)))
+    from pwlcomp.reproduction import reproduce
+
+    t0 = time.perf_counter()
+    with pytest.raises(pc.SimulationError, match="velocity_scale = 1e-09"):
+        reproduce(cfg, duration=20.0)
+    assert time.perf_counter() - t0 < 30.0
+
+
+def test_blocks_backend_failing_before_its_first_step():
+    """M = 1e-9 on the blocks backend: python-control's "State vector is the wrong shape"."""
+    with pytest.raises(pc.SimulationError, match=r"the solver \(LSODA\) failed before its "
+                       r"first step, so python-control had no response to build .*method="
+                       r"'Radau' or 'BDF' may get through"):
+        _sim(config=pc.PaperConfig(plant=pc.PlantParams(M=1e-9)), mode="linear",
+             backend="blocks", duration=1.0)  # (0.5 s happens to get through)
+
+
+def test_a_unit_slope_actuator_is_not_blamed_on_the_duration():
+    """An ideal actuator's reproduce said "use a longer --duration"."""
+    from pwlcomp.reproduction.claims import unmeasurable
+    from pwlcomp.studies.measure import why_not_judged
+
+    ideal = pc.PiecewiseLinear((0.0,), (1.0, 1.0))
+    by = {("sine", "pwl"): {"rms_deviation": 0.0}}
+    for text in (unmeasurable(by, ["sine"], ideal), why_not_judged(0.0, ideal)):
+        assert "the actuator is ideal (every slope 1)" in text and "longer" not in text
+    assert "use a longer --duration" in unmeasurable(by, ["sine"], PAPER)
+
+
+def test_describing_function_response_inside_the_dead_zone():
+    """python-control refines a crossing of -1/N = -inf (N = 0 inside the dead zone) at a
+    NaN amplitude; pwlcomp's actuator raised there ("amplitude must be finite"), where
+    python-control's own backlash, also N = 0 inside its play, returns NaN: now the same."""
+    import control as ct
+
+    from pwlcomp.analysis.lure import loop_transfer_function
+
+    G = loop_transfer_function(pc.PaperConfig(), actuator_lag=(2.0, 2.0))
+    amps = [0.05, 0.1, 0.12]  # inside [-0.15, 0.2] and inside the play of width 0.4
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # python-control's own divide-by-zero and refinement
+        ours = ct.describing_function_response(G, DeadZone(-0.15, 0.2), amps,
+                                               warn_nyquist=False)
+        theirs = ct.describing_function_response(G, ct.friction_backlash_nonlinearity(0.4),
+                                                 amps, warn_nyquist=False)
+    assert np.isnan(np.asarray(ours.intersections, dtype=float)).all()
+    assert np.isnan(np.asarray(theirs.intersections, dtype=float)).all()
+    n = DeadZone(-0.15, 0.2).describing_function(np.array([0.1, NAN, 1.0]))
+    assert n[0] == 0 and np.isnan(n[1]) and n[2].real > 0
+    with pytest.raises(ValueError, match=r"amplitude must be > 0, got -1\.0"):
+        DeadZone(-0.15, 0.2).describing_function(-1.0)   # a bad amplitude still is
+
+
+def test_cli_bench_says_why_nothing_is_ranked(capsys, tmp_path):
+    """An ideal actuator: bench printed "continuous:  ... (median ratio to PI alone)"."""
+    path = tmp_path / "ideal.toml"
+    path.write_text("[actuator]\nbreakpoints = [0.0]\nslopes = [1.0, 1.0]\n", encoding="utf-8")
+    status, out, _ = _run(capsys, "bench", "--config", str(path), "--cases",
+                          "configured actuator, sine", "--compensators", "PI only",
+                          "--workers", "1", "--quiet", "--out", str(tmp_path / "b"))
+    assert status == 0
+    assert ("continuous: nothing to rank: PI alone deviates from the ideal-actuator loop by "
+            "less than MIN_DEVIATION = 0.001 rad/s in every case run (for the configured "
+            "loop: the actuator is ideal (every slope 1)") in out
+    assert "(median ratio to PI alone)" not in out
+
+
+# ---------------------------------------------------------------------------
+# issue 20, item 19: the help says what the commands do
+# ---------------------------------------------------------------------------
+def _help(capsys, *argv):
+    with pytest.raises(SystemExit) as info:
+        main([*argv, "--help"])
+    assert info.value.code == 0
+    return capsys.readouterr().out
+
+
+@pytest.mark.parametrize("sub", ["reproduce", "simulate", "analyze", "deploy", "bench"])
+def test_every_config_help_names_every_table(capsys, sub):
+    text = " ".join(_help(capsys, sub).split())
+    for table in ("[plant]", "[plant.friction]", "[pi]", "[filter]", "[actuator]",
+                  "[compensator]", "[torque_loop]", "[adaptive_inverse]", "[sampling]"):
+        assert table in text, (sub, table)
+    assert "130 interrupted" in text
+
+
+def test_help_texts(capsys):
+    deploy = " ".join(_help(capsys, "deploy").split())
+    assert "%%" not in deploy and "ratio <= 1 %)" in deploy
+    assert "--delay N computation delay in samples, 0 ... 100" in deploy
+    bench = " ".join(_help(capsys, "bench").split())
+    assert "about a minute" not in bench and "about 15 s on two cores" in bench
+    simulate = " ".join(_help(capsys, "simulate").split())
+    assert '{"mode", "reference", "duration", "method", "metrics"}' in simulate
+    assert '"method": "discrete" for a sampled loop' in simulate
+    assert "torque_loop or adaptive_inverse (the rival compensators)" in simulate
+    from pwlcomp.cli._args import MAX_DELAY
+    from pwlcomp.params.sampling import MAX_DELAY as PARAMS_MAX_DELAY
+
+    assert MAX_DELAY == PARAMS_MAX_DELAY
+
+
+def test_cli_delay_beyond_its_maximum(capsys, tmp_path):
+    status, out, err = _run(capsys, "deploy", "--delay", "101", "--out", str(tmp_path))
+    assert status == 2 and out == ""
+    _one_line(err, "argument --delay: must be in 0 ... 100, got '101'")
+
+
+def test_sampled_loop_takes_no_solver(capsys, tmp_path):
+    """--method and rtol were ignored for a sampled loop while the JSON said "RK45"."""
+    import json
+
+    path = tmp_path / "drive.toml"
+    path.write_text("[sampling]\nTs = 1e-3\n", encoding="utf-8")
+    status, out, err = _run(capsys, "simulate", "--config", str(path), "--method", "RK45",
+                            "--duration", "0.1", "--json")
+    assert status == 2 and out == ""
+    _one_line(err, f"argument --method: RK45 does not apply: the --config file {path} has a "
+              "[sampling] table", "leave --method out")
+    status, out, _ = _run(capsys, "reproduce", "--config", str(path), "--method", "BDF",
+                          "--out", str(tmp_path / "r"))
+    assert status == 2
+    status, out, _ = _run(capsys, "simulate", "--config", str(path), "--duration", "0.1",
+                          "--json", "--mode", "pwl")
+    assert status == 0 and json.loads(out)["method"] == "discrete"
+    cfg = pc.PaperConfig(sampling=pc.SamplingParams(1e-3))
+    for kwargs, name in (({"method": "RK45"}, "method='RK45'"), ({"rtol": 1e-8}, "rtol=1e-08"),
+                         ({"atol": 1e-9}, "atol=1e-09")):
+        with pytest.raises(ValueError, match=rf"{name} does not apply to a sampled loop "
+                           r"\(config\.sampling is set.*leave"):
+            pc.simulate(cfg, "pwl", "sine", 0.1, **kwargs)

@@ -24,12 +24,32 @@ def _load(args):
 
 
 def _check_duration(cfg, duration: float) -> None:
-    """A continuous run reports every DEFAULT_DT: ``--duration`` must hold one step."""
+    """A continuous run reports every DEFAULT_DT: ``--duration`` must hold one step, and
+    at most MAX_SAMPLES of them (said in the command's terms: it has no dt)."""
+    from ..simulation.grid import MAX_SAMPLES
     from ..simulation.guard import DEFAULT_DT
 
+    step, what = ((cfg.sampling.Ts, "samples (one per [sampling] Ts = {} s)") if cfg.sampled
+                  else (DEFAULT_DT, "output samples (one every {} s)"))
     if not cfg.sampled and duration < DEFAULT_DT:
         raise UsageError(f"argument --duration: must be at least the output step "
                          f"{DEFAULT_DT:g} s, got {duration!r}")
+    if duration / step + 1 > MAX_SAMPLES:
+        raise UsageError(f"argument --duration: {duration:g} s asks for "
+                         f"{duration / step + 1:.12g} {what.format(f'{step:g}')}; at most "
+                         f"{MAX_SAMPLES}: use --duration <= {(MAX_SAMPLES - 1) * step:g}")
+
+
+def _check_samples(duration: float, Ts: float) -> None:
+    """deploy's runs are sampled at each --Ts: the shortest must leave at most
+    MAX_SAMPLES samples in --duration (said in the command's terms)."""
+    from ..simulation.grid import MAX_SAMPLES
+
+    if duration / Ts + 1 > MAX_SAMPLES:
+        raise UsageError(f"argument --duration: {duration:g} s asks for "
+                         f"{duration / Ts + 1:.12g} samples at --Ts {Ts:g} s; at most "
+                         f"{MAX_SAMPLES}: use --duration <= {(MAX_SAMPLES - 1) * Ts:g} or "
+                         "longer sample times")
 
 
 def _prepare_folder(path: Path, what: str) -> None:
@@ -50,12 +70,21 @@ def _write(func, path, what):
                          f"{exc.strerror or exc}") from None
 
 
+def _check_method(cfg, args) -> None:
+    """A sampled loop takes no solver: --method other than auto is refused, naming both."""
+    if cfg.sampled and args.method != "auto":
+        raise UsageError(f"argument --method: {args.method} does not apply: the --config "
+                         f"file {args.config} has a [sampling] table, so the loop is stepped "
+                         "exactly, sample by sample, with no solver; leave --method out")
+
+
 def _cmd_reproduce(args) -> int:
     from ..reproduction import reproduce, summary_table, write_reproduction
     from ..simulation.driver import resolve_backend
 
     cfg = _load(args)
     _check_duration(cfg, args.duration)
+    _check_method(cfg, args)
     backend = resolve_backend(args.backend)
     _prepare_folder(args.out, "--out")  # fail before minutes of simulation, not after
 
@@ -84,6 +113,8 @@ def _cmd_simulate(args) -> int:
 
     cfg = _load(args)
     _check_duration(cfg, args.duration)
+    _check_method(cfg, args)
+    method = "discrete" if cfg.sampled else args.method  # what ran: no solver when sampled
     backend = resolve_backend(args.backend)
     if args.plot is not None:
         _prepare_folder(args.plot.parent, "--plot")
@@ -98,11 +129,11 @@ def _cmd_simulate(args) -> int:
         _write(lambda: save_figure(fig, args.plot), args.plot, "--plot")
     if args.json:
         sys.stdout.write(json_text({"mode": args.mode, "reference": args.reference,
-                                    "duration": args.duration, "method": args.method,
+                                    "duration": args.duration, "method": method,
                                     "metrics": m}))
     else:
         print(f"mode {args.mode}, reference {args.reference}, {args.duration:g} s "
-              f"(backend {backend}, method {args.method}, {time.perf_counter() - t0:.1f} s); "
+              f"(backend {backend}, method {method}, {time.perf_counter() - t0:.1f} s); "
               "deviations are from the linear loop")
         for k, v in m.items():
             print(f"  {k:24s} {v:.6g}")
@@ -161,10 +192,31 @@ def _cmd_analyze(args) -> int:
     return 0
 
 
+def _write_set(folder: Path, files: dict, known, what: str) -> tuple[list, list]:
+    """``files`` (name -> bytes) into ``folder`` as one set; the command's other files
+    (``known``) that a previous run left there are removed in the same commit."""
+    from .._io import atomic_write_set
+
+    stale = [n for n in known if n not in files and (folder / n).exists()]
+    paths = _write(lambda: atomic_write_set(folder, list(files.items()), remove=stale),
+                   folder, what)
+    return paths, [folder / n for n in stale]
+
+
+def _print_written(paths, removed) -> None:
+    for p in paths:
+        print(f"  {p}")
+    if removed:
+        print("removed (a previous run's, which this run does not make):")
+        for p in removed:
+            print(f"  {p}")
+
+
 def _cmd_deploy(args) -> int:
-    from .._io import atomic_write_text, figure_bytes, json_text
+    from .._io import figure_bytes, json_text
     from ..params.toml import dumps_config
     from ..studies.deploy import (
+        FILES,
         SAMPLE_TIMES,
         deploy_figure,
         deploy_markdown,
@@ -173,34 +225,32 @@ def _cmd_deploy(args) -> int:
     )
 
     cfg = _load(args)
+    if args.delay is not None and cfg.sampling is not None and args.delay != cfg.sampling.delay:
+        raise UsageError(f"argument --delay: {args.delay} conflicts with [sampling] delay = "
+                         f"{cfg.sampling.delay} of {args.config}; leave --delay out to use the "
+                         "file's, or change the file")
     _prepare_folder(args.out, "--out")
 
     def progress(line):
         print(f"{PROG} deploy: {line}", file=sys.stderr, flush=True)
 
     sample_times = sorted(args.Ts or SAMPLE_TIMES)  # --Ts 1e-3 --Ts 2e-3: both (once each)
+    _check_samples(args.duration, sample_times[0])
     observer = _observer_argument(args, cfg, sample_times)
     res = deploy_study(cfg, sample_times, delay=args.delay, duration=args.duration,
                        progress=None if args.quiet else progress, observer=observer)
-    files = {"deploy.md": deploy_markdown(res, cfg), "deploy.json": json_text(res)}
+    files = {"deploy.md": deploy_markdown(res, cfg).encode("utf-8"),
+             "deploy.json": json_text(res).encode("utf-8")}
     rec = recommended_config(res, cfg)
     if rec is not None:
-        files["recommended.toml"] = dumps_config(rec)
-    png = figure_bytes(deploy_figure(res))
-
-    def write():
-        from .._io import atomic_write_bytes
-
-        out = [atomic_write_bytes(args.out / "deploy.png", png)]
-        return out + [atomic_write_text(args.out / name, text) for name, text in files.items()]
-
-    paths = _write(write, args.out, "--out")
+        files["recommended.toml"] = dumps_config(rec).encode("utf-8")
+    files = {"deploy.png": figure_bytes(deploy_figure(res)), **files}
+    paths, removed = _write_set(args.out, files, FILES, "--out")
     for name, Ts in res["largest_Ts"].items():
         print(f"largest Ts with ratio <= {100 * res['target']:g} % (sine), {name}: "
               + ("none" if Ts is None else f"{Ts:g} s"))
     print(f"{len(res['rows'])} rows in {res['seconds']:.1f} s; wrote:")
-    for p in paths:
-        print(f"  {p}")
+    _print_written(paths, removed)
     return 0
 
 
@@ -222,18 +272,22 @@ def _observer_argument(args, cfg, sample_times):
     return obs
 
 
-def _cmd_bench(args) -> int:
-    from concurrent.futures import ProcessPoolExecutor
+#: the files ``pwlcomp bench`` writes (``adaptation.png`` with the adaptive inverse only)
+_BENCH_FILES = ("leaderboard.md", "leaderboard.json", "leaderboard.png", "adaptation.png")
 
-    from .._io import atomic_write_bytes, figure_bytes, json_text
+
+def _cmd_bench(args) -> int:
+    from .._io import figure_bytes, json_text
     from ..studies.leaderboard import (
         COMPENSATORS,
-        adaptation_figure,
         cases,
         leaderboard,
         leaderboard_figure,
         leaderboard_markdown,
     )
+    from ..studies.measure import MIN_DEVIATION, nothing_acted
+    from ..studies.plots import adaptation_figure
+    from ..studies.pool import local_pool
 
     cfg = _load(args)
     for name in args.compensators or ():
@@ -249,8 +303,9 @@ def _cmd_bench(args) -> int:
     workers = args.workers or (os.cpu_count() or 1)
     kwargs = dict(quick=args.quick, compensators=args.compensators, only_cases=args.cases,
                   progress=not args.quiet)
-    if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
+    pool = local_pool(workers)  # forked workers that leave an interrupt to this process
+    if pool is not None:
+        with pool:
             res = leaderboard(cfg, executor=pool, **kwargs)
     else:
         res = leaderboard(cfg, **kwargs)
@@ -259,15 +314,18 @@ def _cmd_bench(args) -> int:
              "leaderboard.png": figure_bytes(leaderboard_figure(res))}
     if "adaptive inverse" in res["compensators"]:
         files["adaptation.png"] = figure_bytes(adaptation_figure(cfg))
-    paths = _write(lambda: [atomic_write_bytes(args.out / n, b) for n, b in files.items()],
-                   args.out, "--out")
+    paths, removed = _write_set(args.out, files, _BENCH_FILES, "--out")
     for sampling in res["samplings"]:
         top = [g for g in res["ranking"] if g["sampling"] == sampling]
+        if not top:  # every row n/a: say why instead of an empty ranking
+            print(f"{sampling}: nothing to rank: PI alone deviates from the ideal-actuator loop "
+                  f"by less than MIN_DEVIATION = {MIN_DEVIATION:g} rad/s in every case run "
+                  f"(for the configured loop: {nothing_acted(cfg.actuator, '--cases')})")
+            continue
         print(f"{sampling}: " + ", ".join(f"{g['compensator']} {100 * g['median_ratio']:.3g} %"
                                           for g in top[:4]) + " ... (median ratio to PI alone)")
     print(f"{len(res['rows'])} rows in {res['seconds']:.1f} s on {workers} worker(s); wrote:")
-    for p in paths:
-        print(f"  {p}")
+    _print_written(paths, removed)
     return 0
 
 

@@ -51,7 +51,7 @@ import warnings
 import numpy as np
 
 from .. import _validate as _v
-from ..analysis.bounds import check_bounded
+from ..analysis.bounds import check_bounded, fastest_time_constant
 from ..errors import OutputGridWarning, SimulationError, SlowRunWarning
 from ..loops.modes import check_mode
 from ..loops.scenario import Scenario
@@ -86,6 +86,7 @@ __all__ = [
     "CALLS_PER_SECOND",
     "BLOCKS_NN_COST",
     "SLOW_RUN_SECONDS",
+    "FAST_SCALE",
 ]
 
 #: the smallest rtol (100 machine epsilons, as solve_ivp clamps it): below it the
@@ -317,6 +318,8 @@ def simulate(
         Solver tolerances; :data:`~pwlcomp.simulation.guard.DEFAULT_RTOL` /
         :data:`~pwlcomp.simulation.guard.DEFAULT_ATOL` (``0 < rtol < 1``, ``atol > 0``).
     method : str
+        Continuous loops only (a sampled loop refuses any but ``"auto"``, as it
+        refuses ``rtol`` and ``atol``: it takes no solver).
         ``"auto"`` (default): the backend's own solver -- the fused backend's
         compiled BDF (:func:`pwlcomp.simulation.fused.continuous.simulate_fused`; LSODA through
         ``solve_ivp`` when a Python reference is in the loop), LSODA for the
@@ -369,9 +372,13 @@ def simulate(
     control.TimeResponseData
         Outputs ``w, w_d, e, T_des, u, T`` (``resp.outputs["w"]``) and every
         named state, on :func:`time_grid`. Attributes ``mode`` and
-        ``reference`` record the run; ``bounded`` (bool), ``max_abs_w``,
-        ``w_bound`` (:func:`linear_bound`) and ``w_limit`` (the threshold; rad/s,
-        ``inf`` when no bound applies) the bounded-ness check. The loop has no
+        ``reference`` record the run; ``bounded`` (bool; ``None`` when the
+        bound is unknown and the run not checked), ``max_abs_w``, ``w_bound``
+        (:func:`linear_bound`) and ``w_limit`` (the threshold; rad/s, ``inf``
+        when no bound applies) the bounded-ness check; ``jumps`` (the times the
+        reference and the disturbance jump) and ``fast_time_constant`` (s,
+        :func:`~pwlcomp.analysis.bounds.fastest_time_constant`; ``None`` for a
+        sampled loop) what the grid must resolve (:func:`pwlcomp.metrics`). The loop has no
         inputs (``w_d`` is its output), so ``plot_inputs`` is False and
         ``resp.plot()`` draws the six outputs.
 
@@ -390,6 +397,11 @@ def simulate(
     -----
     UnboundedRunWarning
         With ``on_unbounded='warn'``, for an unbounded run.
+    UncheckedRunWarning
+        Unless ``on_unbounded='ignore'``, when the bound cannot be computed (a
+        sampled loop whose impulse response decays over more than
+        :data:`~pwlcomp.analysis.bounds.MAX_IMPULSE_SAMPLES` samples): the run
+        is not checked (``bounded`` is ``None``).
     SlowRunWarning
         Before a run expected to take over :data:`SLOW_RUN_SECONDS` of wall
         time: a Python reference that is slow per call (timed on the calls made
@@ -412,6 +424,13 @@ def simulate(
     check_mode(mode)
     ref = make_reference(reference)
     t = _grid(cfg, duration, dt)
+    if cfg.sampled:  # stepped exactly, sample by sample: no solver's setting applies
+        for name, value, idle in (("method", method, "auto"), ("rtol", rtol, None),
+                                  ("atol", atol, None)):
+            if value != idle:
+                raise ValueError(f"{name}={value!r} does not apply to a sampled loop "
+                                 f"(config.sampling is set: the plant is stepped exactly "
+                                 f"between samples, no solver is used); leave {name} out")
     rtol = DEFAULT_RTOL if rtol is None else _v.real("rtol", rtol, positive=True)
     if not _RTOL_MIN <= rtol < 1:  # below it scipy clamps rtol, and the compiled BDF's
         raise ValueError(f"rtol must be in [{_RTOL_MIN:.3g}, 1), got {rtol!r}")  # Newton stalls
@@ -443,17 +462,64 @@ def simulate(
         # the solver's own complaints (LSODA warns before it fails) belong to the error
         notes = list(dict.fromkeys(" ".join(str(w.message).split()) for w in caught
                                    if issubclass(w.category, UserWarning)))
-        message = exc.solver_message + "".join(f"; solver warning: {n}" for n in notes)
+        message = _name_suspects(exc.solver_message, cfg, mode)
+        message += "".join(f"; solver warning: {n}" for n in notes)
         raise SimulationError(exc.mode, t_fail, message) from exc
     for w in caught:  # a successful run: pass the warnings on, through the usual filters
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     resp.mode = mode
     resp.reference = ref.name
+    _record_resolution(resp, scenario, ref_run, dist_run)
     # the loop has no exogenous input (w_d is made inside it): plot the outputs only,
     # as python-control's own step_response does, so that resp.plot() works as is
     resp.plot_inputs = False
     check_bounded(resp, scenario, on_unbounded)
     return resp
+
+
+#: the solvers' generic guesses at why a run needed too many or too small steps
+_GUESSES = ("(an exact sign, delta = 0, or an extreme gain?)", "(an exact sign, delta = 0?)")
+#: a time (or velocity) scale below this makes the loop chatter at any step: named
+FAST_SCALE = 1e-5
+
+
+def _name_suspects(message: str, cfg, mode: str) -> str:
+    """The solver's generic guess replaced by what in ``cfg`` makes the loop this hard:
+    an exact sign, or a time or velocity scale below :data:`FAST_SCALE` (a backlash's
+    ``time_constant = 1e-9`` or a friction's ``velocity_scale = 1e-9`` got the guess
+    "an exact sign, delta = 0, or an extreme gain?")."""
+    guess = next((g for g in _GUESSES if g in message), None)
+    if guess is None:
+        return message
+    found = []
+    comp, pi, fr = cfg.compensator, cfg.pi, cfg.plant.friction
+    if mode == "nn" and comp.delta == 0 and comp.use_robust:
+        found.append("compensator.delta = 0 (an exact sign in v2)")
+    if pi.robust_gain > 0 and pi.delta == 0:
+        found.append("pi.delta = 0 (an exact sign in v1)")
+    tau = getattr(cfg.actuator, "time_constant", None)
+    if cfg.actuator.nstates and tau is not None and tau < FAST_SCALE:
+        found.append(f"actuator.time_constant = {tau:g} s (the play's memory relaxes that "
+                     "fast)")
+    if fr is not None and fr.coulomb > 0 and fr.velocity_scale < FAST_SCALE:
+        found.append(f"plant.friction.velocity_scale = {fr.velocity_scale:g} rad/s (Coulomb "
+                     f"friction a near-step tanh(w / {fr.velocity_scale:g}))")
+    if not found:
+        return message
+    return message.replace(guess, "(here: " + "; ".join(found) + ")")
+
+
+def _record_resolution(resp, scenario, ref, disturbance) -> None:
+    """What the grid must resolve, for :func:`pwlcomp.metrics`: the times the reference
+    and the disturbance jump (``resp.jumps``) and the loop's fastest time constant
+    (``resp.fast_time_constant``; ``None`` for a sampled loop, reported at its own samples)."""
+    t_end = float(scenario.t[-1])
+    jumps = list(breaks_of(ref, t_end))
+    if disturbance is not None:
+        jumps += list(disturbance.breaks(t_end))
+    resp.jumps = np.unique(np.asarray(jumps, dtype=float))
+    resp.fast_time_constant = (None if scenario.sampled
+                               else fastest_time_constant(scenario.config))
 
 
 def resolve_backend(backend: str | None = None) -> str:

@@ -38,6 +38,7 @@ import dataclasses
 import functools
 import math
 import time
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -45,7 +46,7 @@ import numpy as np
 
 from .. import _validate as _v
 from ..compensators.design import design_for_sampling
-from ..errors import SimulationError
+from ..errors import OutputGridWarning, SimulationError
 from ..nonlinearity import Backlash, DeadZone, PiecewiseLinear, Saturation
 from ..params.loop import PlantParams
 from ..params.paper import PaperConfig, as_config
@@ -71,7 +72,6 @@ __all__ = [
     "ranking",
     "leaderboard_markdown",
     "leaderboard_figure",
-    "adaptation_figure",
     "run_case",
     "ROW_KEYS",
 ]
@@ -190,9 +190,17 @@ def _variant(cfg: PaperConfig, name: str, sampling: str):
     return cfg, mode, kwargs
 
 
+def _deviation(run, lin) -> float:
+    """The rms deviation on the study's grid; what that grid resolves is said once, in
+    leaderboard.md (not as metrics' OutputGridWarning from every worker's every row)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "the output grid", OutputGridWarning)
+        return metrics(run, lin)["rms_deviation"]
+
+
 def _row(case, name, sampling, run, lin, base_dev, extra=None):
     u = np.asarray(run.outputs["u"], dtype=float)
-    dev = metrics(run, lin)["rms_deviation"]
+    dev = _deviation(run, lin)
     # where PI alone does not deviate there is nothing to compensate: no ratio, and the
     # row is left out of the ranking ("n/a", as a compensator that does not apply)
     judged = base_dev >= MIN_DEVIATION
@@ -201,7 +209,8 @@ def _row(case, name, sampling, run, lin, base_dev, extra=None):
     return {"case": case, "compensator": name, "sampling": sampling,
             "ratio": ratio(dev, base_dev) if judged else None, "rms_deviation": dev,
             "rms_u": float(math.sqrt(np.mean(u * u))), "tv_u": total_variation(u, DURATION),
-            "max_abs_u": float(np.max(np.abs(u))), "bounded": bool(run.bounded),
+            "max_abs_u": float(np.max(np.abs(u))),
+            "bounded": None if run.bounded is None else bool(run.bounded),
             "rms_error": metrics(run)["rms_error"], "error": note} | (extra or {})
 
 
@@ -219,7 +228,7 @@ def _baselines(cfg, ref, faults: tuple, sampling):
     base_cfg = _sampled(cfg, sampling)
     lin = simulate(base_cfg, "linear", ref, DURATION, **linear_faults(sampling, sim))
     pwl = simulate(base_cfg, "pwl", ref, DURATION, **sim)
-    return base_cfg, lin, pwl, metrics(pwl, lin)["rms_deviation"]
+    return base_cfg, lin, pwl, _deviation(pwl, lin)
 
 
 def run_case(job) -> dict:
@@ -327,7 +336,7 @@ def leaderboard(config: PaperConfig | None = None, *, quick: bool = False,
     config : PaperConfig, optional
         The loop the cases are built on (:func:`cases`).
     quick : bool
-        The quick subset of cases (about a minute on two cores).
+        The quick subset of cases (about 15 s on two cores, the loops compiled).
     compensators : sequence of str, optional
         A subset of :data:`COMPENSATORS` (``PI only`` is always run: the
         ratios' reference; ``PI, gain-matched`` needs ``NN (paper)``).
@@ -414,9 +423,10 @@ def ranking(rows: Sequence[dict]) -> list[dict]:
     -------
     list of dict
         ``sampling``, ``compensator``, ``median_ratio``, ``worst_ratio``,
-        ``bounded`` (share of bounded runs), ``cases`` (how many rows), best
-        first within each sampling; a compensator that is unbounded or failed
-        somewhere counts as ``inf`` there.
+        ``bounded`` (share of runs checked and bounded), ``cases`` (how many
+        rows), best first within each sampling; a compensator that is unbounded
+        or failed somewhere counts as ``inf`` there (a run whose bound was
+        unknown, ``bounded`` ``None``, keeps its ratio).
     """
     out = []
     for sampling in dict.fromkeys(r["sampling"] for r in rows):
@@ -426,13 +436,18 @@ def ranking(rows: Sequence[dict]) -> list[dict]:
                   and not str(r.get("error") or "").startswith("n/a")]
             if not rs:
                 continue
-            vals = [r["ratio"] if r["bounded"] and r["ratio"] is not None
+            vals = [r["ratio"] if r["bounded"] is not False and r["ratio"] is not None
                     and math.isfinite(r["ratio"]) else math.inf for r in rs]
             group.append({"sampling": sampling, "compensator": name,
                           "median_ratio": float(np.median(vals)), "worst_ratio": max(vals),
-                          "bounded": sum(r["bounded"] for r in rs) / len(rs), "cases": len(rs)})
+                          "bounded": sum(r["bounded"] is True for r in rs) / len(rs),
+                          "cases": len(rs)})
         out += sorted(group, key=lambda g: (g["median_ratio"], g["worst_ratio"]))
     return out
+
+
+#: a row's bounded-ness in the tables (None: the linear bound was unknown, not checked)
+_BOUNDED_WORD = {True: "yes", False: "**no**", None: "not checked"}
 
 
 def _pct(x) -> str:
@@ -462,7 +477,10 @@ def leaderboard_markdown(result: dict) -> str:
          "alone; TV(u) = total variation of u per second (chattering). Sampled: 1 kHz, one "
          "sample of computation delay, each controller with pwlcomp's sample-time rule. "
          "Compensators and settings: `pwlcomp.studies.leaderboard` (README, "
-         "\"Which compensator?\").\n",
+         "\"Which compensator?\"). In continuous time the deviations are on a 0.01 s grid, "
+         "which samples the transient after a jump of the reference or the load (the "
+         "square wave, the step load; time constant about 10 ms) without resolving it: there "
+         "they depend on the grid (`pwlcomp.metrics` warns).\n",
          *observer_note(result["samplings"]),
          "## Overall ranking (median ratio over the cases; unbounded or failed = ∞)\n"]
     for sampling in result["samplings"]:
@@ -507,7 +525,7 @@ def leaderboard_markdown(result: dict) -> str:
             mark = " †" if r.get("baseline") == NO_LOAD else ""
             L.append(f"| {r['sampling']}{mark} | {r['compensator']} | {_pct(r['ratio'])} | "
                      f"{r['rms_deviation']:.3g} | {r['rms_u']:.3g} | {r['tv_u']:.3g} | "
-                     f"{r['max_abs_u']:.3g} | {'yes' if r['bounded'] else '**no**'} |")
+                     f"{r['max_abs_u']:.3g} | {_BOUNDED_WORD[r['bounded']]} |")
         L.append("")
     return "\n".join(L)
 
@@ -539,7 +557,7 @@ def leaderboard_figure(result: dict):
         grid = np.full((len(cases_), len(comps)), np.nan)
         for r in result["rows"]:
             if r["sampling"] == sampling and not r["error"] and r["ratio"] and r["ratio"] > 0:
-                v = math.log10(r["ratio"]) if r["bounded"] else 1.0
+                v = math.log10(r["ratio"]) if r["bounded"] is not False else 1.0
                 grid[cases_.index(r["case"]), comps.index(r["compensator"])] = v
         im = ax.imshow(grid, cmap=cmap, norm=norm, aspect="auto")
         for (i, j), v in np.ndenumerate(grid):
@@ -552,47 +570,4 @@ def leaderboard_figure(result: dict):
     cb = fig.colorbar(im, ax=list(axes), shrink=0.8)  # type: ignore[arg-type]  # (drawn)
     cb.set_label("log10(rms deviation / PI alone's); grey: n/a; top: unbounded", fontsize=8)
     fig.suptitle("pwlcomp bench: every compensator on every case", fontsize=10)
-    return fig
-
-
-def adaptation_figure(config: PaperConfig | None = None, duration: float = DURATION):
-    """The adaptive inverse's slope estimates over time, against the true slopes.
-
-    The configured loop on a sine of amplitude 1.5 (it visits every segment of
-    the paper's actuator: persistent excitation), every estimate starting at
-    1.4.
-
-    Parameters
-    ----------
-    config : PaperConfig, optional
-        The loop (the paper's by default).
-    duration : float
-        Seconds simulated.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    from matplotlib.figure import Figure  # noqa: PLC0415 - only when drawing
-
-    from ..params.compensators import AdaptiveInverseParams  # noqa: PLC0415
-    from ..signals.references import Sine  # noqa: PLC0415
-
-    cfg = dataclasses.replace(as_config(config), sampling=None, adaptive_inverse=(
-        AdaptiveInverseParams(initial_slope=1.4)))
-    run = simulate(cfg, "adaptive_inverse", Sine(1.5, 1.0), duration)
-    labels = list(run.state_labels)
-    slopes = cfg.actuator.segment_slopes()
-    fig = Figure(figsize=(8.5, 4.2), layout="constrained")
-    ax = fig.subplots()
-    for j, m in enumerate(slopes):
-        line, = ax.plot(run.time, run.states[labels.index(f"adaptive_theta[{j}]")],
-                        label=f"estimate of slope {j} (true {m:g})")
-        ax.axhline(m, color=line.get_color(), lw=0.8, ls=":")
-    ax.set_xlabel("time t (s)")
-    ax.set_ylabel("slope estimate")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title("adaptive inverse: least-squares slope estimates (dotted: the true slopes), "
-                 "w_d = 1.5 sin t", fontsize=9)
     return fig

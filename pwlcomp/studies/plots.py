@@ -8,6 +8,8 @@ drawn.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from ..params.paper import as_config
@@ -15,6 +17,7 @@ from ..params.paper import as_config
 __all__ = [
     "run_figure",
     "analysis_figure",
+    "adaptation_figure",
     "MODE_LABEL",
     "MODE_STYLE",
     "UNITS",
@@ -184,4 +187,52 @@ def analysis_figure(config=None):
         axes[1, 0].get_legend().remove()
     fig.suptitle("pwlcomp analyze: PI-only loop linearised on each actuator segment of "
                  f"slope m (Kp = {cfg.pi.Kp:g}, Ki = {cfg.pi.Ki:g})")
+    return fig
+
+
+def adaptation_figure(config=None, duration: float | None = None):
+    """The adaptive inverse's slope estimates over time, against the true slopes.
+
+    The configured loop on a sine of amplitude 1.5 (it visits every segment of
+    the paper's actuator: persistent excitation), every estimate starting at
+    1.4.
+
+    Parameters
+    ----------
+    config : PaperConfig, optional
+        The loop (the paper's by default).
+    duration : float, optional
+        Seconds simulated (the leaderboard's
+        :data:`~pwlcomp.studies.leaderboard.DURATION` by default).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.figure import Figure  # noqa: PLC0415 - only when drawing
+
+    from ..params.compensators import AdaptiveInverseParams  # noqa: PLC0415
+    from ..signals.references import Sine  # noqa: PLC0415
+    from ..simulation.driver import simulate  # noqa: PLC0415 - plots import no loop
+    from .leaderboard import DURATION  # noqa: PLC0415
+
+    duration = DURATION if duration is None else duration
+
+    cfg = dataclasses.replace(as_config(config), sampling=None, adaptive_inverse=(
+        AdaptiveInverseParams(initial_slope=1.4)))
+    run = simulate(cfg, "adaptive_inverse", Sine(1.5, 1.0), duration)
+    labels = list(run.state_labels)
+    slopes = cfg.actuator.segment_slopes()
+    fig = Figure(figsize=(8.5, 4.2), layout="constrained")
+    ax = fig.subplots()
+    for j, m in enumerate(slopes):
+        line, = ax.plot(run.time, run.states[labels.index(f"adaptive_theta[{j}]")],
+                        label=f"estimate of slope {j} (true {m:g})")
+        ax.axhline(m, color=line.get_color(), lw=0.8, ls=":")
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("slope estimate")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("adaptive inverse: least-squares slope estimates (dotted: the true slopes), "
+                 "w_d = 1.5 sin t", fontsize=9)
     return fig

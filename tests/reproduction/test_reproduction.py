@@ -433,6 +433,36 @@ def test_a_set_written_whole(tmp_path):
     assert _contents(out) == {**dict(SET), "notes.txt": b"mine"}
 
 
+def test_a_set_removes_the_previous_sets_files_it_lacks(tmp_path):
+    """Issue 20 item 3: deploy's stale recommended.toml beside a new deploy.md."""
+    out = tmp_path / "results"
+    _old_set(out, ["f0.bin", "stale.toml"])
+    paths = _io.atomic_write_set(out, SET, remove=["stale.toml", "absent.png", "f0.bin"])
+    assert paths == [out / n for n, _ in SET]  # f0.bin is written, not removed
+    assert _contents(out) == {**dict(SET), "notes.txt": b"mine"}
+
+
+@pytest.mark.parametrize("fail_at", range(1, 2 * len(SET) + 2))
+def test_a_failed_commit_puts_a_removed_file_back(tmp_path, monkeypatch, fail_at):
+    """The removal belongs to the commit: whichever rename fails, the old set is back,
+    the file to remove included; no aside file is left."""
+    out = tmp_path / "results"
+    _old_set(out, [n for n, _ in SET] + ["stale.toml"])
+    before = _contents(out)
+    real_replace, calls = os.replace, []
+
+    def replace_then_fail(src, dst):
+        calls.append(dst)
+        if len(calls) == fail_at:
+            raise OSError(28, "No space left on device")
+        real_replace(src, dst)
+
+    monkeypatch.setattr(_io.os, "replace", replace_then_fail)
+    with pytest.raises(OSError):
+        _io.atomic_write_set(out, SET, remove=["stale.toml"])
+    assert _contents(out) == before
+
+
 def test_ctrl_c_during_the_commit_is_held_back(tmp_path, monkeypatch):
     """A real SIGINT among the renames: the new set is completed, then the interrupt."""
     import signal
@@ -587,3 +617,27 @@ def test_claim_4_words_say_where_the_bound_fails():
     assert "below* the measured value at K_b = 4." in text and "holds" not in text
     m["eq49_bound"] = [1.0, 0.5]
     assert "The bound holds" in _words_4(m)
+
+
+def test_a_sampled_reproduction_says_which_loop_every_number_comes_from():
+    """Issue 20 item 6: report.md of a sampled configuration named neither Ts nor δ, and
+    claim 5's verdict (which flips against the continuous loop's) came without a word."""
+    cfg = pc.design_for_sampling(None, 1e-3)
+    rep = reproduce(cfg, duration=5.0, workers=1)
+    md = document.report_markdown(rep)
+    assert ("*Loop:* every run of this report, the linear baselines included, is the "
+            "**sampled** loop: Ts = 0.001 s, 1 sample(s) of computation delay, method euler, "
+            "exact measurements, compensator δ = 0.448") in md
+    claim5 = md[md.index("### (5)"):md.index("### (6)")]
+    assert "*Loop:* measured on the **sampled** loop: Ts = 0.001 s" in claim5
+    assert document.metrics_document(rep)["run_settings"]["loop"] == {
+        "kind": "sampled", "Ts": 1e-3, "delay": 1, "method": "euler", "w_quantum": 0.0,
+        "T_quantum": 0.0, "delta": cfg.compensator.delta}
+    assert document.summary_table(rep).startswith("loop: the sampled loop: Ts = 0.001 s")
+
+
+def test_a_continuous_reproduction_says_so(rep):
+    assert "*Loop:* every run of this report, the linear baselines included, is the " \
+           "continuous loop (no sampling), compensator δ = 0.01" in document.report_markdown(rep)
+    assert document.metrics_document(rep)["run_settings"]["loop"] == {"kind": "continuous",
+                                                                       "delta": 0.01}

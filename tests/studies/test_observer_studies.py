@@ -66,7 +66,9 @@ def test_cli_deploy_observer_tau(capsys, tmp_path):
     status = main(["deploy", "--Ts", "1e-3", "--duration", "2", "--observer-tau", "2e-3",
                    "--out", str(out), "--quiet"])
     text, err = capsys.readouterr()
-    assert status == 0 and err == ""
+    # 2 s is too short for the square wave's PI alone to deviate by MIN_DEVIATION: those
+    # rows are not judged, said once (issue 20, item 2), and nothing else is said
+    assert status == 0 and err.count("warning:") == 1 and "rows are not judged" in err, err
     doc = json.loads((out / "deploy.json").read_text())
     assert doc["observer"]["tau"] == 2e-3
     assert f"{OBSERVED}: 0.001 s" in text or f"{OBSERVED}: none" in text
