@@ -438,3 +438,23 @@ def test_sine_above_nyquist_is_bounded_by_its_amplitude():
     assert resp.w_bound == pytest.approx(bounds.linear_bound(pc.PaperConfig(), 1.0,
                                                              ideal_only=True))
     assert resp.bounded
+
+
+@pytest.mark.parametrize("delay", [0, 1, 3])
+def test_a_flat_segment_leaves_the_sampled_bound_finite(delay):
+    """A dead zone's slope 0 opens the loop: no w_d reaches w, and a torque reaches it
+    through the plant alone, whose L1 norm is 1/B (ZOH: b/(1 - a) = 1/B). The loop's
+    polynomial (z - a)(z - 1) z^d keeps the PI's pole at 1 there, which read as an infinite
+    bound and so never flagged a sampled dead-zone run (the leaderboard's NN without v2 on
+    the dead zone at 1 kHz, max |w| 11 rad/s, was 'bounded')."""
+    s = pc.SamplingParams(1e-3, delay)
+    dz = pc.PaperConfig(actuator=pc.DeadZone(-0.15, 0.2), sampling=s)
+    ideal = pc.PaperConfig(sampling=s)
+    # slope 0 adds nothing for a reference alone: the bound is the ideal slope's
+    assert bounds.linear_bound(dz, 1.0) == bounds.linear_bound(ideal, 1.0, ideal_only=True)
+    # a torque alone: at least the open plant's 1/B (rtol: the slope-1 norm's 30-time-
+    # constant truncation, 1e-13)
+    got = bounds.linear_bound(dz, 0.0, torque_max=1.0)
+    assert math.isfinite(got) and got >= 1.0 / dz.plant.B * (1 - 1e-12)
+    assert bounds.linear_bound(dz, 0.0, torque_max=1.0, actuators=()) == max(
+        1.0 / dz.plant.B, bounds.linear_bound(ideal, 0.0, torque_max=1.0, ideal_only=True))

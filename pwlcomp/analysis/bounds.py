@@ -287,6 +287,10 @@ def _sampled_loop_l1(M, B, Kp, Ki, m, Ts, delay):
     """
     a = math.exp(-B * Ts / M)
     b = (1.0 - a) / B if B > 0 else Ts / M
+    if m == 0.0:  # no torque reaches the plant: the loop is open, w_d -> w is 0, and the
+        # torque's path is the plant alone, b / (z - a) (the (z - 1) z^d of the loop's
+        # polynomial cancels exactly; left in, the PI's pole at 1 read as unbounded)
+        return 0.0, (b / (1.0 - a) if a < 1.0 else math.inf)
     open_den = np.polymul(np.polymul([1.0, -a], [1.0, -1.0]), np.r_[1.0, np.zeros(delay)])
     open_num = m * b * np.array([Kp, Ki * Ts - Kp])
     den = np.polyadd(open_den, open_num)
