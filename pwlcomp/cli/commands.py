@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import sys
@@ -223,6 +224,7 @@ def _cmd_deploy(args) -> int:
         deploy_study,
         recommended_config,
     )
+    from ..studies.pool import local_pool
 
     cfg = _load(args)
     if args.delay is not None and cfg.sampling is not None and args.delay != cfg.sampling.delay:
@@ -237,8 +239,11 @@ def _cmd_deploy(args) -> int:
     sample_times = sorted(args.Ts or SAMPLE_TIMES)  # --Ts 1e-3 --Ts 2e-3: both (once each)
     _check_samples(args.duration, sample_times[0])
     observer = _observer_argument(args, cfg, sample_times)
-    res = deploy_study(cfg, sample_times, delay=args.delay, duration=args.duration,
-                       progress=None if args.quiet else progress, observer=observer)
+    pool = local_pool(args.workers or None)  # forked workers that leave an interrupt here
+    with pool if pool is not None else contextlib.nullcontext():
+        res = deploy_study(cfg, sample_times, delay=args.delay, duration=args.duration,
+                           progress=None if args.quiet else progress, observer=observer,
+                           executor=pool)
     files = {"deploy.md": deploy_markdown(res, cfg).encode("utf-8"),
              "deploy.json": json_text(res).encode("utf-8")}
     rec = recommended_config(res, cfg)

@@ -151,6 +151,8 @@ def _add_digital_drive(sub, common) -> None:
                    help="also run the designed settings without a torque sensor: a torque "
                         "observer from the measured speed, low-pass time constant S seconds "
                         "(0: none; default: the config's [sampling.observer], if any)")
+    p.add_argument("--workers", metavar="N", type=_workers, default=0,
+                   help="worker processes (default: 0 = all cores)")
     p.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     common(p, backend=False, sampling=_SAMPLING_HELP["deploy"])
 

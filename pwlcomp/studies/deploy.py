@@ -22,6 +22,7 @@ import math
 import time
 import warnings
 from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
 
 import numpy as np
 
@@ -32,8 +33,10 @@ from ..params.paper import PaperConfig, as_config, sampling_of
 from ..params.sampling import ObserverParams, SamplingParams
 from ..params.toml import dumps_config
 from ..simulation.driver import simulate
+from ..simulation.fused.sampled import warm_up_sampled
 from ..simulation.grid import _grid
 from .measure import metrics, ratio, total_variation, why_not_judged
+from .pool import map_jobs
 
 __all__ = [
     "deploy_study",
@@ -135,7 +138,8 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
                  *, delay: int | None = None, duration: float = 20.0,
                  references: Sequence[str] = ("sine", "square"),
                  progress: Callable[[str], None] | None = None,
-                 observer: ObserverParams | None = None) -> dict:
+                 observer: ObserverParams | None = None,
+                 executor: Executor | None = None) -> dict:
     """Simulate every sample time, reference and setting of :data:`SETTINGS`.
 
     With a torque observer (``observer``, or the configuration's
@@ -159,10 +163,15 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
     references : sequence of str
         ``'sine'`` and/or ``'square'``.
     progress : callable, optional
-        Called with one line after each sample time and reference.
+        Called with one line after each sample time and reference (in the
+        order they finish).
     observer : ObserverParams, optional
         The torque observer of the :data:`OBSERVED` rows; by default the
         configuration's ``sampling.observer`` (none: no such rows).
+    executor : concurrent.futures.Executor, optional
+        Where the runs go, one job per sample time and reference
+        (:func:`pwlcomp.studies.pool.local_pool`; ``None``: this process). The
+        rows are the same, in the same order, either way.
 
     Returns
     -------
@@ -207,18 +216,20 @@ def deploy_study(config: PaperConfig | None = None, sample_times: Sequence[float
         _grid(_settings(cfg, Ts, drive)["designed"], duration, None)
         observer_settings(cfg, Ts, drive, obs)  # (tau against each Ts)
     t0 = time.perf_counter()
-    rows: list[dict] = []
-    cache: dict = {}
-    for Ts in sample_times:
-        settings = _settings(cfg, Ts, drive) | observer_settings(cfg, Ts, drive, obs)
-        for ref in references:
-            for name, c in settings.items():
-                rows.append(_row(c, name, ref, duration, cache))
-            if progress is not None:
-                done = [r for r in rows if r["Ts"] == Ts and r["reference"] == ref]
-                progress(f"Ts = {Ts:g} s, {ref}: ratio " + ", ".join(
-                    f"{r['settings']} {_pct(r['ratio'])}" for r in done)
-                    + f" ({time.perf_counter() - t0:.0f} s)")
+    # one job per sample time and reference (its settings share their baselines), the
+    # shortest sample time (the longest job) first
+    jobs = [(cfg, Ts, ref, drive, obs, duration) for Ts in sample_times for ref in references]
+
+    def done(i, job_rows):
+        if progress is not None:
+            progress(f"Ts = {jobs[i][1]:g} s, {jobs[i][2]}: ratio " + ", ".join(
+                f"{r['settings']} {_pct(r['ratio'])}" for r in job_rows)
+                + f" ({time.perf_counter() - t0:.0f} s)")
+
+    if executor is not None:  # load the compiled loop here, once, not in every worker
+        warm_up_sampled()
+    rows = [r for job_rows in map_jobs(_study_job, jobs, executor=executor, on_result=done)
+            for r in job_rows]
     largest = {}
     for name in SETTINGS + ((OBSERVED,) if obs is not None else ()):
         good = [r["Ts"] for r in rows if r["settings"] == name and r["reference"] == "sine"
@@ -363,6 +374,15 @@ def _warn(rows, kept, cfg) -> None:
                       f"{rules}: design_for_sampling never lowers delta below the "
                       "configuration's; deploy the continuous design (its own delta, no "
                       "[sampling]) to let it fall", PwlcompWarning, stacklevel=3)
+
+
+def _study_job(job) -> list[dict]:
+    """The rows of one sample time and reference, every setting (a top-level function,
+    for process pools)."""
+    cfg, Ts, ref, drive, obs, duration = job
+    settings = _settings(cfg, Ts, drive) | observer_settings(cfg, Ts, drive, obs)
+    cache: dict = {}
+    return [_row(c, name, ref, duration, cache) for name, c in settings.items()]
 
 
 def _row(cfg, name, ref, duration, cache):
@@ -518,6 +538,7 @@ def deploy_figure(result: dict):
     matplotlib.figure.Figure
     """
     from matplotlib.figure import Figure  # noqa: PLC0415 - only when drawing
+    from matplotlib.ticker import LogLocator  # noqa: PLC0415
 
     refs = list(dict.fromkeys(r["reference"] for r in result["rows"]))
     fig = Figure(figsize=(10.0, 4.6), layout="constrained")
@@ -528,17 +549,24 @@ def deploy_figure(result: dict):
               "designed, without NN": dict(color="0.4", marker="x", ls=":"),
               OBSERVED: dict(color="tab:purple", marker="D", ls="-.")}
     for ax, ref in zip(axes, refs, strict=True):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
         for name, st in styles.items():
             rows = [r for r in result["rows"] if r["reference"] == ref and r["settings"] == name
                     and r["ratio"] is not None and math.isfinite(r["ratio"]) and r["ratio"] > 0]
-            ax.loglog([r["Ts"] * 1e3 for r in rows], [100 * r["ratio"] for r in rows],
-                      label=name, **st)
+            if not rows:  # a setting not run (no observer), or nothing judged: no legend entry
+                continue
+            ax.plot([r["Ts"] * 1e3 for r in rows], [100 * r["ratio"] for r in rows],
+                    label=name, **st)
         ax.axhline(100 * result["target"], color="black", lw=0.7, ls=":")
         ax.set_title(f"{ref} reference, delay {result['delay']}", fontsize=10)
         ax.set_xlabel("sample time Ts (ms)")
-        ax.grid(True, which="both", alpha=0.3)
+        for axis in (ax.xaxis, ax.yaxis):  # minor ticks at 2 and 5 only: less than half
+            axis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))  # the drawing time of all 8
+        ax.grid(True, which="major", alpha=0.3)
     axes[0].set_ylabel("rms deviation / PI alone's (%)")
-    axes[0].legend(fontsize=8, loc="upper left")
+    if axes[0].get_legend_handles_labels()[0]:  # (nothing judged: nothing drawn)
+        axes[0].legend(fontsize=8, loc="upper left")
     fig.suptitle("The NN compensator on a digital drive: the paper's settings vs "
                  "design_for_sampling (dotted: the 1 % target)")
     return fig

@@ -254,3 +254,17 @@ def test_a_ratio_is_printed_on_its_side_of_the_target(x, text):
     from pwlcomp.studies.deploy import _pct
 
     assert _pct(x) == text
+
+
+def test_a_pool_gives_the_same_rows_in_the_same_order():
+    """One job per sample time and reference on a forked pool: the rows are those of the
+    serial study, in its order (each run is deterministic: fixed-step, no solver)."""
+    from pwlcomp.studies.pool import local_pool
+
+    kw = dict(sample_times=(2e-3, 1e-3), duration=2.0)
+    serial = deploy_study(None, **kw)
+    with local_pool(2) as pool:
+        pooled = deploy_study(None, executor=pool, **kw)
+    assert pooled["rows"] == serial["rows"] and pooled["largest_Ts"] == serial["largest_Ts"]
+    assert [(r["Ts"], r["reference"]) for r in pooled["rows"]][::4] == [
+        (2e-3, "sine"), (2e-3, "square"), (1e-3, "sine"), (1e-3, "square")]

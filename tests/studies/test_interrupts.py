@@ -120,14 +120,18 @@ def test_signal_to_the_parent_ends_the_workers(tmp_path, argv, sig, group, statu
         assert err.strip().splitlines()[-1].endswith("error: interrupted")
 
 
-def test_deploy_sigterm_exits_130(tmp_path):
-    """deploy runs in this process (no pool): SIGTERM is Ctrl-C there too, exit 130
-    (it died with the signal's own status, -15, and no word). The interrupt lands inside
-    the compiled sampled loop, where numba wraps it in a SystemError: still 130, not an
-    internal error."""
-    proc = subprocess.Popen(CLI + ["deploy", "--out", "d", "--quiet"], cwd=tmp_path,
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_deploy_sigterm_exits_130(tmp_path, workers):
+    """deploy: SIGTERM is Ctrl-C there too, exit 130 (it died with the signal's own
+    status, -15, and no word), and its pool's workers are ended. An interrupt that lands
+    inside the compiled sampled loop (``--workers 1``: the runs in this process) is
+    wrapped by numba in a SystemError: still 130, not an internal error."""
+    # --duration 90 (at most MAX_SAMPLES at 0.1 ms): a study of 5 to 10 s, which the signal
+    # lands inside
+    proc = subprocess.Popen(CLI + ["deploy", "--out", "d", "--quiet", "--duration", "90",
+                                   "--workers", workers], cwd=tmp_path,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)  # imported and simulating (the default study takes ~30 s)
+    time.sleep(3.0)  # imported (about 2 s) and simulating
     assert proc.poll() is None
     proc.send_signal(signal.SIGTERM)
     t0 = time.monotonic()

@@ -39,7 +39,7 @@ else:  # pragma: no cover - numba is a dependency
     def njit(**_options):  # type: ignore[no-redef]
         return lambda func: func
 
-__all__ = ["simulate_sampled_fused"]
+__all__ = ["simulate_sampled_fused", "warm_up_sampled"]
 
 #: the Python-evaluated signals at each sample: [w_d, T_d, n_w, n_T]
 N_EXT = 4
@@ -228,6 +228,20 @@ def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
         squeeze=None,
     )
     return resp
+
+
+def warm_up_sampled() -> None:
+    """Load the compiled sampled loop (from numba's cache, or compile it) in this process.
+
+    Worth calling before forking workers (:func:`pwlcomp.studies.pool.local_pool`):
+    each would otherwise load it itself, a few tenths of a second each.
+    """
+    from ...params.paper import PaperConfig  # noqa: PLC0415 - a cycle at import time
+    from ...params.sampling import SamplingParams  # noqa: PLC0415
+    from ...signals.references import Sine  # noqa: PLC0415
+
+    cfg = PaperConfig(sampling=SamplingParams(1e-3))
+    simulate_sampled_fused(Scenario(cfg, "nn", Sine(), t=np.arange(2) * 1e-3))
 
 
 def _check_order(lay, ctrl_names, comp_prefix, delay) -> None:
