@@ -1,8 +1,9 @@
 """Every tutorial notebook runs from a clean kernel, and its saved outputs are current.
 
 A saved number and a fresh one agree when they differ by at most one unit in their last
-printed digit: a value computed on another CPU may round to the neighbouring digits, and
-nothing finer than the printed digits is claimed. That holds only if every number a
+printed digit (``tests/_numbers.py``, the README's rule too): a value computed on another
+CPU may round to the neighbouring digits, and nothing finer than the printed digits is
+claimed. That holds only if every number a
 notebook prints is *computed* to better than its last digit, so the notebooks print with
 explicit formats and run the loops whose small deviations they print at tight tolerances
 (rtol 1e-10: at simulate's default 1e-6 the nn loop's 2e-5 rad/s deviation moves by 1 % from
@@ -13,16 +14,15 @@ word; the count of plots must match too.
 
 from __future__ import annotations
 
-import re
-from decimal import Decimal
 from pathlib import Path
 
 import nbformat
 import pytest
+from _numbers import NUM as _NUM
+from _numbers import same_text, significant
 from nbclient import NotebookClient
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "tutorials").glob("*.ipynb"))
-_NUM = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
 #: more significant digits than this in a saved number: an unformatted repr
 MAX_DIGITS = 6
 
@@ -45,30 +45,9 @@ def _texts_and_images(nb):
     return texts, images
 
 
-def _last_unit(text: str) -> Decimal:
-    """One unit in the last printed digit of a number as printed (0 for an integer)."""
-    d = Decimal(text)
-    if not re.search(r"[.eE]", text):
-        return Decimal(0)
-    return Decimal((0, (1,), d.as_tuple().exponent))
-
-
-def _significant(text: str) -> int:
-    return len(Decimal(text).as_tuple().digits) if float(text) else 1
-
-
-def _same_number(saved: str, fresh: str) -> bool:
-    unit = max(_last_unit(saved), _last_unit(fresh))
-    return abs(Decimal(saved) - Decimal(fresh)) <= unit
-
-
 def _same_text(saved: str, fresh: str) -> bool:
     # line order may differ (connection_table iterates over a set of signal names)
-    saved, fresh = ("\n".join(sorted(x.splitlines())) for x in (saved, fresh))
-    if _NUM.sub("#", saved) != _NUM.sub("#", fresh):
-        return False
-    return all(_same_number(a, b)
-               for a, b in zip(_NUM.findall(saved), _NUM.findall(fresh), strict=True))
+    return same_text(saved, fresh, sort_lines=True)
 
 
 @pytest.mark.parametrize("saved, fresh, same", [
@@ -103,7 +82,7 @@ def test_there_are_four_tutorials():
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_saved_numbers_carry_only_the_digits_they_are_computed_to(path):
     texts, _ = _texts_and_images(nbformat.read(path, as_version=4))
-    long = [n for t in texts for n in _NUM.findall(t) if _significant(n) > MAX_DIGITS]
+    long = [n for t in texts for n in _NUM.findall(t) if significant(n) > MAX_DIGITS]
     assert not long, f"print these with an explicit format: {long[:5]}"
 
 
