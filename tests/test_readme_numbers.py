@@ -151,9 +151,6 @@ def test_leaderboard_headline(board):
     _prose(f"without v2 the network runs away in {runaway} of {len(board['cases'])} cases")
 
 
-@pytest.mark.xfail(strict=True, reason="README's prose (\"Which compensator?\", outside the "
-                   "generated tables) says the NN is at 3.52e-4 on the paper's sine; it is "
-                   "3.45e-4 now. Remove this mark with the fix.")
 def test_leaderboard_prose_on_the_paper_s_sine(board):
     row = {(r["case"], r["sampling"], r["compensator"]): r for r in board["rows"]}
     sine = "configured actuator, sine"
@@ -164,3 +161,21 @@ def test_leaderboard_prose_on_the_paper_s_sine(board):
 def test_observer_tables(observer):
     _check("observer-tau", rt.observer_tau_table(observer))
     _check("observer-sensing", rt.observer_sensing_table(observer))
+
+
+def test_v2_alone_against_the_nn_in_each_column(board):
+    """"The network is not worth it here": v2 alone's ratio over the NN's, case by case,
+    in each column (counts exact; percentages to the README's whole digits)."""
+    ratio = {}
+    for r in board["rows"]:
+        ratio.setdefault((r["case"], r["sampling"]), {})[r["compensator"]] = r["ratio"]
+    q = {s: [v["NN without network"] / v["NN (paper)"] for (c, ss), v in ratio.items()
+             if ss == s and v.get("NN without network") and v.get("NN (paper)")]
+         for s in board["samplings"]}
+    cont, khz, obs = (q[s] for s in board["samplings"])
+    assert len(cont) == 29 and max(abs(x - 1) for x in cont) < 0.02  # "within 2 % on all 29"
+    assert sum(x > 1 for x in khz) == 1                               # "10 % worse on one"
+    _prose(f"1 kHz better on {sum(x < 1 for x in khz)} of them (by up to "
+           f"{100 * (1 - min(khz)):.1f} %) and {100 * (max(khz) - 1):.1f} % worse on one random "
+           f"loop, without a torque sensor better on {sum(x < 1 for x in obs)} (that loop "
+           f"{100 * (max(obs) - 1):.1f} % worse)")
