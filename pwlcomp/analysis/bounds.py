@@ -28,6 +28,7 @@ import numpy as np
 from .. import _validate as _v
 from ..errors import SimulationError, UnboundedRunWarning, UncheckedRunWarning
 from ..params.paper import PaperConfig
+from ..signals.faults import signal_values
 from ..signals.references import SINE, SQUARE, compiled_kernel
 
 __all__ = [
@@ -471,11 +472,11 @@ def check_bounded(resp, scenario, on_unbounded) -> None:
     torque = 0.0
     if disturbance is not None:
         points = np.unique(np.concatenate([t, disturbance.breaks(float(t[-1]))]))
-        torque += max(abs(disturbance(s)) for s in points)
+        torque += float(np.max(np.abs(signal_values(disturbance, points))))
     if noise is not None:
-        n = np.abs(np.array([noise(s) for s in t]))
-        w_d_max += float(n[:, 0].max())
-        torque += float(n[:, 1].max())
+        n = np.abs(signal_values(noise, t))
+        w_d_max += float(n[0].max())
+        torque += float(n[1].max())
     fr = cfg.plant.friction
     if fr is not None:
         torque += fr.coulomb

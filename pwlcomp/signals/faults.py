@@ -29,7 +29,7 @@ from .._jit import jitable
 from ..nonlinearity import Nonlinearity, check_actuator
 from .references import step_breaks
 
-__all__ = ["StepDisturbance", "MeasurementNoise", "ActuatorChange"]
+__all__ = ["StepDisturbance", "MeasurementNoise", "ActuatorChange", "signal_values"]
 
 _CHUNK = 1024
 _KEEP = 8  # chunks kept in memory per MeasurementNoise
@@ -82,6 +82,25 @@ class StepDisturbance:
         """
         return self.magnitude if t >= self.time else 0.0
 
+    def values(self, t) -> np.ndarray:
+        """``T_d`` at each time of ``t``: :meth:`__call__` over an array, value for value.
+
+        Parameters
+        ----------
+        t : array_like
+            Times (s).
+
+        Returns
+        -------
+        numpy.ndarray
+
+        Examples
+        --------
+        >>> StepDisturbance(8.0, 0.3).values([7.9, 8.0]).tolist()
+        [0.0, 0.3]
+        """
+        return np.where(np.asarray(t, dtype=float) >= self.time, self.magnitude, 0.0)
+
     def breaks(self, t_end: float) -> list[float]:
         """The step's time, if it falls inside the run.
 
@@ -96,6 +115,38 @@ class StepDisturbance:
             ``[time]`` if ``0 < time < t_end``, else empty.
         """
         return step_breaks(self.time, t_end)
+
+
+def signal_values(signal, t) -> np.ndarray:
+    """``signal`` at every time of ``t``: its ``values(t)`` where it has one (pwlcomp's
+    disturbances and noise: their ``__call__`` elementwise, bit for bit), else one call
+    per time.
+
+    Parameters
+    ----------
+    signal : callable
+        ``t -> value`` (a disturbance's float, the noise's ``(n_w, n_T)``).
+    t : array_like
+        Times (s).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(len(t),)`` for a scalar signal, ``(2, len(t))`` for a pair-valued one
+        (the noise: row 0 ``n_w``, row 1 ``n_T``).
+
+    Examples
+    --------
+    >>> signal_values(StepDisturbance(1.0, 0.5), [0.0, 2.0]).tolist()
+    [0.0, 0.5]
+    >>> signal_values(lambda s: 2 * s, [1.0, 2.0]).tolist()
+    [2.0, 4.0]
+    """
+    vectorised = getattr(signal, "values", None)
+    if vectorised is not None:
+        return vectorised(t)
+    out = np.array([signal(s) for s in np.asarray(t, dtype=float)], dtype=float)
+    return out.T if out.ndim == 2 else out
 
 
 @jitable
@@ -253,6 +304,36 @@ class MeasurementNoise:
         k, frac = noise_point(t, self.sample_time)
         z = noise_join(self._sample(k), self._sample(k + 1), frac)
         return float(self.w_std * z[0]), float(self.T_std * z[1])
+
+    def values(self, t) -> np.ndarray:
+        """``(n_w, n_T)`` at each time of ``t``, shape ``(2, len(t))``: :meth:`__call__`
+        over an array, bit for bit (the same samples, the same arithmetic elementwise).
+
+        Parameters
+        ----------
+        t : array_like
+            Times (s), one-dimensional; negative ones are treated as 0.
+
+        Returns
+        -------
+        numpy.ndarray
+
+        Examples
+        --------
+        >>> noise = MeasurementNoise(w_std=0.01, T_std=0.02, seed=3)
+        >>> noise.values([0.0, 1.234])[:, 1].tolist() == list(noise(1.234))
+        True
+        """
+        t = np.asarray(t, dtype=float).reshape(-1)
+        if not t.size:
+            return np.zeros((2, 0))
+        s = np.maximum(t, 0.0) / self.sample_time          # noise_point, elementwise
+        k = np.floor(s)
+        frac = s - k
+        k = k.astype(np.int64)
+        z = self.standard_samples(float(t.max()))
+        joined = noise_join(z[:, k], z[:, k + 1], frac)
+        return np.stack((self.w_std * joined[0], self.T_std * joined[1]))
 
 
 @dataclass(frozen=True)

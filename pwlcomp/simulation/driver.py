@@ -174,6 +174,20 @@ class _GuardedDisturbance(_Watched):
     def __call__(self, t):
         return self._check(t, f"disturbance({t!r})", self._call(t))
 
+    def values(self, t) -> np.ndarray:
+        """The disturbance at every time of ``t``: one array call for pwlcomp's own
+        signals (whose ``values`` is their ``__call__`` elementwise), else one checked
+        call per time; a value out of range is named as a single call names it."""
+        t = np.asarray(t, dtype=float)
+        vectorised = getattr(self.inner, "values", None)
+        if vectorised is not None:
+            v = np.asarray(vectorised(t), dtype=float)
+            if v.shape == t.shape and np.all(np.abs(v) <= SIGNAL_LIMIT):
+                if t.size:
+                    self.t_last = float(t[-1])
+                return v
+        return np.array([self(s) for s in t], dtype=float)
+
 
 def _guard_inputs(ref, disturbance, mode, t):
     """Wrap the Python-evaluated signals; try a callable reference before the run

@@ -7,7 +7,12 @@ import pytest
 
 import pwlcomp as pc
 from pwlcomp.nonlinearity import Backlash, DeadZone
-from pwlcomp.signals.faults import ActuatorChange, MeasurementNoise, StepDisturbance
+from pwlcomp.signals.faults import (
+    ActuatorChange,
+    MeasurementNoise,
+    StepDisturbance,
+    signal_values,
+)
 
 
 def test_step_disturbance():
@@ -108,3 +113,24 @@ def test_faults_stay_bounded_and_nn_recovers(backend):
         nn = pc.metrics(nn_run, lin)
         assert np.max(np.abs(nn_run.states)) < 1e3, name
         assert nn["rms_deviation"] < 0.1 * pwl["rms_deviation"], name
+
+
+@pytest.mark.parametrize("sample_time", [0.01, 1e-3, 0.37])
+def test_noise_values_are_its_calls_bit_for_bit(sample_time):
+    """The sampled loop and the bound check read the noise through ``values`` (one
+    array call instead of 20 000 Python calls per run): it must be ``__call__``
+    exactly, at sample instants, between them, before 0 and across chunk edges."""
+    noise = MeasurementNoise(w_std=0.01, T_std=0.003, seed=5, sample_time=sample_time)
+    t = np.concatenate([[-1.0, 0.0], np.linspace(0.0, 2000 * sample_time, 4001),
+                        np.random.default_rng(0).uniform(0, 2100 * sample_time, 500)])
+    got = noise.values(t)
+    want = np.array([noise(s) for s in t]).T
+    assert got.shape == (2, t.size) and np.array_equal(got, want)
+
+
+def test_step_values_and_signal_values_are_the_calls():
+    d = StepDisturbance(time=0.5, magnitude=-0.2)
+    t = np.array([0.0, 0.4999999, 0.5, 3.0])
+    assert np.array_equal(d.values(t), [d(s) for s in t])
+    assert np.array_equal(signal_values(d, t), [d(s) for s in t])
+    assert np.array_equal(signal_values(lambda s: (s, 2 * s), t), np.array([t, 2 * t]))

@@ -29,6 +29,7 @@ from ...loops.modes import LOOP_OUTPUTS
 from ...loops.scenario import Scenario
 from ...nonlinearity.kernels import actuator_sample
 from ...params.paper import sampling_of
+from ...signals.faults import signal_values
 from ...signals.references import compiled_kernel, reference_kernel
 from ..guard import DIVERGED, DIVERGENCE_LIMIT, RunGuard, Solver
 
@@ -124,9 +125,9 @@ def _external(ref, disturbance, noise, t, compiled):
     if compiled is None:
         ext[:, 0] = [ref(s)[0] for s in t]
     if disturbance is not None:
-        ext[:, 1] = [disturbance(s) for s in t]
+        ext[:, 1] = signal_values(disturbance, t)
     if noise is not None:
-        ext[:, 2:4] = np.array([noise(s) for s in t]).reshape(-1, 2)
+        ext[:, 2:4] = signal_values(noise, t).T
     return ext
 
 
