@@ -563,7 +563,8 @@ def leaderboard_figure(result: dict):
         for (i, j), v in np.ndenumerate(grid):
             if np.isfinite(v):
                 ax.text(j, i, f"{10 ** v:.0e}" if v < -2 else f"{10 ** v:.2f}", ha="center",
-                        va="center", fontsize=5.5, color="white" if v < -3 or v > 0.5 else "k")
+                        va="center", fontsize=5.5, color="white" if v < -3 or v > 0.5 else "k",
+                        in_layout=False)  # inside its cell: the layout need not measure it
         ax.set_xticks(range(len(comps)), comps, rotation=55, ha="right", fontsize=7.5)
         ax.set_yticks(range(len(cases_)), cases_, fontsize=7.5)
         ax.set_title(sampling, fontsize=9)
