@@ -458,3 +458,24 @@ def test_a_flat_segment_leaves_the_sampled_bound_finite(delay):
     assert math.isfinite(got) and got >= 1.0 / dz.plant.B * (1 - 1e-12)
     assert bounds.linear_bound(dz, 0.0, torque_max=1.0, actuators=()) == max(
         1.0 / dz.plant.B, bounds.linear_bound(ideal, 0.0, torque_max=1.0, ideal_only=True))
+
+
+def test_discrete_l1_norm_is_lfilter_s_impulse_response_summed():
+    """The compiled recurrence against scipy.signal.lfilter (a second implementation of
+    the same recurrence) on random stable systems of orders 1 to 5: the same sum up to
+    rounding (rtol 1e-12: the summation orders differ, the responses are < 1e6 samples)."""
+    from scipy.signal import lfilter
+
+    rng = np.random.default_rng(4)
+    for order in range(1, 6):
+        for _ in range(5):
+            poles = rng.uniform(-0.99, 0.99, order)
+            den = np.poly(poles)
+            num = rng.normal(size=rng.integers(1, order + 2))
+            r = np.max(np.abs(poles))
+            n = 2 + int(np.ceil(30.0 / -np.log(r)))
+            b = np.concatenate((np.zeros(len(den) - len(num)), num))
+            impulse = np.zeros(n)
+            impulse[0] = 1.0
+            want = np.sum(np.abs(lfilter(b, den, impulse)))
+            assert bounds.discrete_l1_norm(num, den) == pytest.approx(want, rel=1e-12)

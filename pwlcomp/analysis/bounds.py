@@ -26,10 +26,18 @@ import warnings
 import numpy as np
 
 from .. import _validate as _v
+from .._jit import HAVE_NUMBA
 from ..errors import SimulationError, UnboundedRunWarning, UncheckedRunWarning
 from ..params.paper import PaperConfig
 from ..signals.faults import signal_values
 from ..signals.references import SINE, SQUARE, compiled_kernel
+
+if HAVE_NUMBA:
+    from numba import njit
+else:  # pragma: no cover - numba is a dependency
+
+    def njit(**_options):  # type: ignore[no-redef]
+        return lambda func: func
 
 __all__ = [
     "l1_norm",
@@ -229,8 +237,9 @@ def _loop_l1(M, B, Kp, Ki, m):
 def discrete_l1_norm(num, den, *, max_samples: int = MAX_IMPULSE_SAMPLES) -> float:
     """``Σ_k |h_k|`` of the causal discrete system ``num(z) / den(z)`` (powers of z, highest first).
 
-    The impulse response is computed by ``scipy.signal.lfilter`` until it has
-    decayed by 30 of its slowest time constants (``|z|^k <= e^-30``); the tail
+    The impulse response is computed (the recurrence ``scipy.signal.lfilter``
+    runs, compiled: :func:`_impulse_l1`) until it has decayed by 30 of its
+    slowest time constants (``|z|^k <= e^-30``); the tail
     beyond is below 1e-13 of the sum. Returns ``inf`` if a pole lies on or
     outside the unit circle (the norm is infinite), and ``nan`` if the decay
     would take more than ``max_samples`` samples (the norm is finite but not
@@ -259,8 +268,6 @@ def discrete_l1_norm(num, den, *, max_samples: int = MAX_IMPULSE_SAMPLES) -> flo
     >>> round(discrete_l1_norm([0.5], [1.0, -0.5]), 12)   # 0.5 + 0.25 + 0.125 + ...
     1.0
     """
-    from scipy.signal import lfilter  # noqa: PLC0415 - only sampled loops need it
-
     num = np.atleast_1d(np.asarray(num, dtype=float))
     den = np.atleast_1d(np.asarray(den, dtype=float))
     if len(num) > len(den) or den[0] == 0:
@@ -272,15 +279,34 @@ def discrete_l1_norm(num, den, *, max_samples: int = MAX_IMPULSE_SAMPLES) -> flo
     if n > max_samples:
         return math.nan  # unknown: finite, but not computed
     b = np.concatenate((np.zeros(len(den) - len(num)), num))
-    impulse = np.zeros(n)
-    impulse[0] = 1.0
-    return float(np.sum(np.abs(lfilter(b, den, impulse))))
+    return float(_impulse_l1(b / den[0], den / den[0], n))
+
+
+@njit(cache=True)
+def _impulse_l1(b, a, n):
+    """``Σ_{k<n} |h_k|``, ``h`` the impulse response of ``b(z)/a(z)`` (``a[0] = 1``,
+    ``len(b) == len(a)``): ``h_k = b_k - Σ_{i>=1} a_i h_{k-i}``, lfilter's recurrence,
+    with the last ``len(a) - 1`` outputs kept (no array of ``n``: a 5e6-sample response
+    costs no memory; 0.3 ms -> 0.03 ms for the 33 000 samples of the paper's loop)."""
+    m = a.shape[0]
+    past = np.zeros(max(m - 1, 1))          # past[i] = h_{k-1-i}
+    total = 0.0
+    for k in range(n):
+        h = b[k] if k < m else 0.0
+        for i in range(1, m):
+            h -= a[i] * past[i - 1]
+        total += abs(h)
+        for i in range(m - 2, 0, -1):
+            past[i] = past[i - 1]
+        past[0] = h
+    return total
 
 
 @functools.lru_cache(maxsize=4096)
-def _sampled_loop_l1(M, B, Kp, Ki, m, Ts, delay):
-    """L1 norms of the sampled linear PI loop with actuator gain ``m`` (at the samples):
-    ``w_d -> w`` and a held plant-input torque ``-> w``.
+def _sampled_loop_l1(M, B, Kp, Ki, m, Ts, delay, which):
+    """An L1 norm of the sampled linear PI loop with actuator gain ``m`` (at the samples):
+    ``which = "h"``: ``w_d -> w``; ``"g"``: a held plant-input torque ``-> w`` (each
+    computed only when asked: an impulse response of up to 30 slow time constants).
 
     Plant (ZOH): ``w+ = a w + b T``, ``a = exp(-B Ts/M)``, ``b = (1 - a)/B``
     (``Ts/M`` for ``B = 0``); PI (forward Euler): ``(Kp (z - 1) + Ki Ts)/(z - 1)``;
@@ -291,13 +317,15 @@ def _sampled_loop_l1(M, B, Kp, Ki, m, Ts, delay):
     if m == 0.0:  # no torque reaches the plant: the loop is open, w_d -> w is 0, and the
         # torque's path is the plant alone, b / (z - a) (the (z - 1) z^d of the loop's
         # polynomial cancels exactly; left in, the PI's pole at 1 read as unbounded)
-        return 0.0, (b / (1.0 - a) if a < 1.0 else math.inf)
+        if which == "h":
+            return 0.0
+        return b / (1.0 - a) if a < 1.0 else math.inf
     open_den = np.polymul(np.polymul([1.0, -a], [1.0, -1.0]), np.r_[1.0, np.zeros(delay)])
     open_num = m * b * np.array([Kp, Ki * Ts - Kp])
     den = np.polyadd(open_den, open_num)
-    h = discrete_l1_norm(open_num, den)
-    g = discrete_l1_norm(b * np.polymul([1.0, -1.0], np.r_[1.0, np.zeros(delay)]), den)
-    return h, g
+    if which == "h":
+        return discrete_l1_norm(open_num, den)
+    return discrete_l1_norm(b * np.polymul([1.0, -1.0], np.r_[1.0, np.zeros(delay)]), den)
 
 
 def linear_bound(config: PaperConfig, w_d_max: float, *, torque_max: float = 0.0,
@@ -359,12 +387,14 @@ def linear_bound(config: PaperConfig, w_d_max: float, *, torque_max: float = 0.0
     for m in slopes:
         if not math.isfinite(m):
             return math.inf
+        torque = torque_max + m * demand_max
         if config.sampling is None:
             h, g = _loop_l1(p.M, B, pi.Kp, pi.Ki, m)
-        else:
-            h, g = _sampled_loop_l1(p.M, B, pi.Kp, pi.Ki, m, config.sampling.Ts,
-                                    config.sampling.delay)
-        bounds.append(_times(h, w_d_max) + _times(g, torque_max + m * demand_max))
+        else:  # only the norms whose input is not 0
+            args = (p.M, B, pi.Kp, pi.Ki, m, config.sampling.Ts, config.sampling.delay)
+            h = _sampled_loop_l1(*args, "h") if w_d_max != 0 else 0.0
+            g = _sampled_loop_l1(*args, "g") if torque != 0 else 0.0
+        bounds.append(_times(h, w_d_max) + _times(g, torque))
     if math.inf in bounds:  # infinite for one slope: no finite bound, known or not
         return math.inf
     if any(math.isnan(b) for b in bounds):  # max() would drop a nan: unknown stays unknown

@@ -139,6 +139,8 @@ def _map(configs, modes, reference, duration, simulate_kwargs, t_min, errors, ex
     ablation), it is simulated once, first, and handed to each of them.
     """
     configs = _check_configs(configs)
+    if executor is not None:  # load the compiled loops here, once: forked workers inherit
+        _warm_up(configs)    # them (each would load them itself, a few tenths of a second)
     args = (tuple(modes), reference, duration, dict(simulate_kwargs), t_min, errors)
     keys = [_linear_loop_key(c) for c in configs]
     unique = list(dict.fromkeys(keys))
@@ -151,6 +153,18 @@ def _map(configs, modes, reference, duration, simulate_kwargs, t_min, errors, ex
         baselines = [by_key[k] for k in keys]
     jobs = [(c, args, b) for c, b in zip(configs, baselines, strict=True)]
     return map_jobs(_run_config_job, jobs, executor=executor, progress=progress, desc=desc)
+
+
+def _warm_up(configs) -> None:
+    """Load the compiled loops the configs will run (from numba's cache) in this process."""
+    from ..simulation.fused.continuous import warm_up  # noqa: PLC0415
+    from ..simulation.fused.sampled import warm_up_sampled  # noqa: PLC0415
+
+    kinds = {c.sampling is None for c in configs}
+    if True in kinds:
+        warm_up()
+    if False in kinds:
+        warm_up_sampled()
 
 
 def sweep(
