@@ -289,6 +289,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--full", action="store_true", help="20 s through the blocks backend")
     ap.add_argument("--repeat", type=int, default=11)
+    ap.add_argument("--mc", type=int, default=0, metavar="N",
+                    help="also time monte_carlo(n=N) of the designed 1 kHz loop on two "
+                         "workers (issue 24: N = 1000)")
     args = ap.parse_args(argv)
     cfg = pc.design_for_sampling(None, 1e-3)
     n = 20001
@@ -348,6 +351,26 @@ def main(argv=None):
           f"{compiled * 1e9 / c_ns:.2f}")
     print(f"  controller_step, Python                {interpreted * 1e9:8.0f} ns   / C "
           f"{interpreted * 1e9 / c_ns:.0f}")
+    if args.mc:
+        _monte_carlo(cfg, args.mc)
+
+
+def _monte_carlo(cfg, n):
+    """monte_carlo(n) of the sampled loop on a forked pool of two: seconds, share bounded,
+    and the same draws' per-draw cost on one worker (20 of them) for the ratio."""
+    from pwlcomp.studies.pool import local_pool
+
+    t0 = time.perf_counter()
+    _, one = pc.monte_carlo(cfg, 20, progress=False)
+    serial = (time.perf_counter() - t0) / 20
+    with local_pool(2) as pool:
+        t0 = time.perf_counter()
+        _, summary = pc.monte_carlo(cfg, n, executor=pool, progress=False)
+        took = time.perf_counter() - t0
+    print(f"monte_carlo(n={n}) of the designed 1 kHz loop (delay 1; linear, pwl and nn, 20 s "
+          f"each, per draw), 2 workers: {took:.2f} s, {100 * summary['fraction_bounded']:.0f} % "
+          f"bounded, median ratio {summary['median_ratio']:.4g}; one draw on one worker "
+          f"{1e3 * serial:.1f} ms (x n / 2 = {serial * n / 2:.1f} s)")
 
 
 if __name__ == "__main__":
