@@ -1283,7 +1283,7 @@ def test_help_texts(capsys):
     assert "%%" not in deploy and "ratio <= 1 %)" in deploy
     assert "--delay N computation delay in samples, 0 ... 100" in deploy
     bench = " ".join(_help(capsys, "bench").split())
-    assert "about a minute" not in bench and "about 15 s on two cores" in bench
+    assert "about a minute" not in bench and "about 10 s on two cores" in bench
     simulate = " ".join(_help(capsys, "simulate").split())
     assert '{"mode", "reference", "duration", "method", "metrics"}' in simulate
     assert '"method": "discrete" for a sampled loop' in simulate

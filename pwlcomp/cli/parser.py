@@ -174,7 +174,7 @@ def _add_digital_drive(sub, common) -> None:
                     "DIR.",
         epilog=_EPILOG)
     p.add_argument("--quick", action="store_true",
-                   help="a subset of the cases (about 15 s on two cores, compiled loops "
+                   help="a subset of the cases (about 10 s on two cores, compiled loops "
                         "cached)")
     p.add_argument("--compensators", metavar="NAME", nargs="+",
                    help="only these compensators (quote names with spaces)")

@@ -336,7 +336,7 @@ def leaderboard(config: PaperConfig | None = None, *, quick: bool = False,
     config : PaperConfig, optional
         The loop the cases are built on (:func:`cases`).
     quick : bool
-        The quick subset of cases (about 15 s on two cores, the loops compiled).
+        The quick subset of cases (about 10 s on two cores, the loops compiled).
     compensators : sequence of str, optional
         A subset of :data:`COMPENSATORS` (``PI only`` is always run: the
         ratios' reference; ``PI, gain-matched`` needs ``NN (paper)``).
