@@ -48,7 +48,7 @@ from .lure import loop_transfer_function, numden
 __all__ = ["phase_crossovers", "limit_cycles", "predict_limit_cycles", "oscillation",
            "real_negative_everywhere", "harmonic_caveat", "THIRD_HARMONIC_LIMIT"]
 
-#: above this ratio |G(3jω)| / |G(jω)| at a predicted cycle the describing function's
+#: above this ratio ``|G(3jω)| / |G(jω)|`` at a predicted cycle the describing function's
 #: prediction gets a caveat. Measured (the tests' cycles against long simulations):
 #: 0.064 (saturation and soft map with two lags: within 1 %), 0.21 (backlash with a
 #: 50 ms lag: -4 %), 0.28 (backlash without a lag: frequency -24.5 %)

@@ -166,6 +166,6 @@ class SamplingParams:
 
 #: most samples of computation delay (a longer one is a different controller)
 MAX_DELAY = 100
-#: the smallest nonzero measurement quantum: v / q stays finite for every |v| below the
+#: the smallest nonzero measurement quantum: ``v / q`` stays finite for every ``|v|`` below the
 #: divergence stop (1e6) with a wide margin (5e-324 made every reading nan: "diverged")
 MIN_QUANTUM = 1e-290

@@ -83,7 +83,7 @@ class StepDisturbance:
         return self.magnitude if t >= self.time else 0.0
 
     def values(self, t) -> np.ndarray:
-        """``T_d`` at each time of ``t``: :meth:`__call__` over an array, value for value.
+        """``T_d`` at each time of ``t``: ``__call__`` over an array, value for value.
 
         Parameters
         ----------
@@ -306,7 +306,7 @@ class MeasurementNoise:
         return float(self.w_std * z[0]), float(self.T_std * z[1])
 
     def values(self, t) -> np.ndarray:
-        """``(n_w, n_T)`` at each time of ``t``, shape ``(2, len(t))``: :meth:`__call__`
+        """``(n_w, n_T)`` at each time of ``t``, shape ``(2, len(t))``: ``__call__``
         over an array, bit for bit (the same samples, the same arithmetic elementwise).
 
         Parameters

@@ -202,8 +202,8 @@ def adaptation_figure(config=None, duration: float | None = None):
     config : PaperConfig, optional
         The loop (the paper's by default).
     duration : float, optional
-        Seconds simulated (the leaderboard's
-        :data:`~pwlcomp.studies.leaderboard.DURATION` by default).
+        Seconds simulated (``DURATION`` of
+        :mod:`pwlcomp.studies.leaderboard` by default).
 
     Returns
     -------
