@@ -148,10 +148,7 @@ def design_for_sampling(config: PaperConfig | None, Ts: float, delay: int = 1, *
     0.661
     """
     cfg = as_config(config)
-    if observer is None:
-        obs = None if cfg.sampling is None else cfg.sampling.observer
-    else:
-        obs = None if observer is False else _v.instance("observer", observer, ObserverParams)
+    obs = _observer(cfg, observer)
     sampling = SamplingParams(Ts, delay, w_quantum, T_quantum, method, obs)
     delay = _v.integer("delay", delay, minimum=0, maximum=MAX_DELAY)
     p = cfg.compensator
@@ -161,6 +158,14 @@ def design_for_sampling(config: PaperConfig | None, Ts: float, delay: int = 1, *
     comp = dataclasses.replace(p, delta=float(max(p.delta, delta)), Kb=float(Kb),
                                KZ1=float(KZ1))
     return dataclasses.replace(cfg, compensator=comp, sampling=sampling)
+
+
+def _observer(cfg: PaperConfig, observer) -> ObserverParams | None:
+    """``observer`` as :func:`design_for_sampling` reads it: ``None``, the configuration's;
+    ``False``, none (a measured ``T``); else an ObserverParams."""
+    if observer is None:
+        return None if cfg.sampling is None else cfg.sampling.observer
+    return None if observer is False else _v.instance("observer", observer, ObserverParams)
 
 
 def _rule(cfg: PaperConfig, sampling: SamplingParams, delay: int
@@ -222,10 +227,7 @@ def rule_delta(config: PaperConfig | None, Ts: float, delay: int = 1, *,
     0.448
     """
     cfg = as_config(config)
-    if observer is None:
-        obs = None if cfg.sampling is None else cfg.sampling.observer
-    else:
-        obs = None if observer is False else _v.instance("observer", observer, ObserverParams)
+    obs = _observer(cfg, observer)
     sampling = SamplingParams(Ts, delay, observer=obs)
     delay = _v.integer("delay", delay, minimum=0, maximum=MAX_DELAY)
     return float(_rule(cfg, sampling, delay)[2])
