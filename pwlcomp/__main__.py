@@ -1,6 +1,6 @@
 """``python -m pwlcomp`` is the ``pwlcomp`` command."""
 
-from .cli import main
+from .cli import run
 
 if __name__ == "__main__":  # pragma: no cover
-    raise SystemExit(main())
+    run()

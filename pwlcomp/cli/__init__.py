@@ -22,6 +22,7 @@ import sys
 import threading
 import warnings
 
+from .. import _stop
 from ._args import PROG, UsageError
 from ._stdout import (
     _RESULTS_ON_STDOUT,
@@ -34,21 +35,25 @@ from ._stdout import (
 from .commands import COMMANDS
 from .parser import build_parser
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["main", "run", "build_parser", "COMMANDS"]
 
 
 def _interrupt(signum, frame):
+    _stop.request()  # kept even if this raise lands in a C callback and is swallowed there
     raise KeyboardInterrupt
 
 
 def _terminate_as_interrupt():
     """SIGTERM while a command runs is Ctrl-C: the same cleanup (a pool's workers are
     ended, files are written whole or not at all) and exit 130, instead of dying at
-    once with the workers left running. Returns the handler to put back (``None``
-    off the main thread, where no handler can be set)."""
+    once with the workers left running; Ctrl-C gets the same handler, which also sets
+    :mod:`pwlcomp._stop`'s flag (an interrupt swallowed inside a C callback is still
+    honoured at the next job). Returns the two handlers to put back (``None`` off the
+    main thread, where no handler can be set)."""
     if threading.current_thread() is not threading.main_thread():
         return None
-    return signal.signal(signal.SIGTERM, _interrupt)
+    _stop.clear()
+    return signal.signal(signal.SIGTERM, _interrupt), signal.signal(signal.SIGINT, _interrupt)
 
 
 def _interrupted(exc: BaseException) -> bool:
@@ -75,6 +80,28 @@ def _raised_outside(exc: BaseException) -> str | None:
     module = tb.tb_frame.f_globals.get("__name__", "")
     top = module.split(".")[0]
     return None if top in ("pwlcomp", "argparse", "") else top
+
+
+def run() -> None:
+    """The ``pwlcomp`` command (and ``python -m pwlcomp``): :func:`main`, then exit.
+
+    An interrupted command (status 130) leaves at once, without the interpreter's exit
+    routines: concurrent.futures joins its pools' manager threads there, and one whose
+    worker was ended while it wrote a result waits in ``recv()`` for the rest of that
+    message for ever (1 run in 4 of ``pwlcomp reproduce`` + SIGTERM under the test suite).
+    Nothing is lost: the files are written whole or not at all before, the streams are
+    flushed here, and the workers end with their parent (``PR_SET_PDEATHSIG``).
+    """
+    status = main()
+    if status == 130:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                if stream is not None:
+                    stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(130)
+    raise SystemExit(status)
 
 
 def main(argv=None) -> int:
@@ -170,4 +197,6 @@ def main(argv=None) -> int:
         if isinstance(sys.stdout, _Stdout):
             sys.stdout = real_stdout
         if previous_term is not None:
-            signal.signal(signal.SIGTERM, previous_term)
+            signal.signal(signal.SIGTERM, previous_term[0])
+            signal.signal(signal.SIGINT, previous_term[1])
+        _stop.clear()

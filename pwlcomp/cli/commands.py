@@ -195,8 +195,12 @@ def _cmd_analyze(args) -> int:
 
 def _write_set(folder: Path, files: dict, known, what: str) -> tuple[list, list]:
     """``files`` (name -> bytes) into ``folder`` as one set; the command's other files
-    (``known``) that a previous run left there are removed in the same commit."""
+    (``known``) that a previous run left there are removed in the same commit; none
+    after an interrupt that was asked for (:mod:`pwlcomp._stop`)."""
+    from .. import _stop
     from .._io import atomic_write_set
+
+    _stop.check()
 
     stale = [n for n in known if n not in files and (folder / n).exists()]
     paths = _write(lambda: atomic_write_set(folder, list(files.items()), remove=stale),

@@ -16,6 +16,7 @@ import time
 from collections.abc import Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 
+from .. import _stop
 from .. import _validate as _v
 
 __all__ = ["map_jobs", "local_pool", "available_cores", "end_workers"]
@@ -81,6 +82,7 @@ def map_jobs(func, jobs: Sequence, *, executor: Executor | None = None,
     try:
         if executor is None:
             for i, job in enumerate(jobs):
+                _stop.check()  # an interrupt a C callback swallowed (pwlcomp._stop)
                 results[i] = func(job)
                 if on_result is not None:
                     on_result(i, results[i])
@@ -92,6 +94,7 @@ def map_jobs(func, jobs: Sequence, *, executor: Executor | None = None,
                 for i, job in enumerate(jobs):
                     futures[executor.submit(func, job)] = i
                 for fut in as_completed(futures):
+                    _stop.check()  # an interrupt a C callback swallowed (pwlcomp._stop)
                     i = futures[fut]
                     results[i] = fut.result()
                     if on_result is not None:
@@ -157,6 +160,24 @@ def end_workers(executor: Executor, grace: float = 2.0) -> None:
                 p.join(1.0)
         except (OSError, ValueError, AttributeError):
             pass
+    # A worker ended while it wrote a result leaves half a message in the result pipe, and
+    # the pool's manager thread blocked in recv() for the rest of it: the interpreter then
+    # waited for that thread at exit for ever (seen 1 run in 5 of reproduce + SIGTERM). With
+    # the workers gone, this process's own copy is the pipe's last write end: closing it
+    # turns the wait into end-of-file, which the manager takes as a broken pool, and exits.
+    writer = getattr(getattr(executor, "_result_queue", None), "_writer", None)
+    if writer is not None and not any(_alive(p) for p in procs):
+        try:
+            writer.close()
+        except OSError:
+            pass
+
+
+def _alive(proc) -> bool:
+    try:
+        return proc.is_alive()
+    except (OSError, ValueError, AttributeError):  # closed: not running
+        return False
 
 
 def _worker_signals() -> None:

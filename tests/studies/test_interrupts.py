@@ -139,3 +139,47 @@ def test_deploy_sigterm_exits_130(tmp_path, workers):
     assert proc.returncode == 130 and time.monotonic() - t0 < EXIT_WITHIN, err
     assert err.strip().splitlines()[-1] == "pwlcomp deploy: error: interrupted"
     assert not (tmp_path / "d" / "deploy.json").exists()
+
+
+def test_a_swallowed_interrupt_stops_the_jobs_at_the_next_one():
+    """A KeyboardInterrupt raised inside a C callback (numba loading compiled code calls back
+    through ctypes) is printed as "ignored" and lost; the CI saw deploy then finish and exit 0
+    after SIGTERM. The handler's flag (pwlcomp._stop) is checked before each job."""
+    from pwlcomp import _stop
+    from pwlcomp.studies.pool import map_jobs
+
+    ran = []
+
+    def job(i):
+        ran.append(i)
+        if i == 1:
+            _stop.request()  # as the handler does, its raise swallowed
+        return i
+
+    _stop.clear()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            map_jobs(job, range(5))
+    finally:
+        _stop.clear()
+    assert ran == [0, 1]
+
+
+def test_a_swallowed_interrupt_writes_nothing_and_exits_130(tmp_path, monkeypatch, capsys):
+    from pwlcomp import _stop
+    from pwlcomp.cli import main
+    from pwlcomp.studies import deploy
+
+    real = deploy.deploy_study
+
+    def study(*args, **kwargs):
+        out = real(*args, **kwargs)
+        _stop.request()  # the signal arrived, its KeyboardInterrupt lost in a callback
+        return out
+
+    monkeypatch.setattr(deploy, "deploy_study", study)
+    status = main(["deploy", "--Ts", "5e-3", "--duration", "1", "--workers", "1", "--quiet",
+                   "--out", str(tmp_path / "d")])
+    assert status == 130 and not (tmp_path / "d" / "deploy.json").exists()
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "pwlcomp deploy: error: interrupted"
+    assert not _stop.requested()  # cleared for the next command in this process
