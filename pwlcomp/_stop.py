@@ -28,6 +28,10 @@ def clear() -> None:
 def requested() -> bool:
     """Whether a stop was asked for and not yet cleared.
 
+    Returns
+    -------
+    bool
+
     Examples
     --------
     >>> clear(); request(); requested()

@@ -25,7 +25,7 @@ MAX_FUNCTION_BODY = 100
 #: package's own private modules and ``errors``); a module may import only from its
 #: own layer and the layers before it
 LAYERS = (
-    ("foundations", ("_version", "_validate", "_jit", "_io", "_lazy", "errors", "_mpl")),
+    ("foundations", ("_version", "_validate", "_jit", "_io", "_lazy", "_stop", "errors", "_mpl")),
     ("nonlinearity", ("nonlinearity",)),
     ("params", ("params",)),
     ("signals", ("signals",)),

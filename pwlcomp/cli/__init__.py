@@ -91,6 +91,11 @@ def run() -> None:
     message for ever (1 run in 4 of ``pwlcomp reproduce`` + SIGTERM under the test suite).
     Nothing is lost: the files are written whole or not at all before, the streams are
     flushed here, and the workers end with their parent (``PR_SET_PDEATHSIG``).
+
+    Raises
+    ------
+    SystemExit
+        With :func:`main`'s status (any but 130).
     """
     status = main()
     if status == 130:
