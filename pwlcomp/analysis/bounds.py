@@ -320,12 +320,17 @@ def _sampled_loop_l1(M, B, Kp, Ki, m, Ts, delay, which):
         if which == "h":
             return 0.0
         return b / (1.0 - a) if a < 1.0 else math.inf
-    open_den = np.polymul(np.polymul([1.0, -a], [1.0, -1.0]), np.r_[1.0, np.zeros(delay)])
+    # (z - a)(z - 1) z^d + m b (Kp z + Ki Ts - Kp), written out (the same coefficients as
+    # numpy's polymul and polyadd give, without their poly1d round trips)
     open_num = m * b * np.array([Kp, Ki * Ts - Kp])
-    den = np.polyadd(open_den, open_num)
+    den = np.zeros(3 + delay)
+    den[:3] = (1.0, -1.0 - a, a)
+    den[-2:] += open_num
     if which == "h":
         return discrete_l1_norm(open_num, den)
-    return discrete_l1_norm(b * np.polymul([1.0, -1.0], np.r_[1.0, np.zeros(delay)]), den)
+    num = np.zeros(2 + delay)
+    num[:2] = (b, -b)                                    # b (z - 1) z^d
+    return discrete_l1_norm(num, den)
 
 
 def linear_bound(config: PaperConfig, w_d_max: float, *, torque_max: float = 0.0,
