@@ -360,8 +360,9 @@ def _monte_carlo(cfg, n):
     and the same draws' per-draw cost on one worker (20 of them) for the ratio."""
     from pwlcomp.studies.pool import local_pool
 
+    pc.monte_carlo(cfg, 2, progress=False)                 # loaded, warm
     t0 = time.perf_counter()
-    _, one = pc.monte_carlo(cfg, 20, progress=False)
+    pc.monte_carlo(cfg, 20, progress=False)
     serial = (time.perf_counter() - t0) / 20
     with local_pool(2) as pool:
         t0 = time.perf_counter()
