@@ -37,18 +37,9 @@ def _continuous() -> None:
 
 
 def _sampled() -> None:
-    import numpy as np  # noqa: PLC0415
+    from .sampled import warm_up_sampled  # noqa: PLC0415
 
-    from ...analysis.bounds import discrete_l1_norm  # noqa: PLC0415
-    from ...loops.scenario import Scenario  # noqa: PLC0415
-    from ...params.paper import PaperConfig  # noqa: PLC0415
-    from ...params.sampling import SamplingParams  # noqa: PLC0415
-    from ...signals.references import Sine  # noqa: PLC0415
-    from .sampled import simulate_sampled_fused  # noqa: PLC0415
-
-    cfg = PaperConfig(sampling=SamplingParams(Ts=1e-3))
-    simulate_sampled_fused(Scenario(cfg, "nn", Sine(), t=np.arange(3) * 1e-3))
-    discrete_l1_norm([0.5], [1.0, -0.5])  # the sampled loop's bound (its impulse response)
+    warm_up_sampled()
 
 
 #: the two compiled loops, by name: each function compiles (or loads) one by a short

@@ -232,17 +232,22 @@ def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
 
 
 def warm_up_sampled() -> None:
-    """Load the compiled sampled loop (from numba's cache, or compile it) in this process.
+    """Load the compiled sampled loop and its bound's kernel (from numba's cache, or
+    compile them) in this process, on a short run of the paper's nn loop.
 
-    Worth calling before forking workers (:func:`pwlcomp.studies.pool.local_pool`):
-    each would otherwise load it itself, a few tenths of a second each.
+    What ``pip install .`` compiles into the package
+    (:mod:`pwlcomp.simulation.fused.precompile`), and worth calling before forking
+    workers (:func:`pwlcomp.studies.pool.local_pool`): each would otherwise load it
+    itself, a few tenths of a second each.
     """
-    from ...params.paper import PaperConfig  # noqa: PLC0415 - a cycle at import time
+    from ...analysis.bounds import discrete_l1_norm  # noqa: PLC0415 - a cycle at import
+    from ...params.paper import PaperConfig  # noqa: PLC0415
     from ...params.sampling import SamplingParams  # noqa: PLC0415
     from ...signals.references import Sine  # noqa: PLC0415
 
     cfg = PaperConfig(sampling=SamplingParams(1e-3))
-    simulate_sampled_fused(Scenario(cfg, "nn", Sine(), t=np.arange(2) * 1e-3))
+    simulate_sampled_fused(Scenario(cfg, "nn", Sine(), t=np.arange(3) * 1e-3))
+    discrete_l1_norm([0.5], [1.0, -0.5])  # the sampled loop's bound (its impulse response)
 
 
 def _check_order(lay, ctrl_names, comp_prefix, delay) -> None:
