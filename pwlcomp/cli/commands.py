@@ -27,7 +27,6 @@ def _load(args):
 def _check_duration(cfg, duration: float) -> None:
     """A continuous run reports every DEFAULT_DT: ``--duration`` must hold one step, and
     at most MAX_SAMPLES of them (said in the command's terms: it has no dt)."""
-    from ..simulation.grid import MAX_SAMPLES
     from ..simulation.guard import DEFAULT_DT
 
     step, what = ((cfg.sampling.Ts, "samples (one per [sampling] Ts = {} s)") if cfg.sampled
@@ -35,22 +34,24 @@ def _check_duration(cfg, duration: float) -> None:
     if not cfg.sampled and duration < DEFAULT_DT:
         raise UsageError(f"argument --duration: must be at least the output step "
                          f"{DEFAULT_DT:g} s, got {duration!r}")
-    if duration / step + 1 > MAX_SAMPLES:
-        raise UsageError(f"argument --duration: {duration:g} s asks for "
-                         f"{duration / step + 1:.12g} {what.format(f'{step:g}')}; at most "
-                         f"{MAX_SAMPLES}: use --duration <= {(MAX_SAMPLES - 1) * step:g}")
+    _at_most_max_samples(duration, step, what.format(f"{step:g}"))
 
 
 def _check_samples(duration: float, Ts: float) -> None:
     """deploy's runs are sampled at each --Ts: the shortest must leave at most
     MAX_SAMPLES samples in --duration (said in the command's terms)."""
+    _at_most_max_samples(duration, Ts, f"samples at --Ts {Ts:g} s", " or longer sample times")
+
+
+def _at_most_max_samples(duration: float, step: float, what: str, other: str = "") -> None:
+    """``--duration`` holds at most MAX_SAMPLES samples ``step`` apart, or the error
+    says how many it asks for (``what``) and the longest that fits (or ``other``)."""
     from ..simulation.grid import MAX_SAMPLES
 
-    if duration / Ts + 1 > MAX_SAMPLES:
+    if duration / step + 1 > MAX_SAMPLES:
         raise UsageError(f"argument --duration: {duration:g} s asks for "
-                         f"{duration / Ts + 1:.12g} samples at --Ts {Ts:g} s; at most "
-                         f"{MAX_SAMPLES}: use --duration <= {(MAX_SAMPLES - 1) * Ts:g} or "
-                         "longer sample times")
+                         f"{duration / step + 1:.12g} {what}; at most {MAX_SAMPLES}: use "
+                         f"--duration <= {(MAX_SAMPLES - 1) * step:g}{other}")
 
 
 def _prepare_folder(path: Path, what: str) -> None:
