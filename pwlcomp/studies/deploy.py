@@ -538,9 +538,10 @@ def deploy_figure(result: dict):
     matplotlib.figure.Figure
     """
     from matplotlib.figure import Figure  # noqa: PLC0415 - only when drawing
-    from matplotlib.ticker import LogLocator  # noqa: PLC0415
+    from matplotlib.ticker import LogLocator, NullLocator  # noqa: PLC0415
 
     refs = list(dict.fromkeys(r["reference"] for r in result["rows"]))
+    ts_ms = sorted({r["Ts"] * 1e3 for r in result["rows"]})
     fig = Figure(figsize=(10.0, 4.6), layout="constrained")
     axes = fig.subplots(1, len(refs), squeeze=False, sharey=True)[0]
     styles = {"as configured": dict(color="tab:red", marker="o"),
@@ -561,8 +562,12 @@ def deploy_figure(result: dict):
         ax.axhline(100 * result["target"], color="black", lw=0.7, ls=":")
         ax.set_title(f"{ref} reference, delay {result['delay']}", fontsize=10)
         ax.set_xlabel("sample time Ts (ms)")
-        for axis in (ax.xaxis, ax.yaxis):  # minor ticks at 2 and 5 only: less than half
-            axis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))  # the drawing time of all 8
+        # the x ticks are the sample times run, labelled as numbers (log-axis minor labels
+        # read "2 x 10^0" over a short range); y: minor ticks at 2 and 5 only (less than
+        # half the drawing time of all eight)
+        ax.set_xticks(ts_ms, [f"{v:g}" for v in ts_ms])
+        ax.xaxis.set_minor_locator(NullLocator())
+        ax.yaxis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
         ax.grid(True, which="major", alpha=0.3)
     axes[0].set_ylabel("rms deviation / PI alone's (%)")
     if axes[0].get_legend_handles_labels()[0]:  # (nothing judged: nothing drawn)
