@@ -11,7 +11,7 @@ from .result import ActuatorFit, coverage_warnings, weak_kink_warnings
 from .zones import fit_dead_zone, fit_saturation
 
 __all__ = ["identify_actuator", "fitted_pairs", "IdentificationError", "KINDS", "MIN_SAMPLES",
-           "MAX_SEGMENTS"]
+           "MAX_SEGMENTS", "BIC_EVIDENCE", "choose"]
 
 #: the actuator kinds the fit can return
 KINDS = ("PiecewiseLinear", "DeadZone", "Saturation")
@@ -19,6 +19,10 @@ KINDS = ("PiecewiseLinear", "DeadZone", "Saturation")
 MIN_SAMPLES = 50
 #: the most segments a fit may have
 MAX_SEGMENTS = 16
+#: the BIC drop that counts as strong evidence for a richer model (Kass & Raftery 1995,
+#: "Bayes factors", J. Am. Stat. Assoc. 90, sec. 3.2: a difference of 2 to 6 is "positive",
+#: 6 to 10 "strong"): ``segments="auto"`` takes the simplest model within this of the least
+BIC_EVIDENCE = 6.0
 #: a fitted slope of exactly 0 in a PiecewiseLinear (which needs > 0) becomes this
 #: fraction of its largest slope
 SLOPE_FLOOR = 1e-6
@@ -204,8 +208,9 @@ def identify_actuator(u, T=None, *, w=None, dt=None, plant=None, segments="auto"
     The map passes through the origin. ``segments="auto"`` chooses the number of
     segments by the BIC (2 parameters a segment) between 1 and ``max_segments``, and a
     dead zone (flat middle) or a saturation (flat outside, unit slope between its limits,
-    as pwlcomp's :class:`~pwlcomp.Saturation`) when one explains the data better. Nothing
-    outside the range of ``u`` in the data is identified: no breakpoint is placed beyond
+    as pwlcomp's :class:`~pwlcomp.Saturation`) when one explains the data better; a richer
+    model is taken only on strong evidence, a BIC lower by more than :data:`BIC_EVIDENCE`
+    (:func:`choose`). Nothing outside the range of ``u`` in the data is identified: no breakpoint is placed beyond
     it (at least ``max(5, 0.5 %)`` of the samples lie beyond the outer ones and between
     any two), the map extrapolates its outer slopes there, and the warnings say so; a kink
     whose standard error exceeds its distance to a neighbour is flagged as weak.
@@ -273,8 +278,37 @@ def identify_actuator(u, T=None, *, w=None, dt=None, plant=None, segments="auto"
     if not pool:
         raise IdentificationError(f"none of the kinds {', '.join(kinds)} could be fitted to "
                                   f"the data (u in [{u.min():.3g}, {u.max():.3g}])")
-    best = min(pool, key=lambda c: c.bic)
+    best = choose(pool)
     return _result(best, u, T, pwl, others, how, notes, seed, segments, max_segments)
+
+
+def choose(pool: list[Candidate]) -> Candidate:
+    """The simplest candidate (fewest parameters) whose BIC is within :data:`BIC_EVIDENCE`
+    of the least: a richer model is taken only on strong evidence.
+
+    A kink the data barely reach can lower the BIC by a little on one noise draw and not
+    on the next (the paper's kink at 0.7 in a closed-loop log that passes it by 0.005:
+    a drop of 2.1 on one seed in ten); a kink the data do cover lowers it by hundreds.
+
+    Parameters
+    ----------
+    pool : list of Candidate
+        The fitted models, of any kinds and counts.
+
+    Returns
+    -------
+    Candidate
+
+    Examples
+    --------
+    >>> from pwlcomp.identification.fit import Candidate
+    >>> def c(k, rss):
+    ...     return Candidate("PiecewiseLinear", (), (1.0,) * (k // 2), rss, 1000, k, (), ())
+    >>> choose([c(2, 10.0), c(4, 9.9)]).k, choose([c(2, 10.0), c(4, 9.0)]).k
+    (2, 4)
+    """
+    least = min(c.bic for c in pool)
+    return min((c for c in pool if c.bic <= least + BIC_EVIDENCE), key=lambda c: (c.k, c.bic))
 
 
 def _result(best, u, T, pwl, others, how, notes, seed, segments, max_segments):

@@ -12,19 +12,19 @@ from pwlcomp.identification import identify_actuator
 
 @pytest.mark.parametrize("seed", range(10))
 def test_closed_loop_data_identify_what_they_cover(paper_run, seed):
-    """simulate(mode="nn", reference="sine", duration=20), 1 % noise: breakpoints within
-    0.01 of (-0.6, 0), and a warning that u above 0.705 (the data's largest) is not
-    identified. The issue expects 3 segments, the kink at 0.7 "never reached"; u does pass
-    it, by 0.005 (36 of the 2001 samples), so a fit may place it: then within 0.01 of 0.7
-    (it does on one seed of ten, seed 5)."""
+    """simulate(mode="nn", reference="sine", duration=20), 1 % noise: 3 segments on every
+    seed, breakpoints within 0.01 of (-0.6, 0), and a warning that u above 0.705 (the data's
+    largest) is not identified. u does pass the kink at 0.7, by 0.005 (36 of the 2001
+    samples): on seed 5 a fourth segment there lowers the BIC by 2.1, which is not strong
+    evidence (BIC_EVIDENCE = 6; the kinks the data cover lower it by hundreds, see
+    test_auto_count.py)."""
     resp = paper_run("nn", "sine")
     u, T = resp.outputs["u"], resp.outputs["T"]
     rng = np.random.default_rng(seed)
     fit = identify_actuator(u, T + 0.01 * np.max(np.abs(T)) * rng.standard_normal(len(T)))
     assert fit.covered == (float(u.min()), float(u.max()))
-    expected = (-0.6, 0.0) if fit.segments == 3 else (-0.6, 0.0, 0.7)
-    assert fit.segments in (3, 4) and (fit.segments == 3 or seed == 5)
-    assert np.max(np.abs(np.array(fit.breakpoints) - expected)) <= 0.01
+    assert fit.segments == 3 and fit.kind == "PiecewiseLinear"
+    assert np.max(np.abs(np.array(fit.breakpoints) - (-0.6, 0.0))) <= 0.01
     assert any(w.startswith("u above 0.705 is not identified") for w in fit.warnings)
 
 

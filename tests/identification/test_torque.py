@@ -123,16 +123,39 @@ def test_speed_only_matches_the_torque_log(run_1khz):
     assert np.max(np.abs(np.array(high.slopes) / ref.slopes - 1.05)) <= 0.01
 
 
+def test_speed_only_auto_finds_the_kink_the_log_barely_passes(run_1khz):
+    """With segments="auto" the 20 001 samples find the kink at 0.7 as well (u passes it by
+    0.005, 360 samples; noise-free, the torque log's fit has it too). The slopes the data
+    span are within the issue's 1 % of the torque log's; the fourth, fitted over 0.005 of u,
+    has a relative standard error of 1.8 % (its fit's Jacobian; the slope of a line over
+    a span h from n samples of noise sigma has sigma sqrt(12 / n) / h), so 1 % is below
+    its own uncertainty: it is held to three standard errors instead."""
+    u, T, w = (run_1khz.outputs[k] for k in ("u", "T", "w"))
+    ref = identify_actuator(u, T)
+    wn = w + 1e-3 * np.random.default_rng(0).standard_normal(len(w))
+    fit = identify_actuator(u, w=wn, dt=1e-3, plant=pc.PaperConfig().plant)
+    assert ref.segments == fit.segments == 4
+    assert np.max(np.abs(np.array(fit.breakpoints) - ref.breakpoints)) <= 0.005
+    err = np.abs(np.array(fit.slopes) / ref.slopes - 1)
+    assert np.max(err[:3]) <= 0.01
+    rel_se = fit.slope_stderr[3] / fit.slopes[3]
+    assert 0.005 < rel_se < 0.05 and err[3] <= 3 * rel_se
+
+
 @pytest.mark.parametrize("name, P, plant, tol_b", [
     ("paper", pc.PiecewiseLinear.from_paper(), pc.PlantParams(), 0.05),
     ("six", SIX.actuator, SIX.plant, 0.02),
 ])
 def test_a_staircase_log(name, P, plant, tol_b):
     """A 50 ms staircase of random u on [-2, 2] at 1 kHz, 1e-3 rad/s noise on w, 400 levels
-    (20 s): the exact zero-order-hold inverse; breakpoints within 0.05 (paper) / 0.02 (six),
-    slopes within 5 %, and the count found by the BIC."""
-    u, _, w = _staircase(P, plant, 3, 400)
-    fit = identify_actuator(u, w=w, dt=1e-3, plant=plant)
-    assert fit.reconstruction == "zoh" and fit.segments == len(P.slopes)
-    assert np.max(np.abs(np.array(fit.breakpoints) - P.breakpoints)) <= tol_b
-    assert np.max(np.abs(np.array(fit.slopes) / P.slopes - 1)) <= 0.05
+    (20 s, as the smooth 1 kHz log): the exact zero-order-hold inverse; breakpoints within
+    0.05 (paper) / 0.02 (six), slopes within 5 %, and the count found by the BIC, on three
+    seeds (10 of 10 in the closing note of issue 21). A 2 s log (40 levels) is not enough
+    for the six-segment map: its 0.3 wide segment then holds one or two levels on 4 seeds
+    of 10, which no fit can turn into a slope."""
+    for seed in range(3):
+        u, _, w = _staircase(P, plant, seed, 400)
+        fit = identify_actuator(u, w=w, dt=1e-3, plant=plant)
+        assert fit.reconstruction == "zoh" and fit.segments == len(P.slopes)
+        assert np.max(np.abs(np.array(fit.breakpoints) - P.breakpoints)) <= tol_b
+        assert np.max(np.abs(np.array(fit.slopes) / P.slopes - 1)) <= 0.05
