@@ -210,10 +210,11 @@ def identify_actuator(u, T=None, *, w=None, dt=None, plant=None, segments="auto"
     dead zone (flat middle) or a saturation (flat outside, unit slope between its limits,
     as pwlcomp's :class:`~pwlcomp.Saturation`) when one explains the data better; a richer
     model is taken only on strong evidence, a BIC lower by more than :data:`BIC_EVIDENCE`
-    (:func:`choose`). Nothing outside the range of ``u`` in the data is identified: no breakpoint is placed beyond
-    it (at least ``max(5, 0.5 %)`` of the samples lie beyond the outer ones and between
-    any two), the map extrapolates its outer slopes there, and the warnings say so; a kink
-    whose standard error exceeds its distance to a neighbour is flagged as weak.
+    (:func:`choose`). Nothing outside the range of ``u`` in the data is identified: no
+    breakpoint is placed beyond it (at least ``max(5, 0.5 %)`` of the samples lie beyond
+    the outer ones and between any two), the map extrapolates its outer slopes there, and
+    the warnings say so; a kink whose standard error exceeds its distance to a neighbour
+    is flagged as weak.
 
     Deterministic for a given ``seed``; BLAS runs on one thread during the fit.
 
