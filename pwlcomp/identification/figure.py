@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 
+from .identify import BIC_EVIDENCE
+
 __all__ = ["identify_figure"]
 
 #: at most this many samples are drawn as points (a long log is thinned evenly)
@@ -82,7 +84,9 @@ def _bic_panel(ax, fit) -> None:
     ax.set_yscale("symlog", linthresh=1.0)
     ax.set_xlabel("segments")
     ax.set_ylabel("BIC − lowest BIC")
-    ax.set_title("model choice (lower is better; the penalty is 2 ln n a segment)", fontsize=9)
+    ax.axhline(BIC_EVIDENCE, color="0.5", lw=0.8, ls=":")
+    ax.set_title(f"model choice: the simplest within {BIC_EVIDENCE:g} (dotted) of the lowest\n"
+                 "BIC (lower is better; the penalty is 2 ln n a segment)", fontsize=9)
     ax.xaxis.get_major_locator().set_params(integer=True)
     ax.legend(fontsize=8, frameon=False)
     ax.grid(alpha=0.3)
