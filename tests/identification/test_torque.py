@@ -151,8 +151,8 @@ def test_a_staircase_log(name, P, plant, tol_b):
     (20 s, as the smooth 1 kHz log): the exact zero-order-hold inverse; breakpoints within
     0.05 (paper) / 0.02 (six), slopes within 5 %, and the count found by the BIC, on three
     seeds (10 of 10 in the closing note of issue 21). A 2 s log (40 levels) is not enough
-    for the six-segment map: its 0.3 wide segment then holds one or two levels on 4 seeds
-    of 10, which no fit can turn into a slope."""
+    for the six-segment map (6 seeds of 10 miss the count or the tolerances): its 0.3- and
+    0.4-wide middle segments then hold one to three levels each on most seeds."""
     for seed in range(3):
         u, _, w = _staircase(P, plant, seed, 400)
         fit = identify_actuator(u, w=w, dt=1e-3, plant=plant)
