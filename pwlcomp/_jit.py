@@ -69,7 +69,63 @@ def jitable(func=None, *, nrt: bool = False):
     return mark if func is None else mark(func)
 
 
-__all__ = ["jitable", "NRT_FREE", "HAVE_NUMBA", "check_cache", "source_closure", "compiled"]
+__all__ = ["jitable", "NRT_FREE", "HAVE_NUMBA", "check_cache", "source_closure", "compiled",
+           "known_size", "size_type"]
+
+
+def known_size(n):
+    """A size given as an int, or as a tuple of that length: the int.
+
+    A kernel that reads a size through this can be handed it either way. As a
+    tuple (:func:`size_type`), numba compiles a version of the caller for that
+    length, with the size a constant: its loops are unrolled, as C's are over a
+    ``#define``. The operations, and so the numbers, are the same either way.
+
+    Parameters
+    ----------
+    n : int or tuple
+        The size, or a tuple of that many items.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> known_size(8), known_size(size_type(8))
+    (8, 8)
+    """
+    return len(n) if isinstance(n, tuple) else int(n)
+
+
+def size_type(n: int) -> tuple:
+    """``n`` as a tuple of ``n`` zeros: a size that numba compiles in (:func:`known_size`).
+
+    Parameters
+    ----------
+    n : int
+        The size (at least 0).
+
+    Returns
+    -------
+    tuple
+    """
+    return (0,) * int(n)
+
+
+if HAVE_NUMBA:
+    from numba import types as _types
+    from numba.extending import overload as _overload
+
+    @_overload(known_size, jit_options={"nogil": True})
+    def _known_size(n):
+        """numba's :func:`known_size`: a tuple's length is a constant of its type."""
+        if isinstance(n, _types.BaseTuple):
+            size = len(n)
+            return lambda n: size
+        if isinstance(n, _types.Integer):
+            return lambda n: n
+        return None
 
 _PACKAGE = Path(__file__).resolve().parent
 

@@ -25,7 +25,7 @@ from enum import IntEnum
 import control as ct
 import numpy as np
 
-from .._jit import compiled, jitable
+from .._jit import compiled, jitable, known_size
 from ..params.compensators import CompensatorParams
 from ..params.paper import sampling_of
 from .base import Compensator, remember_last
@@ -158,11 +158,13 @@ def nn_derivatives_into(out, xc, e, w_d, T_des, dT_des, T, L, gains):
         Compensator state, as for :func:`nn_derivatives`.
     e, w_d, T_des, dT_des, T : float
         The compensator's inputs, as for :func:`nn_derivatives`.
-    L : int
-        Number of hidden nodes.
+    L : int or tuple
+        Number of hidden nodes (or a :func:`~pwlcomp._jit.size_type` of it, which a
+        compiled caller compiles in: :func:`~pwlcomp._jit.known_size`).
     gains : numpy.ndarray
         From :func:`nn_gains`.
     """
+    L = known_size(L)
     S = gains[G.S]
     Q = gains[G.Q]
     k = gains[G.k]
@@ -378,8 +380,9 @@ def nn_update_into(xn, xc, e, w_d, T_des, dT_des, T, L, gains, Ts, cap, scratch)
         output at this sample.
     T : float
         The measured actuator output (held over the previous interval).
-    L : int
-        Number of hidden nodes.
+    L : int or tuple
+        Number of hidden nodes (or a :func:`~pwlcomp._jit.size_type` of it, which a
+        compiled caller compiles in: :func:`~pwlcomp._jit.known_size`).
     gains : numpy.ndarray
         From :func:`~pwlcomp.compensators.nn.nn_gains` (read by
         :data:`~pwlcomp.compensators.nn.G`).

@@ -111,7 +111,7 @@ def quantize(v, q):
 
 @jitable
 def controller_step(x, xn, w_d, w, T, cp, layout, gains, inv_knots, inv_values, inv_slopes,
-                    inv_params, scratch):
+                    inv_params, scratch, hidden=None):
     """One sample of the digital controller: the new state into ``xn``; ``(u, T_des)``.
 
     Parameters
@@ -137,6 +137,10 @@ def controller_step(x, xn, w_d, w, T, cp, layout, gains, inv_knots, inv_values, 
         in mode adaptive_inverse.
     scratch : ndarray
         Work array, at least the compensator state's length.
+    hidden : tuple, optional
+        The network's hidden size as :func:`~pwlcomp._jit.size_type` (``layout``'s
+        ``L`` by default): a compiled caller that passes it gets a step compiled
+        for that size, its loops unrolled (the same numbers).
 
     Returns
     -------
@@ -160,8 +164,12 @@ def controller_step(x, xn, w_d, w, T, cp, layout, gains, inv_knots, inv_values, 
     mode = layout[LAYOUT.mode]
     a = layout[LAYOUT.comp]
     if mode == NN:
-        u = nn_update_into(xn[a:], x[a:], e, w_d, T_des, dT_des, T, layout[LAYOUT.L], gains,
-                           Ts, cp[CP.cap], scratch)
+        if hidden is None:  # (numba prunes the branch of the other type)
+            u = nn_update_into(xn[a:], x[a:], e, w_d, T_des, dT_des, T, layout[LAYOUT.L],
+                               gains, Ts, cp[CP.cap], scratch)
+        else:
+            u = nn_update_into(xn[a:], x[a:], e, w_d, T_des, dT_des, T, hidden, gains, Ts,
+                               cp[CP.cap], scratch)
     elif mode == TORQUE_LOOP:
         xn[a] = torque_loop_update(x[a], T_des, cp[CP.inv_scale] * dT_des, T, Ts, cp[CP.K_T],
                                    cp[CP.m0], cp[CP.T_lo], cp[CP.T_hi])

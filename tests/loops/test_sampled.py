@@ -18,8 +18,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import pwlcomp as pc
+from pwlcomp._jit import size_type
 from pwlcomp.blocks.servo import plant_step, plant_substeps
-from pwlcomp.loops.discrete import quantize
+from pwlcomp.loops.discrete import controller_arrays, controller_step, quantize
 from pwlcomp.nonlinearity.kernels import actuator_sample
 from pwlcomp.params.sampling import SamplingParams
 from pwlcomp.signals.faults import ActuatorChange, MeasurementNoise, StepDisturbance
@@ -273,3 +274,48 @@ def test_backends_agree_with_an_inverse_model_of_another_kind(actuator, model):
     assert ("filter_z" in b.state_labels) == model.inverse_needs_rate
     assert np.max(np.abs(f.states - b.states)) <= TOL
     assert np.max(np.abs(f.outputs["u"] - b.outputs["u"])) <= TOL
+
+
+def _steps():
+    """The controller step compiled twice: the hidden size read from ``layout`` (an int,
+    as the blocks backend and the C tests run it) and given as a type (as the fused
+    loop runs it, with the size compiled in)."""
+    from numba import njit
+
+    @njit
+    def generic(x, w_d, w, T, cp, layout, gains, ik, iv, isl, ip):
+        xn = np.empty_like(x)
+        u, T_des = controller_step(x, xn, w_d, w, T, cp, layout, gains, ik, iv, isl, ip,
+                                   np.empty(x.shape[0]))
+        return u, T_des, xn
+
+    @njit
+    def sized(x, w_d, w, T, cp, layout, gains, ik, iv, isl, ip, hidden):
+        xn = np.empty_like(x)
+        u, T_des = controller_step(x, xn, w_d, w, T, cp, layout, gains, ik, iv, isl, ip,
+                                   np.empty(x.shape[0]), hidden)
+        return u, T_des, xn
+
+    return generic, sized
+
+
+@pytest.mark.parametrize("hidden", [3, 8])
+@pytest.mark.parametrize("method", ["euler", "capped"])
+def test_the_step_compiled_for_its_hidden_size_is_the_generic_step_bit_for_bit(hidden,
+                                                                               method):
+    """Compiling the size in unrolls the network's loops and must change no operation:
+    the same bits at random states and inputs (states of the order of the trained
+    weights, inputs where v2 and the cap both act)."""
+    generic, sized = _steps()
+    cfg = pc.design_for_sampling(dataclasses.replace(
+        pc.PaperConfig(), compensator=pc.CompensatorParams(hidden=hidden)), 1e-3,
+        method=method)
+    cp, layout, gains, inv, x0, _ = controller_arrays(cfg, "nn")
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        x = x0 + rng.normal(0.0, 0.5, x0.shape)
+        w_d, w, T = rng.uniform(-1.5, 1.5, 3)
+        a = generic(x, w_d, w, T, cp, layout, gains, *inv)
+        b = sized(x, w_d, w, T, cp, layout, gains, *inv, size_type(hidden))
+        assert a[0] == b[0] and a[1] == b[1]
+        np.testing.assert_array_equal(a[2], b[2])

@@ -19,7 +19,7 @@ import threading
 import control as ct
 import numpy as np
 
-from ..._jit import HAVE_NUMBA, check_cache
+from ..._jit import HAVE_NUMBA, check_cache, size_type
 from ...blocks.observer import OBSERVER_STATES
 from ...blocks.servo import _friction_args, plant_step, plant_substeps
 from ...errors import SimulationError
@@ -28,6 +28,7 @@ from ...loops.layout import state_layout
 from ...loops.modes import LOOP_OUTPUTS
 from ...loops.scenario import Scenario
 from ...nonlinearity.kernels import actuator_sample
+from ...params.compensators import CompensatorParams
 from ...params.paper import sampling_of
 from ...signals.faults import signal_values
 from ...signals.references import compiled_kernel, reference_kernel
@@ -42,13 +43,15 @@ else:  # pragma: no cover - numba is a dependency
 
 __all__ = ["simulate_sampled_fused", "warm_up_sampled"]
 
+#: the hidden size the non-NN modes' loop is compiled for (the default's: see _hidden)
+_DEFAULT_HIDDEN = CompensatorParams().hidden
 #: the Python-evaluated signals at each sample: [w_d, T_d, n_w, n_T]
 N_EXT = 4
 
 
 @njit(cache=True)
 def _run(X, Y, t, ext, ref_code, rp, x0, nc, cp, layout, gains, ik, iv, isl, ip, plant,
-         n_sub, a1, a2, t_change, delay, qw, qT):
+         n_sub, a1, a2, t_change, delay, qw, qT, hidden):
     """The sampled loop over ``t``, written into the states ``X`` ``(n + 1, n_states)``
     and the outputs ``Y`` ``(6, n)``; returns the samples reached.
 
@@ -59,7 +62,8 @@ def _run(X, Y, t, ext, ref_code, rp, x0, nc, cp, layout, gains, ik, iv, isl, ip,
     ``delay``, the plant's ``w`` and ``T_held``, then the actuator's memory if
     it has one. The controller writes its next state straight into the next
     row. ``plant = [M, B, fc, fv, vs, Ts]``; ``a1``/``a2`` the actuator kernel
-    before/after a change, as ``(kind, knots, values, slopes, params)``.
+    before/after a change, as ``(kind, knots, values, slopes, params)``;
+    ``hidden`` the network's size as :func:`~pwlcomp._jit.size_type` (compiled in).
 
     The run stops at the first sample ``k`` where a state is not strictly
     inside ``±DIVERGENCE_LIMIT`` (NaN included) or an output is not finite,
@@ -90,7 +94,7 @@ def _run(X, Y, t, ext, ref_code, rp, x0, nc, cp, layout, gains, ik, iv, isl, ip,
         w_m = quantize(w + ext[k, 2], qw)
         T_m = quantize(T_held + ext[k, 3], qT)
         u, T_des = controller_step(row[:nc], nxt[:nc], w_d, w_m, T_m, cp, layout, gains,
-                                   ik, iv, isl, ip, scratch)
+                                   ik, iv, isl, ip, scratch, hidden)
         if delay == 0:
             u_app = u
         else:
@@ -157,6 +161,18 @@ def _workspace(n: int, n_states: int):
     return X, Y
 
 
+def _hidden(mode: str, cfg):
+    """The network's size for :func:`_run`, as a type: the loop is compiled for it.
+
+    Only mode ``"nn"`` reads it; the other modes get the default's (8), so that they
+    run the loop compiled at install (:mod:`~pwlcomp.simulation.fused.precompile`)
+    whatever the configuration's ``hidden``. Another size compiles its own loop on
+    its first run (then cached): about ten seconds, for about a tenth of the run time
+    (the hidden layer's loops unrolled).
+    """
+    return size_type(cfg.compensator.hidden if mode == "nn" else _DEFAULT_HIDDEN)
+
+
 def _kernel_tuple(nl):
     k = nl.kernel()
     return (int(k.kind), k.knots, k.values, k.slopes, k.params)
@@ -217,7 +233,7 @@ def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
     n = _run(X, Y, t, ext, ref_code, np.array(rp, dtype=float),  # type: ignore[call-arg]
                    np.asarray(lay.x0, dtype=float), len(xc0), cp, layout_, gains, *inv, plant,
                    n_sub, a1, a2, math.inf if change is None else float(change.time),
-                   s.delay, s.w_quantum, s.T_quantum)
+                   s.delay, s.w_quantum, s.T_quantum, _hidden(mode, cfg))
     if n < len(t):  # stopped at sample n: a state left the limits (or the numbers)
         raise SimulationError(mode, float(t[n]), DIVERGED)
     # the states as (n_states, n): a view of the rows; TimeResponseData copies them out
