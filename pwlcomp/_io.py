@@ -51,7 +51,9 @@ def _unlink(path) -> None:
 @contextlib.contextmanager
 def _interrupts_deferred():
     """Hold Ctrl-C (SIGINT) back for the few renames of a commit, then deliver it; and
-    SIGTERM too where Python handles it (the command line turns it into Ctrl-C)."""
+    SIGTERM too where Python handles it (the command line turns it into Ctrl-C). A signal
+    this process ignores (a background job's SIGINT) or leaves to the system is left as
+    it is: holding it would turn it into an interrupt."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -60,9 +62,8 @@ def _interrupts_deferred():
     def hold(signum, frame):
         caught.append(signum)
 
-    previous = {signal.SIGINT: signal.signal(signal.SIGINT, hold)}
-    if callable(signal.getsignal(signal.SIGTERM)):
-        previous[signal.SIGTERM] = signal.signal(signal.SIGTERM, hold)
+    previous = {sig: signal.signal(sig, hold) for sig in (signal.SIGINT, signal.SIGTERM)
+                if callable(signal.getsignal(sig))}
     try:
         yield
     finally:

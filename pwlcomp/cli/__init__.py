@@ -48,12 +48,16 @@ def _terminate_as_interrupt():
     ended, files are written whole or not at all) and exit 130, instead of dying at
     once with the workers left running; Ctrl-C gets the same handler, which also sets
     :mod:`pwlcomp._stop`'s flag (an interrupt swallowed inside a C callback is still
-    honoured at the next job). Returns the two handlers to put back (``None`` off the
-    main thread, where no handler can be set)."""
+    honoured at the next job). A signal this process was started ignoring keeps being
+    ignored: a shell starts a background job (``pwlcomp bench &`` in a script, ``nohup``)
+    with SIGINT ignored so that the terminal's Ctrl-C is not its to take, and Python keeps
+    such a SIGINT ignored too. Returns the handlers to put back, by signal (``None`` off
+    the main thread, where no handler can be set)."""
     if threading.current_thread() is not threading.main_thread():
         return None
     _stop.clear()
-    return signal.signal(signal.SIGTERM, _interrupt), signal.signal(signal.SIGINT, _interrupt)
+    return {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGTERM, signal.SIGINT)
+            if signal.getsignal(sig) is not signal.SIG_IGN}
 
 
 def _interrupted(exc: BaseException) -> bool:
@@ -201,7 +205,6 @@ def main(argv=None) -> int:
     finally:
         if isinstance(sys.stdout, _Stdout):
             sys.stdout = real_stdout
-        if previous_term is not None:
-            signal.signal(signal.SIGTERM, previous_term[0])
-            signal.signal(signal.SIGINT, previous_term[1])
+        for sig, handler in (previous_term or {}).items():
+            signal.signal(sig, handler)
         _stop.clear()

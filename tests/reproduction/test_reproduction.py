@@ -478,9 +478,38 @@ def test_ctrl_c_during_the_commit_is_held_back(tmp_path, monkeypatch):
         real_replace(src, dst)
 
     monkeypatch.setattr(_io.os, "replace", replace_and_interrupt)
-    with pytest.raises(KeyboardInterrupt):
-        _io.atomic_write_set(out, SET)
+    # Ctrl-C handled as Python does from a terminal, whatever this run inherited (a test
+    # run started as a script's background job has SIGINT ignored)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            _io.atomic_write_set(out, SET)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert _contents(out) == {**dict(SET), "notes.txt": b"mine"}  # the new set, complete
+
+
+def test_an_ignored_sigint_stays_ignored_during_the_commit(tmp_path, monkeypatch):
+    """A process that ignores SIGINT (a background job) is not interrupted by the commit's
+    hold: holding it used to turn the ignored signal into a KeyboardInterrupt."""
+    import signal
+
+    out = tmp_path / "results"
+    out.mkdir()
+    real_replace = os.replace
+
+    def replace_and_signal(src, dst):
+        signal.raise_signal(signal.SIGINT)
+        real_replace(src, dst)
+
+    monkeypatch.setattr(_io.os, "replace", replace_and_signal)
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        _io.atomic_write_set(out, SET)  # no KeyboardInterrupt
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN  # and still ignored
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert _contents(out) == dict(SET)
 
 
 def test_reproduce_interrupted_while_writing_keeps_the_old_set(rep, tmp_path, monkeypatch):

@@ -64,7 +64,8 @@ def _interrupt(argv, sig, tmp_path, *, group=False, workers=2, after=0.5):
     """Run ``argv``, send ``sig`` once its workers run: to the parent alone, or (``group``)
     to its whole process group, as ``timeout -s INT`` and a terminal's Ctrl-C do."""
     proc = subprocess.Popen(argv, cwd=tmp_path, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True, start_new_session=group)
+                            stderr=subprocess.PIPE, text=True, start_new_session=group,
+                            preexec_fn=_as_from_a_terminal)
     kids, t0 = [], time.monotonic()
     try:
         while time.monotonic() - t0 < 60 and proc.poll() is None:
@@ -100,6 +101,20 @@ def _interrupt(argv, sig, tmp_path, *, group=False, workers=2, after=0.5):
 CLI = [sys.executable, "-m", "pwlcomp"]
 
 
+def _as_from_a_terminal():
+    """The child starts with SIGINT at its default, as a command typed at a terminal does,
+    whatever this test run inherited: a pytest started as a background job of a script
+    (``pytest &`` without job control, ``nohup``) has SIGINT ignored, its children keep it
+    ignored across exec, Python then installs no KeyboardInterrupt handler, and the
+    command rightly goes on (a CI run saw exit 0 for 130 that way)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def _ignoring_sigint():
+    """The child starts with SIGINT ignored, as a background job of a script does."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 @pytest.mark.parametrize("argv, sig, group, status", [
     (CLI + ["bench", "--quick", "--out", "b", "--quiet"], signal.SIGINT, False, 130),
     (CLI + ["reproduce", "--out", "r", "--quiet"], signal.SIGTERM, False, 130),
@@ -120,6 +135,20 @@ def test_signal_to_the_parent_ends_the_workers(tmp_path, argv, sig, group, statu
         assert err.strip().splitlines()[-1].endswith("error: interrupted")
 
 
+@pytest.fixture(scope="module")
+def sampled_loop_compiled():
+    """The sampled loop in numba's disk cache before a deploy is signalled (a no-op load
+    where it is, as after ``pip install .``). On a cold cache (an editable install's first
+    run, a new numba) the signal lands inside the compilation, where numba swallows the
+    KeyboardInterrupt in a ctypes callback ("Exception ignored on calling ctypes callback
+    function"); deploy then stops, 130, only when the compilation ends, 10 to 20 s later
+    (measured once in five here), which is no hang but not what these tests time."""
+    from pwlcomp.simulation.fused.sampled import warm_up_sampled
+
+    warm_up_sampled()
+
+
+@pytest.mark.usefixtures("sampled_loop_compiled")
 @pytest.mark.parametrize("workers", ["1", "2"])
 def test_deploy_sigterm_exits_130(tmp_path, workers):
     """deploy: SIGTERM is Ctrl-C there too, exit 130 (it died with the signal's own
@@ -130,13 +159,41 @@ def test_deploy_sigterm_exits_130(tmp_path, workers):
     # lands inside
     proc = subprocess.Popen(CLI + ["deploy", "--out", "d", "--quiet", "--duration", "90",
                                    "--workers", workers], cwd=tmp_path,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_as_from_a_terminal)
     time.sleep(3.0)  # imported (about 2 s) and simulating
     assert proc.poll() is None
     proc.send_signal(signal.SIGTERM)
     t0 = time.monotonic()
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130 and time.monotonic() - t0 < EXIT_WITHIN, err
+    assert err.strip().splitlines()[-1] == "pwlcomp deploy: error: interrupted"
+    assert not (tmp_path / "d" / "deploy.json").exists()
+
+
+@pytest.mark.usefixtures("sampled_loop_compiled")
+def test_a_command_started_ignoring_sigint_keeps_ignoring_it(tmp_path):
+    """``pwlcomp deploy &`` in a script: the shell starts it with SIGINT ignored so that the
+    terminal's Ctrl-C is not its to take. The command line used to install its handler
+    over that (so a Ctrl-C meant for the script's foreground job ended it); now it leaves
+    an ignored SIGINT ignored, as Python itself does, and SIGTERM still ends it with 130."""
+    proc = subprocess.Popen(CLI + ["deploy", "--out", "d", "--quiet", "--duration", "90",
+                                   "--workers", "1"], cwd=tmp_path,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_ignoring_sigint)
+    try:
+        time.sleep(3.0)  # imported (about 2 s) and simulating
+        assert proc.poll() is None, "finished before the signal"
+        proc.send_signal(signal.SIGINT)
+        time.sleep(1.0)  # an interrupt would have ended it within 0.5 s (EXIT_WITHIN's note)
+        assert proc.poll() is None, "the ignored SIGINT ended it"
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 130, err
     assert err.strip().splitlines()[-1] == "pwlcomp deploy: error: interrupted"
     assert not (tmp_path / "d" / "deploy.json").exists()
 
