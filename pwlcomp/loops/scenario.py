@@ -16,6 +16,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .. import _validate as _v
 from ..compensators import COMPENSATORS, Compensator
 from ..nonlinearity import IDEAL, Nonlinearity, check_actuator
 from ..params.paper import PaperConfig, as_config
@@ -51,6 +52,9 @@ class Scenario:
     t : numpy.ndarray, optional
         The output grid (the sample instants of a sampled loop), as
         :func:`pwlcomp.simulate` made it.
+    states : bool
+        Whether a run's response keeps the loop's states (``pwlcomp.simulate``'s
+        ``states``); ``False``: the outputs only.
 
     Raises
     ------
@@ -75,10 +79,12 @@ class Scenario:
     actuator_change: ActuatorChange | None = None
     inverse_model: Nonlinearity | None = None
     t: np.ndarray | None = None
+    states: bool = True
 
     def __post_init__(self):
         set_ = object.__setattr__
         set_(self, "config", as_config(self.config))
+        set_(self, "states", _v.boolean("states", self.states))
         check_mode(self.mode)
         if self.reference is not None:
             set_(self, "reference", make_reference(self.reference))

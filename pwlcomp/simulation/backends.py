@@ -14,7 +14,8 @@ runner alike:
    outputs :data:`~pwlcomp.loops.modes.LOOP_OUTPUTS` and every state at each
    time of ``t``, the states named and ordered as
    :func:`pwlcomp.loops.layout.state_layout` gives them (the block diagram's), the
-   system named as there.
+   system named as there. With ``scenario.states`` False it may leave the states
+   out (``simulate`` drops any it returns then).
 3. It computes every equation with the blocks' and the compensators' own
    kernels (:mod:`pwlcomp.blocks`, :mod:`pwlcomp.compensators`,
    :mod:`pwlcomp.nonlinearity.kernels`): no runner has an equation of its own.

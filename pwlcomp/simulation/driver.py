@@ -310,6 +310,7 @@ def simulate(
     inverse_model=None,
     on_unbounded: str = "warn",
     max_steps: int | None = None,
+    states: bool = True,
 ):
     """Simulate one closed loop.
 
@@ -385,7 +386,7 @@ def simulate(
     -------
     control.TimeResponseData
         Outputs ``w, w_d, e, T_des, u, T`` (``resp.outputs["w"]``) and every
-        named state, on :func:`time_grid`. Attributes ``mode`` and
+        named state (none with ``states=False``), on :func:`time_grid`. Attributes ``mode`` and
         ``reference`` record the run; ``bounded`` (bool; ``None`` when the
         bound is unknown and the run not checked), ``max_abs_w``, ``w_bound``
         (:func:`linear_bound`) and ``w_limit`` (the threshold; rad/s, ``inf``
@@ -462,7 +463,7 @@ def simulate(
     _warn_aliasing(ref, t)
     _warn_cost(cfg, mode, backend, ref_run, t)
     scenario = Scenario(cfg, mode, ref_run, dist_run, noise, actuator_change, inverse_model,
-                        t=t)
+                        t=t, states=_v.boolean("states", states))
     run = BACKENDS["sampled" if scenario.sampled else "continuous", backend]
     solver = Solver(rtol, atol, method, max_step)
     try:
@@ -481,6 +482,8 @@ def simulate(
         raise SimulationError(exc.mode, t_fail, message) from exc
     for w in caught:  # a successful run: pass the warnings on, through the usual filters
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if not states and resp.nstates:  # a runner that made them anyway
+        resp.x, resp.nstates, resp.state_labels = np.zeros((0, len(resp.time))), 0, None
     resp.mode = mode
     resp.reference = ref.name
     _record_resolution(resp, scenario, ref_run, dist_run)

@@ -319,3 +319,64 @@ def test_the_step_compiled_for_its_hidden_size_is_the_generic_step_bit_for_bit(h
         b = sized(x, w_d, w, T, cp, layout, gains, *inv, size_type(hidden))
         assert a[0] == b[0] and a[1] == b[1]
         np.testing.assert_array_equal(a[2], b[2])
+
+
+# -- a run without its states -------------------------------------------------------
+@pytest.mark.parametrize("mode", pc.MODES)
+@pytest.mark.parametrize("case", ["paper", "faults", "delay2-capped-backlash"])
+def test_a_run_without_states_has_the_same_outputs_bit_for_bit(monkeypatch, mode, case):
+    # states=False runs the compiled loop in pieces, each from the state the last one
+    # reached: the same arithmetic on the same values as one call, so the outputs are equal
+    # to the last bit (array_equal, no tolerance). Pieces of 6 samples: 1001 samples are
+    # 166 whole pieces and a short one, so every hand-over and the short end are in the run.
+    from pwlcomp.simulation.fused import sampled as fused_sampled
+
+    monkeypatch.setattr(fused_sampled, "PIECE", 6)
+    cfg, kw = sampled(), {}
+    if case == "faults":
+        kw = dict(disturbance=StepDisturbance(0.3, 0.2),
+                  noise=MeasurementNoise(0.01, 0.01, seed=2),
+                  actuator_change=ActuatorChange.scaled(cfg.actuator, 0.5, 0.6))
+    elif case != "paper":
+        cfg = dataclasses.replace(sampled(delay=2, method="capped"), actuator=pc.Backlash(0.1))
+    whole = pc.simulate(cfg, mode, "square", 1.0, on_unbounded="ignore", **kw)
+    parts = pc.simulate(cfg, mode, "square", 1.0, on_unbounded="ignore", states=False, **kw)
+    assert np.array_equal(parts.outputs, whole.outputs)
+    assert parts.states.shape == (0, 1001) and parts.nstates == 0
+    assert (parts.bounded, parts.max_abs_w) == (whole.bounded, whole.max_abs_w)
+
+
+@pytest.mark.parametrize("backend, sampled_loop", [("blocks", True), ("fused", False),
+                                                   ("blocks", False)])
+def test_the_other_runners_drop_their_states_too(backend, sampled_loop):
+    cfg = sampled() if sampled_loop else pc.PaperConfig()
+    duration = 0.05 if backend == "blocks" and sampled_loop else 1.0
+    whole = pc.simulate(cfg, "nn", "sine", duration, backend=backend)
+    bare = pc.simulate(cfg, "nn", "sine", duration, backend=backend, states=False)
+    assert whole.states.shape[0] > 0
+    assert np.array_equal(bare.outputs, whole.outputs)  # the same run: the same outputs
+    assert bare.states.shape == (0, whole.time.size) and bare.nstates == 0
+
+
+@pytest.mark.parametrize("mode, change, piece", [
+    ("nn", {"compensator": dataclasses.replace(pc.CompensatorParams(), Kb=1e4)}, 5),
+    ("pwl", {"pi": pc.PIParams(Kp=1000.0)}, 1),
+    ("pwl", {"pi": pc.PIParams(Kp=20.0)}, 7),
+])
+def test_a_run_without_states_diverges_where_the_whole_run_does(monkeypatch, mode, change,
+                                                                piece):
+    from pwlcomp.simulation.fused import sampled as fused_sampled
+
+    monkeypatch.setattr(fused_sampled, "PIECE", piece)
+    cfg = dataclasses.replace(sampled(Ts=5e-3 if mode == "pwl" else 2e-3), **change)
+    messages = []
+    for states in (True, False):
+        with pytest.raises(pc.SimulationError, match="diverged") as info:
+            pc.simulate(cfg, mode, "sine", 2.0, states=states)
+        messages.append(str(info.value))
+    assert messages[0] == messages[1]
+
+
+def test_states_must_be_a_bool():
+    with pytest.raises(TypeError, match="states"):
+        pc.simulate(sampled(), "nn", "sine", 0.1, states="no")

@@ -161,6 +161,32 @@ def _workspace(n: int, n_states: int):
     return X, Y
 
 
+#: samples per piece of a run that keeps no states (:func:`_run_in_pieces`)
+PIECE = 4096
+
+
+def _run_in_pieces(Y, t, ext, x0, head, tail) -> int:
+    """:func:`_run` over ``t`` in pieces of :data:`PIECE` samples, each starting from the
+    state the previous one reached; the outputs into ``Y``; returns the samples reached.
+
+    The same arithmetic on the same values as one call over ``t`` (every state is in the
+    row handed on, the times and signals are the absolute ones), bit for bit, with room
+    for :data:`PIECE` samples' states instead of all of them: a 0.1 ms run of the nn loop
+    would otherwise write 100 MB of states, each page of it a fault the first time.
+    """
+    n = len(t)
+    x = x0
+    for a in range(0, n, PIECE):
+        b = min(a + PIECE, n)
+        X, Yp = _workspace(b - a, x0.shape[0])
+        k = _run(X, Yp, t[a:b], ext[a:b], *head, x, *tail)  # type: ignore[call-arg]
+        Y[:, a:b] = Yp
+        if k < b - a:
+            return a + k
+        x = X[b - a].copy()  # (the workspace is the next piece's)
+    return n
+
+
 def _hidden(mode: str, cfg):
     """The network's size for :func:`_run`, as a type: the loop is compiled for it.
 
@@ -228,19 +254,29 @@ def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
     plant = np.array([cfg.plant.M, cfg.plant.B, fc, fv, vs, s.Ts])
     comp = scenario.compensator
     _check_order(lay, names, "" if comp is None else comp.block_name + "_", s.delay)
-    X, Y = _workspace(len(t), len(lay.state_labels))
-    # (numba's Dispatcher.__call__ is typed with fewer parameters than _run has)
-    n = _run(X, Y, t, ext, ref_code, np.array(rp, dtype=float),  # type: ignore[call-arg]
-                   np.asarray(lay.x0, dtype=float), len(xc0), cp, layout_, gains, *inv, plant,
-                   n_sub, a1, a2, math.inf if change is None else float(change.time),
-                   s.delay, s.w_quantum, s.T_quantum, _hidden(mode, cfg))
+    ns = len(lay.state_labels)
+    x0 = np.asarray(lay.x0, dtype=float)
+    # _run's parameters after (X, Y, t, ext) but x0, and after x0
+    head = (ref_code, np.array(rp, dtype=float))
+    tail = (len(xc0), cp, layout_, gains, *inv, plant, n_sub, a1, a2,
+            math.inf if change is None else float(change.time), s.delay, s.w_quantum,
+            s.T_quantum, _hidden(mode, cfg))
+    if scenario.states:
+        X, Y = _workspace(len(t), ns)
+        # (numba's Dispatcher.__call__ is typed with fewer parameters than _run has)
+        n = _run(X, Y, t, ext, *head, x0, *tail)  # type: ignore[call-arg]
+        # the states as (n_states, n): a view of the rows; TimeResponseData copies them out
+        states, labels = X[:-1].T, lay.state_labels
+    else:
+        Y = np.empty((6, len(t)))
+        n = _run_in_pieces(Y, t, ext, x0, head, tail)
+        states, labels = np.zeros((0, len(t))), []
     if n < len(t):  # stopped at sample n: a state left the limits (or the numbers)
         raise SimulationError(mode, float(t[n]), DIVERGED)
-    # the states as (n_states, n): a view of the rows; TimeResponseData copies them out
     resp = ct.TimeResponseData(
-        t, Y, X[:-1].T, np.zeros((0, len(t))), params=None,
+        t, Y, states, np.zeros((0, len(t))), params=None,
         issiso=False, output_labels=list(LOOP_OUTPUTS), input_labels=lay.input_labels,
-        state_labels=lay.state_labels, sysname=lay.name,
+        state_labels=labels, sysname=lay.name,
         title="Input/output response for " + lay.name, transpose=False, return_x=False,
         squeeze=None,
     )
