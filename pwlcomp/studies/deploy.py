@@ -386,19 +386,21 @@ def _study_job(job) -> list[dict]:
 
 
 def _row(cfg, name, ref, duration, cache):
-    """One setting's runs: its linear and uncompensated baselines (shared) and nn."""
+    """One setting's runs: its linear and uncompensated baselines (shared) and nn (their
+    outputs only: a 0.1 ms run's states are 100 MB, and no row reads them)."""
     s = sampling_of(cfg)
     key = (s, cfg.plant, cfg.pi, cfg.actuator, ref)
     if key not in cache:  # the baselines do not depend on the compensator
-        cache[key] = (simulate(cfg, "linear", ref, duration, on_unbounded="ignore"),
-                      simulate(cfg, "pwl", ref, duration, on_unbounded="ignore"))
+        cache[key] = (simulate(cfg, "linear", ref, duration, on_unbounded="ignore",
+                               states=False),
+                      simulate(cfg, "pwl", ref, duration, on_unbounded="ignore", states=False))
     lin, pwl = cache[key]
     base = metrics(pwl, lin)["rms_deviation"]
     why = why_not_judged(base, cfg.actuator, baseline="the sampled linear loop")
     row = {"Ts": s.Ts, "reference": ref, "settings": name, "delta": cfg.compensator.delta,
            "rms_deviation_uncompensated": base}
     try:
-        nn = simulate(cfg, "nn", ref, duration, on_unbounded="ignore")
+        nn = simulate(cfg, "nn", ref, duration, on_unbounded="ignore", states=False)
     except SimulationError as exc:
         return row | {"rms_deviation": math.nan, "ratio": math.nan, "max_abs_u": math.nan,
                       "tv_u": math.nan, "bounded": False, "error": str(exc),
