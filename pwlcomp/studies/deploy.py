@@ -544,7 +544,10 @@ def deploy_figure(result: dict):
 
     refs = list(dict.fromkeys(r["reference"] for r in result["rows"]))
     ts_ms = sorted({r["Ts"] * 1e3 for r in result["rows"]})
-    fig = Figure(figsize=(10.0, 4.6), layout="constrained")
+    # fixed margins, not layout="constrained": its pass measures every tick label before
+    # the drawing (0.35 of deploy's 0.55 s figure here), for margins these labels fix
+    fig = Figure(figsize=(10.0, 4.6))
+    fig.subplots_adjust(left=0.075, right=0.99, bottom=0.11, top=0.87, wspace=0.04)
     axes = fig.subplots(1, len(refs), squeeze=False, sharey=True)[0]
     styles = {"as configured": dict(color="tab:red", marker="o"),
               "designed": dict(color="tab:green", marker="s"),
