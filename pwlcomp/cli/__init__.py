@@ -16,6 +16,8 @@ are one line each on stderr too.
 
 from __future__ import annotations
 
+import atexit
+import gc
 import os
 import signal
 import sys
@@ -89,28 +91,69 @@ def _raised_outside(exc: BaseException) -> str | None:
 def run() -> None:
     """The ``pwlcomp`` command (and ``python -m pwlcomp``): :func:`main`, then exit.
 
-    An interrupted command (status 130) leaves at once, without the interpreter's exit
-    routines: concurrent.futures joins its pools' manager threads there, and one whose
-    worker was ended while it wrote a result waits in ``recv()`` for the rest of that
-    message for ever (1 run in 4 of ``pwlcomp reproduce`` + SIGTERM under the test suite).
-    Nothing is lost: the files are written whole or not at all before, the streams are
-    flushed here, and the workers end with their parent (``PR_SET_PDEATHSIG``).
+    In this process of its own, a command that builds or analyses a loop imports
+    python-control with the garbage collector paused, then frozen (:func:`_import_frozen`).
+    The command leaves without the interpreter's teardown, which frees every module
+    and object one by one: after python-control and scipy are imported that takes
+    0.4-0.5 s, a tenth of ``pwlcomp deploy``, for nothing a finished command needs.
+    What the teardown would do that matters is done first: the streams are flushed and
+    the ``atexit`` handlers run (multiprocessing's, temporary directories'). A stream
+    that cannot be flushed (a closed pipe) leaves the usual way.
+
+    An interrupted command (status 130) leaves at once, without even those:
+    concurrent.futures joins its pools' manager threads at exit, and one whose worker
+    was ended while it wrote a result waits in ``recv()`` for the rest of that message
+    for ever (1 run in 4 of ``pwlcomp reproduce`` + SIGTERM under the test suite).
+    Nothing is lost: the files are written whole or not at all before, and the workers
+    end with their parent (``PR_SET_PDEATHSIG``).
 
     Raises
     ------
     SystemExit
-        With :func:`main`'s status (any but 130).
+        With :func:`main`'s status, when a stream could not be flushed.
     """
+    global _FREEZE_IMPORTS
+    _FREEZE_IMPORTS = True  # this process ends with the command (below)
     status = main()
+    flushed = True
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError):
+            flushed = False
     if status == 130:
-        for stream in (sys.stdout, sys.stderr):
-            try:
-                if stream is not None:
-                    stream.flush()
-            except (OSError, ValueError):
-                pass
         os._exit(130)
+    if flushed:
+        atexit._run_exitfuncs()
+        os._exit(status)
     raise SystemExit(status)
+
+
+#: set by :func:`run` (the command's own process): :func:`main` may then freeze what it imports
+_FREEZE_IMPORTS = False
+#: the commands that build or analyse a loop, and so import python-control (identify does not)
+_IMPORT_CONTROL = frozenset(COMMANDS) - {"identify"}
+
+
+def _import_frozen() -> None:
+    """Import python-control (and with it scipy.signal and matplotlib) with the cyclic
+    garbage collector off, then freeze what is loaded.
+
+    Those imports make a few hundred thousand objects, and the collector's passes over
+    them while they load cost 0.3-0.4 s of the 1.5 s; frozen (:func:`gc.freeze`), later
+    passes skip them too, and forked workers do not copy the pages a pass would touch.
+    Only in the command's own process (:func:`run`): frozen objects are never freed, which
+    a long-lived caller of :func:`main` (a test session) must not pay for.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        import control  # noqa: F401, PLC0415 - loaded here, under the collector's pause
+    finally:
+        gc.freeze()
+        if enabled:
+            gc.enable()
 
 
 def main(argv=None) -> int:
@@ -132,6 +175,8 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     where = f"{PROG} {args.command}"
+    if _FREEZE_IMPORTS and args.command in _IMPORT_CONTROL:
+        _import_frozen()
     from .. import _mpl
     from ..errors import PwlcompWarning, SimulationError
     from ..params.toml import ConfigError

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import subprocess
@@ -66,6 +67,31 @@ def test_python_m_pwlcomp_is_the_same_command():
                           cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     _one_error_line(proc.stderr, "argument --duration")
+
+
+def test_the_command_exits_with_its_output_whole_and_its_atexit_handlers_run(tmp_path):
+    # run() leaves through os._exit (no interpreter teardown): what must survive it is the
+    # output (flushed), the status, and the atexit handlers (run first); and the imports it
+    # froze (gc.freeze, only in the command's own process) are seen by that handler
+    mark = tmp_path / "atexit.txt"
+    code = ("import atexit, gc, sys; import pwlcomp.cli as c; "
+            f"atexit.register(lambda: open({str(mark)!r}, 'w').write(str(gc.get_freeze_count()))); "
+            "sys.argv = ['pwlcomp', 'simulate', '--json', '--mode', 'linear', '--duration', "
+            "'0.5']; c.run()")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300,
+                          env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["mode"] == "linear"  # the whole JSON, flushed
+    assert int(mark.read_text()) > 10_000  # the handler ran, after python-control was frozen
+
+
+def test_main_in_process_freezes_nothing(capsys):
+    # a caller of main() (this test session) keeps its collector as it was: frozen objects
+    # are never freed
+    before = gc.get_freeze_count()
+    status, _, _ = _run(capsys, "simulate", "--mode", "linear", "--duration", "0.5")
+    assert status == 0 and gc.get_freeze_count() == before
 
 
 def test_version(capsys):
