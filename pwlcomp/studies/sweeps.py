@@ -101,7 +101,7 @@ def run_config(config: PaperConfig, modes: Sequence[str], reference, duration: f
     out = {}
     for mode in modes:
         try:
-            run = simulate(config, mode, reference, duration, **simulate_kwargs)
+            run = simulate(config, mode, reference, duration, **simulate_kwargs, states=False)
         except SimulationError as exc:
             out[mode] = failed(exc)
             continue
@@ -119,7 +119,8 @@ def _linear_run(job):
     its SimulationError (a top-level function, for process pools)."""
     config, reference, duration, simulate_kwargs = job
     try:
-        return simulate(config, "linear", reference, duration, **simulate_kwargs)
+        return simulate(config, "linear", reference, duration, **simulate_kwargs,
+                        states=False)
     except SimulationError as exc:
         return exc
 
@@ -204,7 +205,8 @@ def sweep(
         ``'record'``: a failed run gives NaN metrics and an ``"error"`` message
         instead of stopping the sweep.
     **simulate_kwargs
-        Any keyword of :func:`pwlcomp.simulate` (``backend``, ``rtol``, ...).
+        Any keyword of :func:`pwlcomp.simulate` (``backend``, ``rtol``, ...) but
+        ``states``: the runs keep their outputs only, since only their metrics are kept.
 
     Returns
     -------
@@ -252,8 +254,8 @@ def _check_common(duration, errors, simulate_kwargs, progress=True):
     _v.boolean("progress", progress)
     if errors not in ("raise", "record"):
         raise ValueError(f"errors must be 'raise' or 'record', got {errors!r}")
-    for key in ("config", "mode", "reference", "duration"):
-        if key in simulate_kwargs:
+    for key in ("config", "mode", "reference", "duration", "states"):  # (states: only
+        if key in simulate_kwargs:                                     # metrics are kept)
             raise TypeError(f"{key!r} is set per run by the sweep, not in **simulate_kwargs")
 
 
@@ -420,7 +422,8 @@ def monte_carlo(
     t_min : float, optional
         Passed to :func:`pwlcomp.metrics`.
     **simulate_kwargs
-        Any keyword of :func:`pwlcomp.simulate` (``backend``, ``rtol``, ...).
+        Any keyword of :func:`pwlcomp.simulate` (``backend``, ``rtol``, ...) but
+        ``states``: the runs keep their outputs only, since only their metrics are kept.
         A failed run never stops the study: it is a draw that is not bounded,
         with its ``error``.
 

@@ -113,6 +113,7 @@ def test_errors_raise_or_record():
         ({"executor": object()}, TypeError, "executor must be a concurrent.futures.Executor"),
         ({"rtol": 1e-3, "mode": "pwl", "reference": "sine", "config": None}, TypeError,
          "'config' is set per run by the sweep"),
+        ({"states": True}, TypeError, "'states' is set per run by the sweep"),
     ],
 )
 def test_sweep_bad_input(kwargs, exc, match):
