@@ -381,6 +381,12 @@ def simulate(
         :data:`~pwlcomp.simulation.guard.STEPS_PER_SECOND` per simulated second
         (at least 5 times that). A run that needs more (a chattering or absurdly
         stiff loop) raises :class:`SimulationError`.
+    states : bool
+        ``True`` (default): the response has every state of the loop.
+        ``False``: the outputs only (``resp.states`` has no rows), with the same
+        outputs and checks; a sampled loop on the fused backend then holds a few
+        thousand samples' states at a time, not the run's (a 0.1 ms run of the nn
+        loop has 100 MB of them).
 
     Returns
     -------
