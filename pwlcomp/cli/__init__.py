@@ -175,8 +175,6 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     where = f"{PROG} {args.command}"
-    if _FREEZE_IMPORTS and args.command in _IMPORT_CONTROL:
-        _import_frozen()
     from .. import _mpl
     from ..errors import PwlcompWarning, SimulationError
     from ..params.toml import ConfigError
@@ -203,6 +201,8 @@ def main(argv=None) -> int:
         with warnings.catch_warnings():
             warnings.showwarning = one_line_warning
             _mpl.warn_if_ignored()  # a bad MPLBACKEND, ignored: one line like the others
+            if _FREEZE_IMPORTS and args.command in _IMPORT_CONTROL:
+                _import_frozen()  # (after the handlers: a SIGTERM while importing is 130)
             status = COMMANDS[args.command](args)
             if sys.stdout is not None:
                 sys.stdout.flush()  # a full disk is found here, not at exit

@@ -94,6 +94,21 @@ def test_main_in_process_freezes_nothing(capsys):
     assert status == 0 and gc.get_freeze_count() == before
 
 
+def test_the_frozen_import_runs_under_the_interrupt_handlers(capsys, monkeypatch):
+    # python-control takes 1-3 s to import: a SIGTERM then must already be Ctrl-C (exit
+    # 130), not the default death (-15, no word; a CI run under load saw it)
+    import signal
+
+    import pwlcomp.cli as cli
+
+    seen = []
+    monkeypatch.setattr(cli, "_FREEZE_IMPORTS", True)
+    monkeypatch.setattr(cli, "_import_frozen",
+                        lambda: seen.append(signal.getsignal(signal.SIGTERM)))
+    status, _, _ = _run(capsys, "simulate", "--mode", "linear", "--duration", "0.5")
+    assert status == 0 and seen == [cli._interrupt]
+
+
 def test_version(capsys):
     status, out, _ = _run(capsys, "--version")
     assert status == 0 and out.strip() == f"pwlcomp {pc.__version__}"
