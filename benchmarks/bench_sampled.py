@@ -300,10 +300,11 @@ def main(argv=None):
     yard_args = _yardstick_args(cfg)
     yardstick(10, 1e-3, *yard_args)
     scalar_yardstick(10, 1e-3, *yard_args)
-    # interleaved, so that a drift of the machine's speed hits all four alike
-    t_sim, t_loop, t_yard, t_scalar = (np.empty(args.repeat) for _ in range(4))
+    # interleaved, so that a drift of the machine's speed hits all five alike
+    t_sim, t_bare, t_loop, t_yard, t_scalar = (np.empty(args.repeat) for _ in range(5))
     for i in range(args.repeat):
         t_sim[i] = _times(lambda: pc.simulate(cfg, "nn", "sine", 20.0), 1)[0]
+        t_bare[i] = _times(lambda: pc.simulate(cfg, "nn", "sine", 20.0, states=False), 1)[0]
         t_loop[i] = _times(lambda: fused_sampled._run(*loop_args), 1)[0]
         t_yard[i] = _times(lambda: yardstick(n, 1e-3, *yard_args), 1)[0]
         t_scalar[i] = _times(lambda: scalar_yardstick(n, 1e-3, *yard_args), 1)[0]
@@ -315,6 +316,8 @@ def main(argv=None):
     _row("simulate(backend='fused')", t_sim, t_yard, "/ yardstick")
     _row("  its compiled loop alone", t_loop, t_yard, "/ yardstick")
     _row("  the rest: labels, arrays, response", t_sim - t_loop)
+    _row("simulate(..., states=False)", t_bare, t_yard, "/ yardstick")
+    _row("  the rest without the states", t_bare - t_loop)
     _row("yardstick (numba, numpy-style)", t_yard)
     _row("scalar yardstick (numba, scalar loops)", t_scalar)
     r = t_loop / t_scalar

@@ -324,14 +324,21 @@ def test_the_step_compiled_for_its_hidden_size_is_the_generic_step_bit_for_bit(h
 # -- a run without its states -------------------------------------------------------
 @pytest.mark.parametrize("mode", pc.MODES)
 @pytest.mark.parametrize("case", ["paper", "faults", "delay2-capped-backlash"])
-def test_a_run_without_states_has_the_same_outputs_bit_for_bit(monkeypatch, mode, case):
+@pytest.mark.parametrize("pieces", ["of 6", "as the workspace holds", "one"])
+def test_a_run_without_states_has_the_same_outputs_bit_for_bit(monkeypatch, mode, case,
+                                                                pieces):
     # states=False runs the compiled loop in pieces, each from the state the last one
     # reached: the same arithmetic on the same values as one call, so the outputs are equal
     # to the last bit (array_equal, no tolerance). Pieces of 6 samples: 1001 samples are
-    # 166 whole pieces and a short one, so every hand-over and the short end are in the run.
+    # 166 whole pieces and a short one, so every hand-over and the short end are in the run;
+    # a workspace kept of 5 000 values: pieces as long as it holds (the default's rule);
+    # the default: this short run is one piece.
     from pwlcomp.simulation.fused import sampled as fused_sampled
 
-    monkeypatch.setattr(fused_sampled, "PIECE", 6)
+    if pieces == "of 6":
+        monkeypatch.setattr(fused_sampled, "PIECE", 6)
+    elif pieces == "as the workspace holds":
+        monkeypatch.setattr(fused_sampled, "WORKSPACE_KEPT", 5000)
     cfg, kw = sampled(), {}
     if case == "faults":
         kw = dict(disturbance=StepDisturbance(0.3, 0.2),

@@ -161,30 +161,38 @@ def _workspace(n: int, n_states: int):
     return X, Y
 
 
-#: samples per piece of a run that keeps no states (:func:`_run_in_pieces`)
-PIECE = 4096
+#: samples per piece of a run that keeps no states (:func:`_run_in_pieces`); ``None``: as
+#: many as the kept workspace (:data:`WORKSPACE_KEPT`) holds
+PIECE: int | None = None
 
 
-def _run_in_pieces(Y, t, ext, x0, head, tail) -> int:
-    """:func:`_run` over ``t`` in pieces of :data:`PIECE` samples, each starting from the
-    state the previous one reached; the outputs into ``Y``; returns the samples reached.
+def _run_in_pieces(t, ext, x0, head, tail):
+    """:func:`_run` over ``t`` in pieces, each starting from the state the previous one
+    reached: ``(samples reached, outputs (6, n))``.
 
     The same arithmetic on the same values as one call over ``t`` (every state is in the
     row handed on, the times and signals are the absolute ones), bit for bit, with room
-    for :data:`PIECE` samples' states instead of all of them: a 0.1 ms run of the nn loop
-    would otherwise write 100 MB of states, each page of it a fault the first time.
+    for one piece's states instead of the run's: a piece is as long as the kept workspace
+    holds (:data:`PIECE`; 120 000 samples of the nn loop, so a 1 kHz run of 20 s is one
+    piece), where a 0.1 ms run of the nn loop would otherwise write 100 MB of states
+    into a fresh array, each page of it a fault the first time.
     """
-    n = len(t)
+    n, ns = len(t), x0.shape[0]
+    piece = PIECE or max(1, WORKSPACE_KEPT // (ns + 6) - 1)
+    if n <= piece:  # one piece: the workspace's outputs (the response copies them out)
+        X, Y = _workspace(n, ns)
+        return _run(X, Y, t, ext, *head, x0, *tail), Y  # type: ignore[call-arg]
+    Y = np.empty((6, n))
     x = x0
-    for a in range(0, n, PIECE):
-        b = min(a + PIECE, n)
-        X, Yp = _workspace(b - a, x0.shape[0])
+    for a in range(0, n, piece):
+        b = min(a + piece, n)
+        X, Yp = _workspace(b - a, ns)
         k = _run(X, Yp, t[a:b], ext[a:b], *head, x, *tail)  # type: ignore[call-arg]
         Y[:, a:b] = Yp
         if k < b - a:
-            return a + k
+            return a + k, Y
         x = X[b - a].copy()  # (the workspace is the next piece's)
-    return n
+    return n, Y
 
 
 def _hidden(mode: str, cfg):
@@ -268,8 +276,7 @@ def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
         # the states as (n_states, n): a view of the rows; TimeResponseData copies them out
         states, labels = X[:-1].T, lay.state_labels
     else:
-        Y = np.empty((6, len(t)))
-        n = _run_in_pieces(Y, t, ext, x0, head, tail)
+        n, Y = _run_in_pieces(t, ext, x0, head, tail)
         states, labels = np.zeros((0, len(t))), []
     if n < len(t):  # stopped at sample n: a state left the limits (or the numbers)
         raise SimulationError(mode, float(t[n]), DIVERGED)
