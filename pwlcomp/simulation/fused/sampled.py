@@ -49,9 +49,9 @@ _DEFAULT_HIDDEN = CompensatorParams().hidden
 N_EXT = 4
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _run(X, Y, t, ext, ref_code, rp, x0, nc, cp, layout, gains, ik, iv, isl, ip, plant,
-         n_sub, a1, a2, t_change, delay, qw, qT, hidden):
+         n_sub, a1, a2, t_change, delay, qw, qT, hidden, scratch):
     """The sampled loop over ``t``, written into the states ``X`` ``(n + 1, n_states)``
     and the outputs ``Y`` ``(6, n)``; returns the samples reached.
 
@@ -63,7 +63,13 @@ def _run(X, Y, t, ext, ref_code, rp, x0, nc, cp, layout, gains, ik, iv, isl, ip,
     it has one. The controller writes its next state straight into the next
     row. ``plant = [M, B, fc, fv, vs, Ts]``; ``a1``/``a2`` the actuator kernel
     before/after a change, as ``(kind, knots, values, slopes, params)``;
-    ``hidden`` the network's size as :func:`~pwlcomp._jit.size_type` (compiled in).
+    ``hidden`` the network's size as :func:`~pwlcomp._jit.size_type` (compiled in);
+    ``scratch`` the controller's work array (at least its state's length).
+
+    Compiled without numba's reference counting (``_nrt=False``): the loop makes no
+    array, and each row and slice it hands on would otherwise cost two atomic
+    operations a sample, 70 % of the linear loop's time (``perf``: 3.1 against 1.1 ms
+    for 20 s at 1 kHz). The same arithmetic, bit for bit.
 
     The run stops at the first sample ``k`` where a state is not strictly
     inside ``±DIVERGENCE_LIMIT`` (NaN included) or an output is not finite,
@@ -74,8 +80,8 @@ def _run(X, Y, t, ext, ref_code, rp, x0, nc, cp, layout, gains, ik, iv, isl, ip,
     ns = x0.shape[0]
     iw = nc + delay                           # the plant's w, then T_held, then m
     has_m = ns > iw + 2
-    X[0, :] = x0
-    scratch = np.empty(max(nc, 1))
+    for i in range(ns):                       # (a slice assignment would need numba's runtime)
+        X[0, i] = x0[i]
     M, B, fc, fv, vs, Ts = plant[0], plant[1], plant[2], plant[3], plant[4], plant[5]
     for k in range(n1):
         row = X[k]
@@ -268,7 +274,7 @@ def simulate_sampled_fused(scenario: Scenario, solver: Solver | None = None,
     head = (ref_code, np.array(rp, dtype=float))
     tail = (len(xc0), cp, layout_, gains, *inv, plant, n_sub, a1, a2,
             math.inf if change is None else float(change.time), s.delay, s.w_quantum,
-            s.T_quantum, _hidden(mode, cfg))
+            s.T_quantum, _hidden(mode, cfg), np.empty(max(len(xc0), 1)))
     if scenario.states:
         X, Y = _workspace(len(t), ns)
         # (numba's Dispatcher.__call__ is typed with fewer parameters than _run has)
