@@ -317,3 +317,45 @@ def test_a_blow_up_between_two_samples_is_divergence_on_every_path(backend, meth
     with pytest.raises(pc.SimulationError, match=r"failed at t = 0 s: diverged"):
         pc.simulate(None, "linear", pc.Sine(amplitude=1e11), 1.0, backend=backend,
                     method=method)
+
+
+_NO_ARRAY_CHECK = """
+import dataclasses
+from numba.core import types
+from numba.core.registry import CPUDispatcher
+import pwlcomp as pc
+from pwlcomp.simulation.fused import bdf, rhs, sampled
+pc.simulate(mode="nn", duration=0.5)
+pc.simulate(mode="adaptive_inverse", duration=0.5, method="LSODA")
+pc.simulate(dataclasses.replace(pc.PaperConfig(), sampling=pc.SamplingParams(1e-3)), "nn",
+            "sine", 0.1)
+def holds_array(t):
+    return isinstance(t, types.Array) or (
+        isinstance(t, types.BaseTuple) and any(holds_array(e) for e in t.types))
+for module in (bdf, rhs, sampled):
+    for name, f in vars(module).items():
+        if isinstance(f, CPUDispatcher) and f.targetoptions.get("_nrt") is False:
+            for cres in f.overloads.values():
+                print(name, holds_array(cres.signature.return_type))
+"""
+
+
+def test_the_functions_compiled_without_reference_counting_return_no_array(tmp_path):
+    # _nrt=False (the compiled loops' per-step functions) skips numba's reference
+    # counting; an array returned from such a function to a caller that counts references
+    # is released once too often, and the heap is corrupted later (it was: _rhs_into
+    # returned its dx, and loading the next cached function aborted with "malloc():
+    # unaligned tcache chunk"). So none may return one, nor a tuple holding one. Compiled
+    # afresh in a process of its own (an empty cache): a callee loaded with its caller
+    # from the cache has no signature of its own to read.
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    proc = subprocess.run([sys.executable, "-c", _NO_ARRAY_CHECK], capture_output=True,
+                          text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    seen = dict(line.split() for line in proc.stdout.splitlines())
+    assert {"_run", "_rhs_into", "_attempt", "_newton", "_jac_columns", "_signals"} <= set(seen)
+    assert [name for name, returns in seen.items() if returns != "False"] == []
