@@ -69,8 +69,34 @@ def jitable(func=None, *, nrt: bool = False):
     return mark if func is None else mark(func)
 
 
+def njit_free(**options):
+    """``numba.njit(**options)`` without numba's reference counting (``_nrt=False``).
+
+    For the compiled loops' per-step functions: each view they make of an array would
+    otherwise cost two atomic operations (70 % of the sampled linear loop's time, 21 % of
+    a continuous nn run's). Such a function must make no array and return none (an
+    array returned to a caller that counts references is released once too often):
+    numba refuses the first, ``tests/simulation/test_fused.py`` checks the second.
+
+    Parameters
+    ----------
+    **options
+        numba.njit's (``cache``, ``error_model``, ...).
+
+    Returns
+    -------
+    callable
+        The decorator (the identity without numba).
+    """
+    if not HAVE_NUMBA:  # pragma: no cover
+        return lambda func: func
+    from numba import njit  # noqa: PLC0415
+
+    return njit(_nrt=False, **options)  # type: ignore[call-overload]  # (stubs lack _nrt)
+
+
 __all__ = ["jitable", "NRT_FREE", "HAVE_NUMBA", "check_cache", "source_closure", "compiled",
-           "known_size", "size_type"]
+           "known_size", "size_type", "njit_free"]
 
 
 def known_size(n):

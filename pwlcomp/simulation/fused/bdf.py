@@ -17,7 +17,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from ..._jit import HAVE_NUMBA
+from ..._jit import HAVE_NUMBA, njit_free
 from ..guard import DIVERGENCE_LIMIT
 from .rhs import _jac_columns, _rhs_into, _weight_columns
 
@@ -82,7 +82,7 @@ except Exception:  # pragma: no cover - another numba: the plain loops below
     _HAVE_GETRF = False
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _lu_factor(F, ipiv):
     """LU with partial pivoting of the matrix whose transpose ``F`` holds (in place).
 
@@ -111,7 +111,7 @@ def _lu_factor(F, ipiv):
     return True
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _lu_solve(F, ipiv, b):
     """Solve in place with the factors of :func:`_lu_factor` (``F[j, i]`` is entry (i, j))."""
     n = F.shape[0]
@@ -131,7 +131,7 @@ def _lu_solve(F, ipiv, b):
             b[i] -= F[j, i] * bj
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _max_norm(v, scale):
     """``max |v_i| / scale_i`` (LSODA's weighted max norm); NaN stays NaN."""
     m = 0.0
@@ -142,7 +142,7 @@ def _max_norm(v, scale):
     return m
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _max_abs(v):
     """``max |v_i|``; NaN if any entry is NaN."""
     m = 0.0
@@ -153,7 +153,7 @@ def _max_abs(v):
     return m
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _rescale(D, order, factor, R, tmp):
     """Change the step of the difference array ``D`` by ``factor`` (scipy's change_D).
 
@@ -192,7 +192,7 @@ def _rescale(D, order, factor, R, tmp):
             D[j, c] = tmp[j, c]
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _initial_step(a, b, x, ext, t_hi, p, rtol, atol, max_step, f, f1, y, scale):
     """scipy's ``select_initial_step`` (RMS norms); leaves ``dx/dt`` at ``(a, x)`` in ``f``."""
     n = x.shape[0]
@@ -219,7 +219,7 @@ def _initial_step(a, b, x, ext, t_hi, p, rtol, atol, max_step, f, f1, y, scale):
     return min(100.0 * h0, h1, b - a, max_step)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _predict(D, order, rtol, atol, y_pred, psi, scale):
     """The predictor ``sum D[:order+1]``, ``psi`` and the error scale at it."""
     for i in range(D.shape[1]):
@@ -234,7 +234,7 @@ def _predict(D, order, rtol, atol, y_pred, psi, scale):
         scale[i] = atol + rtol * abs(y_pred[i])
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _iteration_matrix(JT, c, F, ipiv):
     """Factor ``I - c J`` (its transpose in ``F``: see :func:`_lu_factor`)."""
     n = JT.shape[0]
@@ -245,7 +245,7 @@ def _iteration_matrix(JT, c, F, ipiv):
     return _lu_factor(F, ipiv)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _newton(t_new, ext, t_hi, p, y_pred, psi, c, corr, F, ipiv, scale, newton_tol, y, d, dy,
             f):
     """scipy's ``solve_bdf_system``: ``(outcome, iterations)``, the outcome 1 if it
@@ -287,7 +287,7 @@ def _newton(t_new, ext, t_hi, p, y_pred, psi, c, corr, F, ipiv, scale, newton_to
     return 0, _NEWTON_MAXITER
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _accept(D, order, d):
     """Update the difference array after a step (``d`` is its newest difference)."""
     n = D.shape[1]
@@ -299,7 +299,7 @@ def _accept(D, order, d):
             D[k, i] += D[k + 1, i]
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _dense_output(D, order, t_new, h, t, k_out, k_end, X):
     """The step's interpolant at the samples ``t[k_out:k_end]`` up to ``t_new``;
     returns the next sample's index (scipy's BdfDenseOutput)."""
@@ -317,7 +317,7 @@ def _dense_output(D, order, t_new, h, t, k_out, k_end, X):
     return k_out
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _next_order(D, order, err, scale, dy):
     """``(order change, step factor before safety)``: scipy's choice between the
     orders ``order - 1``, ``order`` and ``order + 1``."""
@@ -342,7 +342,7 @@ def _next_order(D, order, err, scale, dy):
     return change, best
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _attempt(t_cur, b, min_step, ext, t_hi, p, rtol, atol, newton_tol, D, R, tmp, JT, F, ipiv,
              y, y_pred, psi, d, dy, f, f1, yw, scale, w_lo, w_hi, ist, fst, info):
     """Attempts at one step from ``t_cur`` until one is accepted; False if the step

@@ -20,7 +20,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from ..._jit import HAVE_NUMBA
+from ..._jit import HAVE_NUMBA, njit_free
 from ...blocks.filter import filter_output, filter_rate
 from ...blocks.pi import feedforward_torque, pi_output
 from ...blocks.servo import plant_accel
@@ -68,7 +68,7 @@ _SQRT_EPS = math.sqrt(np.finfo(float).eps)
 # --------------------------------------------------------------------------
 # compiled wiring (numba); every equation is a kernel from another module
 # --------------------------------------------------------------------------
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _signals(t_sig, x, ext, p):
     """``(w, w_d, dw_d, e, T_des, dT_des, u, T)``: the connections of closed_loop.
 
@@ -109,7 +109,7 @@ def _signals(t_sig, x, ext, p):
     return w, w_d, dw_d, e, T_des, dT_des, u, T
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _noise(t, p, which):
     """Sensor noise ``n_w`` (``which = 0``) or ``n_T`` (1) at ``t``: MeasurementNoise.__call__."""
     if p.ip[IP.noise] == 0:
@@ -120,7 +120,7 @@ def _noise(t, p, which):
     return (fp[FP.noise_w_std] if which == 0 else fp[FP.noise_T_std]) * z
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _actuator(t_sig, x, u, p, rate):
     """The actuator's output ``T`` (``rate=False``) or its memory's ``dm/dt`` (``True``),
     from its kernel before or after an ActuatorChange."""
@@ -135,7 +135,7 @@ def _actuator(t_sig, x, u, p, rate):
     return actuator_output(ip[IP.act_kind], m, u, knots, values, slopes, params)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _rhs_into(t, x, ext, t_hi, p, dx):
     """``dx/dt`` written into ``dx`` (no allocation); piecewise signals are read at
     ``min(t, t_hi)`` (left value at an edge).
@@ -181,7 +181,7 @@ def _rhs(t, x, ext, t_hi, p):
     return dx
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _jac_columns(t, x, ext, t_hi, p, f0, JT, xp, f1, skip_lo, skip_hi):
     """Forward differences of :func:`_rhs_into`: ``JT[j]`` is the Jacobian's column j,
     for every ``j`` outside ``[skip_lo, skip_hi)`` (those columns are left as they are).
@@ -207,7 +207,7 @@ def _jac_columns(t, x, ext, t_hi, p, f0, JT, xp, f1, skip_lo, skip_hi):
         xp[j] = xj
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit_free(cache=True, error_model="numpy")
 def _weight_columns(p):
     """``(lo, hi)``: the state indices of the NN weights V, W (empty if no NN).
 

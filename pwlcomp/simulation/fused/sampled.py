@@ -19,7 +19,7 @@ import threading
 import control as ct
 import numpy as np
 
-from ..._jit import HAVE_NUMBA, check_cache, size_type
+from ..._jit import HAVE_NUMBA, check_cache, njit_free, size_type
 from ...blocks.observer import OBSERVER_STATES
 from ...blocks.servo import _friction_args, plant_step, plant_substeps
 from ...errors import SimulationError
@@ -49,7 +49,7 @@ _DEFAULT_HIDDEN = CompensatorParams().hidden
 N_EXT = 4
 
 
-@njit(cache=True, _nrt=False)
+@njit_free(cache=True)
 def _run(X, Y, t, ext, ref_code, rp, x0, nc, cp, layout, gains, ik, iv, isl, ip, plant,
          n_sub, a1, a2, t_change, delay, qw, qT, hidden, scratch):
     """The sampled loop over ``t``, written into the states ``X`` ``(n + 1, n_states)``
