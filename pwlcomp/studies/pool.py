@@ -14,12 +14,15 @@ import signal
 import sys
 import time
 from collections.abc import Sequence
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, wait
 
 from .. import _stop
 from .. import _validate as _v
 
 __all__ = ["map_jobs", "local_pool", "available_cores", "end_workers"]
+
+#: how often (s) :func:`map_jobs` looks for a swallowed interrupt while its jobs run
+POLL = 0.2
 
 
 def _progress_bar(total: int, enabled: bool, desc: str):
@@ -93,14 +96,20 @@ def map_jobs(func, jobs: Sequence, *, executor: Executor | None = None,
             try:
                 for i, job in enumerate(jobs):
                     futures[executor.submit(func, job)] = i
-                for fut in as_completed(futures):
-                    _stop.check()  # an interrupt a C callback swallowed (pwlcomp._stop)
-                    i = futures[fut]
-                    results[i] = fut.result()
-                    if on_result is not None:
-                        on_result(i, results[i])
-                    if bar is not None:
-                        bar.update(1)
+                pending = set(futures)
+                while pending:
+                    # woken every POLL seconds, not only when a job ends: an interrupt a C
+                    # callback swallowed (pwlcomp._stop; one that lands while the pool
+                    # forks its workers is) acts at once, not after the next long job
+                    done, pending = wait(pending, timeout=POLL, return_when=FIRST_COMPLETED)
+                    _stop.check()
+                    for fut in sorted(done, key=futures.__getitem__):
+                        i = futures[fut]
+                        results[i] = fut.result()
+                        if on_result is not None:
+                            on_result(i, results[i])
+                        if bar is not None:
+                            bar.update(1)
             except BaseException as exc:
                 for fut in futures:
                     fut.cancel()

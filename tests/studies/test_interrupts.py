@@ -222,6 +222,30 @@ def test_a_swallowed_interrupt_stops_the_jobs_at_the_next_one():
     assert ran == [0, 1]
 
 
+def test_a_swallowed_interrupt_stops_a_pool_without_waiting_for_a_job():
+    """On a pool the flag is looked at every POLL seconds, not only when a job ends: a
+    SIGTERM whose KeyboardInterrupt was lost in an at-fork handler (logging's, while the
+    pool forked its workers; a CI run) took 6.6 s to act, the time its next job took."""
+    import threading
+
+    from pwlcomp import _stop
+    from pwlcomp.studies.pool import local_pool, map_jobs
+
+    _stop.clear()
+    pool = local_pool(2)
+    try:
+        timer = threading.Timer(0.3, _stop.request)  # as the handler does, its raise lost
+        t0 = time.monotonic()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            map_jobs(time.sleep, [30.0], executor=pool)  # one job of 30 s
+        took = time.monotonic() - t0
+    finally:
+        _stop.clear()
+        pool.shutdown(wait=False, cancel_futures=True)
+    assert took < 5.0, took  # POLL (0.2 s) after the request, and the workers ended
+
+
 def test_a_swallowed_interrupt_writes_nothing_and_exits_130(tmp_path, monkeypatch, capsys):
     from pwlcomp import _stop
     from pwlcomp.cli import main
