@@ -384,9 +384,9 @@ def simulate(
     states : bool
         ``True`` (default): the response has every state of the loop.
         ``False``: the outputs only (``resp.states`` has no rows), with the same
-        outputs and checks; a sampled loop on the fused backend then holds a few
-        thousand samples' states at a time, not the run's (a 0.1 ms run of the nn
-        loop has 100 MB of them).
+        outputs and checks; a sampled loop on the fused backend then holds at most
+        one reused 64 MB workspace of states at a time, not the run's (a 0.1 ms run of
+        the nn loop has 100 MB of them).
 
     Returns
     -------
@@ -469,7 +469,7 @@ def simulate(
     _warn_aliasing(ref, t)
     _warn_cost(cfg, mode, backend, ref_run, t)
     scenario = Scenario(cfg, mode, ref_run, dist_run, noise, actuator_change, inverse_model,
-                        t=t, states=_v.boolean("states", states))
+                        t=t, states=states)  # (the Scenario checks it)
     run = BACKENDS["sampled" if scenario.sampled else "continuous", backend]
     solver = Solver(rtol, atol, method, max_step)
     try:
@@ -488,7 +488,7 @@ def simulate(
         raise SimulationError(exc.mode, t_fail, message) from exc
     for w in caught:  # a successful run: pass the warnings on, through the usual filters
         warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    if not states and resp.nstates:  # a runner that made them anyway
+    if not scenario.states and resp.nstates:  # a runner that made them anyway
         resp.x, resp.nstates, resp.state_labels = np.zeros((0, len(resp.time))), 0, None
     resp.mode = mode
     resp.reference = ref.name
