@@ -254,8 +254,9 @@ def _check_common(duration, errors, simulate_kwargs, progress=True):
     _v.boolean("progress", progress)
     if errors not in ("raise", "record"):
         raise ValueError(f"errors must be 'raise' or 'record', got {errors!r}")
-    for key in ("config", "mode", "reference", "duration", "states"):  # (states: only
-        if key in simulate_kwargs:                                     # metrics are kept)
+    # (states too: the runs keep their outputs only, since only their metrics are kept)
+    for key in ("config", "mode", "reference", "duration", "states"):
+        if key in simulate_kwargs:
             raise TypeError(f"{key!r} is set per run by the sweep, not in **simulate_kwargs")
 
 
