@@ -286,18 +286,29 @@ def _observer_argument(args, cfg, sample_times):
 _BENCH_FILES = ("leaderboard.md", "leaderboard.json", "leaderboard.png", "adaptation.png")
 
 
+def _bench_png(job) -> bytes:
+    """One of ``pwlcomp bench``'s figures as PNG bytes (a job of its pool):
+    ``("leaderboard.png", result)`` or ``("adaptation.png", config)``."""
+    from .._io import figure_bytes
+    from ..studies.leaderboard import leaderboard_figure
+    from ..studies.plots import adaptation_figure
+
+    name, arg = job
+    return figure_bytes(leaderboard_figure(arg) if name == "leaderboard.png"
+                        else adaptation_figure(arg))
+
+
 def _cmd_bench(args) -> int:
-    from .._io import figure_bytes, json_text
+    from .._io import json_text
     from ..studies.leaderboard import (
+        COLUMNS,
         COMPENSATORS,
         cases,
         leaderboard,
-        leaderboard_figure,
         leaderboard_markdown,
     )
     from ..studies.measure import MIN_DEVIATION, nothing_acted
-    from ..studies.plots import adaptation_figure
-    from ..studies.pool import local_pool
+    from ..studies.pool import local_pool, map_jobs
 
     cfg = _load(args)
     for name in args.compensators or ():
@@ -313,17 +324,19 @@ def _cmd_bench(args) -> int:
     workers = args.workers or (os.cpu_count() or 1)
     kwargs = dict(quick=args.quick, compensators=args.compensators, only_cases=args.cases,
                   progress=not args.quiet)
+    if args.columns:
+        kwargs["samplings"] = [COLUMNS[c] for c in dict.fromkeys(args.columns)]
     pool = local_pool(workers)  # forked workers that leave an interrupt to this process
-    if pool is not None:
-        with pool:
-            res = leaderboard(cfg, executor=pool, **kwargs)
-    else:
-        res = leaderboard(cfg, **kwargs)
+    with pool or contextlib.nullcontext():
+        res = leaderboard(cfg, executor=pool, **kwargs)
+        figures = [("leaderboard.png", res)]
+        if "adaptive inverse" in res["compensators"]:
+            figures.append(("adaptation.png", cfg))
+        # the two figures drawn side by side, on the pool's workers
+        pngs = map_jobs(_bench_png, figures, executor=pool)
     files = {"leaderboard.md": leaderboard_markdown(res).encode(),
              "leaderboard.json": json_text(res).encode(),
-             "leaderboard.png": figure_bytes(leaderboard_figure(res))}
-    if "adaptive inverse" in res["compensators"]:
-        files["adaptation.png"] = figure_bytes(adaptation_figure(cfg))
+             **{name: png for (name, _), png in zip(figures, pngs, strict=True)}}
     paths, removed = _write_set(args.out, files, _BENCH_FILES, "--out")
     for sampling in res["samplings"]:
         top = [g for g in res["ranking"] if g["sampling"] == sampling]

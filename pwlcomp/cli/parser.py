@@ -30,7 +30,7 @@ _SAMPLING_HELP = {
     "analyze": "noted: the analysis is of the continuous PI loop",
     "deploy": "gives the delay, quanta and method of every run; the sample times are --Ts",
     "bench": "ignored: the cases run in continuous time and at 1 kHz with one sample of "
-             "delay",
+             "delay (with and without a torque sensor)",
 }
 
 
@@ -169,7 +169,8 @@ def _add_digital_drive(sub, common) -> None:
                     "the adaptive inverse, the torque loop, the paper's NN and its ablations) "
                     "on every case (the configured actuator, a six-segment servo, dead zone, "
                     "backlash, saturation, wear, sensor noise, a step load, 20 random loops), "
-                    "in continuous time and at 1 kHz with one sample of delay; write "
+                    "in three columns: continuous time, 1 kHz with one sample of delay, and "
+                    "the same drive without a torque sensor (a torque observer); write "
                     "leaderboard.md, leaderboard.json, leaderboard.png and adaptation.png into "
                     "DIR.",
         epilog=_EPILOG)
@@ -180,6 +181,10 @@ def _add_digital_drive(sub, common) -> None:
                    help="only these compensators (quote names with spaces)")
     p.add_argument("--cases", metavar="NAME", nargs="+",
                    help="only these cases (quote names with spaces)")
+    p.add_argument("--columns", metavar="NAME", nargs="+",
+                   choices=("continuous", "sampled", "observer"),
+                   help="only these columns: continuous (continuous time), sampled (1 kHz, "
+                        "delay 1), observer (the same without a torque sensor); default: all")
     p.add_argument("--workers", metavar="N", type=_workers, default=0,
                    help="worker processes (default: 0 = all cores)")
     p.add_argument("--out", metavar="DIR", type=_folder, default=Path("results/bench"),

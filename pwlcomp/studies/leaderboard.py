@@ -67,6 +67,7 @@ from .sweeps import random_configs
 __all__ = [
     "COMPENSATORS",
     "SAMPLINGS",
+    "COLUMNS",
     "cases",
     "leaderboard",
     "ranking",
@@ -90,6 +91,8 @@ COMPENSATORS: dict[str, tuple[str, dict[str, Any]]] = {
 }
 #: the columns: continuous time, a digital drive, and the drive without a torque sensor
 SAMPLINGS = ("continuous", "1 kHz, delay 1", OBSERVED)
+#: ... by their short names (``pwlcomp bench --columns``)
+COLUMNS = dict(zip(("continuous", "sampled", "observer"), SAMPLINGS, strict=True))
 #: every row of leaderboard.json has these keys
 ROW_KEYS = ("case", "compensator", "sampling", "ratio", "rms_deviation", "rms_u", "tv_u",
             "max_abs_u", "bounded")

@@ -10,8 +10,10 @@ import pytest
 import pwlcomp as pc
 from pwlcomp.cli import main
 from pwlcomp.studies.leaderboard import (
+    COLUMNS,
     COMPENSATORS,
     ROW_KEYS,
+    SAMPLINGS,
     cases,
     leaderboard,
     ranking,
@@ -118,7 +120,24 @@ def test_cli_writes_the_files(capsys, tmp_path):
     assert "## Overall ranking" in (out / "leaderboard.md").read_text()
 
 
+def test_cli_columns(capsys, tmp_path):
+    """--columns: only those columns, each once, in the order given (one case and one
+    compensator: one row per column named)."""
+    out = tmp_path / "b"
+    status = main(["bench", "--cases", PAPER_SINE, "--compensators", "PI only", "--columns",
+                   "observer", "continuous", "observer", "--workers", "1", "--out", str(out),
+                   "--quiet"])
+    text, err = capsys.readouterr()
+    assert status == 0 and err == ""
+    doc = json.loads((out / "leaderboard.json").read_text())
+    assert doc["samplings"] == [SAMPLINGS[2], "continuous"] == [COLUMNS["observer"],
+                                                               COLUMNS["continuous"]]
+    assert [r["sampling"] for r in doc["rows"]] == ["continuous", SAMPLINGS[2]]
+    assert "1 kHz, delay 1:" not in text and "continuous:" in text
+
+
 @pytest.mark.parametrize("argv, match", [
+    (["bench", "--columns", "hourly"], "argument --columns: invalid choice: 'hourly'"),
     (["bench", "--compensators", "PID"], "argument --compensators: unknown compensator 'PID'"),
     (["bench", "--cases", "moon"], "argument --cases: unknown case 'moon'"),
     (["bench", "--workers", "-1"], "argument --workers: must be in 0 ... 256 (0: every core), "
