@@ -189,6 +189,25 @@ def _alive(proc) -> bool:
         return False
 
 
+def _worker_init() -> None:
+    """A worker's start: its signals (:func:`_worker_signals`) and BLAS on one thread."""
+    _worker_signals()
+    _one_blas_thread()
+
+
+def _one_blas_thread() -> None:
+    """Cap this worker's BLAS at one thread, for good. The pool runs a worker per core,
+    and OpenBLAS starts a thread per core in each: on N cores N workers would share
+    them with N * N threads that wait for a core (and spin while they wait). On the
+    2-core machine the effect is small: ``pwlcomp bench`` 0.95-1.00x (two sets of five
+    pairs, within the machine's noise); the results are the same."""
+    try:
+        from threadpoolctl import threadpool_limits  # noqa: PLC0415 - workers only
+    except ImportError:  # pragma: no cover - a dependency; without it, no cap
+        return
+    threadpool_limits(limits=1, user_api="blas")
+
+
 def _worker_signals() -> None:
     """A worker's signals: Ctrl-C is the parent's to handle (it ends the workers), and
     SIGTERM ends the worker (a forked worker inherits the command's SIGTERM handler,
@@ -238,6 +257,7 @@ def local_pool(workers: int | None = None) -> Executor | None:
     threads of its own may prefer to pass its own executor: a forked child
     inherits no thread, only their locks.) The workers ignore Ctrl-C and die on
     SIGTERM: an interrupt is the parent's, which ends them (:func:`map_jobs`).
+    Each runs BLAS on one thread (threadpoolctl): the pool is the parallelism.
 
     Parameters
     ----------
@@ -254,4 +274,4 @@ def local_pool(workers: int | None = None) -> Executor | None:
     ctx = None
     if sys.platform.startswith("linux") and "fork" in mp.get_all_start_methods():
         ctx = mp.get_context("fork")
-    return ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_worker_signals)
+    return ProcessPoolExecutor(max_workers=n, mp_context=ctx, initializer=_worker_init)

@@ -47,6 +47,26 @@ def test_process_pool_equals_serial(serial):
                      progress=False) == serial
 
 
+def _blas_threads(_job):
+    from threadpoolctl import threadpool_info
+
+    return sorted({(i["internal_api"], i["num_threads"]) for i in threadpool_info()
+                   if i["user_api"] == "blas"})
+
+
+def test_local_pool_workers_run_blas_on_one_thread():
+    """local_pool's workers cap BLAS at one thread (the pool is the parallelism); this
+    process keeps its own (OpenBLAS's default is a thread per core: 2 on the 2-core CI)."""
+    from pwlcomp.studies.pool import local_pool, map_jobs
+
+    here = _blas_threads(None)
+    assert here, "no BLAS library found: nothing to check"
+    with local_pool(2) as pool:
+        seen = map_jobs(_blas_threads, range(4), executor=pool)
+    assert all(s == [(api, 1) for api, _ in here] for s in seen), (here, seen)
+    assert _blas_threads(None) == here
+
+
 def test_dask_local_cluster_equals_serial(serial):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
