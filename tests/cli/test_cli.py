@@ -58,6 +58,21 @@ def test_help_everywhere(capsys, sub):
     assert "exit status" in out
 
 
+def test_the_cli_page_has_every_subcommand():
+    """docs/cli.rst shows each subcommand's --help (it once said "five" and had no bench),
+    in the order of ``pwlcomp --help``."""
+    from pwlcomp.cli.parser import build_parser
+
+    parser = build_parser()
+    subs = next(a for a in parser._actions if a.dest == "command").choices
+    page = (ROOT / "docs" / "cli.rst").read_text(encoding="utf-8")
+    shown = [line.split("::", 1)[1].strip() for line in page.splitlines()
+             if line.startswith(".. pwlcomp-cli-help::") and line.split("::", 1)[1].strip()]
+    assert shown == list(subs)
+    words = {5: "five", 6: "six", 7: "seven", 8: "eight", 9: "nine", 10: "ten"}
+    assert f"has {words[len(subs)]} subcommands" in page
+
+
 def test_python_m_pwlcomp_is_the_same_command():
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     proc = subprocess.run([sys.executable, "-m", "pwlcomp", "simulate", "--help"], cwd=ROOT,
