@@ -40,6 +40,9 @@ RANDOM_STARTS = 6
 MAX_SWEEPS = 8
 #: distinct values of u required in every region between breakpoints (a slope and a check)
 MIN_LEVELS = 3
+#: a breakpoint this close to 0 (a share of the range of u) is a kink at the origin, whose
+#: standard errors are the larger of its two sides (1000 times the polish's xtol)
+AT_ZERO = 1e-9
 
 
 @dataclass(frozen=True)
@@ -498,7 +501,9 @@ def _candidate(d: _Data, b: np.ndarray) -> Candidate:
     scale = max(1e-300, float(np.max(np.abs(s))))
     free_s = s > 1e-12 * max(1.0, scale)
     keep = np.concatenate((np.ones(len(b), bool), free_s))
-    at_zero = np.abs(b) <= 1e-12 * max(1.0, d.hi - d.lo)
+    # "at the origin": within AT_ZERO of the range (the polish stops at xtol 1e-12, so a
+    # kink fitted at 0 lands anywhere in ~1e-13 .. 2e-12, with the CPU's BLAS kernels)
+    at_zero = np.abs(b) <= AT_ZERO * max(1.0, d.hi - d.lo)
     # a kink at the origin moves one-sidedly (the segment through 0 changes with its sign):
     # the larger standard error of the two sides, whatever the sign rounding gave b
     se = np.max([stderr(jacobian(d.u, np.where(at_zero, side, b), s)[:, keep], rss, d.n)

@@ -151,6 +151,28 @@ def test_weak_kinks_by_their_rule(b, se, expected):
     assert [w.split(" at ")[0] for w in got] == expected
 
 
+def test_a_kink_at_the_origin_has_the_same_errors_wherever_rounding_put_it():
+    """The polish stops at xtol 1e-12: tutorial 05's kink at 0 came out at -1.0e-13 with
+    OpenBLAS's Haswell kernels and -1.8e-12 with its SkylakeX ones, and the slope beside
+    it had a standard error of 0.00033 in one and 0.00015 in the other (the one-sided
+    rule was for |b| <= 1e-12 of the range). Within AT_ZERO of the range it is one kink
+    at the origin: the same errors (to 1e-6: the fit at b moves them that little)."""
+    from pwlcomp.identification.fit import AT_ZERO, _candidate, _Data
+
+    u, T = _data(MAPS["paper"], seed=3, noise=0.01)
+    d = _Data(u, T)
+    width = d.hi - d.lo
+    errors = []
+    for b0 in (-1e-13, 1e-13, -1e-11 * width, 1e-11 * width, 0.9 * AT_ZERO * width):
+        c = _candidate(d, np.array([-0.6, b0, 0.7]))
+        errors.append(np.array(c.breakpoint_stderr + c.slope_stderr))
+    for e in errors[1:]:
+        np.testing.assert_allclose(e, errors[0], rtol=1e-6)
+    # and off the origin the one side counts: a kink at 1e-3 is not at it
+    far = _candidate(d, np.array([-0.6, 1e-3, 0.7]))
+    assert not np.allclose(far.slope_stderr, errors[0][3:], rtol=1e-3)
+
+
 def test_deterministic_for_a_seed():
     u, T = _data(MAPS["six"], 0, 0.05)
     a, b = identify_actuator(u, T, seed=3), identify_actuator(u, T, seed=3)
