@@ -152,10 +152,16 @@ def test_leaderboard_headline(board):
 
 
 def test_leaderboard_prose_on_the_paper_s_sine(board):
+    """Their mean to two digits: the two ratios are 0.3 % apart here (3.44e-4, 3.45e-4),
+    0.9 % apart the other way round with OpenBLAS's Sandy Bridge kernels on the same machine
+    (3.51e-4, 3.48e-4) and 1.4 % with its SkylakeX ones (3.44e-4, 3.49e-4), so a third
+    digit, and which is ahead, depend on the CPU (README, "Performance"); "within 2 %" is
+    the sentence's claim for every case (test_v2_alone_against_the_nn_in_each_column)."""
     row = {(r["case"], r["sampling"], r["compensator"]): r for r in board["rows"]}
     sine = "configured actuator, sine"
-    _prose(f"{row[sine, 'continuous', 'NN without network']['ratio']:.6e} vs\n"
-           f"{row[sine, 'continuous', 'NN (paper)']['ratio']:.6e} on the paper's sine")
+    v2, nn = (row[sine, "continuous", c]["ratio"] for c in ("NN without network", "NN (paper)"))
+    _prose(f"both about {(v2 + nn) / 2:.6e} on the paper's sine; which of the two is ahead")
+    assert abs(v2 / nn - 1.0) < 0.02
 
 
 def test_observer_tables(observer):

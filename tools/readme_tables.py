@@ -131,6 +131,10 @@ def beyond_table(metrics: dict) -> str:
             # the right-inverse: the linear loop to the integration noise of two runs
             # (tests/reproduction/test_beyond_the_paper.py: < 1e-8)
             inverse = "exact (right-inverse)"
+        elif 3e-7 <= dev["inverse"] < 3e-6:
+            # the backlash's inverse: 8.0e-7 here, 9.1e-7 with OpenBLAS's SkylakeX kernels
+            # (and 3.9e-7 at rtol 1e-8): an order of magnitude, not two digits
+            inverse = "~1e-6"
         else:
             inverse = exp(dev["inverse"])
         L.append(f"| {_minus(r['actuator'])} | {_small(dev['pwl'])} | {_small(dev['nn'])} | "
