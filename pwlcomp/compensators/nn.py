@@ -179,16 +179,16 @@ def nn_derivatives_into(out, xc, e, w_d, T_des, dT_des, T, L, gains):
     xnn = (1.0, e, w_d, Tt, T, Zn)                  # NN input of Eq. (24)
     aT = abs(Tt)
     w0 = 1 + nV                                     # W[0], the output bias
-    nn_out = xc[w0]                                 # Ŵᵀσ̂ with σ̂ = [1, tanh(Vᵀ x_nn)]
-    for j in range(L):
-        a = 0.0
-        for i in range(N_XNN):
-            a += xnn[i] * xc[1 + i * L + j]
-        h = math.tanh(a)
-        nn_out += xc[w0 + 1 + j] * h
-        out[w0 + 1 + j] = h                         # σ̂_j, until W's law overwrites it
-    if not use_nn:                                  # frozen weights, no network term
-        nn_out = 0.0
+    nn_out = 0.0                                    # use_nn off: no network term
+    if use_nn:
+        nn_out = xc[w0]                             # Ŵᵀσ̂ with σ̂ = [1, tanh(Vᵀ x_nn)]
+        for j in range(L):
+            a = 0.0
+            for i in range(N_XNN):
+                a += xnn[i] * xc[1 + i * L + j]
+            h = math.tanh(a)
+            nn_out += xc[w0 + 1 + j] * h
+            out[w0 + 1 + j] = h                     # σ̂_j, until W's law overwrites it
     # robustifying term v2, Eq. (32), signs smoothed by tanh(·/delta)
     v2 = 0.0
     if gains[G.use_robust] > 0.5:

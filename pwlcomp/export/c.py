@@ -20,8 +20,8 @@ it sent, so its state depends on the delay). The state
 the controller's states and its work space.
 
 Every mode of :data:`pwlcomp.MODES` exports: ``nn`` (with ``use_nn=False``
-the lean build, which leaves out the hidden layer whose output the Python
-kernel discards), ``torque_loop``, ``adaptive_inverse``, ``inverse``, and
+the lean build, which leaves out the hidden layer, as the Python kernel
+does), ``torque_loop``, ``adaptive_inverse``, ``inverse``, and
 ``pwl``/``linear`` (PI alone: the same controller).
 
 Two precisions (``precision=``):

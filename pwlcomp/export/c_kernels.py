@@ -284,11 +284,11 @@ static void nn_derivatives_into(double *out, const double *xc, double e, double 
 }
 """ + _NN_UPDATE
 
-#: use_nn=False: the hidden layer's output is discarded by the Python kernel (its
-#: nn_out is set to 0, and x - 0.0 == x bit for bit), so it is not computed at all
+#: use_nn=False: the hidden layer is not computed (the Python kernel skips it too: its
+#: nn_out is 0, and x - 0.0 == x bit for bit)
 NN_LEAN = _SMOOTH_SIGN + """
 /* compensators.nn.nn_derivatives_into with use_nn off: frozen weights, no network term
-   (the hidden layer the Python kernel computes and then discards is left out) */
+   (no hidden layer, as in the Python kernel) */
 static void nn_derivatives_into(double *out, const double *xc, double e, double w_d,
                                 double T_des, double dT_des, double T)
 {
