@@ -550,8 +550,9 @@ def leaderboard_figure(result: dict):
     from matplotlib.figure import Figure  # noqa: PLC0415
 
     comps, cases_ = result["compensators"], result["cases"]
-    fig = Figure(figsize=(4.2 + 2.6 * len(result["samplings"]), 2.0 + 0.28 * len(cases_)),
-                 layout="constrained")
+    # at least 3.6 in tall: the colour bar and its label need it (one case run alone)
+    fig = Figure(figsize=(4.2 + 2.6 * len(result["samplings"]),
+                          max(3.6, 2.0 + 0.28 * len(cases_))), layout="constrained")
     axes = fig.subplots(1, len(result["samplings"]), squeeze=False, sharey=True)[0]
     norm = Normalize(-4, 1)
     cmap = colormaps["RdYlGn_r"].with_extremes(bad="0.85")
@@ -572,6 +573,7 @@ def leaderboard_figure(result: dict):
         ax.set_yticks(range(len(cases_)), cases_, fontsize=7.5)
         ax.set_title(sampling, fontsize=9)
     cb = fig.colorbar(im, ax=list(axes), shrink=0.8)  # type: ignore[arg-type]  # (drawn)
-    cb.set_label("log10(rms deviation / PI alone's); grey: n/a; top: unbounded", fontsize=8)
+    # two lines: one ran past the top of a short figure (--quick, a few --cases)
+    cb.set_label("log10(rms deviation / PI alone's)\ngrey: n/a; top: unbounded", fontsize=8)
     fig.suptitle("pwlcomp bench: every compensator on every case", fontsize=10)
     return fig
