@@ -224,10 +224,16 @@ def _failed(case, name, sampling, error, extra=None):
             "bounded": False, "rms_error": nan, "error": error} | (extra or {})
 
 
+def _simulate_kwargs(faults: tuple) -> dict[str, Any]:
+    """What every run of a case passes to simulate: its faults, no warning for an
+    unbounded run (the row says so), and the outputs only (no row reads a state)."""
+    return dict(faults, on_unbounded="ignore", states=False)
+
+
 @functools.lru_cache(maxsize=64)
 def _baselines(cfg, ref, faults: tuple, sampling):
     """The case's ideal-actuator loop, PI alone's run and its deviation (cached per process)."""
-    sim: dict[str, Any] = dict(faults, on_unbounded="ignore", states=False)  # no row reads them
+    sim = _simulate_kwargs(faults)
     base_cfg = _sampled(cfg, sampling)
     lin = simulate(base_cfg, "linear", ref, DURATION, **linear_faults(sampling, sim))
     pwl = simulate(base_cfg, "pwl", ref, DURATION, **sim)
@@ -275,7 +281,7 @@ def _run_case(job) -> dict:
     case, sampling, name, target = job
     cfg, ref = case["config"], case["reference"]
     faults = tuple(sorted(case["faults"].items()))
-    sim: dict[str, Any] = dict(faults, on_unbounded="ignore", states=False)  # no row reads them
+    sim = _simulate_kwargs(faults)
     base_cfg, lin, pwl, base_dev = _baselines(cfg, ref, faults, sampling)
     label = case["case"]
     if name == "PI, gain-matched":
